@@ -1,0 +1,371 @@
+//! Root locus over any parameter: the closed-loop poles along a sweep, ordered into continuous
+//! branches, refined where they move fast, with every imaginary-axis crossing located.
+//!
+//! Branch order between consecutive steps is an optimal assignment (least total squared
+//! displacement over all pairings), not a greedy nearest neighbour, so branches never swap
+//! where two poles pass close to each other.
+
+use roots::find_root_brent;
+use serde::{Deserialize, Serialize};
+use std::f64::consts::PI;
+
+use super::error::AnalysisError;
+use super::poles::{closed_loop, linear};
+use super::tolerance;
+use crate::impl_finite;
+use crate::model::{C64, ParamName, Params};
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Spacing {
+    #[default]
+    Linear,
+    Log,
+}
+
+/// Which parameter to sweep, over what range, with how many points.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LocusRequest {
+    pub param: ParamName,
+    pub from: f64,
+    pub to: f64,
+    #[serde(default = "default_points")]
+    pub points: usize,
+    #[serde(default)]
+    pub spacing: Spacing,
+}
+
+pub const MAX_POINTS: usize = 5000;
+
+fn default_points() -> usize {
+    400
+}
+
+impl LocusRequest {
+    pub fn new(param: ParamName, from: f64, to: f64, points: usize) -> Self {
+        LocusRequest {
+            param,
+            from,
+            to,
+            points,
+            spacing: Spacing::Linear,
+        }
+    }
+
+    /// Every problem of the request (field names prefixed `locus.`), given the parameters it sweeps.
+    pub fn check(&self, p: &Params) -> Result<(), AnalysisError> {
+        let mut fields = Vec::new();
+        let mut bad = |field: &str, value: f64, reason: String| {
+            fields.push(crate::model::FieldError::new(
+                format!("locus.{field}"),
+                value,
+                reason,
+            ))
+        };
+        for (field, v) in [("from", self.from), ("to", self.to)] {
+            if !v.is_finite() {
+                bad(field, v, "must be a finite number".into());
+            } else if let Err(e) = p.with(self.param, v) {
+                let reason = e.0.iter().find(|f| f.field == self.param.as_str());
+                if let Some(r) = reason {
+                    bad(field, v, format!("{} {}", self.param, r.reason));
+                }
+            } else if self.spacing == Spacing::Log && v <= 0.0 {
+                bad(field, v, "must be greater than 0 for log spacing".into());
+            }
+        }
+        if self.from.is_finite() && self.from == self.to {
+            bad("to", self.to, "must differ from `from`".into());
+        }
+        if !(2..=MAX_POINTS).contains(&self.points) {
+            bad(
+                "points",
+                self.points as f64,
+                format!("must be between 2 and {MAX_POINTS}"),
+            );
+        }
+        if fields.is_empty() {
+            Ok(())
+        } else {
+            Err(AnalysisError::Invalid { fields })
+        }
+    }
+
+    fn value(&self, t: f64) -> f64 {
+        match self.spacing {
+            Spacing::Linear => self.from + (self.to - self.from) * t,
+            Spacing::Log => self.from * (self.to / self.from).powf(t),
+        }
+    }
+}
+
+/// A branch of the locus: one pole's path, aligned with `Locus::values`.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Branch {
+    pub re: Vec<f64>,
+    pub im: Vec<f64>,
+}
+impl_finite!(Branch { re, im });
+
+/// Where a branch crosses the imaginary axis.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct AxisCrossing {
+    /// The swept parameter's value at the crossing.
+    pub value: f64,
+    pub w_rad_s: f64,
+    pub frequency_hz: f64,
+    /// True when the pole moves into the right half-plane as the parameter increases.
+    pub into_rhp: bool,
+}
+impl_finite!(AxisCrossing {
+    value,
+    w_rad_s,
+    frequency_hz
+});
+
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Locus {
+    pub param: ParamName,
+    pub spacing: Spacing,
+    /// Parameter values of the samples: the requested grid plus refinements, in sweep order.
+    pub values: Vec<f64>,
+    pub branches: Vec<Branch>,
+    /// Each crossing once (the upper member of a conjugate pair), in sweep order.
+    pub crossings: Vec<AxisCrossing>,
+}
+impl_finite!(Locus {
+    values,
+    branches,
+    crossings
+});
+
+type Sample = (f64, [C64; 4]);
+
+/// The root locus of `p` as `req.param` sweeps `req.from..req.to`.
+pub fn locus(p: &Params, req: &LocusRequest) -> Result<Locus, AnalysisError> {
+    req.check(p)?;
+    let poles_at = |v: f64| -> Result<[C64; 4], AnalysisError> {
+        closed_loop(&linear(&p.with(req.param, v)?)?)
+    };
+    let n = req.points;
+    let budget = tolerance::LOCUS_REFINE_BUDGET * n;
+    let mut samples: Vec<Sample> = Vec::with_capacity(n + budget / 4);
+    let first = poles_at(req.from)?;
+    samples.push((req.from, first));
+    let mut extra = 0usize;
+    for i in 1..n {
+        let t1 = i as f64 / (n - 1) as f64;
+        let v1 = if i == n - 1 { req.to } else { req.value(t1) };
+        let raw = poles_at(v1)?;
+        let t0 = (i - 1) as f64 / (n - 1) as f64;
+        extend(&mut samples, req, (t0, t1), v1, raw, 0, &mut extra, budget, &poles_at)?;
+    }
+
+    let values: Vec<f64> = samples.iter().map(|s| s.0).collect();
+    let branches = (0..4)
+        .map(|k| Branch {
+            re: samples.iter().map(|s| s.1[k].re).collect(),
+            im: samples.iter().map(|s| s.1[k].im).collect(),
+        })
+        .collect();
+    let crossings = crossings(&samples, &poles_at);
+    Ok(Locus {
+        param: req.param,
+        spacing: req.spacing,
+        values,
+        branches,
+        crossings,
+    })
+}
+
+/// Appends the sample at `v1` (poles `raw`, in any order) after the last one, bisecting the step
+/// while some pole would jump too far.
+#[allow(clippy::too_many_arguments)]
+fn extend(
+    samples: &mut Vec<Sample>,
+    req: &LocusRequest,
+    (t0, t1): (f64, f64),
+    v1: f64,
+    raw: [C64; 4],
+    depth: u32,
+    extra: &mut usize,
+    budget: usize,
+    poles_at: &dyn Fn(f64) -> Result<[C64; 4], AnalysisError>,
+) -> Result<(), AnalysisError> {
+    let prev = samples.last().expect("the first sample is pushed before").1;
+    let next = assign(&prev, &raw);
+    let scale = prev.iter().chain(next.iter()).fold(0.0_f64, |m, z| m.max(z.norm()));
+    let jump = prev
+        .iter()
+        .zip(next.iter())
+        .map(|(a, b)| (a - b).norm())
+        .fold(0.0, f64::max);
+    if jump > tolerance::LOCUS_MAX_STEP_REL * scale && depth < 12 && *extra < budget {
+        *extra += 1;
+        let tm = 0.5 * (t0 + t1);
+        let vm = req.value(tm);
+        let mid = poles_at(vm)?;
+        extend(samples, req, (t0, tm), vm, mid, depth + 1, extra, budget, poles_at)?;
+        extend(samples, req, (tm, t1), v1, raw, depth + 1, extra, budget, poles_at)?;
+    } else {
+        samples.push((v1, next));
+    }
+    Ok(())
+}
+
+/// `next` reordered so that `next[k]` continues branch `k` of `prev`: the permutation of least total
+/// squared displacement (all 24 pairings of four poles are compared: exact, and cheap).
+pub fn assign(prev: &[C64; 4], next: &[C64; 4]) -> [C64; 4] {
+    let mut cost = [[0.0; 4]; 4];
+    for (i, row) in cost.iter_mut().enumerate() {
+        for (j, c) in row.iter_mut().enumerate() {
+            *c = (prev[i] - next[j]).norm_sqr();
+        }
+    }
+    let mut best = (f64::INFINITY, [0, 1, 2, 3]);
+    let mut perm = [0usize, 1, 2, 3];
+    permutations(&mut perm, 0, &mut |p| {
+        let c: f64 = (0..4).map(|i| cost[i][p[i]]).sum();
+        if c < best.0 {
+            best = (c, *p);
+        }
+    });
+    let p = best.1;
+    [next[p[0]], next[p[1]], next[p[2]], next[p[3]]]
+}
+
+fn permutations(p: &mut [usize; 4], k: usize, visit: &mut dyn FnMut(&[usize; 4])) {
+    if k == p.len() {
+        visit(p);
+        return;
+    }
+    for i in k..p.len() {
+        p.swap(k, i);
+        permutations(p, k + 1, visit);
+        p.swap(k, i);
+    }
+}
+
+/// Sign changes of each branch's real part, refined by Brent's method on the real part of the pole
+/// nearest the branch.
+fn crossings(
+    samples: &[Sample],
+    poles_at: &dyn Fn(f64) -> Result<[C64; 4], AnalysisError>,
+) -> Vec<AxisCrossing> {
+    let mut out = Vec::new();
+    for k in 0..4 {
+        for w in samples.windows(2) {
+            let (v0, z0) = (w[0].0, w[0].1[k]);
+            let (v1, z1) = (w[1].0, w[1].1[k]);
+            if (z0.re > 0.0) == (z1.re > 0.0) {
+                continue;
+            }
+            // Report a conjugate pair once, by its upper member.
+            if z0.im < 0.0 && z1.im < 0.0 {
+                continue;
+            }
+            let near = |v: f64| -> Option<C64> {
+                let t = if v1 != v0 { (v - v0) / (v1 - v0) } else { 0.0 };
+                let guess = z0 + (z1 - z0) * t;
+                let poles = poles_at(v).ok()?;
+                poles
+                    .into_iter()
+                    .min_by(|a, b| (a - guess).norm().total_cmp(&(b - guess).norm()))
+            };
+            let f = |v: f64| near(v).map_or(f64::NAN, |z| z.re);
+            let mut conv = RelConvergence::new(v0.abs().max(v1.abs()));
+            let Ok(v) = find_root_brent(v0, v1, f, &mut conv) else {
+                continue;
+            };
+            let Some(z) = near(v) else { continue };
+            let w_rad_s = z.im.abs();
+            out.push(AxisCrossing {
+                value: v,
+                w_rad_s,
+                frequency_hz: w_rad_s / (2.0 * PI),
+                into_rhp: (z1.re > 0.0) == (v1 > v0),
+            });
+        }
+    }
+    out.sort_by(|a, b| a.value.total_cmp(&b.value));
+    if samples.first().map(|s| s.0) > samples.last().map(|s| s.0) {
+        out.reverse();
+    }
+    out
+}
+
+/// Brent's method stops when the bracket is below `tolerance::ROOT_REL` of the range's scale, or
+/// the function is exactly zero.
+pub struct RelConvergence {
+    abs: f64,
+}
+
+impl RelConvergence {
+    pub fn new(scale: f64) -> Self {
+        RelConvergence {
+            abs: (tolerance::ROOT_REL * scale).max(f64::MIN_POSITIVE),
+        }
+    }
+}
+
+impl roots::Convergency<f64> for RelConvergence {
+    fn is_root_found(&mut self, y: f64) -> bool {
+        y == 0.0
+    }
+    fn is_converged(&mut self, x1: f64, x2: f64) -> bool {
+        (x1 - x2).abs() <= self.abs
+    }
+    fn is_iteration_limit_reached(&mut self, iter: usize) -> bool {
+        iter >= tolerance::ROOT_MAX_ITER
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::presets;
+
+    #[test]
+    fn assignment_is_optimal_where_greedy_would_swap() {
+        // Greedy from prev[0] grabs next[1] (distance 0.9) and leaves prev[1] a long jump.
+        let prev = [
+            C64::new(0.0, 0.0),
+            C64::new(1.0, 0.0),
+            C64::new(10.0, 0.0),
+            C64::new(20.0, 0.0),
+        ];
+        let next = [
+            C64::new(1.9, 0.0),
+            C64::new(0.9, 0.0),
+            C64::new(10.0, 0.0),
+            C64::new(20.0, 0.0),
+        ];
+        let got = assign(&prev, &next);
+        // Total squared cost: 0→0.9, 1→1.9 = 0.81 + 0.81 beats 0→1.9, 1→0.9 = 3.61 + 0.01.
+        assert_eq!(got[0], C64::new(0.9, 0.0));
+        assert_eq!(got[1], C64::new(1.9, 0.0));
+    }
+
+    #[test]
+    fn t_h_locus_crosses_into_the_rhp_at_the_onset_temperature() {
+        let p = presets::b10b().params;
+        let l = locus(&p, &LocusRequest::new(ParamName::TH, 290.0, 1500.0, 400)).unwrap();
+        assert_eq!(l.crossings.len(), 1);
+        let c = l.crossings[0];
+        assert!((c.value - 360.0).abs() < 0.01, "{c:?}");
+        assert!(c.into_rhp);
+    }
+
+    #[test]
+    fn bad_requests_name_every_field() {
+        let p = presets::b10b().params;
+        let mut r = LocusRequest::new(ParamName::MD, -1.0, f64::NAN, 1);
+        r.spacing = Spacing::Log;
+        let AnalysisError::Invalid { fields } = locus(&p, &r).unwrap_err() else {
+            panic!()
+        };
+        let names: Vec<&str> = fields.iter().map(|f| f.field.as_str()).collect();
+        assert_eq!(names, ["locus.from", "locus.to", "locus.points"]);
+    }
+}

@@ -1,0 +1,102 @@
+//! Closed-loop poles of eqs. (5), (6), (12) and what each says: running (right half-plane) or
+//! decaying, its frequency, damping ratio and natural frequency.
+
+use serde::Serialize;
+use std::f64::consts::PI;
+
+use super::error::AnalysisError;
+use super::tolerance;
+use crate::impl_finite;
+use crate::model::{C64, Linear, Params};
+
+/// One closed-loop pole.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Pole {
+    pub re: f64,
+    pub im: f64,
+    /// ζ = −Re/|s|: negative for a growing (running) mode.
+    pub damping_ratio: f64,
+    /// |s|, rad/s.
+    pub natural_frequency_rad_s: f64,
+    /// |Im s| / 2π, Hz.
+    pub frequency_hz: f64,
+}
+impl_finite!(Pole {
+    re,
+    im,
+    damping_ratio,
+    natural_frequency_rad_s,
+    frequency_hz
+});
+
+impl Pole {
+    pub fn new(z: C64) -> Self {
+        let wn = z.norm();
+        Pole {
+            re: z.re,
+            im: z.im,
+            damping_ratio: if wn > 0.0 { -z.re / wn } else { 1.0 },
+            natural_frequency_rad_s: wn,
+            frequency_hz: z.im.abs() / (2.0 * PI),
+        }
+    }
+}
+
+/// A model whose coefficients are finite and of a size double precision resolves.
+pub fn linear(p: &Params) -> Result<Linear, AnalysisError> {
+    let lin = Linear::new(p);
+    let worst = lin.state.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+    if !worst.is_finite() || worst > tolerance::ILL_CONDITIONED {
+        return Err(AnalysisError::ill(format!(
+            "a state-matrix entry reaches {worst:e}; rescale the parameters"
+        )));
+    }
+    let tiny = lin
+        .state
+        .iter()
+        .filter(|v| **v != 0.0)
+        .fold(f64::INFINITY, |m, v| m.min(v.abs()));
+    if tiny < 1.0 / tolerance::ILL_CONDITIONED {
+        return Err(AnalysisError::ill(format!(
+            "a state-matrix entry is as small as {tiny:e}; rescale the parameters"
+        )));
+    }
+    Ok(lin)
+}
+
+/// The closed-loop poles sorted dominant first (largest real part; positive imaginary part first
+/// within a conjugate pair).
+pub fn closed_loop(lin: &Linear) -> Result<[C64; 4], AnalysisError> {
+    let mut poles = lin
+        .poles()
+        .ok_or_else(|| AnalysisError::ill("the eigenvalue iteration did not converge"))?;
+    poles.sort_by(|a, b| b.re.total_cmp(&a.re).then(b.im.total_cmp(&a.im)));
+    Ok(poles)
+}
+
+/// Poles in the right half-plane (beyond the axis tolerance).
+pub fn rhp_count(poles: &[C64]) -> usize {
+    poles
+        .iter()
+        .filter(|z| z.re > tolerance::AXIS_REL * z.norm())
+        .count()
+}
+
+/// Whether some pole sits on the imaginary axis to within the axis tolerance.
+pub fn marginal(poles: &[C64]) -> bool {
+    poles
+        .iter()
+        .any(|z| z.re.abs() <= tolerance::AXIS_REL * z.norm())
+}
+
+/// The largest real part of the poles: positive while the engine runs.
+pub fn spectral_abscissa(p: &Params) -> Result<f64, AnalysisError> {
+    Ok(closed_loop(&linear(p)?)?[0].re)
+}
+
+/// The dominant pole: the largest real part, the upper one of a conjugate pair.
+pub fn dominant(poles: &[C64; 4]) -> C64 {
+    let top = poles[0];
+    // Sorted by real part then imaginary part, so a pair's upper member comes first.
+    C64::new(top.re, top.im.abs())
+}

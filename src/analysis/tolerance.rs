@@ -1,0 +1,61 @@
+//! Every numerical tolerance and resolution of the model and the analysis, named, in one place.
+//!
+//! Tests assert against these same constants, so tightening one tightens its check.
+
+/// Relative tolerance to which root finders refine a parameter value or a frequency
+/// (imaginary-axis crossings, critical values, margins' crossover frequencies).
+pub const ROOT_REL: f64 = 1e-12;
+
+/// What a reported crossover must satisfy: `| |L(jw)| - 1 |` or `|Im L(jw)| / |L(jw)|` below this.
+pub const CROSSOVER_RESIDUAL: f64 = 1e-9;
+
+/// A reported imaginary-axis crossing of the root locus is located to this relative accuracy
+/// in the swept parameter.
+pub const CROSSING_PARAM_REL: f64 = 1e-9;
+
+/// Iteration cap for any bracketing root finder (Brent halves at worst: 200 steps is far past f64).
+pub const ROOT_MAX_ITER: usize = 200;
+
+/// Iteration cap for the QR iteration behind every eigenvalue computation.
+pub const EIGEN_MAX_ITER: usize = 10_000;
+
+/// A polynomial root whose imaginary part is below this fraction of its magnitude is taken as real
+/// (used when the real roots of the crossover polynomials are read off their companion matrix).
+pub const REAL_ROOT_IMAG_REL: f64 = 1e-6;
+
+/// A pole is on the imaginary axis (neither running nor decaying) when |Re| is below this fraction
+/// of its magnitude; such a configuration is flagged as marginal.
+pub const AXIS_REL: f64 = 1e-10;
+
+/// Largest phase step of 1 + L(jw) between two Nyquist samples before the interval is bisected.
+pub const NYQUIST_MAX_STEP_RAD: f64 = 0.25;
+
+/// Bisection depth limit for the Nyquist sampling; reaching it flags the count as unreliable.
+pub const NYQUIST_MAX_DEPTH: u32 = 40;
+
+/// The winding number must lie this close to an integer to be trusted.
+pub const WINDING_INTEGER_TOL: f64 = 1e-3;
+
+/// Root locus refinement: a step is bisected while some pole moves by more than this fraction of
+/// the larger of its own magnitude and the spread of the poles.
+pub const LOCUS_MAX_STEP_REL: f64 = 0.04;
+
+/// Root locus refinement: at most this many extra points per requested point.
+pub const LOCUS_REFINE_BUDGET: usize = 3;
+
+/// Number of samples of a parameter range when bracketing a critical value.
+pub const CRITICAL_GRID: usize = 96;
+
+/// Frequency grid of the Bode plot spans from this fraction of the smallest pole/zero magnitude
+/// to this multiple of the largest.
+pub const BODE_DECADES_MARGIN: f64 = 1.0;
+
+/// Default number of Bode samples.
+pub const BODE_POINTS: usize = 1000;
+
+/// Default number of Nyquist samples on the positive-frequency branch (before refinement).
+pub const NYQUIST_POINTS: usize = 400;
+
+/// Any magnitude of a state-matrix entry or polynomial coefficient beyond this, after scaling,
+/// makes the input numerically ill-conditioned.
+pub const ILL_CONDITIONED: f64 = 1e150;

@@ -1,0 +1,5 @@
+//! stirling-lab: the linear free-piston Stirling engine of Riofrio et al. (ACC 2008) and its
+//! control analysis. No web, no I/O: the binary and the server sit on top of this.
+
+pub mod analysis;
+pub mod model;

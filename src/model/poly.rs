@@ -1,0 +1,325 @@
+//! Real polynomials and rational functions in s: the algebra behind eqs. (14)-(17).
+//!
+//! Coefficients are stored in ascending powers: `coef[k]` multiplies `s^k`.
+
+use nalgebra::{Complex, DMatrix};
+use std::ops::{Add, Mul, Sub};
+
+use crate::analysis::tolerance;
+
+pub type C64 = Complex<f64>;
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct Poly {
+    coef: Vec<f64>,
+}
+
+impl Poly {
+    /// A polynomial from ascending coefficients; trailing zeros are dropped.
+    pub fn new(coef: impl Into<Vec<f64>>) -> Self {
+        let mut coef = coef.into();
+        while coef.len() > 1 && coef.last() == Some(&0.0) {
+            coef.pop();
+        }
+        if coef.is_empty() {
+            coef.push(0.0);
+        }
+        Poly { coef }
+    }
+
+    pub fn constant(c: f64) -> Self {
+        Poly::new(vec![c])
+    }
+
+    /// `c2 s^2 + c1 s + c0`
+    pub fn quadratic(c2: f64, c1: f64, c0: f64) -> Self {
+        Poly::new(vec![c0, c1, c2])
+    }
+
+    /// Ascending coefficients.
+    pub fn coef(&self) -> &[f64] {
+        &self.coef
+    }
+
+    pub fn degree(&self) -> usize {
+        self.coef.len() - 1
+    }
+
+    pub fn is_zero(&self) -> bool {
+        self.coef.iter().all(|&c| c == 0.0)
+    }
+
+    pub fn leading(&self) -> f64 {
+        *self.coef.last().expect("never empty")
+    }
+
+    pub fn scale(&self, k: f64) -> Self {
+        Poly::new(self.coef.iter().map(|c| c * k).collect::<Vec<_>>())
+    }
+
+    /// p(s) evaluated at a complex point (Horner).
+    pub fn eval(&self, s: C64) -> C64 {
+        self.coef
+            .iter()
+            .rev()
+            .fold(C64::new(0.0, 0.0), |acc, &c| acc * s + c)
+    }
+
+    /// p(jw) split into real and imaginary parts without complex arithmetic.
+    pub fn eval_jw(&self, w: f64) -> C64 {
+        // (jw)^k cycles through 1, j, -1, -j.
+        let (mut re, mut im, mut wk) = (0.0, 0.0, 1.0);
+        for (k, &c) in self.coef.iter().enumerate() {
+            let t = c * wk;
+            match k % 4 {
+                0 => re += t,
+                1 => im += t,
+                2 => re -= t,
+                _ => im -= t,
+            }
+            wk *= w;
+        }
+        C64::new(re, im)
+    }
+
+    pub fn eval_real(&self, x: f64) -> f64 {
+        self.coef.iter().rev().fold(0.0, |acc, &c| acc * x + c)
+    }
+
+    pub fn derivative(&self) -> Self {
+        if self.coef.len() == 1 {
+            return Poly::constant(0.0);
+        }
+        Poly::new(
+            self.coef
+                .iter()
+                .enumerate()
+                .skip(1)
+                .map(|(k, &c)| c * k as f64)
+                .collect::<Vec<_>>(),
+        )
+    }
+
+    /// p(w s): the same polynomial in a rescaled variable.
+    pub fn rescaled(&self, w: f64) -> Self {
+        let mut wk = 1.0;
+        let coef: Vec<f64> = self
+            .coef
+            .iter()
+            .map(|&c| {
+                let v = c * wk;
+                wk *= w;
+                v
+            })
+            .collect();
+        Poly::new(coef)
+    }
+
+    /// The real polynomials q_r, q_i with p(jw) = q_r(w) + j q_i(w).
+    pub fn split_jw(&self) -> (Poly, Poly) {
+        let mut re = vec![0.0; self.coef.len()];
+        let mut im = vec![0.0; self.coef.len()];
+        for (k, &c) in self.coef.iter().enumerate() {
+            match k % 4 {
+                0 => re[k] = c,
+                1 => im[k] = c,
+                2 => re[k] = -c,
+                _ => im[k] = -c,
+            }
+        }
+        (Poly::new(re), Poly::new(im))
+    }
+
+    /// A scale w0 with |roots| ~ w0: the geometric mean of the root magnitudes,
+    /// |c0 / cn|^(1/n), ignoring roots at zero.
+    pub fn root_scale(&self) -> f64 {
+        let lo = self.coef.iter().position(|&c| c != 0.0).unwrap_or(0);
+        let n = self.degree().saturating_sub(lo);
+        if n == 0 {
+            return 1.0;
+        }
+        let w = (self.coef[lo] / self.leading()).abs().powf(1.0 / n as f64);
+        if w.is_finite() && w > 0.0 { w } else { 1.0 }
+    }
+
+    /// All complex roots, from the eigenvalues of the companion matrix of the polynomial in a
+    /// rescaled variable (so that its coefficients are of comparable size), then polished by Newton
+    /// steps on the original polynomial. `None` if the QR iteration does not converge or the input is
+    /// not finite.
+    pub fn roots(&self) -> Option<Vec<C64>> {
+        if self.coef.iter().any(|c| !c.is_finite()) {
+            return None;
+        }
+        let n = self.degree();
+        if n == 0 {
+            return Some(Vec::new());
+        }
+        // Roots at the origin are exact: strip them.
+        let zeros = self.coef.iter().position(|&c| c != 0.0)?;
+        let mut out = vec![C64::new(0.0, 0.0); zeros];
+        let reduced = Poly::new(self.coef[zeros..].to_vec());
+        let m = reduced.degree();
+        if m == 0 {
+            return Some(out);
+        }
+        let w0 = reduced.root_scale();
+        let scaled = reduced.rescaled(w0);
+        let lead = scaled.leading();
+        let comp = DMatrix::from_fn(m, m, |i, j| {
+            if i == 0 {
+                -scaled.coef[m - 1 - j] / lead
+            } else if i == j + 1 {
+                1.0
+            } else {
+                0.0
+            }
+        });
+        let eig = nalgebra::linalg::Schur::try_new(comp, f64::EPSILON, tolerance::EIGEN_MAX_ITER)?
+            .complex_eigenvalues();
+        let d = reduced.derivative();
+        for z in eig.iter() {
+            let mut r = *z * w0;
+            // Two Newton steps polish the root on the unscaled polynomial; keep a step only if it
+            // reduces the residual (a multiple root would otherwise wander).
+            for _ in 0..2 {
+                let p = reduced.eval(r);
+                let dp = d.eval(r);
+                if dp.norm() == 0.0 {
+                    break;
+                }
+                let cand = r - p / dp;
+                if cand.re.is_finite()
+                    && cand.im.is_finite()
+                    && reduced.eval(cand).norm() < p.norm()
+                {
+                    r = cand;
+                } else {
+                    break;
+                }
+            }
+            out.push(r);
+        }
+        if out.iter().any(|r| !r.re.is_finite() || !r.im.is_finite()) {
+            return None;
+        }
+        Some(out)
+    }
+
+    /// Number of roots with positive real part (beyond the axis tolerance).
+    pub fn rhp_roots(&self) -> Option<usize> {
+        Some(
+            self.roots()?
+                .iter()
+                .filter(|r| r.re > tolerance::AXIS_REL * r.norm())
+                .count(),
+        )
+    }
+}
+
+impl Add for &Poly {
+    type Output = Poly;
+    fn add(self, o: &Poly) -> Poly {
+        let n = self.coef.len().max(o.coef.len());
+        Poly::new(
+            (0..n)
+                .map(|k| self.coef.get(k).unwrap_or(&0.0) + o.coef.get(k).unwrap_or(&0.0))
+                .collect::<Vec<_>>(),
+        )
+    }
+}
+
+impl Sub for &Poly {
+    type Output = Poly;
+    fn sub(self, o: &Poly) -> Poly {
+        self + &o.scale(-1.0)
+    }
+}
+
+impl Mul for &Poly {
+    type Output = Poly;
+    fn mul(self, o: &Poly) -> Poly {
+        let mut c = vec![0.0; self.coef.len() + o.coef.len() - 1];
+        for (i, a) in self.coef.iter().enumerate() {
+            for (j, b) in o.coef.iter().enumerate() {
+                c[i + j] += a * b;
+            }
+        }
+        Poly::new(c)
+    }
+}
+
+/// A ratio of polynomials N(s)/D(s).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Rational {
+    pub num: Poly,
+    pub den: Poly,
+}
+
+impl Rational {
+    pub fn new(num: Poly, den: Poly) -> Self {
+        Rational { num, den }
+    }
+
+    pub fn eval(&self, s: C64) -> C64 {
+        self.num.eval(s) / self.den.eval(s)
+    }
+
+    pub fn eval_jw(&self, w: f64) -> C64 {
+        self.num.eval_jw(w) / self.den.eval_jw(w)
+    }
+}
+
+impl Mul for &Rational {
+    type Output = Rational;
+    fn mul(self, o: &Rational) -> Rational {
+        Rational::new(&self.num * &o.num, &self.den * &o.den)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn close(a: C64, b: C64) -> bool {
+        (a - b).norm() <= 1e-9 * (1.0 + b.norm())
+    }
+
+    #[test]
+    fn roots_of_a_product_are_the_factors_roots() {
+        // (s + 1)(s^2 + 2 s + 5)(s - 3) s
+        let p = &(&Poly::new(vec![1.0, 1.0]) * &Poly::quadratic(1.0, 2.0, 5.0))
+            * &(&Poly::new(vec![-3.0, 1.0]) * &Poly::new(vec![0.0, 1.0]));
+        let r = p.roots().unwrap();
+        for want in [
+            C64::new(0.0, 0.0),
+            C64::new(-1.0, 0.0),
+            C64::new(-1.0, 2.0),
+            C64::new(-1.0, -2.0),
+            C64::new(3.0, 0.0),
+        ] {
+            assert!(r.iter().any(|&z| close(z, want)), "{want} not in {r:?}");
+        }
+        assert_eq!(p.rhp_roots(), Some(1));
+    }
+
+    #[test]
+    fn eval_jw_agrees_with_complex_horner_and_split() {
+        let p = Poly::new(vec![2.0, -1.0, 0.5, 3.0, -0.25, 1.5]);
+        let (re, im) = p.split_jw();
+        for w in [0.0, 0.3, 1.0, 7.5] {
+            let a = p.eval(C64::new(0.0, w));
+            assert!(close(p.eval_jw(w), a));
+            assert!(close(C64::new(re.eval_real(w), im.eval_real(w)), a));
+        }
+    }
+
+    #[test]
+    fn badly_scaled_roots_are_found_accurately() {
+        // (s + 1e-3)(s + 1e4): coefficients span seven decades.
+        let p = Poly::new(vec![10.0, 1e4 + 1e-3, 1.0]);
+        let mut r: Vec<f64> = p.roots().unwrap().iter().map(|z| z.re).collect();
+        r.sort_by(|a, b| a.partial_cmp(b).unwrap());
+        assert!((r[0] + 1e4).abs() < 1e-8 * 1e4);
+        assert!((r[1] + 1e-3).abs() < 1e-9 * 1e-3 * 1e3);
+    }
+}
