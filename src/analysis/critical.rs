@@ -8,7 +8,7 @@ use serde::Serialize;
 
 use super::error::AnalysisError;
 use super::locus::RelConvergence;
-use super::poles::spectral_abscissa;
+use super::poles::Tracker;
 use super::tolerance;
 use crate::impl_finite;
 use crate::model::{ParamName, Params};
@@ -97,8 +97,28 @@ pub fn critical_value(
 ) -> Result<CriticalValue, AnalysisError> {
     let (lo, hi) = range.unwrap_or_else(|| default_range(p, name));
     let current = p.get(name);
-    let sigma = |v: f64| -> Result<f64, AnalysisError> { spectral_abscissa(&p.with(name, v)?) };
-    let g = grid(lo, hi, current);
+    let mut tracker = Tracker::new(p, name);
+    // The spectral abscissa, snapped to exactly 0 when the leading pole is on the axis to within
+    // rounding (a lossless engine), so that marginal points neither run nor stall.
+    let mut sigma = |v: f64| -> Result<f64, AnalysisError> {
+        let z = tracker.poles(v)?;
+        let lead = z.iter().fold(z[0], |m, z| if z.re > m.re { *z } else { m });
+        Ok(if lead.re.abs() <= tolerance::AXIS_REL * lead.norm() {
+            0.0
+        } else {
+            lead.re
+        })
+    };
+    // Only values that make a valid engine (a above a_r, a_r below a) are searched.
+    let mut g = grid(lo, hi, current);
+    g.retain(|&v| p.with(name, v).is_ok());
+    if g.len() < 2 {
+        return Err(AnalysisError::field(
+            "range",
+            lo,
+            format!("no valid value of {name} between {lo:e} and {hi:e}"),
+        ));
+    }
     let s: Vec<f64> = g.iter().map(|&v| sigma(v)).collect::<Result<_, _>>()?;
     let mut best: Option<(usize, f64)> = None;
     for i in 0..g.len() - 1 {
@@ -127,10 +147,28 @@ pub fn critical_value(
             ..Default::default()
         });
     };
-    let f = |v: f64| sigma(v).unwrap_or(f64::NAN);
-    let mut conv = RelConvergence::new(g[i + 1]);
-    let value = find_root_brent(g[i], g[i + 1], f, &mut conv)
-        .map_err(|e| AnalysisError::ill(format!("the search for critical {name} failed: {e:?}")))?;
+    let (mut a, mut b) = (g[i], g[i + 1]);
+    let mut f = |v: f64| sigma(v).unwrap_or(f64::NAN);
+    let mut conv = RelConvergence::new(b);
+    let value = match find_root_brent(a, b, &mut f, &mut conv) {
+        Ok(v) => v,
+        // Brent needs a strict sign change; where an end is marginal, bisect on running/stalled.
+        Err(_) => {
+            let running_at_a = s[i] > 0.0;
+            for _ in 0..tolerance::ROOT_MAX_ITER {
+                let m = 0.5 * (a + b);
+                if (f(m) > 0.0) == running_at_a {
+                    a = m;
+                } else {
+                    b = m;
+                }
+                if (b - a).abs() <= tolerance::ROOT_REL * b.abs() {
+                    break;
+                }
+            }
+            0.5 * (a + b)
+        }
+    };
     Ok(CriticalValue {
         param: name,
         value: Some(value),

@@ -46,7 +46,9 @@ impl LoopRoots {
             .chain(self.poles.iter())
             .map(|z| z.norm())
             .filter(|m| *m > 0.0);
-        let (lo, hi) = mags.fold((f64::INFINITY, 0.0_f64), |(lo, hi), m| (lo.min(m), hi.max(m)));
+        let (lo, hi) = mags.fold((f64::INFINITY, 0.0_f64), |(lo, hi), m| {
+            (lo.min(m), hi.max(m))
+        });
         if !lo.is_finite() || hi <= 0.0 {
             return (1e-2, 1e2);
         }
@@ -166,7 +168,6 @@ impl_finite!(Nyquist {
 /// bisected until the angle moves by less than `tolerance::NYQUIST_MAX_STEP_RAD`, so no turn is
 /// missed between samples. The half from −∞ to 0 is the mirror image and winds the same.
 pub fn nyquist(
-
     lin: &Linear,
     roots: &LoopRoots,
     closed_loop_poles: &[C64],
@@ -193,16 +194,20 @@ pub fn nyquist(
     }
     let mut curve_w = Vec::with_capacity(grid.len() * 2);
     let mut winding = 0.0;
-    let mut deepest = 0;
+    let mut lost = false;
+    let mut budget = tolerance::NYQUIST_MAX_BISECTIONS;
     for pair in grid.windows(2) {
         let (a, b) = (pair[0], pair[1]);
-        winding += angle_walk(&one_plus, a, b, 0, &mut deepest);
+        match angle_walk(&one_plus, a, b, &mut budget) {
+            Some(step) => winding += step,
+            None => lost = true,
+        }
         curve_w.push(a);
     }
     curve_w.push(*grid.last().expect("grid is never empty"));
     // From the last sample to w = ∞, where 1 + L = 1.
     winding += (C64::new(1.0, 0.0) / one_plus(top)).arg();
-    if deepest >= tolerance::NYQUIST_MAX_DEPTH && note.is_none() {
+    if lost && note.is_none() {
         note = Some("the curve passes through −1 (a closed-loop pole on the imaginary axis): the engine is exactly marginal and the count is not defined".to_string());
     }
     let turns_ccw = winding / PI; // both halves together: 2·winding / 2π
@@ -251,16 +256,26 @@ pub fn nyquist(
 }
 
 /// The change of arg f(w) from a to b, bisecting while a step turns by more than the tolerance.
-fn angle_walk(f: &dyn Fn(f64) -> C64, a: f64, b: f64, depth: u32, deepest: &mut u32) -> f64 {
-    let (fa, fb) = (f(a), f(b));
-    let step = (fb / fa).arg();
-    let bad = !step.is_finite() || fa.norm() == 0.0 || fb.norm() == 0.0;
-    if (step.abs() <= tolerance::NYQUIST_MAX_STEP_RAD && !bad)
-        || depth >= tolerance::NYQUIST_MAX_DEPTH
-    {
-        *deepest = (*deepest).max(depth);
-        return if step.is_finite() { step } else { 0.0 };
+/// Returns `None` when the bisection would go past its depth or evaluation budget: the curve
+/// passes through (or too near) the origin of f there.
+fn angle_walk(f: &dyn Fn(f64) -> C64, a: f64, b: f64, budget: &mut usize) -> Option<f64> {
+    let mut total = 0.0;
+    let mut stack = vec![(a, f(a), b, f(b), 0u32)];
+    while let Some((a, fa, b, fb, depth)) = stack.pop() {
+        let step = (fb / fa).arg();
+        let degenerate = !step.is_finite() || fa.norm() == 0.0 || fb.norm() == 0.0;
+        if !degenerate && step.abs() <= tolerance::NYQUIST_MAX_STEP_RAD {
+            total += step;
+            continue;
+        }
+        if depth >= tolerance::NYQUIST_MAX_DEPTH || *budget == 0 {
+            return None;
+        }
+        *budget -= 1;
+        let m = 0.5 * (a + b);
+        let fm = f(m);
+        stack.push((m, fm, b, fb, depth + 1));
+        stack.push((a, fa, m, fm, depth + 1));
     }
-    let m = 0.5 * (a + b);
-    angle_walk(f, a, m, depth + 1, deepest) + angle_walk(f, m, b, depth + 1, deepest)
+    Some(total)
 }

@@ -10,7 +10,7 @@ use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 
 use super::error::AnalysisError;
-use super::poles::{closed_loop, linear};
+use super::poles::Tracker;
 use super::tolerance;
 use crate::impl_finite;
 use crate::model::{C64, ParamName, Params};
@@ -145,21 +145,29 @@ type Sample = (f64, [C64; 4]);
 /// The root locus of `p` as `req.param` sweeps `req.from..req.to`.
 pub fn locus(p: &Params, req: &LocusRequest) -> Result<Locus, AnalysisError> {
     req.check(p)?;
-    let poles_at = |v: f64| -> Result<[C64; 4], AnalysisError> {
-        closed_loop(&linear(&p.with(req.param, v)?)?)
-    };
+    let mut tracker = Tracker::new(p, req.param);
     let n = req.points;
     let budget = tolerance::LOCUS_REFINE_BUDGET * n;
     let mut samples: Vec<Sample> = Vec::with_capacity(n + budget / 4);
-    let first = poles_at(req.from)?;
+    let first = tracker.poles(req.from)?;
     samples.push((req.from, first));
     let mut extra = 0usize;
     for i in 1..n {
         let t1 = i as f64 / (n - 1) as f64;
         let v1 = if i == n - 1 { req.to } else { req.value(t1) };
-        let raw = poles_at(v1)?;
+        let raw = tracker.poles(v1)?;
         let t0 = (i - 1) as f64 / (n - 1) as f64;
-        extend(&mut samples, req, (t0, t1), v1, raw, 0, &mut extra, budget, &poles_at)?;
+        extend(
+            &mut samples,
+            req,
+            (t0, t1),
+            v1,
+            raw,
+            0,
+            &mut extra,
+            budget,
+            &mut tracker,
+        )?;
     }
 
     let values: Vec<f64> = samples.iter().map(|s| s.0).collect();
@@ -169,7 +177,7 @@ pub fn locus(p: &Params, req: &LocusRequest) -> Result<Locus, AnalysisError> {
             im: samples.iter().map(|s| s.1[k].im).collect(),
         })
         .collect();
-    let crossings = crossings(&samples, &poles_at);
+    let crossings = crossings(&samples, &mut tracker);
     Ok(Locus {
         param: req.param,
         spacing: req.spacing,
@@ -191,11 +199,14 @@ fn extend(
     depth: u32,
     extra: &mut usize,
     budget: usize,
-    poles_at: &dyn Fn(f64) -> Result<[C64; 4], AnalysisError>,
+    tracker: &mut Tracker,
 ) -> Result<(), AnalysisError> {
     let prev = samples.last().expect("the first sample is pushed before").1;
     let next = assign(&prev, &raw);
-    let scale = prev.iter().chain(next.iter()).fold(0.0_f64, |m, z| m.max(z.norm()));
+    let scale = prev
+        .iter()
+        .chain(next.iter())
+        .fold(0.0_f64, |m, z| m.max(z.norm()));
     let jump = prev
         .iter()
         .zip(next.iter())
@@ -205,9 +216,29 @@ fn extend(
         *extra += 1;
         let tm = 0.5 * (t0 + t1);
         let vm = req.value(tm);
-        let mid = poles_at(vm)?;
-        extend(samples, req, (t0, tm), vm, mid, depth + 1, extra, budget, poles_at)?;
-        extend(samples, req, (tm, t1), v1, raw, depth + 1, extra, budget, poles_at)?;
+        let mid = tracker.poles(vm)?;
+        extend(
+            samples,
+            req,
+            (t0, tm),
+            vm,
+            mid,
+            depth + 1,
+            extra,
+            budget,
+            tracker,
+        )?;
+        extend(
+            samples,
+            req,
+            (tm, t1),
+            v1,
+            raw,
+            depth + 1,
+            extra,
+            budget,
+            tracker,
+        )?;
     } else {
         samples.push((v1, next));
     }
@@ -249,10 +280,7 @@ fn permutations(p: &mut [usize; 4], k: usize, visit: &mut dyn FnMut(&[usize; 4])
 
 /// Sign changes of each branch's real part, refined by Brent's method on the real part of the pole
 /// nearest the branch.
-fn crossings(
-    samples: &[Sample],
-    poles_at: &dyn Fn(f64) -> Result<[C64; 4], AnalysisError>,
-) -> Vec<AxisCrossing> {
+fn crossings(samples: &[Sample], tracker: &mut Tracker) -> Vec<AxisCrossing> {
     let mut out = Vec::new();
     for k in 0..4 {
         for w in samples.windows(2) {
@@ -265,19 +293,18 @@ fn crossings(
             if z0.im < 0.0 && z1.im < 0.0 {
                 continue;
             }
-            let near = |v: f64| -> Option<C64> {
+            // The pole nearest the branch's straight-line interpolation at v.
+            let mut near = |v: f64| -> Option<C64> {
                 let t = if v1 != v0 { (v - v0) / (v1 - v0) } else { 0.0 };
                 let guess = z0 + (z1 - z0) * t;
-                let poles = poles_at(v).ok()?;
+                let poles = tracker.poles(v).ok()?;
                 poles
                     .into_iter()
                     .min_by(|a, b| (a - guess).norm().total_cmp(&(b - guess).norm()))
             };
-            let f = |v: f64| near(v).map_or(f64::NAN, |z| z.re);
             let mut conv = RelConvergence::new(v0.abs().max(v1.abs()));
-            let Ok(v) = find_root_brent(v0, v1, f, &mut conv) else {
-                continue;
-            };
+            let found = find_root_brent(v0, v1, |v| near(v).map_or(f64::NAN, |z| z.re), &mut conv);
+            let Ok(v) = found else { continue };
             let Some(z) = near(v) else { continue };
             let w_rad_s = z.im.abs();
             out.push(AxisCrossing {

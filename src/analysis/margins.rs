@@ -74,6 +74,8 @@ pub struct Margins {
     /// min over w of |1 + L(jw)|: the distance of the Nyquist curve from −1.
     pub vector_margin: f64,
     pub vector_margin_w_rad_s: f64,
+    /// What could not be determined, when something could not.
+    pub note: Option<String>,
 }
 impl_finite!(Margins {
     gain_margin_db,
@@ -83,7 +85,8 @@ impl_finite!(Margins {
     gain_crossovers,
     gain_intervals,
     vector_margin,
-    vector_margin_w_rad_s
+    vector_margin_w_rad_s,
+    note
 });
 
 pub fn margins(lin: &Linear, roots: &LoopRoots, running: bool) -> Result<Margins, AnalysisError> {
@@ -104,10 +107,20 @@ pub fn margins(lin: &Linear, roots: &LoopRoots, running: bool) -> Result<Margins
     };
     let mag_rel = |w: f64| lin.loop_at(w).norm() - 1.0;
 
+    // A root of the polynomials where D(jw) = 0 is an open-loop pole on the axis, not a crossover;
+    // a root that does not meet the residual after polishing is not reported either, and says so.
+    let mut dropped = 0;
+    let mut keep = |residual: f64| {
+        let ok = residual.abs() <= tolerance::CROSSOVER_RESIDUAL;
+        if !ok {
+            dropped += 1;
+        }
+        ok
+    };
     let mut pc_w: Vec<f64> = positive_roots_in_w2(&im_poly, 1)?
         .into_iter()
         .map(|v| polish(&im_rel, w0 * v.sqrt()))
-        .filter(|&w| lin.loop_at(w).re < 0.0)
+        .filter(|&w| lin.loop_at(w).re < 0.0 && keep(im_rel(w)))
         .collect();
     if l.eval_jw(0.0).re < 0.0 {
         pc_w.push(0.0);
@@ -115,7 +128,17 @@ pub fn margins(lin: &Linear, roots: &LoopRoots, running: bool) -> Result<Margins
     let mut gc_w: Vec<f64> = positive_roots_in_w2(&mag_poly, 0)?
         .into_iter()
         .map(|v| polish(&mag_rel, w0 * v.sqrt()))
+        .filter(|&w| keep(mag_rel(w)))
         .collect();
+    let note = if roots.pole_on_axis() {
+        Some("an open-loop pole lies on the imaginary axis (an undamped mass-spring): margins next to it are not defined".to_string())
+    } else if dropped > 0 {
+        Some(format!(
+            "{dropped} crossover(s) could not be located to the required accuracy and are not reported"
+        ))
+    } else {
+        None
+    };
     for v in [&mut pc_w, &mut gc_w] {
         v.sort_by(f64::total_cmp);
         v.dedup_by(|a, b| (*a - *b).abs() <= 1e-9 * b.abs().max(1e-300));
@@ -218,6 +241,7 @@ pub fn margins(lin: &Linear, roots: &LoopRoots, running: bool) -> Result<Margins
         gain_intervals: intervals,
         vector_margin,
         vector_margin_w_rad_s,
+        note,
     })
 }
 
@@ -259,9 +283,7 @@ pub fn wrap_deg(d: f64) -> f64 {
 
 fn headline_phase(gc: &[GainCrossover], running: bool) -> Option<f64> {
     let wanted = |pm: f64| if running { pm < 0.0 } else { pm > 0.0 };
-    let nearest = |it: &mut dyn Iterator<Item = f64>| {
-        it.min_by(|a, b| a.abs().total_cmp(&b.abs()))
-    };
+    let nearest = |it: &mut dyn Iterator<Item = f64>| it.min_by(|a, b| a.abs().total_cmp(&b.abs()));
     nearest(&mut gc.iter().map(|g| g.phase_margin_deg).filter(|&p| wanted(p)))
         .or_else(|| nearest(&mut gc.iter().map(|g| g.phase_margin_deg)))
 }

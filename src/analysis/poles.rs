@@ -7,7 +7,11 @@ use std::f64::consts::PI;
 use super::error::AnalysisError;
 use super::tolerance;
 use crate::impl_finite;
-use crate::model::{C64, Linear, Params};
+use nalgebra::Matrix4;
+
+use crate::model::linear::{characteristic, state_matrix};
+use crate::model::poly::aberth;
+use crate::model::{C64, Linear, ParamName, Params};
 
 /// One closed-loop pole.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -44,15 +48,18 @@ impl Pole {
 
 /// A model whose coefficients are finite and of a size double precision resolves.
 pub fn linear(p: &Params) -> Result<Linear, AnalysisError> {
-    let lin = Linear::new(p);
-    let worst = lin.state.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+    check_state(&state_matrix(p))?;
+    Ok(Linear::new(p))
+}
+
+fn check_state(state: &Matrix4<f64>) -> Result<(), AnalysisError> {
+    let worst = state.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
     if !worst.is_finite() || worst > tolerance::ILL_CONDITIONED {
         return Err(AnalysisError::ill(format!(
             "a state-matrix entry reaches {worst:e}; rescale the parameters"
         )));
     }
-    let tiny = lin
-        .state
+    let tiny = state
         .iter()
         .filter(|v| **v != 0.0)
         .fold(f64::INFINITY, |m, v| m.min(v.abs()));
@@ -61,7 +68,41 @@ pub fn linear(p: &Params) -> Result<Linear, AnalysisError> {
             "a state-matrix entry is as small as {tiny:e}; rescale the parameters"
         )));
     }
-    Ok(lin)
+    Ok(())
+}
+
+/// Closed-loop poles along a sweep of one parameter, each step started from the last step's
+/// poles (Aberth–Ehrlich on the characteristic polynomial, a few hundred nanoseconds), falling
+/// back to the state matrix's eigenvalues at the first step or when the iteration does not
+/// converge. The order of the poles returned is arbitrary.
+pub struct Tracker<'a> {
+    base: &'a Params,
+    name: ParamName,
+    last: Option<[C64; 4]>,
+}
+
+impl<'a> Tracker<'a> {
+    pub fn new(base: &'a Params, name: ParamName) -> Self {
+        Tracker {
+            base,
+            name,
+            last: None,
+        }
+    }
+
+    pub fn poles(&mut self, v: f64) -> Result<[C64; 4], AnalysisError> {
+        let p = self.base.with(self.name, v)?;
+        check_state(&state_matrix(&p))?;
+        if let Some(mut z) = self.last {
+            if aberth(&characteristic(&p), &mut z) {
+                self.last = Some(z);
+                return Ok(z);
+            }
+        }
+        let z = closed_loop(&Linear::new(&p))?;
+        self.last = Some(z);
+        Ok(z)
+    }
 }
 
 /// The closed-loop poles sorted dominant first (largest real part; positive imaginary part first

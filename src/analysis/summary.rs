@@ -82,7 +82,10 @@ pub fn summarize(p: &Params) -> Result<(Summary, Nyquist, Bode), AnalysisError> 
     summarize_with(p, tolerance::BODE_POINTS)
 }
 
-fn summarize_with(p: &Params, bode_points: usize) -> Result<(Summary, Nyquist, Bode), AnalysisError> {
+fn summarize_with(
+    p: &Params,
+    bode_points: usize,
+) -> Result<(Summary, Nyquist, Bode), AnalysisError> {
     let lin = linear(p)?;
     let poles = closed_loop(&lin)?;
     let rhp_poles = rhp_count(&poles);
@@ -147,7 +150,9 @@ pub fn redraw(
         .map(|r| locus(p, r))
         .collect::<Result<Vec<_>, _>>()?;
     if !loci.is_finite() {
-        return Err(AnalysisError::ill("the root locus produced a non-finite pole"));
+        return Err(AnalysisError::ill(
+            "the root locus produced a non-finite pole",
+        ));
     }
     Ok(Analysis {
         summary,

@@ -33,6 +33,9 @@ pub const NYQUIST_MAX_STEP_RAD: f64 = 0.25;
 /// Bisection depth limit for the Nyquist sampling; reaching it flags the count as unreliable.
 pub const NYQUIST_MAX_DEPTH: u32 = 40;
 
+/// Bisections allowed in all of one Nyquist count; running out flags the count as unreliable.
+pub const NYQUIST_MAX_BISECTIONS: usize = 20_000;
+
 /// The winding number must lie this close to an integer to be trusted.
 pub const WINDING_INTEGER_TOL: f64 = 1e-3;
 
@@ -59,3 +62,12 @@ pub const NYQUIST_POINTS: usize = 400;
 /// Any magnitude of a state-matrix entry or polynomial coefficient beyond this, after scaling,
 /// makes the input numerically ill-conditioned.
 pub const ILL_CONDITIONED: f64 = 1e150;
+
+/// Aberth–Ehrlich iteration stops when every correction is below this fraction of its root.
+pub const ABERTH_REL: f64 = 1e-13;
+
+/// Aberth–Ehrlich iteration cap; past it the roots are recomputed from the state matrix.
+pub const ABERTH_MAX_ITER: usize = 60;
+
+/// Aberth–Ehrlich iteration cap from a cold start (guesses on a circle).
+pub const ABERTH_COLD_MAX_ITER: usize = 500;

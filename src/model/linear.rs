@@ -6,7 +6,7 @@ use nalgebra::{Matrix4, linalg::Schur};
 use serde::Serialize;
 
 use super::params::Params;
-use super::poly::{C64, Poly, Rational};
+use super::poly::{C64, Poly, Rational, aberth_cold};
 use crate::analysis::tolerance;
 
 /// The linear model of one parameter set.
@@ -37,6 +37,67 @@ pub struct Linear {
     pub characteristic: Poly,
 }
 
+/// The linearized pressure of eqs. (12), (13).
+#[derive(Debug, Clone, Copy)]
+struct Pressure {
+    c1: f64,
+    c2: f64,
+    dp_dx: f64,
+    dp_dy: f64,
+}
+
+impl Pressure {
+    fn new(p: &Params) -> Self {
+        // Eq. (8) at equilibrium fixes the gas inventory: mR = P0 (V_h0/T_h + V_k0/T_k).
+        // Eq. (13) then gives C_i = mR / S² / T_i = P0 / (S T_i).
+        let s = p.v_h0 / p.t_h + p.v_k0 / p.t_k;
+        let c1 = p.p0 / (s * p.t_h);
+        let c2 = p.p0 / (s * p.t_k);
+        Pressure {
+            c1,
+            c2,
+            dp_dx: c1 * p.a - c2 * p.a + c2 * p.a_r, // eq. (12)
+            dp_dy: c2 * (p.a - p.a_r),
+        }
+    }
+}
+
+/// The state matrix for the state (x, ẋ, y, ẏ), eqs. (5), (6), (12).
+pub fn state_matrix(p: &Params) -> Matrix4<f64> {
+    let Pressure { dp_dx, dp_dy, .. } = Pressure::new(p);
+    let a_p = p.a - p.a_r;
+    let (m_d, m_p, b) = (p.m_d, p.m_p, p.b);
+    #[rustfmt::skip]
+    let state = Matrix4::new(
+        0.0, 1.0, 0.0, 0.0,
+        -(dp_dx * p.a_r + p.k_d) / m_d, -(b + p.b_d) / m_d, -dp_dy * p.a_r / m_d, b / m_d,
+        0.0, 0.0, 0.0, 1.0,
+        -dp_dx * a_p / m_p, b / m_p, -(dp_dy * a_p + p.k_p) / m_p, -(b + p.b_p) / m_p,
+    );
+    state
+}
+
+/// The closed-loop characteristic polynomial, ascending coefficients: the determinant of
+/// eqs. (14)-(16) with ΔP substituted,
+/// | D_d + A_r·dp_dx        −b s + A_r·dp_dy       |
+/// | −b s + (A−A_r)·dp_dx   D_p + (A−A_r)·dp_dy    |,
+/// expanded by hand: this is the hot path of every sweep.
+pub fn characteristic(p: &Params) -> [f64; 5] {
+    let pr = Pressure::new(p);
+    let a_p = p.a - p.a_r;
+    let (p2, p1, p0) = (p.m_d, p.b + p.b_d, p.k_d + p.a_r * pr.dp_dx);
+    let (q2, q1, q0) = (p.m_p, p.b + p.b_p, p.k_p + a_p * pr.dp_dy);
+    let (r1, r0) = (-p.b, p.a_r * pr.dp_dy);
+    let (t1, t0) = (-p.b, a_p * pr.dp_dx);
+    [
+        p0 * q0 - r0 * t0,
+        p1 * q0 + p0 * q1 - (r0 * t1 + r1 * t0),
+        p2 * q0 + p1 * q1 + p0 * q2 - r1 * t1,
+        p2 * q1 + p1 * q2,
+        p2 * q2,
+    ]
+}
+
 /// The constants of eqs. (12), (13), for the serialized model.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Coefficients {
@@ -48,33 +109,22 @@ pub struct Coefficients {
 
 impl Linear {
     pub fn new(p: &Params) -> Self {
-        // Eq. (8) at equilibrium fixes the gas inventory: mR = P0 (V_h0/T_h + V_k0/T_k).
-        // Eq. (13) then gives C_i = mR / S² / T_i = P0 / (S T_i).
-        let s = p.v_h0 / p.t_h + p.v_k0 / p.t_k;
-        let c1 = p.p0 / (s * p.t_h);
-        let c2 = p.p0 / (s * p.t_k);
-        let a_p = p.a - p.a_r; // the piston's annular area A − A_r
-        let dp_dx = c1 * p.a - c2 * p.a + c2 * p.a_r; // eq. (12)
-        let dp_dy = c2 * a_p;
-
-        let (m_d, m_p, b) = (p.m_d, p.m_p, p.b);
-        #[rustfmt::skip]
-        let state = Matrix4::new(
-            0.0, 1.0, 0.0, 0.0,
-            -(dp_dx * p.a_r + p.k_d) / m_d, -(b + p.b_d) / m_d, -dp_dy * p.a_r / m_d, b / m_d,
-            0.0, 0.0, 0.0, 1.0,
-            -dp_dx * a_p / m_p, b / m_p, -(dp_dy * a_p + p.k_p) / m_p, -(b + p.b_p) / m_p,
-        );
+        let Pressure {
+            c1,
+            c2,
+            dp_dx,
+            dp_dy,
+        } = Pressure::new(p);
+        let a_p = p.a - p.a_r;
+        let (m_d, b) = (p.m_d, p.b);
+        let state = state_matrix(p);
 
         // Eqs. (14), (15): D_d X = A_r (−ΔP) + b s Y, D_p Y = (A − A_r)(−ΔP) + b s X.
         let d_d = Poly::quadratic(m_d, b + p.b_d, p.k_d);
-        let d_p = Poly::quadratic(m_p, b + p.b_p, p.k_p);
+        let d_p = Poly::quadratic(p.m_p, b + p.b_p, p.k_p);
         let bs = Poly::new(vec![0.0, b]);
         let bs_sq = &bs * &bs;
-        let g1 = Rational::new(
-            &d_d.scale(a_p) + &bs.scale(p.a_r),
-            &(&d_p * &d_d) - &bs_sq,
-        );
+        let g1 = Rational::new(&d_d.scale(a_p) + &bs.scale(p.a_r), &(&d_p * &d_d) - &bs_sq);
         // Eq. (16) with X eliminated through eq. (14).
         let g2 = Rational::new(
             &bs.scale(dp_dx) + &d_d.scale(dp_dy),
@@ -84,11 +134,7 @@ impl Linear {
         let h2 = Rational::new(bs.clone(), d_d.clone());
         let open_loop = &g1 * &g2;
 
-        let m11 = &d_d + &Poly::constant(p.a_r * dp_dx);
-        let m12 = &Poly::constant(p.a_r * dp_dy) - &bs;
-        let m21 = &Poly::constant(a_p * dp_dx) - &bs;
-        let m22 = &d_p + &Poly::constant(a_p * dp_dy);
-        let characteristic = &(&m11 * &m22) - &(&m12 * &m21);
+        let characteristic = Poly::new(characteristic(p).to_vec());
 
         Linear {
             c1,
@@ -115,10 +161,14 @@ impl Linear {
         }
     }
 
-    /// The closed-loop poles: eigenvalues of the state matrix. `None` when the matrix is not finite
-    /// or the QR iteration does not converge.
+    /// The closed-loop poles: eigenvalues of the state matrix, or where the QR iteration stalls,
+    /// the roots of the characteristic polynomial by Aberth–Ehrlich. `None` when neither converges
+    /// or the matrix is not finite.
     pub fn poles(&self) -> Option<[C64; 4]> {
-        state_eigenvalues(&self.state)
+        state_eigenvalues(&self.state).or_else(|| {
+            let z = aberth_cold(&self.characteristic)?;
+            z.try_into().ok()
+        })
     }
 
     /// L(jw).

@@ -79,9 +79,27 @@ const TABLE: [(ParamName, &str, &str, Constraint, &str); 14] = {
     [
         (A, "a", "m²", Positive, "displacer area A"),
         (AR, "a_r", "m²", Positive, "displacer rod area A_r"),
-        (B, "b", "N·s/m", NonNegative, "damping between displacer rod and piston"),
-        (BD, "b_d", "N·s/m", NonNegative, "damping between displacer and wall"),
-        (BP, "b_p", "N·s/m", NonNegative, "damping between piston and wall"),
+        (
+            B,
+            "b",
+            "N·s/m",
+            NonNegative,
+            "damping between displacer rod and piston",
+        ),
+        (
+            BD,
+            "b_d",
+            "N·s/m",
+            NonNegative,
+            "damping between displacer and wall",
+        ),
+        (
+            BP,
+            "b_p",
+            "N·s/m",
+            NonNegative,
+            "damping between piston and wall",
+        ),
         (KD, "k_d", "N/m", NonNegative, "displacer spring constant"),
         (KP, "k_p", "N/m", NonNegative, "piston spring constant"),
         (MD, "m_d", "kg", Positive, "displacer mass"),
@@ -89,8 +107,20 @@ const TABLE: [(ParamName, &str, &str, Constraint, &str); 14] = {
         (P0, "p0", "Pa", Positive, "mean working-gas pressure P_0"),
         (TH, "t_h", "K", Positive, "hot-side temperature T_h"),
         (TK, "t_k", "K", Positive, "cold-side temperature T_k"),
-        (VH0, "v_h0", "m³", Positive, "hot-side volume at equilibrium V_h0"),
-        (VK0, "v_k0", "m³", Positive, "cold-side volume at equilibrium V_k0"),
+        (
+            VH0,
+            "v_h0",
+            "m³",
+            Positive,
+            "hot-side volume at equilibrium V_h0",
+        ),
+        (
+            VK0,
+            "v_k0",
+            "m³",
+            Positive,
+            "cold-side volume at equilibrium V_k0",
+        ),
     ]
 };
 
@@ -105,7 +135,15 @@ impl ParamName {
         all
     };
 
-    fn row(self) -> &'static (ParamName, &'static str, &'static str, Constraint, &'static str) {
+    fn row(
+        self,
+    ) -> &'static (
+        ParamName,
+        &'static str,
+        &'static str,
+        Constraint,
+        &'static str,
+    ) {
         &TABLE[self as usize]
     }
 
@@ -146,7 +184,12 @@ pub struct UnknownParam(pub String);
 impl fmt::Display for UnknownParam {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         let names: Vec<&str> = ParamName::ALL.iter().map(|p| p.as_str()).collect();
-        write!(f, "unknown parameter '{}' (known: {})", self.0, names.join(", "))
+        write!(
+            f,
+            "unknown parameter '{}' (known: {})",
+            self.0,
+            names.join(", ")
+        )
     }
 }
 
@@ -216,9 +259,7 @@ impl ParamValues {
             } else {
                 match name.constraint() {
                     Constraint::Positive if v <= 0.0 => Some("must be greater than 0".to_string()),
-                    Constraint::NonNegative if v < 0.0 => {
-                        Some("must not be negative".to_string())
-                    }
+                    Constraint::NonNegative if v < 0.0 => Some("must not be negative".to_string()),
                     _ => None,
                 }
             };

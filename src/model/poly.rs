@@ -174,8 +174,11 @@ impl Poly {
                 0.0
             }
         });
-        let eig = nalgebra::linalg::Schur::try_new(comp, f64::EPSILON, tolerance::EIGEN_MAX_ITER)?
-            .complex_eigenvalues();
+        let eig: Vec<C64> =
+            match nalgebra::linalg::Schur::try_new(comp, f64::EPSILON, tolerance::EIGEN_MAX_ITER) {
+                Some(schur) => schur.complex_eigenvalues().iter().copied().collect(),
+                None => aberth_cold(&scaled)?,
+            };
         let d = reduced.derivative();
         for z in eig.iter() {
             let mut r = *z * w0;
@@ -214,6 +217,67 @@ impl Poly {
                 .count(),
         )
     }
+}
+
+/// Refines approximations `z` of all roots of the polynomial with ascending coefficients `c` by
+/// the Aberth–Ehrlich simultaneous iteration. From good guesses (the roots one step back along a
+/// sweep) it converges cubically in two or three sweeps. Returns false, leaving `z` unusable,
+/// when it does not converge within the iteration cap.
+pub fn aberth(c: &[f64], z: &mut [C64]) -> bool {
+    aberth_iter(c, z, tolerance::ABERTH_MAX_ITER)
+}
+
+/// All roots by Aberth–Ehrlich from guesses spread on a circle of the roots' geometric-mean
+/// radius (off the real axis, so conjugate pairs separate): the fallback for the rare matrices on
+/// which the QR iteration stalls (an undamped engine's ±σ ± jω quadruple).
+pub fn aberth_cold(p: &Poly) -> Option<Vec<C64>> {
+    let n = p.degree();
+    let r = p.root_scale();
+    let mut z: Vec<C64> = (0..n)
+        .map(|k| C64::from_polar(r, 0.4 + 2.0 * std::f64::consts::PI * k as f64 / n as f64))
+        .collect();
+    aberth_iter(p.coef(), &mut z, tolerance::ABERTH_COLD_MAX_ITER).then_some(z)
+}
+
+fn aberth_iter(c: &[f64], z: &mut [C64], max_iter: usize) -> bool {
+    let n = c.len() - 1;
+    debug_assert_eq!(z.len(), n);
+    let horner = |s: C64| {
+        let (mut p, mut dp) = (C64::new(c[n], 0.0), C64::new(0.0, 0.0));
+        for &ck in c[..n].iter().rev() {
+            dp = dp * s + p;
+            p = p * s + ck;
+        }
+        (p, dp)
+    };
+    for _ in 0..max_iter {
+        let mut done = true;
+        for i in 0..n {
+            let (p, dp) = horner(z[i]);
+            if p.norm_sqr() == 0.0 {
+                continue;
+            }
+            let ratio = p / dp;
+            let mut sum = C64::new(0.0, 0.0);
+            for (j, zj) in z.iter().enumerate() {
+                if j != i {
+                    sum += (z[i] - zj).inv();
+                }
+            }
+            let step = ratio / (C64::new(1.0, 0.0) - ratio * sum);
+            if !(step.re.is_finite() && step.im.is_finite()) {
+                return false;
+            }
+            z[i] -= step;
+            if step.norm() > tolerance::ABERTH_REL * z[i].norm() {
+                done = false;
+            }
+        }
+        if done {
+            return true;
+        }
+    }
+    false
 }
 
 impl Add for &Poly {
@@ -310,6 +374,17 @@ mod tests {
             let a = p.eval(C64::new(0.0, w));
             assert!(close(p.eval_jw(w), a));
             assert!(close(C64::new(re.eval_real(w), im.eval_real(w)), a));
+        }
+    }
+
+    #[test]
+    fn aberth_polishes_rough_guesses_to_the_companion_roots() {
+        let p = &Poly::quadratic(1.0, 2.0, 5.0) * &Poly::quadratic(2.0, 30.0, 400.0);
+        let exact = p.roots().unwrap();
+        let mut z: Vec<C64> = exact.iter().map(|r| r * C64::new(1.05, 0.03)).collect();
+        assert!(aberth(p.coef(), &mut z));
+        for (a, b) in z.iter().zip(&exact) {
+            assert!(close(*a, *b), "{a} vs {b}");
         }
     }
 

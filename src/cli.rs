@@ -1,0 +1,194 @@
+//! `stirling-lab analyze`: the operating summary as a readable table or as the API's JSON.
+
+use clap::Args;
+use std::fmt::Write as _;
+use std::process::ExitCode;
+
+use stirling_lab::analysis::{self, Summary};
+use stirling_lab::model::{FieldError, ParamName, Params, presets};
+
+#[derive(Args)]
+pub struct AnalyzeArgs {
+    /// Preset to start from (b10b, b10b-cold, b10b-friction).
+    #[arg(long, default_value = "b10b")]
+    preset: String,
+    /// Override a parameter, SI units: --set t_h=650 --set b_p=0.2
+    #[arg(long = "set", value_name = "NAME=VALUE")]
+    set: Vec<String>,
+    /// Print JSON with the API's field names instead of a table.
+    #[arg(long)]
+    json: bool,
+}
+
+pub fn analyze(args: AnalyzeArgs) -> ExitCode {
+    let params = match build_params(&args.preset, &args.set) {
+        Ok(p) => p,
+        Err(errors) => {
+            for e in errors {
+                eprintln!("error: {e}");
+            }
+            return ExitCode::from(2);
+        }
+    };
+    match analysis::analyze(&params) {
+        Ok(s) if args.json => {
+            println!(
+                "{}",
+                serde_json::to_string_pretty(&s).expect("summary serializes")
+            );
+            ExitCode::SUCCESS
+        }
+        Ok(s) => {
+            print!("{}", table(&args.preset, &params, &s));
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::from(1)
+        }
+    }
+}
+
+/// The preset with the `--set` overrides applied, or every problem found, one line each naming
+/// the field.
+pub fn build_params(preset: &str, sets: &[String]) -> Result<Params, Vec<String>> {
+    let Some(base) = presets::find(preset) else {
+        let ids: Vec<&str> = presets::all().iter().map(|p| p.id).collect();
+        return Err(vec![format!(
+            "preset: unknown preset '{preset}' (known: {})",
+            ids.join(", ")
+        )]);
+    };
+    let mut values = base.params.values();
+    let mut errors = Vec::new();
+    for s in sets {
+        let Some((name, value)) = s.split_once('=') else {
+            errors.push(format!("--set {s}: expected NAME=VALUE"));
+            continue;
+        };
+        let name = name.trim();
+        let parsed_name = name.parse::<ParamName>();
+        let parsed_value = value.trim().parse::<f64>();
+        match (parsed_name, parsed_value) {
+            (Ok(n), Ok(v)) => values.set(n, v),
+            (Err(e), _) => errors.push(format!("{name}: {e}")),
+            (_, Err(_)) => errors.push(format!("{name}: '{}' is not a number", value.trim())),
+        }
+    }
+    if !errors.is_empty() {
+        return Err(errors);
+    }
+    Params::new(values).map_err(|e| e.0.iter().map(FieldError::to_string).collect())
+}
+
+fn opt(v: Option<f64>, digits: usize, unit: &str) -> String {
+    v.map_or("—".to_string(), |v| format!("{v:.digits$} {unit}"))
+}
+
+fn table(preset: &str, p: &Params, s: &Summary) -> String {
+    let mut o = String::new();
+    let state = if s.running { "RUNNING" } else { "STALLED" };
+    let _ = writeln!(o, "stirling-lab analysis — preset {preset}");
+    let _ = writeln!(o);
+    let _ = writeln!(o, "  parameters (SI)");
+    for name in ParamName::ALL {
+        let _ = writeln!(
+            o,
+            "    {:<5} {:>14.6e} {:<6} {}",
+            name.as_str(),
+            p.get(name),
+            name.unit(),
+            name.label()
+        );
+    }
+    let _ = writeln!(o);
+    let _ = writeln!(
+        o,
+        "  engine                {state} ({} right-half-plane poles){}",
+        s.rhp_poles,
+        if s.marginal { ", marginal" } else { "" }
+    );
+    let _ = writeln!(
+        o,
+        "  frequency             {:.4} Hz ({:.4} rad/s)",
+        s.frequency_hz, s.w_rad_s
+    );
+    let _ = writeln!(o, "  growth rate           {:.4} 1/s", s.growth_rate_per_s);
+    let _ = writeln!(o, "  onset T_h             {}", opt(s.onset_t_h_k, 3, "K"));
+    let _ = writeln!(
+        o,
+        "  critical b_p          {}",
+        opt(s.critical.b_p, 4, "N·s/m")
+    );
+    let _ = writeln!(
+        o,
+        "  critical b            {}",
+        opt(s.critical.b, 4, "N·s/m")
+    );
+    let m = &s.margins;
+    let _ = writeln!(
+        o,
+        "  gain margin           {}",
+        opt(m.gain_margin_db, 3, "dB")
+    );
+    let _ = writeln!(
+        o,
+        "  phase margin          {}",
+        opt(m.phase_margin_deg, 3, "deg")
+    );
+    if let Some(r) = &m.running_gain_interval_db {
+        let _ = writeln!(
+            o,
+            "  runs for loop gain    {} .. {}",
+            opt(r.lower_db, 2, "dB").replace('—', "-inf"),
+            opt(r.upper_db, 2, "dB").replace('—', "+inf")
+        );
+    }
+    let _ = writeln!(
+        o,
+        "  vector margin         {:.4} at {:.3} rad/s",
+        m.vector_margin, m.vector_margin_w_rad_s
+    );
+    for c in &m.phase_crossovers {
+        let _ = writeln!(
+            o,
+            "    phase crossover     w = {:>10.4} rad/s   GM = {:>8.3} dB   {}",
+            c.w_rad_s,
+            c.gain_margin_db,
+            if c.stabilizing {
+                "stalls the engine past it"
+            } else {
+                "engine keeps running past it"
+            }
+        );
+    }
+    for c in &m.gain_crossovers {
+        let _ = writeln!(
+            o,
+            "    gain crossover      w = {:>10.4} rad/s   PM = {:>8.3} deg",
+            c.w_rad_s, c.phase_margin_deg
+        );
+    }
+    let n = &s.nyquist;
+    let _ = writeln!(
+        o,
+        "  Nyquist               N = {} clockwise, P = {}, Z = N + P = {} ({})",
+        n.encirclements_cw,
+        n.open_loop_rhp_poles,
+        n.predicted_rhp_poles,
+        if n.consistent {
+            "agrees with the eigenvalues"
+        } else {
+            n.note.as_deref().unwrap_or("mismatch")
+        }
+    );
+    let _ = writeln!(o, "  poles");
+    for pole in &s.poles {
+        let _ = writeln!(
+            o,
+            "    {:>12.5} {:>+12.5}j   ζ = {:>8.4}   ω_n = {:>9.3} rad/s",
+            pole.re, pole.im, pole.damping_ratio, pole.natural_frequency_rad_s
+        );
+    }
+    o
+}
