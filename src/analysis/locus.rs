@@ -203,16 +203,17 @@ fn extend(
 ) -> Result<(), AnalysisError> {
     let prev = samples.last().expect("the first sample is pushed before").1;
     let next = assign(&prev, &raw);
-    let scale = prev
+    let scale_sq = prev
         .iter()
         .chain(next.iter())
-        .fold(0.0_f64, |m, z| m.max(z.norm()));
-    let jump = prev
+        .fold(0.0_f64, |m, z| m.max(z.norm_sqr()));
+    let jump_sq = prev
         .iter()
         .zip(next.iter())
-        .map(|(a, b)| (a - b).norm())
+        .map(|(a, b)| (a - b).norm_sqr())
         .fold(0.0, f64::max);
-    if jump > tolerance::LOCUS_MAX_STEP_REL * scale && depth < 12 && *extra < budget {
+    let limit = tolerance::LOCUS_MAX_STEP_REL;
+    if jump_sq > limit * limit * scale_sq && depth < 12 && *extra < budget {
         *extra += 1;
         let tm = 0.5 * (t0 + t1);
         let vm = req.value(tm);
@@ -254,29 +255,39 @@ pub fn assign(prev: &[C64; 4], next: &[C64; 4]) -> [C64; 4] {
             *c = (prev[i] - next[j]).norm_sqr();
         }
     }
-    let mut best = (f64::INFINITY, [0, 1, 2, 3]);
-    let mut perm = [0usize, 1, 2, 3];
-    permutations(&mut perm, 0, &mut |p| {
-        let c: f64 = (0..4).map(|i| cost[i][p[i]]).sum();
+    let mut best = (f64::INFINITY, 0);
+    for (k, p) in PERMUTATIONS.iter().enumerate() {
+        let c = cost[0][p[0]] + cost[1][p[1]] + cost[2][p[2]] + cost[3][p[3]];
         if c < best.0 {
-            best = (c, *p);
+            best = (c, k);
         }
-    });
-    let p = best.1;
+    }
+    let p = PERMUTATIONS[best.1];
     [next[p[0]], next[p[1]], next[p[2]], next[p[3]]]
 }
 
-fn permutations(p: &mut [usize; 4], k: usize, visit: &mut dyn FnMut(&[usize; 4])) {
-    if k == p.len() {
-        visit(p);
-        return;
+/// The 24 permutations of four, identity first (so ties keep the order).
+const PERMUTATIONS: [[usize; 4]; 24] = {
+    let mut out = [[0; 4]; 24];
+    let mut n = 0;
+    let mut a = 0;
+    while a < 4 {
+        let mut b = 0;
+        while b < 4 {
+            let mut c = 0;
+            while c < 4 {
+                if a != b && a != c && b != c {
+                    out[n] = [a, b, c, 6 - a - b - c];
+                    n += 1;
+                }
+                c += 1;
+            }
+            b += 1;
+        }
+        a += 1;
     }
-    for i in k..p.len() {
-        p.swap(k, i);
-        permutations(p, k + 1, visit);
-        p.swap(k, i);
-    }
-}
+    out
+};
 
 /// Sign changes of each branch's real part, refined by Brent's method on the real part of the pole
 /// nearest the branch.

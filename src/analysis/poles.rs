@@ -93,11 +93,11 @@ impl<'a> Tracker<'a> {
     pub fn poles(&mut self, v: f64) -> Result<[C64; 4], AnalysisError> {
         let p = self.base.with(self.name, v)?;
         check_state(&state_matrix(&p))?;
-        if let Some(mut z) = self.last {
-            if aberth(&characteristic(&p), &mut z) {
-                self.last = Some(z);
-                return Ok(z);
-            }
+        if let Some(mut z) = self.last
+            && aberth(&characteristic(&p), &mut z)
+        {
+            self.last = Some(z);
+            return Ok(z);
         }
         let z = closed_loop(&Linear::new(&p))?;
         self.last = Some(z);

@@ -269,7 +269,7 @@ fn aberth_iter(c: &[f64], z: &mut [C64], max_iter: usize) -> bool {
                 return false;
             }
             z[i] -= step;
-            if step.norm() > tolerance::ABERTH_REL * z[i].norm() {
+            if step.norm_sqr() > tolerance::ABERTH_REL * tolerance::ABERTH_REL * z[i].norm_sqr() {
                 done = false;
             }
         }
