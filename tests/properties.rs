@@ -158,7 +158,7 @@ proptest! {
         match redraw(&p, &default_loci(&p, 40), 100) {
             Ok(a) => {
                 prop_assert!(a.summary.is_finite());
-                prop_assert!(a.bode.is_finite() && a.nyquist.is_finite() && a.loci.is_finite());
+                prop_assert!(a.bode.is_finite() && a.loci.is_finite());
                 // serde_json would write NaN as null: none may be hiding there.
                 let json = serde_json::to_string(&a).unwrap();
                 prop_assert!(!json.contains("NaN") && !json.contains("inf"));

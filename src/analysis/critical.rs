@@ -5,6 +5,7 @@
 
 use roots::find_root_brent;
 use serde::Serialize;
+use utoipa::ToSchema;
 
 use super::error::AnalysisError;
 use super::locus::RelConvergence;
@@ -14,7 +15,7 @@ use crate::impl_finite;
 use crate::model::{ParamName, Params};
 
 /// The outcome of a search for one parameter's critical value.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, ToSchema)]
 pub struct CriticalValue {
     pub param: ParamName,
     /// The critical value, or `None` when the running state does not change in the range.
@@ -23,7 +24,8 @@ pub struct CriticalValue {
     pub runs_above: Option<bool>,
     /// Why there is no value.
     pub reason: Option<String>,
-    /// The range searched.
+    /// The range searched, [from, to].
+    #[schema(value_type = Vec<f64>)]
     pub range: (f64, f64),
 }
 impl_finite!(CriticalValue { value, range });
@@ -41,7 +43,7 @@ impl Default for CriticalValue {
 }
 
 /// The paper's three critical values.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, ToSchema)]
 pub struct Critical {
     pub t_h: Option<f64>,
     pub b: Option<f64>,

@@ -3,6 +3,7 @@
 
 use serde::Serialize;
 use std::f64::consts::PI;
+use utoipa::ToSchema;
 
 use super::error::AnalysisError;
 use super::poles::rhp_count;
@@ -88,7 +89,7 @@ pub fn log_grid((lo, hi): (f64, f64), n: usize) -> Vec<f64> {
 }
 
 /// Bode data of the open loop.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, ToSchema)]
 pub struct Bode {
     pub w_rad_s: Vec<f64>,
     pub mag_db: Vec<f64>,
@@ -121,9 +122,9 @@ pub fn bode(lin: &Linear, roots: &LoopRoots, points: usize) -> Bode {
     }
 }
 
-/// What the Nyquist curve says.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct NyquistCount {
+/// The Nyquist curve of L(jw) for w from −∞ to ∞ and what it says.
+#[derive(Debug, Clone, PartialEq, Serialize, ToSchema)]
+pub struct Nyquist {
     /// Clockwise encirclements of −1 (N).
     pub encirclements_cw: i64,
     /// Open-loop poles in the right half-plane (P).
@@ -137,28 +138,21 @@ pub struct NyquistCount {
     pub consistent: bool,
     /// Why the count could not be trusted, when it could not.
     pub note: Option<String>,
+    /// The curve, w ascending from the most negative frequency; re/im of L(jw).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub w_rad_s: Vec<f64>,
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub re: Vec<f64>,
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub im: Vec<f64>,
 }
-impl_finite!(NyquistCount {
+impl_finite!(Nyquist {
     encirclements_cw,
     open_loop_rhp_poles,
     predicted_rhp_poles,
     closed_loop_rhp_poles,
     consistent,
-    note
-});
-
-/// The Nyquist curve of L(jw) for w from −∞ to ∞ and its count.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct Nyquist {
-    #[serde(flatten)]
-    pub count: NyquistCount,
-    /// The curve, w ascending from the most negative frequency; re/im of L(jw).
-    pub w_rad_s: Vec<f64>,
-    pub re: Vec<f64>,
-    pub im: Vec<f64>,
-}
-impl_finite!(Nyquist {
-    count,
+    note,
     w_rad_s,
     re,
     im
@@ -241,14 +235,12 @@ pub fn nyquist(
         }
     }
     Nyquist {
-        count: NyquistCount {
-            encirclements_cw,
-            open_loop_rhp_poles,
-            predicted_rhp_poles: predicted,
-            closed_loop_rhp_poles,
-            consistent,
-            note,
-        },
+        encirclements_cw,
+        open_loop_rhp_poles,
+        predicted_rhp_poles: predicted,
+        closed_loop_rhp_poles,
+        consistent,
+        note,
         w_rad_s,
         re,
         im,

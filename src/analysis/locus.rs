@@ -8,6 +8,7 @@
 use roots::find_root_brent;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
+use utoipa::ToSchema;
 
 use super::error::AnalysisError;
 use super::poles::Tracker;
@@ -15,7 +16,7 @@ use super::tolerance;
 use crate::impl_finite;
 use crate::model::{C64, ParamName, Params};
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, ToSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum Spacing {
     #[default]
@@ -24,7 +25,7 @@ pub enum Spacing {
 }
 
 /// Which parameter to sweep, over what range, with how many points.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, ToSchema)]
 #[serde(deny_unknown_fields)]
 pub struct LocusRequest {
     pub param: ParamName,
@@ -101,7 +102,7 @@ impl LocusRequest {
 }
 
 /// A branch of the locus: one pole's path, aligned with `Locus::values`.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, ToSchema)]
 pub struct Branch {
     pub re: Vec<f64>,
     pub im: Vec<f64>,
@@ -109,7 +110,7 @@ pub struct Branch {
 impl_finite!(Branch { re, im });
 
 /// Where a branch crosses the imaginary axis.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, ToSchema)]
 pub struct AxisCrossing {
     /// The swept parameter's value at the crossing.
     pub value: f64,
@@ -124,7 +125,7 @@ impl_finite!(AxisCrossing {
     frequency_hz
 });
 
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, ToSchema)]
 pub struct Locus {
     pub param: ParamName,
     pub spacing: Spacing,

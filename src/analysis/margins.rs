@@ -7,6 +7,7 @@
 
 use roots::find_root_brent;
 use serde::Serialize;
+use utoipa::ToSchema;
 
 use super::error::AnalysisError;
 use super::frequency::{LoopRoots, log_grid};
@@ -16,7 +17,7 @@ use crate::impl_finite;
 use crate::model::{C64, Linear, Poly};
 
 /// A phase crossover: L(jw) on the negative real axis.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, ToSchema)]
 pub struct PhaseCrossover {
     pub w_rad_s: f64,
     /// −20·log10 |L(jw)|: the loop-gain change in dB that puts a closed-loop pole pair on the axis.
@@ -31,7 +32,7 @@ impl_finite!(PhaseCrossover {
 });
 
 /// A gain crossover: |L(jw)| = 1.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, ToSchema)]
 pub struct GainCrossover {
     pub w_rad_s: f64,
     /// 180° + arg L(jw), wrapped to (−180°, 180°].
@@ -43,7 +44,7 @@ impl_finite!(GainCrossover {
 });
 
 /// An interval of loop-gain scaling in dB; `None` is unbounded (−∞ or +∞ dB).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, ToSchema)]
 pub struct GainInterval {
     pub lower_db: Option<f64>,
     pub upper_db: Option<f64>,
@@ -56,7 +57,7 @@ impl_finite!(GainInterval {
     rhp_poles
 });
 
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, ToSchema)]
 pub struct Margins {
     /// The headline gain margin, dB. For a running engine: the loop-gain reduction that stalls it
     /// (negative, as the paper reads it), or the increase where no reduction does. For a stalled

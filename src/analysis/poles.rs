@@ -3,6 +3,7 @@
 
 use serde::Serialize;
 use std::f64::consts::PI;
+use utoipa::ToSchema;
 
 use super::error::AnalysisError;
 use super::tolerance;
@@ -14,7 +15,7 @@ use crate::model::poly::aberth;
 use crate::model::{C64, Linear, ParamName, Params};
 
 /// One closed-loop pole.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, ToSchema)]
 pub struct Pole {
     pub re: f64,
     pub im: f64,

@@ -2,11 +2,12 @@
 //! the redraw bundle the dashboard asks for on every slider move.
 
 use serde::Serialize;
+use utoipa::ToSchema;
 
 use super::critical::{Critical, paper_critical_values};
 use super::error::AnalysisError;
 use super::finite::Finite;
-use super::frequency::{Bode, LoopRoots, Nyquist, NyquistCount, bode, nyquist};
+use super::frequency::{Bode, LoopRoots, Nyquist, bode, nyquist};
 use super::locus::{Locus, LocusRequest, locus};
 use super::margins::{Margins, margins};
 use super::poles::{Pole, closed_loop, dominant, linear, marginal, rhp_count};
@@ -15,7 +16,7 @@ use crate::impl_finite;
 use crate::model::linear::Coefficients;
 use crate::model::{ParamName, Params};
 
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, ToSchema)]
 pub struct Summary {
     /// Right-half-plane poles: the engine runs (the linear model's oscillation grows until the real
     /// device's limits bound it).
@@ -34,7 +35,8 @@ pub struct Summary {
     /// Dominant first.
     pub poles: Vec<Pole>,
     pub margins: Margins,
-    pub nyquist: NyquistCount,
+    /// The count and, in a redraw, the curve (left out of a bare summary).
+    pub nyquist: Nyquist,
     pub critical: Critical,
     /// Eqs. (12), (13).
     pub coefficients: Coefficients,
@@ -73,19 +75,11 @@ pub struct Analysis {
     pub summary: Summary,
     pub params: Params,
     pub bode: Bode,
-    pub nyquist: Nyquist,
     pub loci: Vec<Locus>,
 }
 
-/// The operating summary of one parameter set, with its Nyquist curve.
-pub fn summarize(p: &Params) -> Result<(Summary, Nyquist, Bode), AnalysisError> {
-    summarize_with(p, tolerance::BODE_POINTS)
-}
-
-fn summarize_with(
-    p: &Params,
-    bode_points: usize,
-) -> Result<(Summary, Nyquist, Bode), AnalysisError> {
+/// The operating summary (with the Nyquist curve) and the Bode data of one parameter set.
+pub fn summarize(p: &Params, bode_points: usize) -> Result<(Summary, Bode), AnalysisError> {
     let lin = linear(p)?;
     let poles = closed_loop(&lin)?;
     let rhp_poles = rhp_count(&poles);
@@ -106,21 +100,25 @@ fn summarize_with(
         onset_t_h_k: critical.t_h,
         poles: poles.iter().map(|&z| Pole::new(z)).collect(),
         margins,
-        nyquist: nyq.count.clone(),
+        nyquist: nyq,
         critical,
         coefficients: lin.coefficients(),
     };
-    if !(summary.is_finite() && nyq.is_finite() && bode.is_finite()) {
+    if !(summary.is_finite() && bode.is_finite()) {
         return Err(AnalysisError::ill(
             "the analysis produced a non-finite number; the parameters span too many orders of magnitude",
         ));
     }
-    Ok((summary, nyq, bode))
+    Ok((summary, bode))
 }
 
-/// The summary alone.
+/// The summary alone: the Nyquist count without its curve.
 pub fn analyze(p: &Params) -> Result<Summary, AnalysisError> {
-    Ok(summarize(p)?.0)
+    let (mut s, _) = summarize(p, 2)?;
+    s.nyquist.w_rad_s.clear();
+    s.nyquist.re.clear();
+    s.nyquist.im.clear();
+    Ok(s)
 }
 
 /// The three loci the dashboard draws by default: T_h from just above T_k to 1500 K, b from 0 to
@@ -144,7 +142,7 @@ pub fn redraw(
     loci: &[LocusRequest],
     bode_points: usize,
 ) -> Result<Analysis, AnalysisError> {
-    let (summary, nyquist, bode) = summarize_with(p, bode_points)?;
+    let (summary, bode) = summarize(p, bode_points)?;
     let loci = loci
         .iter()
         .map(|r| locus(p, r))
@@ -158,7 +156,6 @@ pub fn redraw(
         summary,
         params: *p,
         bode,
-        nyquist,
         loci,
     })
 }

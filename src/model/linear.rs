@@ -4,6 +4,7 @@
 
 use nalgebra::{Matrix4, linalg::Schur};
 use serde::Serialize;
+use utoipa::ToSchema;
 
 use super::params::Params;
 use super::poly::{C64, Poly, Rational, aberth_cold};
@@ -99,7 +100,7 @@ pub fn characteristic(p: &Params) -> [f64; 5] {
 }
 
 /// The constants of eqs. (12), (13), for the serialized model.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, ToSchema)]
 pub struct Coefficients {
     pub c1_pa_per_m3: f64,
     pub c2_pa_per_m3: f64,

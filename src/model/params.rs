@@ -7,9 +7,10 @@ use serde::{Deserialize, Serialize, Serializer};
 use std::fmt;
 use std::ops::Deref;
 use std::str::FromStr;
+use utoipa::ToSchema;
 
 /// The 14 parameters of eqs. (5), (6), (12), (13), in SI units.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, ToSchema)]
 #[serde(deny_unknown_fields)]
 pub struct ParamValues {
     /// Displacer area A, m².
@@ -194,6 +195,19 @@ impl fmt::Display for UnknownParam {
 }
 
 impl std::error::Error for UnknownParam {}
+
+/// In the OpenAPI schema a parameter name is a string from the fixed list.
+impl utoipa::PartialSchema for ParamName {
+    fn schema() -> utoipa::openapi::RefOr<utoipa::openapi::schema::Schema> {
+        utoipa::openapi::ObjectBuilder::new()
+            .schema_type(utoipa::openapi::Type::String)
+            .enum_values(Some(ParamName::ALL.iter().map(|p| p.as_str())))
+            .description(Some("a parameter name"))
+            .into()
+    }
+}
+
+impl utoipa::ToSchema for ParamName {}
 
 impl From<ParamName> for &'static str {
     fn from(p: ParamName) -> Self {

@@ -3,19 +3,23 @@
 
 use serde::{Deserialize, Serialize};
 use std::sync::LazyLock;
+use utoipa::ToSchema;
 
 use super::params::{ParamName, ParamValues, Params};
 
 /// The reconstructed B-10B parameter set with its provenance, as shipped in `shared/reference`.
 const B10B_JSON: &str = include_str!("b10b-reconstructed.json");
 
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, ToSchema)]
 pub struct Preset {
+    #[schema(value_type = String)]
     pub id: &'static str,
     pub name: String,
     pub description: String,
     /// "reconstructed" where parameters the paper does not publish were solved for.
+    #[schema(value_type = String)]
     pub provenance: &'static str,
+    #[schema(value_type = ParamValues)]
     pub params: Params,
     /// Parameters the paper publishes; the others are reconstructed.
     pub given_in_paper: Vec<ParamName>,
