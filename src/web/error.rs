@@ -14,7 +14,7 @@ use stirling_lab::model::FieldError;
 #[derive(Debug)]
 pub enum ApiError {
     /// The body is not JSON, or not a JSON object (400).
-    BadJson(String),
+    BadRequest(String),
     /// Some fields are unknown or invalid (422).
     Invalid(Vec<ApiFieldError>),
     /// Valid input that double precision cannot resolve (422).
@@ -73,7 +73,7 @@ impl From<AnalysisError> for ApiError {
 impl IntoResponse for ApiError {
     fn into_response(self) -> Response {
         let (status, error, fields) = match self {
-            ApiError::BadJson(msg) => (StatusCode::BAD_REQUEST, msg, Vec::new()),
+            ApiError::BadRequest(msg) => (StatusCode::BAD_REQUEST, msg, Vec::new()),
             ApiError::Invalid(fields) => {
                 let names: Vec<&str> = fields.iter().map(|f| f.field.as_str()).collect();
                 let msg = format!("invalid input: {}", names.join(", "));

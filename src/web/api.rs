@@ -1,0 +1,437 @@
+//! JSON handlers: read the request into a preset, parameter overrides and a locus request, call
+//! the library, serialize. No maths here.
+
+use axum::Json;
+use axum::body::Bytes;
+use axum::extract::{Query, RawQuery};
+use serde::Serialize;
+use serde_json::{Map, Value};
+use utoipa::ToSchema;
+
+use stirling_lab::analysis::locus::{Locus, LocusRequest, Spacing, locus};
+use stirling_lab::analysis::summary::default_loci;
+use stirling_lab::analysis::{Bode, Pole, Summary, redraw, tolerance};
+use stirling_lab::model::{ParamName, ParamValues, Params, Preset, presets};
+
+use super::error::{ApiError, ApiFieldError};
+
+/// `GET /api/health`
+#[derive(Serialize, ToSchema)]
+pub struct Health {
+    status: &'static str,
+    version: &'static str,
+}
+
+#[utoipa::path(get, path = "/api/health", tag = "service",
+    responses((status = 200, description = "The server is up", body = Health)))]
+pub async fn health() -> Json<Health> {
+    Json(Health {
+        status: "ok",
+        version: env!("CARGO_PKG_VERSION"),
+    })
+}
+
+#[utoipa::path(get, path = "/api/presets", tag = "model",
+    responses((status = 200, description = "Every preset with its parameters and provenance", body = [Preset])))]
+pub async fn list_presets() -> Json<&'static [Preset]> {
+    Json(presets::all())
+}
+
+/// Where the swept parameter's current value sits on the locus, and the poles there.
+#[derive(Debug, Serialize, ToSchema)]
+pub struct Operating {
+    pub value: f64,
+    pub poles: Vec<Pole>,
+}
+
+/// A root locus with the operating point marked.
+#[derive(Debug, Serialize, ToSchema)]
+pub struct LocusResponse {
+    #[serde(flatten)]
+    pub locus: Locus,
+    pub operating: Operating,
+}
+
+/// The preset a request started from.
+#[derive(Debug, Serialize, ToSchema)]
+pub struct PresetRef {
+    pub id: String,
+    pub name: String,
+    pub provenance: String,
+    /// Measured on the real engine, where known (12.82 Hz for the B-10B).
+    pub measured_frequency_hz: Option<f64>,
+}
+
+/// Everything one redraw of the dashboard needs.
+#[derive(Debug, Serialize, ToSchema)]
+pub struct AnalysisResponse {
+    #[serde(flatten)]
+    pub summary: Summary,
+    pub params: ParamValues,
+    pub preset: PresetRef,
+    pub bode: Bode,
+    pub locus: LocusResponse,
+}
+
+/// What a request asks for, once read and validated.
+pub struct Resolved {
+    pub preset: &'static Preset,
+    pub params: Params,
+    pub locus: LocusRequest,
+}
+
+/// Keys of a locus request in a query string (`locus_param=b_p&locus_from=0...` on
+/// `/api/analysis`, `param=b_p&from=0...` on `/api/locus`).
+struct LocusKeys {
+    prefix: &'static str,
+}
+
+impl LocusKeys {
+    fn strip<'a>(&self, key: &'a str) -> Option<&'a str> {
+        key.strip_prefix(self.prefix)
+            .filter(|k| ["param", "from", "to", "points", "spacing"].contains(k))
+    }
+}
+
+/// Reads a preset id, parameter overrides and locus fields into a validated request, collecting
+/// every problem before answering.
+fn resolve(
+    preset: Option<&Value>,
+    overrides: &[(String, Value)],
+    locus_fields: &[(String, Value)],
+    mut errors: Vec<ApiFieldError>,
+) -> Result<Resolved, ApiError> {
+    let preset = match preset {
+        None => presets::b10b(),
+        Some(Value::String(id)) => match presets::find(id) {
+            Some(p) => p,
+            None => {
+                let ids: Vec<&str> = presets::all().iter().map(|p| p.id).collect();
+                errors.push(ApiFieldError::new(
+                    "preset",
+                    Value::String(id.clone()),
+                    format!("unknown preset (known: {})", ids.join(", ")),
+                ));
+                presets::b10b()
+            }
+        },
+        Some(other) => {
+            errors.push(ApiFieldError::new("preset", other.clone(), "must be a string"));
+            presets::b10b()
+        }
+    };
+
+    let mut values = preset.params.values();
+    for (key, raw) in overrides {
+        let name = match key.parse::<ParamName>() {
+            Ok(n) => n,
+            Err(e) => {
+                errors.push(ApiFieldError::new(key.as_str(), raw.clone(), e.to_string()));
+                continue;
+            }
+        };
+        match number(raw) {
+            Some(v) => values.set(name, v),
+            None => errors.push(ApiFieldError::new(key.as_str(), raw.clone(), "must be a number")),
+        }
+    }
+    let params = match Params::new(values) {
+        Ok(p) => Some(p),
+        Err(e) => {
+            errors.extend(e.0.into_iter().map(ApiFieldError::from));
+            None
+        }
+    };
+
+    let locus = read_locus(locus_fields, params.as_ref(), &mut errors);
+    match (params, locus) {
+        (Some(params), Some(locus)) if errors.is_empty() => Ok(Resolved {
+            preset,
+            params,
+            locus,
+        }),
+        _ => Err(ApiError::Invalid(errors)),
+    }
+}
+
+/// A JSON number, or a string holding one (query strings carry only text).
+fn number(v: &Value) -> Option<f64> {
+    match v {
+        Value::Number(n) => n.as_f64(),
+        Value::String(s) => s.trim().parse().ok(),
+        _ => None,
+    }
+}
+
+fn read_locus(
+    fields: &[(String, Value)],
+    params: Option<&Params>,
+    errors: &mut Vec<ApiFieldError>,
+) -> Option<LocusRequest> {
+    let get = |k: &str| fields.iter().find(|(key, _)| key == k).map(|(_, v)| v);
+    let mut bad = |field: &str, v: &Value, reason: &str| {
+        errors.push(ApiFieldError::new(format!("locus.{field}"), v.clone(), reason))
+    };
+    let param = match get("param") {
+        None => ParamName::TH,
+        Some(v) => match v.as_str().map(str::parse::<ParamName>) {
+            Some(Ok(p)) => p,
+            Some(Err(e)) => {
+                bad("param", v, &e.to_string());
+                return None;
+            }
+            None => {
+                bad("param", v, "must be a parameter name");
+                return None;
+            }
+        },
+    };
+    let mut num = |field: &str| -> Result<Option<f64>, ()> {
+        match get(field) {
+            None => Ok(None),
+            Some(v) => number(v).map(Some).ok_or_else(|| {
+                bad(field, v, "must be a number");
+            }),
+        }
+    };
+    let (from, to, points) = (num("from"), num("to"), num("points"));
+    let spacing = match get("spacing") {
+        None => Some(Spacing::Linear),
+        Some(v) => match v.as_str() {
+            Some("linear") => Some(Spacing::Linear),
+            Some("log") => Some(Spacing::Log),
+            _ => {
+                bad("spacing", v, "must be \"linear\" or \"log\"");
+                None
+            }
+        },
+    };
+    let points = match points {
+        Ok(Some(p)) if p.fract() != 0.0 || !(2.0..=5000.0).contains(&p) => {
+            bad("points", &Value::from(p), "must be a whole number from 2 to 5000");
+            return None;
+        }
+        Ok(p) => p.unwrap_or(400.0),
+        Err(()) => return None,
+    };
+    let (Ok(from), Ok(to), Some(spacing)) = (from, to, spacing) else {
+        return None;
+    };
+    let params = params?;
+    // The range the dashboard draws for this parameter when none is given.
+    let (dflt_from, dflt_to) = default_loci(params, 2)
+        .into_iter()
+        .find(|r| r.param == param)
+        .map(|r| (r.from, r.to))
+        .unwrap_or_else(|| {
+            let v = params.get(param);
+            if param.may_be_zero() {
+                (0.0, (2.0 * v).max(1.0))
+            } else {
+                (v / 2.0, 2.0 * v)
+            }
+        });
+    let (from, to) = (from.unwrap_or(dflt_from), to.unwrap_or(dflt_to));
+    let req = LocusRequest {
+        param,
+        from,
+        to,
+        points: points as usize,
+        spacing,
+    };
+    if let Err(e) = req.check(params) {
+        let ApiError::Invalid(fields) = ApiError::from(e) else {
+            return None;
+        };
+        errors.extend(fields);
+        return None;
+    }
+    Some(req)
+}
+
+fn analysis(r: Resolved) -> Result<AnalysisResponse, ApiError> {
+    let mut a = redraw(&r.params, &[r.locus], tolerance::BODE_POINTS)?;
+    let locus = a.loci.pop().expect("one locus was asked for");
+    let operating = Operating {
+        value: r.params.get(r.locus.param),
+        poles: a.summary.poles.clone(),
+    };
+    Ok(AnalysisResponse {
+        summary: a.summary,
+        params: r.params.values(),
+        preset: preset_ref(r.preset),
+        bode: a.bode,
+        locus: LocusResponse { locus, operating },
+    })
+}
+
+fn preset_ref(p: &Preset) -> PresetRef {
+    PresetRef {
+        id: p.id.to_string(),
+        name: p.name.clone(),
+        provenance: p.provenance.to_string(),
+        measured_frequency_hz: p.measured_frequency_hz,
+    }
+}
+
+/// The body of `POST /api/analysis`.
+#[derive(ToSchema)]
+#[allow(dead_code)] // documents the body for OpenAPI; the handler reads it field by field
+pub struct AnalysisRequest {
+    /// Preset id to start from (default `b10b`).
+    preset: Option<String>,
+    /// Parameter overrides in SI units; any parameter left out comes from the preset.
+    params: Option<Map<String, Value>>,
+    locus: Option<LocusRequest>,
+}
+
+#[utoipa::path(post, path = "/api/analysis", tag = "analysis",
+    request_body = AnalysisRequest,
+    responses(
+        (status = 200, description = "The redraw bundle", body = AnalysisResponse),
+        (status = 400, description = "Malformed JSON", body = super::error::ErrorBody),
+        (status = 422, description = "Unknown or invalid fields, each named", body = super::error::ErrorBody),
+    ))]
+pub async fn post_analysis(body: Bytes) -> Result<Json<AnalysisResponse>, ApiError> {
+    let value: Value = serde_json::from_slice(&body)
+        .map_err(|e| ApiError::BadRequest(format!("the body is not valid JSON: {e}")))?;
+    let Value::Object(obj) = value else {
+        return Err(ApiError::BadRequest("the body must be a JSON object".into()));
+    };
+    let mut errors = Vec::new();
+    let mut overrides = Vec::new();
+    let mut locus_fields = Vec::new();
+    for (k, v) in &obj {
+        match (k.as_str(), v) {
+            ("preset", _) => {}
+            ("params", Value::Object(m)) => {
+                overrides.extend(m.iter().map(|(k, v)| (k.clone(), v.clone())));
+            }
+            ("locus", Value::Object(m)) => {
+                for (k, v) in m {
+                    if (LocusKeys { prefix: "" }).strip(k).is_some() {
+                        locus_fields.push((k.clone(), v.clone()));
+                    } else {
+                        errors.push(ApiFieldError::new(
+                            format!("locus.{k}"),
+                            v.clone(),
+                            "unknown field (known: param, from, to, points, spacing)",
+                        ));
+                    }
+                }
+            }
+            ("params" | "locus", _) => errors.push(ApiFieldError::new(
+                k.as_str(),
+                v.clone(),
+                "must be an object",
+            )),
+            _ => errors.push(ApiFieldError::new(
+                k.as_str(),
+                v.clone(),
+                "unknown field (known: preset, params, locus)",
+            )),
+        }
+    }
+    let r = resolve(obj.get("preset"), &overrides, &locus_fields, errors)?;
+    Ok(Json(analysis(r)?))
+}
+
+/// Splits a query string into preset, overrides and locus fields (keys as `LocusKeys` strips).
+fn split_query(
+    q: &[(String, String)],
+    keys: &LocusKeys,
+) -> (
+    Option<Value>,
+    Vec<(String, Value)>,
+    Vec<(String, Value)>,
+    Vec<ApiFieldError>,
+) {
+    let mut preset = None;
+    let mut overrides = Vec::new();
+    let mut locus = Vec::new();
+    let mut errors = Vec::new();
+    let mut seen = std::collections::HashSet::new();
+    for (k, v) in q {
+        if !seen.insert(k.as_str()) {
+            errors.push(ApiFieldError::new(
+                k.as_str(),
+                Value::String(v.clone()),
+                "given more than once",
+            ));
+            continue;
+        }
+        let value = Value::String(v.clone());
+        if k == "preset" {
+            preset = Some(value);
+        } else if let Some(lk) = keys.strip(k) {
+            locus.push((lk.to_string(), value));
+        } else {
+            overrides.push((k.clone(), value));
+        }
+    }
+    (preset, overrides, locus, errors)
+}
+
+fn query_pairs(raw: Option<String>) -> Result<Vec<(String, String)>, ApiError> {
+    let raw = raw.unwrap_or_default();
+    let Query(pairs) = Query::<Vec<(String, String)>>::try_from_uri(
+        &format!("/?{raw}")
+            .parse()
+            .map_err(|_| ApiError::BadRequest("the query string is malformed".into()))?,
+    )
+    .map_err(|e| ApiError::BadRequest(format!("the query string is malformed: {e}")))?;
+    Ok(pairs)
+}
+
+#[utoipa::path(get, path = "/api/analysis", tag = "analysis",
+    params(
+        ("preset" = Option<String>, Query, description = "Preset id (default b10b)"),
+        ("locus_param" = Option<String>, Query, description = "Parameter the locus sweeps (default t_h)"),
+        ("locus_from" = Option<f64>, Query, description = "Start of the sweep"),
+        ("locus_to" = Option<f64>, Query, description = "End of the sweep"),
+        ("locus_points" = Option<u32>, Query, description = "Points of the sweep (2-5000, default 400)"),
+        ("locus_spacing" = Option<String>, Query, description = "linear or log"),
+        ("t_h" = Option<f64>, Query, description = "Any parameter by its name overrides the preset: a, a_r, b, b_d, b_p, k_d, k_p, m_d, m_p, p0, t_h, t_k, v_h0, v_k0"),
+    ),
+    responses(
+        (status = 200, description = "The redraw bundle, as POST gives it", body = AnalysisResponse),
+        (status = 422, description = "Unknown or invalid fields, each named", body = super::error::ErrorBody),
+    ))]
+pub async fn get_analysis(RawQuery(raw): RawQuery) -> Result<Json<AnalysisResponse>, ApiError> {
+    let pairs = query_pairs(raw)?;
+    let (preset, overrides, locus, errors) = split_query(&pairs, &LocusKeys { prefix: "locus_" });
+    let r = resolve(preset.as_ref(), &overrides, &locus, errors)?;
+    Ok(Json(analysis(r)?))
+}
+
+#[utoipa::path(get, path = "/api/locus", tag = "analysis",
+    params(
+        ("param" = String, Query, description = "Parameter to sweep"),
+        ("from" = Option<f64>, Query, description = "Start of the sweep"),
+        ("to" = Option<f64>, Query, description = "End of the sweep"),
+        ("points" = Option<u32>, Query, description = "Points (2-5000, default 400)"),
+        ("spacing" = Option<String>, Query, description = "linear or log"),
+        ("preset" = Option<String>, Query, description = "Preset id (default b10b)"),
+        ("t_h" = Option<f64>, Query, description = "Any parameter by its name overrides the preset"),
+    ),
+    responses(
+        (status = 200, description = "The root locus with its axis crossings and operating point", body = LocusResponse),
+        (status = 422, description = "Unknown or invalid fields, each named", body = super::error::ErrorBody),
+    ))]
+pub async fn get_locus(RawQuery(raw): RawQuery) -> Result<Json<LocusResponse>, ApiError> {
+    let pairs = query_pairs(raw)?;
+    let (preset, overrides, locus_fields, errors) =
+        split_query(&pairs, &LocusKeys { prefix: "" });
+    let r = resolve(preset.as_ref(), &overrides, &locus_fields, errors)?;
+    let l = locus(&r.params, &r.locus)?;
+    let summary_poles = stirling_lab::analysis::poles::closed_loop(
+        &stirling_lab::analysis::poles::linear(&r.params)?,
+    )?;
+    Ok(Json(LocusResponse {
+        locus: l,
+        operating: Operating {
+            value: r.params.get(r.locus.param),
+            poles: summary_poles.iter().map(|&z| Pole::new(z)).collect(),
+        },
+    }))
+}

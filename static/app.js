@@ -1,0 +1,252 @@
+// The dashboard: sliders and boxes change the one state object; every change asks the server for
+// a new analysis (latest wins) and redraws readouts and plots from it.
+
+import { createAnalyzer, getJson } from "./js/api.js";
+import { createBode, createLocus, createNyquist } from "./js/plots.js";
+import {
+  PARAMS, createState, currentParams, fromQuery, requestBody, setParam, sliderRange, toQuery,
+} from "./js/state.js";
+
+const $ = (id) => document.getElementById(id);
+const state = createState();
+let presets = [];
+let plots = null;
+let last = null; // the last analysis drawn
+const perf = (window.__stirlingPerf = { marks: [], redraws: 0 });
+
+const labels = {};
+for (const span of $("param-meta").content.querySelectorAll("span")) {
+  labels[span.dataset.name] = span.dataset.label;
+}
+
+// ------------------------------------------------------------------ theme
+
+function applyTheme(theme) {
+  document.documentElement.dataset.theme = theme;
+  $("theme").textContent = theme === "dark" ? "Light" : "Dark";
+  $("theme").setAttribute("aria-pressed", String(theme === "dark"));
+}
+const savedTheme = localStorage.getItem("stirling-theme");
+applyTheme(savedTheme ?? (matchMedia("(prefers-color-scheme: dark)").matches ? "dark" : "light"));
+
+// ------------------------------------------------------------------ controls
+
+const fmtInput = (v) => String(Number(v.toPrecision(6)));
+
+function buildControls() {
+  const sliders = $("sliders");
+  sliders.replaceChildren();
+  const others = $("other-params");
+  others.replaceChildren();
+  const params = currentParams(state);
+  for (const [name, meta] of Object.entries(PARAMS)) {
+    if (meta.main) {
+      const r = sliderRange(name, params);
+      const wrap = document.createElement("div");
+      wrap.className = "slider";
+      wrap.innerHTML = `
+        <label for="s-${name}"><span class="name"></span><span class="hint"></span></label>
+        <div class="row">
+          <input type="range" id="s-${name}" min="${r.min}" max="${r.max}" step="${r.step}">
+          <span class="num"><input type="number" id="n-${name}" step="any" inputmode="decimal"><span class="unit"></span></span>
+        </div>
+        <div class="marks"><span>${r.min}</span><span>${r.max} ${meta.unit}</span></div>`;
+      wrap.querySelector(".name").textContent = meta.label;
+      wrap.querySelector(".unit").textContent = meta.unit;
+      wrap.querySelector(`#n-${name}`).setAttribute("aria-label", `${meta.label} in ${meta.unit}`);
+      sliders.append(wrap);
+      const range = wrap.querySelector(`#s-${name}`);
+      const box = wrap.querySelector(`#n-${name}`);
+      range.addEventListener("input", () => {
+        perf.pending = performance.now();
+        box.value = range.value;
+        change(name, Number(range.value));
+      });
+      box.addEventListener("change", () => commitBox(name, box, 1));
+    } else {
+      const id = `p-${name}`;
+      const label = document.createElement("label");
+      label.htmlFor = id;
+      label.textContent = name;
+      const small = document.createElement("small");
+      small.textContent = labels[name] ?? "";
+      label.append(small);
+      const num = document.createElement("span");
+      num.className = "num";
+      num.innerHTML = `<input type="number" id="${id}" step="any" inputmode="decimal"><span class="unit"></span>`;
+      num.querySelector(".unit").textContent = meta.unit;
+      const box = num.querySelector("input");
+      box.addEventListener("change", () => commitBox(name, box, meta.scale));
+      others.append(label, num);
+    }
+  }
+  syncControls();
+}
+
+/** A number box: empty or invalid input is marked and not sent; the server names bad values. */
+function commitBox(name, box, scale) {
+  const v = Number(box.value);
+  if (box.value.trim() === "" || !Number.isFinite(v)) {
+    box.setAttribute("aria-invalid", "true");
+    return;
+  }
+  box.removeAttribute("aria-invalid");
+  change(name, v / scale);
+}
+
+function syncControls() {
+  const params = currentParams(state);
+  for (const [name, meta] of Object.entries(PARAMS)) {
+    const v = params[name];
+    if (meta.main) {
+      const range = $(`s-${name}`), box = $(`n-${name}`);
+      if (document.activeElement !== range) range.value = String(v);
+      if (document.activeElement !== box) box.value = fmtInput(v);
+      const hint = range.closest(".slider").querySelector(".hint");
+      hint.textContent = name in state.overrides ? "changed" : "";
+    } else {
+      const box = $(`p-${name}`);
+      if (document.activeElement !== box) box.value = fmtInput(v * meta.scale);
+    }
+  }
+  $("preset").value = state.preset;
+  $("locus-param").value = state.locus;
+  $("nyq-near").setAttribute("aria-pressed", String(state.nyquist === "near"));
+  $("nyq-full").setAttribute("aria-pressed", String(state.nyquist === "full"));
+  const p = presets.find((x) => x.id === state.preset);
+  const prov = $("provenance");
+  prov.replaceChildren();
+  if (p) {
+    if (p.provenance === "reconstructed") {
+      const badge = document.createElement("span");
+      badge.className = "badge";
+      badge.textContent = "reconstructed";
+      prov.append(badge, `The paper publishes ${p.given_in_paper.join(", ")}; ${p.reconstructed.join(", ")} are reconstructed to reproduce its four figures.`);
+    } else {
+      prov.textContent = p.description;
+    }
+  }
+}
+
+function change(name, value) {
+  setParam(state, name, value);
+  update();
+}
+
+function update() {
+  history.replaceState(null, "", `${location.pathname}?${toQuery(state)}`);
+  syncControls();
+  analyzer.request(requestBody(state));
+}
+
+// ------------------------------------------------------------------ readouts
+
+const num = (v, d, unit) => (v == null ? "—" : `${v.toFixed(d)} ${unit}`);
+
+function showAnalysis(a) {
+  last = a;
+  $("error").hidden = true;
+  const status = $("status");
+  status.dataset.state = a.running ? "running" : "stalled";
+  status.innerHTML = "";
+  status.append(a.running ? "RUNNING" : "STALLED");
+  const small = document.createElement("small");
+  small.textContent = a.running
+    ? `${a.rhp_poles} poles in the right half-plane`
+    : a.marginal ? "on the edge: a pole pair is on the axis" : "every pole decays";
+  status.append(small);
+  $("r-frequency").textContent = `${a.frequency_hz.toFixed(2)} Hz`;
+  $("r-measured").textContent = a.preset.measured_frequency_hz != null && a.preset.id === state.preset
+    ? `${a.preset.measured_frequency_hz.toFixed(2)} Hz (real B-10B)` : "—";
+  $("r-growth").textContent = `${a.growth_rate_per_s >= 0 ? "+" : ""}${a.growth_rate_per_s.toFixed(2)} 1/s`;
+  const m = a.margins;
+  $("r-gm").textContent = num(m.gain_margin_db, 2, "dB");
+  $("r-pm").textContent = num(m.phase_margin_deg, 2, "°");
+  const iv = m.running_gain_interval_db;
+  $("r-interval").textContent = iv
+    ? `${iv.lower_db == null ? "−∞" : iv.lower_db.toFixed(2)} … ${iv.upper_db == null ? "+∞" : `+${iv.upper_db.toFixed(2)}`} dB`
+    : "stalled at 0 dB";
+  $("r-onset").textContent = num(a.onset_t_h_k, 1, "K");
+  $("r-bp").textContent = num(a.critical.b_p, 3, "N·s/m");
+  $("r-b").textContent = num(a.critical.b, 1, "N·s/m");
+  const n = a.nyquist;
+  $("r-nyquist").textContent = `N=${n.encirclements_cw} P=${n.open_loop_rhp_poles} Z=${n.predicted_rhp_poles}${n.consistent ? " ✓" : " ≠ eig"}`;
+  $("r-nyquist").title = n.note ?? "Z = N + P agrees with the eigenvalues";
+  $("nyq-count").textContent = `${n.encirclements_cw} clockwise encirclement${n.encirclements_cw === 1 ? "" : "s"} of −1, ${n.open_loop_rhp_poles} open-loop RHP poles: Z = N + P = ${n.predicted_rhp_poles} growing closed-loop poles${n.consistent ? " (the eigenvalues agree)" : ` — ${n.note ?? "mismatch with the eigenvalues"}`}.`;
+  plots.locus.update(a);
+  plots.bode.update(a);
+  plots.nyquist.update(a);
+  perf.redraws += 1;
+  if (perf.pending != null) {
+    const t0 = perf.pending;
+    perf.pending = null;
+    requestAnimationFrame(() => {
+      perf.marks.push(performance.now() - t0);
+      performance.measure("slider-to-paint", { start: t0, end: performance.now() });
+    });
+  }
+  document.body.dataset.redraws = String(perf.redraws);
+}
+
+function showError(err) {
+  const e = $("error");
+  const fields = (err.fields ?? []).map((f) => `${f.field}: ${f.reason}`).join("; ");
+  e.textContent = fields ? `${err.error} — ${fields}` : err.error;
+  e.hidden = false;
+}
+
+const analyzer = createAnalyzer(showAnalysis, showError);
+
+// ------------------------------------------------------------------ wiring
+
+$("preset").addEventListener("change", () => {
+  state.preset = $("preset").value;
+  state.presetParams = presets.find((p) => p.id === state.preset).params;
+  state.overrides = {};
+  buildControls();
+  update();
+});
+$("reset").addEventListener("click", () => {
+  state.overrides = {};
+  update();
+});
+$("locus-param").addEventListener("change", () => {
+  state.locus = $("locus-param").value;
+  update();
+});
+for (const [id, view] of [["nyq-near", "near"], ["nyq-full", "full"]]) {
+  $(id).addEventListener("click", () => {
+    state.nyquist = view;
+    history.replaceState(null, "", `${location.pathname}?${toQuery(state)}`);
+    syncControls();
+    plots.nyquist.redraw();
+  });
+}
+$("theme").addEventListener("click", () => {
+  const next = document.documentElement.dataset.theme === "dark" ? "light" : "dark";
+  localStorage.setItem("stirling-theme", next);
+  applyTheme(next);
+  makePlots();
+  if (last) showAnalysis(last);
+});
+
+function makePlots() {
+  for (const id of ["plot-locus", "plot-mag", "plot-phase", "plot-nyquist"]) $(id).replaceChildren();
+  const tip = $("tooltip");
+  plots = {
+    locus: createLocus($("plot-locus"), tip, (name, value) => change(name, Number(value.toPrecision(6)))),
+    bode: createBode($("plot-mag"), $("plot-phase"), tip),
+    nyquist: createNyquist($("plot-nyquist"), tip, () => state.nyquist),
+  };
+}
+
+async function start() {
+  presets = await getJson("/api/presets");
+  fromQuery(state, location.search, presets.map((p) => p.id));
+  state.presetParams = presets.find((p) => p.id === state.preset).params;
+  makePlots();
+  buildControls();
+  update();
+}
+
+start().catch((e) => showError({ error: `Could not load the page's data: ${e.message}` }));

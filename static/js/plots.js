@@ -1,0 +1,455 @@
+// The four plots. Each `create*` builds a uPlot once; its `update(analysis)` redraws it from the
+// analysis JSON with setData (no rebuild while a slider moves).
+
+import uPlot from "../vendor/uplot/uPlot.esm.js";
+
+const css = (name) => getComputedStyle(document.documentElement).getPropertyValue(name).trim();
+
+function palette() {
+  return {
+    ink: css("--ink"),
+    muted: css("--muted"),
+    grid: css("--grid"),
+    panel: css("--panel"),
+    run: css("--run"),
+    stall: css("--stall"),
+    series: [css("--c1"), css("--c2"), css("--c3"), css("--c4"), css("--c5"), css("--c6")],
+  };
+}
+
+const fmt = (v, d = 3) => (Math.abs(v) >= 1e4 || (Math.abs(v) < 1e-2 && v !== 0) ? v.toExponential(2) : v.toFixed(d));
+const UNITS = { t_h: "K", b: "N·s/m", b_p: "N·s/m" };
+
+function sizeOf(el) {
+  return { width: Math.max(200, el.clientWidth), height: Math.max(160, el.clientHeight) };
+}
+
+function axis(p, label, extra = {}) {
+  return {
+    label,
+    stroke: p.ink,
+    grid: { stroke: p.grid, width: 1 },
+    ticks: { stroke: p.grid, width: 1 },
+    font: "12px system-ui, sans-serif",
+    labelFont: "12px system-ui, sans-serif",
+    ...extra,
+  };
+}
+
+/** Padding and an optional equal-aspect fit of a data box to the plot's pixel box. */
+function fitBox(box, width, height, equal) {
+  let [x0, x1, y0, y1] = box;
+  if (!(x1 > x0)) [x0, x1] = [x0 - 1, x0 + 1];
+  if (!(y1 > y0)) [y0, y1] = [y0 - 1, y0 + 1];
+  const px = (x1 - x0) * 0.06, py = (y1 - y0) * 0.08;
+  x0 -= px; x1 += px; y0 -= py; y1 += py;
+  if (equal) {
+    const sx = (x1 - x0) / width, sy = (y1 - y0) / height;
+    if (sx > sy) {
+      const c = (y0 + y1) / 2, h = sx * height / 2;
+      y0 = c - h; y1 = c + h;
+    } else {
+      const c = (x0 + x1) / 2, w = sy * width / 2;
+      x0 = c - w; x1 = c + w;
+    }
+  }
+  return [x0, x1, y0, y1];
+}
+
+/** A uPlot in x–y mode (non-monotone curves) whose ranges come from `box()` at each redraw. */
+function xyPlot(el, p, { xLabel, yLabel, series, draw, box, onMove, onLeave, onClick }) {
+  const view = { box: [-1, 1, -1, 1] };
+  const opts = {
+    mode: 2,
+    ...sizeOf(el),
+    legend: { show: false },
+    cursor: { drag: { x: false, y: false, setScale: false }, points: { show: false }, x: false, y: false },
+    scales: {
+      x: { time: false, auto: false, range: () => [view.box[0], view.box[1]] },
+      y: { auto: false, range: () => [view.box[2], view.box[3]] },
+    },
+    axes: [axis(p, xLabel), axis(p, yLabel, { size: 60 })],
+    series: [{}, ...series],
+    hooks: {
+      draw: [(u) => draw(u)],
+    },
+  };
+  const empty = [null, ...series.map(() => [[], []])];
+  const u = new uPlot(opts, empty, el);
+  if (onMove) u.over.addEventListener("mousemove", (e) => onMove(u, e));
+  if (onLeave) u.over.addEventListener("mouseleave", () => onLeave());
+  if (onClick) u.over.addEventListener("click", (e) => onClick(u, e));
+  new ResizeObserver(() => {
+    const s = sizeOf(el);
+    if (s.width !== u.width || s.height !== u.height) {
+      u.setSize(s);
+      view.box = box(u);
+      u.redraw(false, true);
+    }
+  }).observe(el);
+  return {
+    u,
+    setData(data) {
+      u.setData(data, false);
+      view.box = box(u);
+      u.setScale("x", { min: view.box[0], max: view.box[1] });
+      u.setScale("y", { min: view.box[2], max: view.box[3] });
+    },
+    view,
+  };
+}
+
+const line = (stroke, extra = {}) => ({
+  stroke,
+  width: 2,
+  paths: uPlot.paths.linear(),
+  points: { show: false },
+  ...extra,
+});
+
+function text(ctx, s, x, y, color, align = "left", bg = null) {
+  ctx.font = `${Math.round(12 * devicePixelRatio)}px system-ui, sans-serif`;
+  ctx.textAlign = align;
+  ctx.textBaseline = "middle";
+  if (bg) {
+    const w = ctx.measureText(s).width, h = 16 * devicePixelRatio;
+    const x0 = align === "left" ? x : align === "right" ? x - w : x - w / 2;
+    ctx.fillStyle = bg;
+    ctx.globalAlpha = 0.85;
+    ctx.fillRect(x0 - 3, y - h / 2, w + 6, h);
+    ctx.globalAlpha = 1;
+  }
+  ctx.fillStyle = color;
+  ctx.fillText(s, x, y);
+}
+
+function pos(u, x, y) {
+  return [u.valToPos(x, "x", true), u.valToPos(y, "y", true)];
+}
+
+function vline(u, x, color, dash = []) {
+  const ctx = u.ctx, [px] = pos(u, x, 0);
+  ctx.save();
+  ctx.strokeStyle = color; ctx.setLineDash(dash); ctx.lineWidth = devicePixelRatio;
+  ctx.beginPath(); ctx.moveTo(px, u.bbox.top); ctx.lineTo(px, u.bbox.top + u.bbox.height); ctx.stroke();
+  ctx.restore();
+}
+
+function hline(u, y, color, dash = [], scale = "y") {
+  const ctx = u.ctx, py = u.valToPos(y, scale, true);
+  ctx.save();
+  ctx.strokeStyle = color; ctx.setLineDash(dash); ctx.lineWidth = devicePixelRatio;
+  ctx.beginPath(); ctx.moveTo(u.bbox.left, py); ctx.lineTo(u.bbox.left + u.bbox.width, py); ctx.stroke();
+  ctx.restore();
+}
+
+function clip(u, f) {
+  const ctx = u.ctx;
+  ctx.save();
+  ctx.beginPath();
+  ctx.rect(u.bbox.left, u.bbox.top, u.bbox.width, u.bbox.height);
+  ctx.clip();
+  f(ctx);
+  ctx.restore();
+}
+
+/** Nearest sample of any of `curves` ([[xs, ys], ...]) to the mouse, in pixels. */
+function nearest(u, e, curves) {
+  const r = u.over.getBoundingClientRect();
+  const mx = e.clientX - r.left, my = e.clientY - r.top;
+  let best = null;
+  curves.forEach(([xs, ys], c) => {
+    for (let i = 0; i < xs.length; i++) {
+      const dx = u.valToPos(xs[i], "x") - mx, dy = u.valToPos(ys[i], "y") - my;
+      const d = dx * dx + dy * dy;
+      if (!best || d < best.d) best = { d, c, i };
+    }
+  });
+  return best && best.d < 400 ? best : null;
+}
+
+// ---------------------------------------------------------------- root locus
+
+export function createLocus(el, tooltip, onPick) {
+  const p = palette();
+  let a = null;
+  const branches = [0, 1, 2, 3].map((k) => line(p.series[k]));
+  const plot = xyPlot(el, p, {
+    xLabel: "Re s  [1/s]",
+    yLabel: "Im s  [rad/s]",
+    series: branches,
+    box: (u) => {
+      if (!a) return [-1, 1, -1, 1];
+      let x0 = 0, x1 = 0, y0 = 0, y1 = 0;
+      for (const b of a.locus.branches) {
+        for (const v of b.re) { if (v < x0) x0 = v; if (v > x1) x1 = v; }
+        for (const v of b.im) { if (v < y0) y0 = v; if (v > y1) y1 = v; }
+      }
+      return fitBox([x0, x1, y0, y1], u.bbox.width || 400, u.bbox.height || 300, false);
+    },
+    draw: (u) => {
+      if (!a) return;
+      const ctx = u.ctx, dpr = devicePixelRatio;
+      vline(u, 0, p.ink);
+      hline(u, 0, p.muted, [4 * dpr, 4 * dpr]);
+      clip(u, () => {
+        // Where each branch starts: a small cross.
+        a.locus.branches.forEach((b, k) => {
+          const [x, y] = pos(u, b.re[0], b.im[0]);
+          ctx.strokeStyle = p.series[k]; ctx.lineWidth = 2 * dpr;
+          const s = 5 * dpr;
+          ctx.beginPath(); ctx.moveTo(x - s, y - s); ctx.lineTo(x + s, y + s); ctx.moveTo(x - s, y + s); ctx.lineTo(x + s, y - s); ctx.stroke();
+        });
+        // The poles now: squares, as in the paper.
+        for (const z of a.locus.operating.poles) {
+          const [x, y] = pos(u, z.re, z.im);
+          const s = 6 * dpr;
+          ctx.fillStyle = p.panel; ctx.strokeStyle = p.ink; ctx.lineWidth = 2 * dpr;
+          ctx.fillRect(x - s, y - s, 2 * s, 2 * s); ctx.strokeRect(x - s, y - s, 2 * s, 2 * s);
+        }
+        // Axis crossings, labelled with the parameter value.
+        const unit = UNITS[a.locus.param] ?? "";
+        for (const c of a.locus.crossings) {
+          for (const sign of [1, -1]) {
+            const [x, y] = pos(u, 0, sign * c.w_rad_s);
+            ctx.fillStyle = c.into_rhp ? p.run : p.stall;
+            ctx.beginPath(); ctx.arc(x, y, 5 * dpr, 0, 2 * Math.PI); ctx.fill();
+            if (sign > 0) {
+              text(ctx, `${a.locus.param} = ${fmt(c.value, 3)} ${unit}  (${c.frequency_hz.toFixed(2)} Hz)`, x + 9 * dpr, y - 12 * dpr, p.ink, "left", p.panel);
+            }
+          }
+        }
+      });
+      text(ctx, "RHP: runs →", u.bbox.left + u.bbox.width - 6 * dpr, u.bbox.top + 12 * dpr, p.run, "right", p.panel);
+    },
+    onMove: (u, e) => {
+      if (!a) return;
+      const hit = nearest(u, e, a.locus.branches.map((b) => [b.re, b.im]));
+      if (!hit) return hide(tooltip);
+      const b = a.locus.branches[hit.c];
+      const unit = UNITS[a.locus.param] ?? "";
+      show(tooltip, e, `${a.locus.param} = ${fmt(a.locus.values[hit.i], 3)} ${unit}\ns = ${fmt(b.re[hit.i], 3)} ${b.im[hit.i] < 0 ? "−" : "+"} ${fmt(Math.abs(b.im[hit.i]), 3)}j\n${(Math.abs(b.im[hit.i]) / 2 / Math.PI).toFixed(3)} Hz   (click to set)`);
+    },
+    onLeave: () => hide(tooltip),
+    onClick: (u, e) => {
+      if (!a) return;
+      const hit = nearest(u, e, a.locus.branches.map((b) => [b.re, b.im]));
+      if (hit) onPick(a.locus.param, a.locus.values[hit.i]);
+    },
+  });
+  return {
+    update(analysis) {
+      a = analysis;
+      plot.setData([null, ...a.locus.branches.map((b) => [b.re, b.im])]);
+    },
+    u: plot.u,
+  };
+}
+
+// ---------------------------------------------------------------- Bode
+
+export function createBode(magEl, phaseEl, tooltip) {
+  const p = palette();
+  let a = null;
+  const sync = uPlot.sync("bode");
+  const common = (yLabel, ySize, draw, label) => ({
+    ...sizeOf(label === "mag" ? magEl : phaseEl),
+    legend: { show: false },
+    cursor: { sync: { key: sync.key }, drag: { x: false, y: false }, points: { show: false } },
+    scales: { x: { time: false, distr: 3 }, y: { auto: true } },
+    axes: [axis(p, label === "phase" ? "ω  [rad/s]" : ""), axis(p, yLabel, { size: ySize })],
+    series: [{}, line(p.series[0])],
+    hooks: {
+      draw: [draw],
+      setCursor: [(u) => {
+        const i = u.cursor.idx;
+        if (!a || i == null || u.cursor.left < 0) return hide(tooltip);
+        const r = u.over.getBoundingClientRect();
+        show(tooltip, { clientX: r.left + u.cursor.left, clientY: r.top + u.cursor.top },
+          `ω = ${fmt(a.bode.w_rad_s[i], 2)} rad/s (${(a.bode.w_rad_s[i] / 2 / Math.PI).toFixed(2)} Hz)\n|L| = ${a.bode.mag_db[i].toFixed(2)} dB\n∠L = ${a.bode.phase_deg[i].toFixed(1)}°`);
+      }],
+    },
+  });
+  const dpr = () => devicePixelRatio;
+  const drawMag = (u) => {
+    if (!a) return;
+    hline(u, 0, p.ink, [6 * dpr(), 4 * dpr()]);
+    for (const c of a.margins.phase_crossovers) {
+      if (c.w_rad_s <= 0) continue;
+      vline(u, c.w_rad_s, c.stabilizing ? p.stall : p.muted, [3 * dpr(), 3 * dpr()]);
+      const x = u.valToPos(c.w_rad_s, "x", true), y0 = u.valToPos(0, "y", true), y1 = u.valToPos(-c.gain_margin_db, "y", true);
+      const ctx = u.ctx;
+      ctx.strokeStyle = p.series[1]; ctx.lineWidth = 3 * dpr();
+      ctx.beginPath(); ctx.moveTo(x, y0); ctx.lineTo(x, y1); ctx.stroke();
+      text(ctx, `GM ${c.gain_margin_db.toFixed(2)} dB`, x + 6 * dpr(), (y0 + y1) / 2, p.ink, "left", p.panel);
+    }
+    for (const c of a.margins.gain_crossovers) {
+      const x = u.valToPos(c.w_rad_s, "x", true), y = u.valToPos(0, "y", true);
+      u.ctx.fillStyle = p.series[2];
+      u.ctx.beginPath(); u.ctx.arc(x, y, 5 * dpr(), 0, 2 * Math.PI); u.ctx.fill();
+    }
+  };
+  const drawPhase = (u) => {
+    if (!a) return;
+    const [lo, hi] = [u.scales.y.min, u.scales.y.max];
+    for (let k = Math.ceil((lo + 180) / 360); k <= Math.floor((hi + 180) / 360); k++) {
+      hline(u, -180 + 360 * k, p.ink, [6 * dpr(), 4 * dpr()]);
+    }
+    const ctx = u.ctx;
+    for (const c of a.margins.gain_crossovers) {
+      vline(u, c.w_rad_s, p.muted, [3 * dpr(), 3 * dpr()]);
+      // The phase at the crossover and the −180° line nearest it.
+      const i = nearestIndex(a.bode.w_rad_s, c.w_rad_s);
+      const ph = a.bode.phase_deg[i];
+      const ref = -180 + 360 * Math.round((ph + 180) / 360);
+      const x = u.valToPos(c.w_rad_s, "x", true);
+      const y0 = u.valToPos(ref, "y", true), y1 = u.valToPos(ref + c.phase_margin_deg, "y", true);
+      ctx.strokeStyle = p.series[2]; ctx.lineWidth = 3 * dpr();
+      ctx.beginPath(); ctx.moveTo(x, y0); ctx.lineTo(x, y1); ctx.stroke();
+      text(ctx, `PM ${c.phase_margin_deg.toFixed(2)}°`, x + 6 * dpr(), (y0 + y1) / 2, p.ink, "left", p.panel);
+    }
+    for (const c of a.margins.phase_crossovers) {
+      if (c.w_rad_s <= 0) continue;
+      const i = nearestIndex(a.bode.w_rad_s, c.w_rad_s);
+      const x = u.valToPos(c.w_rad_s, "x", true), y = u.valToPos(a.bode.phase_deg[i], "y", true);
+      ctx.fillStyle = p.series[1];
+      ctx.beginPath(); ctx.arc(x, y, 5 * dpr(), 0, 2 * Math.PI); ctx.fill();
+    }
+  };
+  const empty = [[1, 10], [0, 0]];
+  const mag = new uPlot(common("|L|  [dB]", 60, drawMag, "mag"), empty, magEl);
+  const phase = new uPlot(common("∠L  [deg]", 60, drawPhase, "phase"), empty, phaseEl);
+  for (const [u, el] of [[mag, magEl], [phase, phaseEl]]) {
+    u.over.addEventListener("mouseleave", () => hide(tooltip));
+    new ResizeObserver(() => {
+      const s = sizeOf(el);
+      if (s.width !== u.width || s.height !== u.height) u.setSize(s);
+    }).observe(el);
+  }
+  return {
+    update(analysis) {
+      a = analysis;
+      mag.setData([a.bode.w_rad_s, a.bode.mag_db]);
+      phase.setData([a.bode.w_rad_s, a.bode.phase_deg]);
+    },
+    u: mag,
+  };
+}
+
+function nearestIndex(xs, x) {
+  let best = 0;
+  for (let i = 1; i < xs.length; i++) if (Math.abs(xs[i] - x) < Math.abs(xs[best] - x)) best = i;
+  return best;
+}
+
+// ---------------------------------------------------------------- Nyquist
+
+export function createNyquist(el, tooltip, getView) {
+  const p = palette();
+  let a = null;
+  let pos_ = [[], []], neg = [[], []];
+  const circle = [[], []];
+  for (let i = 0; i <= 128; i++) {
+    circle[0].push(Math.cos((2 * Math.PI * i) / 128));
+    circle[1].push(Math.sin((2 * Math.PI * i) / 128));
+  }
+  const plot = xyPlot(el, p, {
+    xLabel: "Re L(jω)",
+    yLabel: "Im L(jω)",
+    series: [
+      line(p.muted, { width: 1, dash: [2, 3] }),
+      line(p.series[0]),
+      line(p.series[0], { dash: [7, 5], width: 1.5 }),
+    ],
+    box: (u) => {
+      const w = u.bbox.width || 400, h = u.bbox.height || 300;
+      if (!a || getView() === "near") return fitBox([-3.2, 1.2, -2, 2], w, h, true);
+      let x0 = -1.2, x1 = 1.2, y0 = -1.2, y1 = 1.2;
+      a.nyquist.re.forEach((v) => { if (v < x0) x0 = v; if (v > x1) x1 = v; });
+      a.nyquist.im.forEach((v) => { if (v < y0) y0 = v; if (v > y1) y1 = v; });
+      return fitBox([x0, x1, y0, y1], w, h, true);
+    },
+    draw: (u) => {
+      if (!a) return;
+      const ctx = u.ctx, dpr = devicePixelRatio;
+      hline(u, 0, p.muted);
+      vline(u, 0, p.muted);
+      clip(u, () => {
+        arrows(u, pos_, p.series[0]);
+        arrows(u, neg, p.series[0]);
+        // The critical point.
+        const [x, y] = pos(u, -1, 0);
+        ctx.strokeStyle = p.stall; ctx.lineWidth = 2.5 * dpr;
+        const s = 7 * dpr;
+        ctx.beginPath(); ctx.moveTo(x - s, y); ctx.lineTo(x + s, y); ctx.moveTo(x, y - s); ctx.lineTo(x, y + s); ctx.stroke();
+        text(ctx, "−1", x - 6 * dpr, y - 12 * dpr, p.stall, "right", p.panel);
+      });
+      const n = a.nyquist;
+      text(ctx, `N = ${n.encirclements_cw}  P = ${n.open_loop_rhp_poles}  Z = ${n.predicted_rhp_poles}`, u.bbox.left + 8 * dpr, u.bbox.top + 14 * dpr, p.ink, "left", p.panel);
+    },
+    onMove: (u, e) => {
+      if (!a) return;
+      const hit = nearest(u, e, [[a.nyquist.re, a.nyquist.im]]);
+      if (!hit) return hide(tooltip);
+      const i = hit.i, n = a.nyquist;
+      show(tooltip, e, `ω = ${fmt(n.w_rad_s[i], 2)} rad/s\nL = ${fmt(n.re[i], 3)} ${n.im[i] < 0 ? "−" : "+"} ${fmt(Math.abs(n.im[i]), 3)}j`);
+    },
+    onLeave: () => hide(tooltip),
+  });
+  return {
+    update(analysis) {
+      a = analysis;
+      const n = a.nyquist;
+      const mid = n.w_rad_s.findIndex((w) => w >= 0);
+      neg = [n.re.slice(0, mid + 1), n.im.slice(0, mid + 1)];
+      pos_ = [n.re.slice(mid), n.im.slice(mid)];
+      plot.setData([null, circle, pos_, neg]);
+    },
+    redraw() {
+      plot.setData([null, circle, pos_, neg]);
+    },
+    u: plot.u,
+  };
+}
+
+/** Arrowheads along a curve in the direction of its samples, spaced by arc length on screen. */
+function arrows(u, [xs, ys], color) {
+  if (xs.length < 3) return;
+  const ctx = u.ctx, dpr = devicePixelRatio;
+  const px = xs.map((x) => u.valToPos(x, "x", true)), py = ys.map((y) => u.valToPos(y, "y", true));
+  let total = 0;
+  const seg = [0];
+  for (let i = 1; i < px.length; i++) {
+    const d = Math.hypot(px[i] - px[i - 1], py[i] - py[i - 1]);
+    total += Number.isFinite(d) ? Math.min(d, 1e5) : 0;
+    seg.push(total);
+  }
+  const step = Math.max(90 * dpr, total / 9);
+  ctx.fillStyle = color;
+  for (let s = step / 2, i = 1; s < total; s += step) {
+    while (i < seg.length - 1 && seg[i] < s) i++;
+    const dx = px[i] - px[i - 1], dy = py[i] - py[i - 1], len = Math.hypot(dx, dy);
+    if (!(len > 0)) continue;
+    const ux = dx / len, uy = dy / len, h = 9 * dpr, w = 5 * dpr;
+    const x = px[i], y = py[i];
+    ctx.beginPath();
+    ctx.moveTo(x + ux * h / 2, y + uy * h / 2);
+    ctx.lineTo(x - ux * h / 2 - uy * w, y - uy * h / 2 + ux * w);
+    ctx.lineTo(x - ux * h / 2 + uy * w, y - uy * h / 2 - ux * w);
+    ctx.closePath();
+    ctx.fill();
+  }
+}
+
+function show(tip, e, s) {
+  tip.textContent = s;
+  tip.hidden = false;
+  const x = Math.min(e.clientX + 14, innerWidth - tip.offsetWidth - 8);
+  const y = Math.min(e.clientY + 14, innerHeight - tip.offsetHeight - 8);
+  tip.style.left = `${x}px`;
+  tip.style.top = `${y}px`;
+}
+
+function hide(tip) {
+  tip.hidden = true;
+}

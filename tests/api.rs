@@ -1,0 +1,256 @@
+//! The JSON API against a real server on a loopback port.
+
+mod common;
+
+use common::Server;
+use serde_json::{Value, json};
+
+fn fields(v: &Value) -> Vec<String> {
+    v["fields"]
+        .as_array()
+        .expect("fields is a list")
+        .iter()
+        .map(|f| f["field"].as_str().unwrap().to_string())
+        .collect()
+}
+
+#[test]
+fn health_says_ok_with_the_version() {
+    let s = Server::start();
+    let (status, v) = s.get_json("/api/health");
+    assert_eq!(status, 200);
+    assert_eq!(v["status"], "ok");
+    assert_eq!(v["version"], env!("CARGO_PKG_VERSION"));
+}
+
+#[test]
+fn presets_list_the_reconstructed_b10b_and_the_teaching_variants() {
+    let s = Server::start();
+    let (status, v) = s.get_json("/api/presets");
+    assert_eq!(status, 200);
+    let ids: Vec<&str> = v
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| p["id"].as_str().unwrap())
+        .collect();
+    assert_eq!(ids, ["b10b", "b10b-cold", "b10b-friction"]);
+    assert_eq!(v[0]["provenance"], "reconstructed");
+    assert_eq!(v[0]["params"]["t_h"], 600.0);
+    for key in ["name", "description", "params"] {
+        assert!(v[1].get(key).is_some(), "{key}");
+    }
+}
+
+#[test]
+fn the_papers_figures_come_through_the_api() {
+    let s = Server::start();
+    let (status, v) = s.get_json("/api/analysis");
+    assert_eq!(status, 200);
+    assert_eq!(v["running"], true);
+    assert_eq!(v["rhp_poles"], 2);
+    assert!((v["frequency_hz"].as_f64().unwrap() - 12.870).abs() < 0.001);
+    assert!((v["onset_t_h_k"].as_f64().unwrap() - 360.0).abs() < 0.01);
+    assert!((v["margins"]["gain_margin_db"].as_f64().unwrap() + 15.88).abs() < 0.005);
+    assert!((v["margins"]["phase_margin_deg"].as_f64().unwrap() + 17.0).abs() < 0.01);
+    let iv = &v["margins"]["running_gain_interval_db"];
+    assert!((iv["upper_db"].as_f64().unwrap() - 9.15).abs() < 0.005);
+    assert_eq!(v["nyquist"]["encirclements_cw"], 2);
+    assert_eq!(v["nyquist"]["open_loop_rhp_poles"], 0);
+    assert!((v["critical"]["b_p"].as_f64().unwrap() - 6.704).abs() < 0.001);
+    assert_eq!(v["preset"]["measured_frequency_hz"], 12.82);
+    // The plot data is all there.
+    assert_eq!(v["bode"]["w_rad_s"].as_array().unwrap().len(), 1000);
+    let n = &v["nyquist"];
+    assert_eq!(n["re"].as_array().unwrap().len(), n["im"].as_array().unwrap().len());
+    assert_eq!(v["locus"]["param"], "t_h");
+    assert_eq!(v["locus"]["branches"].as_array().unwrap().len(), 4);
+    assert_eq!(v["locus"]["operating"]["value"], 600.0);
+    assert_eq!(v["locus"]["crossings"].as_array().unwrap().len(), 1);
+}
+
+#[test]
+fn get_and_post_give_the_same_analysis() {
+    let s = Server::start();
+    let (s1, get) = s.get_json(
+        "/api/analysis?preset=b10b&t_h=650&b_p=0.2&locus_param=b_p&locus_from=0&locus_to=20&locus_points=300",
+    );
+    let (s2, post) = s.post_json(
+        "/api/analysis",
+        &json!({"preset": "b10b", "params": {"t_h": 650, "b_p": 0.2},
+                "locus": {"param": "b_p", "from": 0, "to": 20, "points": 300}}),
+    );
+    assert_eq!((s1, s2), (200, 200));
+    assert_eq!(get, post);
+    assert_eq!(get["params"]["t_h"], 650.0);
+    assert_eq!(get["locus"]["param"], "b_p");
+}
+
+#[test]
+fn the_cold_preset_is_stalled() {
+    let s = Server::start();
+    let (status, v) = s.get_json("/api/analysis?preset=b10b-cold");
+    assert_eq!(status, 200);
+    assert_eq!(v["running"], false);
+    assert_eq!(v["margins"]["running_gain_interval_db"], Value::Null);
+}
+
+#[test]
+fn the_locus_endpoint_sweeps_any_parameter() {
+    let s = Server::start();
+    let (status, v) = s.get_json("/api/locus?param=k_d&from=100&to=2000&points=200&t_h=650");
+    assert_eq!(status, 200, "{v}");
+    assert_eq!(v["param"], "k_d");
+    assert!(v["values"].as_array().unwrap().len() >= 200);
+    assert_eq!(v["operating"]["value"], 618.723);
+    let (status, v) = s.get_json("/api/locus?param=b_p&from=0&to=20&points=400");
+    assert_eq!(status, 200);
+    let c = &v["crossings"][0];
+    assert!((c["value"].as_f64().unwrap() - 6.704).abs() < 0.001);
+}
+
+#[test]
+fn malformed_json_is_400() {
+    let s = Server::start();
+    for body in ["{bad", "[1,2]", "", "\"text\""] {
+        let (status, v) = s.post_raw("/api/analysis", body);
+        assert_eq!(status, 400, "{body}");
+        assert!(v["error"].as_str().unwrap().len() > 5);
+        assert_eq!(v["fields"], json!([]));
+    }
+}
+
+#[test]
+fn every_bad_field_is_named_with_422() {
+    let s = Server::start();
+    let (status, v) = s.post_json(
+        "/api/analysis",
+        &json!({"params": {"t_h": "hot", "zz": 1, "m_d": -1, "a_r": 0.5}, "extra": true,
+                "locus": {"points": 1, "spacing": "cubic", "what": 2}}),
+    );
+    assert_eq!(status, 422);
+    let mut f = fields(&v);
+    f.sort();
+    assert_eq!(
+        f,
+        ["a_r", "extra", "locus.points", "locus.spacing", "locus.what", "m_d", "t_h", "zz"]
+    );
+    for e in v["fields"].as_array().unwrap() {
+        assert!(!e["reason"].as_str().unwrap().is_empty());
+        assert!(e.get("value").is_some());
+    }
+}
+
+#[test]
+fn bad_query_values_are_named_with_422() {
+    let s = Server::start();
+    for (query, field) in [
+        ("t_h=abc", "t_h"),
+        ("t_h=NaN", "t_h"),
+        ("b=-1", "b"),
+        ("nope=1", "nope"),
+        ("preset=xyz", "preset"),
+        ("locus_param=zz", "locus.param"),
+        ("locus_from=5&locus_to=5", "locus.to"),
+        ("locus_param=m_d&locus_from=-1&locus_to=1", "locus.from"),
+        ("locus_points=100000", "locus.points"),
+        ("t_h=1&t_h=2", "t_h"),
+    ] {
+        let (status, v) = s.get_json(&format!("/api/analysis?{query}"));
+        assert_eq!(status, 422, "{query}: {v}");
+        assert!(fields(&v).contains(&field.to_string()), "{query}: {v}");
+    }
+    let (status, v) = s.get_json("/api/locus?param=b_p&from=x");
+    assert_eq!(status, 422);
+    assert_eq!(fields(&v), ["locus.from"]);
+}
+
+#[test]
+fn ill_conditioned_input_is_a_clear_422_not_a_500() {
+    let s = Server::start();
+    let (status, v) = s.get_json("/api/analysis?k_d=1e300");
+    assert_eq!(status, 422);
+    assert!(v["error"].as_str().unwrap().contains("ill-conditioned"));
+}
+
+#[test]
+fn unknown_api_routes_are_json_404_and_pages_html_404() {
+    let s = Server::start();
+    let (status, v) = s.get_json("/api/nothing/here");
+    assert_eq!(status, 404);
+    assert!(v["error"].as_str().unwrap().contains("/api/nothing/here"));
+    let (status, body, headers) = s.get("/no-such-page");
+    assert_eq!(status, 404);
+    assert!(headers["content-type"].to_str().unwrap().starts_with("text/html"));
+    assert!(body.contains("Not found"));
+}
+
+#[test]
+fn the_page_and_its_static_files_are_served_with_security_headers() {
+    let s = Server::start();
+    let (status, body, h) = s.get("/");
+    assert_eq!(status, 200);
+    assert!(body.contains("<script type=\"module\" src=\"/static/app.js\"></script>"));
+    assert!(!body.contains("<script>"), "no inline scripts");
+    let csp = h["content-security-policy"].to_str().unwrap();
+    assert!(csp.contains("script-src 'self'") && csp.contains("frame-ancestors 'none'"));
+    assert_eq!(h["x-content-type-options"], "nosniff");
+    assert_eq!(h["referrer-policy"], "no-referrer");
+    for path in [
+        "/static/app.js",
+        "/static/style.css",
+        "/static/vendor/uplot/uPlot.esm.js",
+        "/static/vendor/uplot/LICENSE",
+    ] {
+        let (status, _, _) = s.get(path);
+        assert_eq!(status, 200, "{path}");
+    }
+}
+
+#[test]
+fn large_responses_are_compressed_and_small_ones_are_not() {
+    let s = Server::start();
+    let get = |path: &str| {
+        s.agent()
+            .get(&format!("{}{path}", s.url))
+            .header("accept-encoding", "gzip")
+            .call()
+            .unwrap()
+    };
+    let big = get("/api/analysis");
+    assert_eq!(big.headers()["content-encoding"], "gzip");
+    let small = get("/api/health");
+    assert!(small.headers().get("content-encoding").is_none());
+}
+
+#[test]
+fn bodies_over_64_kib_are_refused() {
+    let s = Server::start();
+    let pad = "x".repeat(70 * 1024);
+    let res = s
+        .agent()
+        .post(&format!("{}/api/analysis", s.url))
+        .header("content-type", "application/json")
+        .send(format!("{{\"preset\":\"b10b\",\"pad\":\"{pad}\"}}"))
+        .unwrap();
+    assert_eq!(res.status().as_u16(), 413);
+}
+
+#[test]
+fn openapi_describes_every_endpoint() {
+    let s = Server::start();
+    let (status, v) = s.get_json("/api/openapi.json");
+    assert_eq!(status, 200);
+    assert!(v["openapi"].as_str().unwrap().starts_with("3.1"));
+    for path in [
+        "/api/health",
+        "/api/presets",
+        "/api/analysis",
+        "/api/locus",
+        "/api/openapi.json",
+    ] {
+        assert!(v["paths"].get(path).is_some(), "{path}");
+    }
+    assert!(v["paths"]["/api/analysis"].get("post").is_some());
+    assert!(v["components"]["schemas"].get("AnalysisResponse").is_some());
+}

@@ -1,0 +1,86 @@
+//! A real server for the integration tests: the built binary, bound to 127.0.0.1:0, its URL read
+//! from the line it prints; killed when the handle drops.
+
+#![allow(dead_code)]
+
+use std::io::{BufRead, BufReader};
+use std::process::{Child, Command, Stdio};
+use std::time::Duration;
+
+pub struct Server {
+    pub url: String,
+    child: Child,
+}
+
+impl Server {
+    pub fn start() -> Server {
+        let mut child = Command::new(env!("CARGO_BIN_EXE_stirling-lab"))
+            .args(["serve", "--addr", "127.0.0.1:0"])
+            .env("RUST_LOG", "warn")
+            .stdout(Stdio::piped())
+            .stderr(Stdio::inherit())
+            .spawn()
+            .expect("the server binary starts");
+        let stdout = child.stdout.take().expect("stdout is piped");
+        let mut line = String::new();
+        BufReader::new(stdout)
+            .read_line(&mut line)
+            .expect("the server prints its URL");
+        let url = line
+            .trim()
+            .rsplit(' ')
+            .next()
+            .expect("a URL at the end of the line")
+            .to_string();
+        assert!(url.starts_with("http://127.0.0.1:"), "unexpected line {line:?}");
+        Server { url, child }
+    }
+
+    pub fn agent(&self) -> ureq::Agent {
+        ureq::Agent::config_builder()
+            .http_status_as_error(false)
+            .timeout_global(Some(Duration::from_secs(30)))
+            .build()
+            .into()
+    }
+
+    pub fn get(&self, path: &str) -> (u16, String, ureq::http::HeaderMap) {
+        let mut res = self
+            .agent()
+            .get(&format!("{}{path}", self.url))
+            .call()
+            .expect("the request completes");
+        let status = res.status().as_u16();
+        let headers = res.headers().clone();
+        let body = res.body_mut().read_to_string().expect("a text body");
+        (status, body, headers)
+    }
+
+    pub fn get_json(&self, path: &str) -> (u16, serde_json::Value) {
+        let (status, body, _) = self.get(path);
+        (status, serde_json::from_str(&body).expect("a JSON body"))
+    }
+
+    pub fn post_raw(&self, path: &str, body: &str) -> (u16, serde_json::Value) {
+        let mut res = self
+            .agent()
+            .post(&format!("{}{path}", self.url))
+            .header("content-type", "application/json")
+            .send(body)
+            .expect("the request completes");
+        let status = res.status().as_u16();
+        let text = res.body_mut().read_to_string().expect("a text body");
+        (status, serde_json::from_str(&text).expect("a JSON body"))
+    }
+
+    pub fn post_json(&self, path: &str, body: &serde_json::Value) -> (u16, serde_json::Value) {
+        self.post_raw(path, &body.to_string())
+    }
+}
+
+impl Drop for Server {
+    fn drop(&mut self) {
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+    }
+}
