@@ -60,7 +60,7 @@ function buildControls() {
       range.addEventListener("input", () => {
         perf.pending = performance.now();
         box.value = range.value;
-        change(name, Number(range.value));
+        change(name, Number(range.value), `drag:${name}`);
       });
       box.addEventListener("change", () => commitBox(name, box, 1));
     } else {
@@ -128,15 +128,15 @@ function syncControls() {
   }
 }
 
-function change(name, value) {
+function change(name, value, gesture = null) {
   setParam(state, name, value);
-  update();
+  update(gesture);
 }
 
-function update() {
+function update(gesture = null) {
   history.replaceState(null, "", `${location.pathname}?${toQuery(state)}`);
   syncControls();
-  analyzer.request(requestBody(state));
+  analyzer.request(requestBody(state), gesture);
 }
 
 // ------------------------------------------------------------------ readouts
@@ -157,14 +157,17 @@ function showAnalysis(a) {
   status.append(small);
   $("r-frequency").textContent = `${a.frequency_hz.toFixed(2)} Hz`;
   $("r-measured").textContent = a.preset.measured_frequency_hz != null && a.preset.id === state.preset
-    ? `${a.preset.measured_frequency_hz.toFixed(2)} Hz (real B-10B)` : "—";
+    ? `${a.preset.measured_frequency_hz.toFixed(2)} Hz` : "—";
+  $("r-measured").title = "measured on the real Sunpower B-10B (the paper)";
   $("r-growth").textContent = `${a.growth_rate_per_s >= 0 ? "+" : ""}${a.growth_rate_per_s.toFixed(2)} 1/s`;
   const m = a.margins;
-  $("r-gm").textContent = num(m.gain_margin_db, 2, "dB");
+  $("r-gm").textContent = m.gain_margin_db == null ? "none" : num(m.gain_margin_db, 2, "dB");
+  $("r-gm").title = m.gain_margin_db == null ? "no loop-gain scaling changes whether it runs" : "";
+  $("r-interval").title = "loop-gain scalings (dB) over which the engine keeps running";
   $("r-pm").textContent = num(m.phase_margin_deg, 2, "°");
   const iv = m.running_gain_interval_db;
   $("r-interval").textContent = iv
-    ? `${iv.lower_db == null ? "−∞" : iv.lower_db.toFixed(2)} … ${iv.upper_db == null ? "+∞" : `+${iv.upper_db.toFixed(2)}`} dB`
+    ? `${iv.lower_db == null ? "−∞" : iv.lower_db.toFixed(2)} … ${iv.upper_db == null ? "+∞" : `+${iv.upper_db.toFixed(2)}`}`
     : "stalled at 0 dB";
   $("r-onset").textContent = num(a.onset_t_h_k, 1, "K");
   $("r-bp").textContent = num(a.critical.b_p, 3, "N·s/m");

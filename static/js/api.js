@@ -1,5 +1,7 @@
-// Talking to the server: at most one analysis request in flight; the latest wanted state always
-// wins, and a response for a state that has since changed is dropped unseen.
+// Talking to the server: at most one analysis request in flight, and the latest wanted state is
+// always the next one sent. A response for a state that has since changed is dropped unseen,
+// except within one continuous gesture (a slider drag): there each answer is drawn as it comes,
+// so the plots follow the thumb instead of waiting for the drag to end.
 
 export async function getJson(url) {
   const res = await fetch(url, { headers: { accept: "application/json" } });
@@ -13,13 +15,14 @@ export async function getJson(url) {
  */
 export function createAnalyzer(onResult, onError) {
   let inFlight = false;
-  let wanted = null; // { body, tag }
+  let wanted = null; // { body, tag, gesture }
   let latestTag = 0;
+  let latestGesture = null;
 
   async function pump() {
     if (inFlight || !wanted) return;
     inFlight = true;
-    const { body, tag } = wanted;
+    const { body, tag, gesture } = wanted;
     wanted = null;
     try {
       const res = await fetch("/api/analysis", {
@@ -28,7 +31,8 @@ export function createAnalyzer(onResult, onError) {
         body: JSON.stringify(body),
       });
       const data = await res.json();
-      if (tag === latestTag) {
+      const current = tag === latestTag || (gesture !== null && gesture === latestGesture);
+      if (current) {
         if (res.ok) onResult(data, tag);
         else onError(data, tag);
       }
@@ -41,10 +45,14 @@ export function createAnalyzer(onResult, onError) {
   }
 
   return {
-    /** Ask for the analysis of `body`; returns the tag its result will carry. */
-    request(body) {
+    /**
+     * Ask for the analysis of `body`; returns the tag its result will carry. Requests that share a
+     * `gesture` name (one slider's drag) may each be drawn; any other change drops older answers.
+     */
+    request(body, gesture = null) {
       latestTag += 1;
-      wanted = { body, tag: latestTag };
+      latestGesture = gesture;
+      wanted = { body, tag: latestTag, gesture };
       pump();
       return latestTag;
     },

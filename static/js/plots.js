@@ -215,12 +215,15 @@ export function createLocus(el, tooltip, onPick) {
             ctx.fillStyle = c.into_rhp ? p.run : p.stall;
             ctx.beginPath(); ctx.arc(x, y, 5 * dpr, 0, 2 * Math.PI); ctx.fill();
             if (sign > 0) {
-              text(ctx, `${a.locus.param} = ${fmt(c.value, 3)} ${unit}  (${c.frequency_hz.toFixed(2)} Hz)`, x + 9 * dpr, y - 12 * dpr, p.ink, "left", p.panel);
+              // Label on the side of the axis with more room.
+              const right = x < u.bbox.left + u.bbox.width / 2;
+              text(ctx, `${a.locus.param} = ${fmt(c.value, 3)} ${unit}  (${c.frequency_hz.toFixed(2)} Hz)`,
+                x + (right ? 9 : -9) * dpr, y + 14 * dpr, p.ink, right ? "left" : "right", p.panel);
             }
           }
         }
       });
-      text(ctx, "RHP: runs →", u.bbox.left + u.bbox.width - 6 * dpr, u.bbox.top + 12 * dpr, p.run, "right", p.panel);
+      text(ctx, "left of the axis: decays · right: grows (runs)", u.bbox.left + 6 * dpr, u.bbox.top + 12 * dpr, p.muted, "left", p.panel);
     },
     onMove: (u, e) => {
       if (!a) return;
@@ -363,7 +366,15 @@ export function createNyquist(el, tooltip, getView) {
     ],
     box: (u) => {
       const w = u.bbox.width || 400, h = u.bbox.height || 300;
-      if (!a || getView() === "near") return fitBox([-3.2, 1.2, -2, 2], w, h, true);
+      if (!a || getView() === "near") {
+        // Around −1: wide enough for the real-axis crossings near it (the gain margins), capped.
+        let r = 2;
+        for (const c of a ? a.margins.phase_crossovers : []) {
+          const d = Math.abs(10 ** (-c.gain_margin_db / 20) - 1);
+          if (d < 9) r = Math.max(r, d * 1.15);
+        }
+        return fitBox([-1 - r, -1 + r, -r * 0.6, r * 0.6], w, h, true);
+      }
       let x0 = -1.2, x1 = 1.2, y0 = -1.2, y1 = 1.2;
       a.nyquist.re.forEach((v) => { if (v < x0) x0 = v; if (v > x1) x1 = v; });
       a.nyquist.im.forEach((v) => { if (v < y0) y0 = v; if (v > y1) y1 = v; });

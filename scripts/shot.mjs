@@ -1,0 +1,13 @@
+import { chromium } from "playwright-core";
+const [url, out, w, h] = process.argv.slice(2);
+const browser = await chromium.launch({ executablePath: "/usr/bin/chromium", args: ["--no-sandbox", "--disable-gpu", "--disable-background-networking", "--disable-component-update", "--disable-sync", "--no-first-run"] });
+const page = await browser.newPage({ viewport: { width: Number(w || 1440), height: Number(h || 1000) } });
+const logs = [];
+page.on("console", (m) => logs.push(`${m.type()}: ${m.text()}`));
+page.on("pageerror", (e) => logs.push(`pageerror: ${e.message}`));
+await page.goto(url);
+await page.waitForFunction(() => Number(document.body.dataset.redraws || 0) > 0, null, { timeout: 15000 }).catch(() => logs.push("no redraw"));
+await page.waitForTimeout(300);
+await page.screenshot({ path: out, fullPage: true });
+console.log(logs.join("\n"));
+await browser.close();

@@ -1,0 +1,128 @@
+// The dashboard in a real Chromium against a real server: reads, drags, URL state, keyboard.
+import assert from "node:assert/strict";
+import { mkdirSync } from "node:fs";
+import { after, before, test } from "node:test";
+import { dragSlider, launch, redraws, startServer } from "./harness.mjs";
+
+const SHOTS = "target/browser";
+mkdirSync(SHOTS, { recursive: true });
+
+let server, browser;
+before(async () => {
+  server = await startServer();
+  browser = await launch();
+});
+after(async () => {
+  await browser?.close();
+  await server?.stop();
+});
+
+async function open(url, viewport = { width: 1440, height: 1000 }) {
+  const page = await browser.newPage({ viewport });
+  const errors = [];
+  page.on("pageerror", (e) => errors.push(e.message));
+  page.on("console", (m) => m.type() === "error" && errors.push(m.text()));
+  await page.goto(url);
+  await redraws(page);
+  return { page, errors };
+}
+
+const text = (page, sel) => page.locator(sel).innerText();
+
+test("b10b reads RUNNING at 12.87 Hz with the paper's margins", async () => {
+  const { page, errors } = await open(server.url + "/");
+  assert.match(await text(page, "#status"), /RUNNING/);
+  assert.equal(await text(page, "#r-frequency"), "12.87 Hz");
+  assert.equal(await text(page, "#r-measured"), "12.82 Hz");
+  assert.equal(await text(page, "#r-gm"), "-15.88 dB");
+  assert.equal(await text(page, "#r-pm"), "-17.00 °");
+  assert.equal(await text(page, "#r-onset"), "360.0 K");
+  assert.match(await text(page, "#r-nyquist"), /N=2 P=0 Z=2/);
+  assert.match(await text(page, "#provenance"), /reconstructed/);
+  // Four plots, each a drawn canvas.
+  for (const id of ["plot-locus", "plot-mag", "plot-phase", "plot-nyquist"]) {
+    assert.equal(await page.locator(`#${id} canvas`).count(), 1, id);
+  }
+  await page.screenshot({ path: `${SHOTS}/b10b.png`, fullPage: true });
+  assert.deepEqual(errors, []);
+  await page.close();
+});
+
+test("dragging T_h below the onset stalls the engine, redraws the plots and updates the URL", async () => {
+  const { page, errors } = await open(server.url + "/");
+  const before = await redraws(page);
+  const locusBefore = await page.locator("#plot-locus canvas").screenshot();
+  // The track runs 290..1500 K: 3 % of it is about 326 K, below the 360 K onset.
+  await dragSlider(page, "#s-t_h", 0.03);
+  await page.waitForFunction(() => document.getElementById("status").dataset.state === "stalled");
+  assert.match(await text(page, "#status"), /STALLED/);
+  const th = Number(await page.locator("#s-t_h").inputValue());
+  assert.ok(th < 360, `T_h = ${th}`);
+  assert.ok((await redraws(page)) > before + 1, "the plots redrew while dragging");
+  const locusAfter = await page.locator("#plot-locus canvas").screenshot();
+  assert.notDeepEqual(locusAfter, locusBefore, "the root locus changed");
+  const url = new URL(page.url());
+  assert.equal(Number(url.searchParams.get("t_h")), th);
+  await page.screenshot({ path: `${SHOTS}/stalled.png`, fullPage: true });
+
+  // Opening that URL restores the state.
+  const again = await open(page.url());
+  assert.equal(Number(await again.page.locator("#s-t_h").inputValue()), th);
+  assert.equal(Number(await again.page.locator("#n-t_h").inputValue()), th);
+  assert.match(await text(again.page, "#status"), /STALLED/);
+  assert.deepEqual([...errors, ...again.errors], []);
+  await again.page.close();
+  await page.close();
+});
+
+test("sliders work from the keyboard and the swept parameter is in the URL", async () => {
+  const { page } = await open(server.url + "/?preset=b10b&b_p=5");
+  assert.equal(await page.locator("#s-b_p").inputValue(), "5");
+  const n = await redraws(page);
+  await page.locator("#s-b_p").focus();
+  for (let i = 0; i < 200; i++) await page.keyboard.press("ArrowRight"); // +2.00 N·s/m
+  await page.waitForFunction(() => document.getElementById("status").dataset.state === "stalled");
+  assert.equal(Number(await page.locator("#s-b_p").inputValue()), 7);
+  assert.ok((await redraws(page)) > n);
+  await page.selectOption("#locus-param", "b_p");
+  await page.waitForFunction(() => new URL(location.href).searchParams.get("locus") === "b_p");
+  await page.click("#nyq-full");
+  assert.equal(new URL(page.url()).searchParams.get("nyquist"), "full");
+  await page.close();
+});
+
+test("clicking the locus sets the swept parameter; bad numbers are named", async () => {
+  const { page } = await open(server.url + "/?locus=b_p");
+  const n = await redraws(page);
+  const canvas = await page.locator("#plot-locus .u-over").boundingBox();
+  // Click along the plot until a branch is hit (the RHP branch crosses the axis near the top).
+  let hit = false;
+  for (let fy = 0.05; fy < 0.5 && !hit; fy += 0.02) {
+    for (let fx = 0.85; fx < 1 && !hit; fx += 0.03) {
+      await page.mouse.click(canvas.x + fx * canvas.width, canvas.y + fy * canvas.height);
+      hit = new URL(page.url()).searchParams.has("b_p");
+    }
+  }
+  assert.ok(hit, "a click on a branch set b_p");
+  await redraws(page, n + 1);
+  // A negative mass in the all-parameters panel: the server's error names the field.
+  await page.click("#all-params summary");
+  await page.fill("#p-m_d", "-5");
+  await page.locator("#p-m_d").press("Enter");
+  await page.waitForSelector("#error:not([hidden])");
+  assert.match(await text(page, "#error"), /m_d/);
+  await page.close();
+});
+
+test("phone width, projector width and the dark theme stay readable", async () => {
+  for (const [name, viewport] of [["phone", { width: 390, height: 844 }], ["projector", { width: 1920, height: 1080 }]]) {
+    const { page, errors } = await open(server.url + "/", viewport);
+    const overflow = await page.evaluate(() => document.documentElement.scrollWidth - innerWidth);
+    assert.ok(overflow <= 1, `${name}: page scrolls sideways by ${overflow}px`);
+    await page.click("#theme");
+    await page.waitForFunction(() => document.documentElement.dataset.theme === "dark");
+    await page.screenshot({ path: `${SHOTS}/${name}-dark.png`, fullPage: true });
+    assert.deepEqual(errors, []);
+    await page.close();
+  }
+});

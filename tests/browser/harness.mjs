@@ -1,0 +1,64 @@
+// Shared by the browser tests and the browser benchmark: a real stirling-lab server on a loopback
+// port and Debian's Chromium driven by playwright-core.
+import { spawn } from "node:child_process";
+import { once } from "node:events";
+import { createInterface } from "node:readline";
+import { chromium } from "playwright-core";
+
+export const CHROMIUM = process.env.CHROMIUM ?? "/usr/bin/chromium";
+
+/** Starts the server binary on 127.0.0.1:0 and resolves with its URL and a stop function. */
+export async function startServer(bin = process.env.STIRLING_BIN ?? "target/debug/stirling-lab") {
+  const child = spawn(bin, ["serve", "--addr", "127.0.0.1:0"], {
+    stdio: ["ignore", "pipe", "inherit"],
+    env: { ...process.env, RUST_LOG: "warn" },
+  });
+  const lines = createInterface({ input: child.stdout });
+  const [line] = await Promise.race([
+    once(lines, "line"),
+    once(child, "exit").then(() => { throw new Error(`${bin} exited before listening`); }),
+  ]);
+  const url = line.trim().split(" ").pop();
+  if (!url.startsWith("http://127.0.0.1:")) throw new Error(`unexpected server line: ${line}`);
+  return {
+    url,
+    async stop() {
+      child.kill("SIGTERM");
+      await once(child, "exit");
+    },
+  };
+}
+
+export async function launch() {
+  return chromium.launch({
+    executablePath: CHROMIUM,
+    args: [
+      "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+      "--disable-background-networking", "--disable-component-update", "--disable-sync",
+    ],
+  });
+}
+
+/** Waits until the page has drawn at least `n` analyses. */
+export async function redraws(page, n = 1) {
+  await page.waitForFunction((k) => Number(document.body.dataset.redraws || 0) >= k, n, { timeout: 20000 });
+  return page.evaluate(() => Number(document.body.dataset.redraws));
+}
+
+/** Drags a range input's thumb to the fraction `to` of its track, in `steps` mouse moves. */
+export async function dragSlider(page, selector, to, steps = 20) {
+  const el = page.locator(selector);
+  const box = await el.boundingBox();
+  const { min, max, value } = await el.evaluate((e) => ({ min: +e.min, max: +e.max, value: +e.value }));
+  const from = (value - min) / (max - min);
+  const thumb = 8; // half the thumb's width: the track is inset by it
+  const x = (f) => box.x + thumb + f * (box.width - 2 * thumb);
+  const y = box.y + box.height / 2;
+  await page.mouse.move(x(from), y);
+  await page.mouse.down();
+  for (let i = 1; i <= steps; i++) {
+    await page.mouse.move(x(from + ((to - from) * i) / steps), y);
+    await page.waitForTimeout(16);
+  }
+  await page.mouse.up();
+}
