@@ -26,6 +26,11 @@ enum Command {
     Serve(ServeArgs),
     /// Print the operating summary of a parameter set.
     Analyze(cli::AnalyzeArgs),
+    /// Exit 0 when a running server answers /api/health (for container health checks).
+    Healthcheck {
+        #[arg(long, default_value = "127.0.0.1:3000")]
+        addr: SocketAddr,
+    },
 }
 
 #[derive(Args)]
@@ -53,6 +58,7 @@ fn main() -> ExitCode {
     match cli.command {
         Some(Command::Analyze(args)) => cli::analyze(args),
         Some(Command::Serve(args)) => serve(args),
+        Some(Command::Healthcheck { addr }) => healthcheck(addr),
         None => serve(ServeArgs::from_env()),
     }
 }
@@ -71,6 +77,7 @@ impl ServeArgs {
 
 fn serve(args: ServeArgs) -> ExitCode {
     tracing_subscriber::fmt()
+        .with_writer(std::io::stderr)
         .with_env_filter(
             tracing_subscriber::EnvFilter::try_from_default_env()
                 .unwrap_or_else(|_| "info,tower_http=warn".into()),
@@ -90,6 +97,36 @@ fn serve(args: ServeArgs) -> ExitCode {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("error: cannot serve on {}: {e}", args.addr);
+            ExitCode::from(1)
+        }
+    }
+}
+
+/// A bare HTTP/1.1 GET of /api/health: no client library, no curl in the container.
+fn healthcheck(addr: SocketAddr) -> ExitCode {
+    use std::io::{Read, Write};
+    let timeout = std::time::Duration::from_secs(3);
+    let answer = (|| -> std::io::Result<String> {
+        let mut s = std::net::TcpStream::connect_timeout(&addr, timeout)?;
+        s.set_read_timeout(Some(timeout))?;
+        write!(
+            s,
+            "GET /api/health HTTP/1.1\r\nHost: {addr}\r\nConnection: close\r\n\r\n"
+        )?;
+        let mut out = String::new();
+        s.read_to_string(&mut out)?;
+        Ok(out)
+    })();
+    match answer {
+        Ok(a) if a.starts_with("HTTP/1.1 200") && a.contains("\"status\":\"ok\"") => {
+            ExitCode::SUCCESS
+        }
+        Ok(a) => {
+            eprintln!("unhealthy: {}", a.lines().next().unwrap_or(""));
+            ExitCode::from(1)
+        }
+        Err(e) => {
+            eprintln!("unhealthy: {e}");
             ExitCode::from(1)
         }
     }

@@ -62,7 +62,10 @@ fn the_papers_figures_come_through_the_api() {
     // The plot data is all there.
     assert_eq!(v["bode"]["w_rad_s"].as_array().unwrap().len(), 1000);
     let n = &v["nyquist"];
-    assert_eq!(n["re"].as_array().unwrap().len(), n["im"].as_array().unwrap().len());
+    assert_eq!(
+        n["re"].as_array().unwrap().len(),
+        n["im"].as_array().unwrap().len()
+    );
     assert_eq!(v["locus"]["param"], "t_h");
     assert_eq!(v["locus"]["branches"].as_array().unwrap().len(), 4);
     assert_eq!(v["locus"]["operating"]["value"], 600.0);
@@ -133,7 +136,16 @@ fn every_bad_field_is_named_with_422() {
     f.sort();
     assert_eq!(
         f,
-        ["a_r", "extra", "locus.points", "locus.spacing", "locus.what", "m_d", "t_h", "zz"]
+        [
+            "a_r",
+            "extra",
+            "locus.points",
+            "locus.spacing",
+            "locus.what",
+            "m_d",
+            "t_h",
+            "zz"
+        ]
     );
     for e in v["fields"].as_array().unwrap() {
         assert!(!e["reason"].as_str().unwrap().is_empty());
@@ -181,7 +193,12 @@ fn unknown_api_routes_are_json_404_and_pages_html_404() {
     assert!(v["error"].as_str().unwrap().contains("/api/nothing/here"));
     let (status, body, headers) = s.get("/no-such-page");
     assert_eq!(status, 404);
-    assert!(headers["content-type"].to_str().unwrap().starts_with("text/html"));
+    assert!(
+        headers["content-type"]
+            .to_str()
+            .unwrap()
+            .starts_with("text/html")
+    );
     assert!(body.contains("Not found"));
 }
 
@@ -253,4 +270,20 @@ fn openapi_describes_every_endpoint() {
     }
     assert!(v["paths"]["/api/analysis"].get("post").is_some());
     assert!(v["components"]["schemas"].get("AnalysisResponse").is_some());
+}
+
+#[test]
+fn the_healthcheck_command_answers_for_a_running_server() {
+    let s = Server::start();
+    let addr = s.url.trim_start_matches("http://");
+    let status = std::process::Command::new(env!("CARGO_BIN_EXE_stirling-lab"))
+        .args(["healthcheck", "--addr", addr])
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let status = std::process::Command::new(env!("CARGO_BIN_EXE_stirling-lab"))
+        .args(["healthcheck", "--addr", "127.0.0.1:9"])
+        .status()
+        .unwrap();
+    assert!(!status.success());
 }

@@ -179,3 +179,27 @@ fn a_scale_of_1e300_is_refused_as_ill_conditioned() {
     );
     assert!(err.to_string().contains("ill-conditioned"));
 }
+
+proptest! {
+    #![proptest_config(config(64))]
+
+    /// The Bode phase, summed step by step with anchors, equals the exact factor-by-factor phase
+    /// everywhere, even for resonances far sharper than the grid (dampings down to 1e-6 of b10b's).
+    #[test]
+    fn bode_phase_is_the_exact_continuous_phase(p in engine(), sharp in -6.0f64..0.0) {
+        let mut v = p.values();
+        v.b_d *= 10f64.powf(sharp);
+        v.b_p *= 10f64.powf(sharp);
+        v.b *= 10f64.powf(sharp);
+        if v.b == 0.0 && v.b_d == 0.0 { v.b_d = 1e-9; }
+        let p = Params::new(v).unwrap();
+        let lin = Linear::new(&p);
+        let roots = stirling_lab::analysis::frequency::LoopRoots::new(&lin).unwrap();
+        let b = stirling_lab::analysis::frequency::bode(&lin, &roots, 300);
+        let offset = b.phase_deg[0] - roots.phase(b.w_rad_s[0]).to_degrees();
+        for (w, ph) in b.w_rad_s.iter().zip(&b.phase_deg) {
+            let exact = roots.phase(*w).to_degrees() + offset;
+            prop_assert!((ph - exact).abs() < 1e-4, "at w = {}: {} vs {}", w, ph, exact);
+        }
+    }
+}

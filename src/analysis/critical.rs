@@ -9,7 +9,7 @@ use utoipa::ToSchema;
 
 use super::error::AnalysisError;
 use super::locus::RelConvergence;
-use super::poles::Tracker;
+use super::poles::{Tracker, running_by_routh};
 use super::tolerance;
 use crate::impl_finite;
 use crate::model::{ParamName, Params};
@@ -121,7 +121,15 @@ pub fn critical_value(
             format!("no valid value of {name} between {lo:e} and {hi:e}"),
         ));
     }
-    let s: Vec<f64> = g.iter().map(|&v| sigma(v)).collect::<Result<_, _>>()?;
+    // Running or stalled at each grid point: the Routh array where it is clear, the poles where not.
+    let mut s = Vec::with_capacity(g.len());
+    for &v in &g {
+        s.push(match running_by_routh(&p.with(name, v)?)? {
+            Some(true) => 1.0,
+            Some(false) => -1.0,
+            None => sigma(v)?,
+        });
+    }
     let mut best: Option<(usize, f64)> = None;
     for i in 0..g.len() - 1 {
         if (s[i] > 0.0) != (s[i + 1] > 0.0) {

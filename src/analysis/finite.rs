@@ -53,3 +53,19 @@ macro_rules! impl_finite {
         }
     };
 }
+
+/// Serializes plot samples with single precision (7 significant digits, about half the text and
+/// formatting time of f64), keeping f64 where single precision would overflow or underflow.
+pub fn plot_samples<S: serde::Serializer>(v: &[f64], s: S) -> Result<S::Ok, S::Error> {
+    use serde::ser::SerializeSeq;
+    let mut seq = s.serialize_seq(Some(v.len()))?;
+    for &x in v {
+        let a = x.abs();
+        if x == 0.0 || (1e-30..1e30).contains(&a) {
+            seq.serialize_element(&(x as f32))?;
+        } else {
+            seq.serialize_element(&x)?;
+        }
+    }
+    seq.end()
+}

@@ -91,9 +91,12 @@ pub fn log_grid((lo, hi): (f64, f64), n: usize) -> Vec<f64> {
 /// Bode data of the open loop.
 #[derive(Debug, Clone, PartialEq, Serialize, ToSchema)]
 pub struct Bode {
+    #[serde(serialize_with = "crate::analysis::finite::plot_samples")]
     pub w_rad_s: Vec<f64>,
+    #[serde(serialize_with = "crate::analysis::finite::plot_samples")]
     pub mag_db: Vec<f64>,
     /// Degrees, continuous from w → 0, where it lies in (−180, 180].
+    #[serde(serialize_with = "crate::analysis::finite::plot_samples")]
     pub phase_deg: Vec<f64>,
 }
 impl_finite!(Bode {
@@ -111,15 +114,43 @@ pub fn bode(lin: &Linear, roots: &LoopRoots, points: usize) -> Bode {
     // One offset of whole turns for the whole curve puts its start in (−180, 180].
     let start = roots.phase(w[0]).to_degrees();
     let offset = 360.0 * ((start - 180.0) / 360.0).ceil();
-    let phase_deg = w
-        .iter()
-        .map(|&w| roots.phase(w).to_degrees() - offset)
+    let phase_deg = continuous_phase(lin, roots, &w)
+        .into_iter()
+        .map(|ph| ph.to_degrees() - offset)
         .collect();
     Bode {
         w_rad_s: w,
         mag_db,
         phase_deg,
     }
+}
+
+/// The continuous phase (radians) on a grid: each step's turn arg(L(w_i)/L(w_i−1)) added up, with
+/// the exact factor-by-factor phase checked every `tolerance::PHASE_ANCHOR_EVERY` samples; a
+/// segment whose sum disagrees with its anchor (a resonance sharper than the grid turned by more
+/// than half a turn in one step) is recomputed factor by factor. One atan2 per sample instead of
+/// one per pole and zero, with no heuristic left in the result.
+fn continuous_phase(lin: &Linear, roots: &LoopRoots, w: &[f64]) -> Vec<f64> {
+    let mut out = Vec::with_capacity(w.len());
+    out.push(roots.phase(w[0]));
+    let mut prev = lin.loop_at(w[0]);
+    let mut anchor = 0;
+    for i in 1..w.len() {
+        let l = lin.loop_at(w[i]);
+        let step = (l / prev).arg();
+        out.push(out[i - 1] + if step.is_finite() { step } else { 0.0 });
+        prev = l;
+        if i % tolerance::PHASE_ANCHOR_EVERY == 0 || i == w.len() - 1 {
+            let exact = roots.phase(w[i]);
+            if (out[i] - exact).abs() > 1e-6 {
+                for (k, wk) in w.iter().enumerate().take(i + 1).skip(anchor + 1) {
+                    out[k] = roots.phase(*wk);
+                }
+            }
+            anchor = i;
+        }
+    }
+    out
 }
 
 /// The Nyquist curve of L(jw) for w from −∞ to ∞ and what it says.
@@ -140,10 +171,13 @@ pub struct Nyquist {
     pub note: Option<String>,
     /// The curve, w ascending from the most negative frequency; re/im of L(jw).
     #[serde(skip_serializing_if = "Vec::is_empty")]
+    #[serde(serialize_with = "crate::analysis::finite::plot_samples")]
     pub w_rad_s: Vec<f64>,
     #[serde(skip_serializing_if = "Vec::is_empty")]
+    #[serde(serialize_with = "crate::analysis::finite::plot_samples")]
     pub re: Vec<f64>,
     #[serde(skip_serializing_if = "Vec::is_empty")]
+    #[serde(serialize_with = "crate::analysis::finite::plot_samples")]
     pub im: Vec<f64>,
 }
 impl_finite!(Nyquist {

@@ -104,7 +104,9 @@ impl LocusRequest {
 /// A branch of the locus: one pole's path, aligned with `Locus::values`.
 #[derive(Debug, Clone, PartialEq, Serialize, ToSchema)]
 pub struct Branch {
+    #[serde(serialize_with = "crate::analysis::finite::plot_samples")]
     pub re: Vec<f64>,
+    #[serde(serialize_with = "crate::analysis::finite::plot_samples")]
     pub im: Vec<f64>,
 }
 impl_finite!(Branch { re, im });
@@ -130,6 +132,7 @@ pub struct Locus {
     pub param: ParamName,
     pub spacing: Spacing,
     /// Parameter values of the samples: the requested grid plus refinements, in sweep order.
+    #[serde(serialize_with = "crate::analysis::finite::plot_samples")]
     pub values: Vec<f64>,
     pub branches: Vec<Branch>,
     /// Each crossing once (the upper member of a conjugate pair), in sweep order.

@@ -142,3 +142,32 @@ pub fn dominant(poles: &[C64; 4]) -> C64 {
     // Sorted by real part then imaginary part, so a pair's upper member comes first.
     C64::new(top.re, top.im.abs())
 }
+
+/// Whether the engine runs, from the Routh array of its characteristic polynomial: exact for a
+/// clear case at a few dozen flops, no roots needed. `None` when a first-column entry is zero to
+/// within rounding (a pole on or near the axis): ask the poles instead.
+pub fn running_by_routh(p: &Params) -> Result<Option<bool>, AnalysisError> {
+    check_state(&state_matrix(p))?;
+    let [a0, a1, a2, a3, a4] = characteristic(p);
+    let near_zero = |v: f64, scale: f64| v.abs() <= tolerance::ROUTH_REL * scale;
+    if near_zero(a3, a4.abs() + a2.abs()) || near_zero(a0, a1.abs() + a2.abs()) {
+        return Ok(None);
+    }
+    let b1 = (a3 * a2 - a4 * a1) / a3;
+    if near_zero(b1, a2.abs() + (a4 * a1 / a3).abs()) {
+        return Ok(None);
+    }
+    let c1 = (b1 * a1 - a3 * a0) / b1;
+    if near_zero(c1, a1.abs() + (a3 * a0 / b1).abs()) {
+        return Ok(None);
+    }
+    let col = [a4, a3, b1, c1, a0];
+    if col.iter().any(|v| !v.is_finite()) {
+        return Ok(None);
+    }
+    let changes = col
+        .windows(2)
+        .filter(|w| (w[0] > 0.0) != (w[1] > 0.0))
+        .count();
+    Ok(Some(changes > 0))
+}

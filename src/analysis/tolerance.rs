@@ -71,3 +71,10 @@ pub const ABERTH_MAX_ITER: usize = 60;
 
 /// Aberth–Ehrlich iteration cap from a cold start (guesses on a circle).
 pub const ABERTH_COLD_MAX_ITER: usize = 500;
+
+/// A Routh-array entry below this fraction of the terms it is the difference of counts as zero,
+/// and the running/stalled question goes to the poles instead.
+pub const ROUTH_REL: f64 = 1e-9;
+
+/// The Bode phase is checked against its exact factor-by-factor value every this many samples.
+pub const PHASE_ANCHOR_EVERY: usize = 16;

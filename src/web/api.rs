@@ -116,7 +116,11 @@ fn resolve(
             }
         },
         Some(other) => {
-            errors.push(ApiFieldError::new("preset", other.clone(), "must be a string"));
+            errors.push(ApiFieldError::new(
+                "preset",
+                other.clone(),
+                "must be a string",
+            ));
             presets::b10b()
         }
     };
@@ -132,7 +136,11 @@ fn resolve(
         };
         match number(raw) {
             Some(v) => values.set(name, v),
-            None => errors.push(ApiFieldError::new(key.as_str(), raw.clone(), "must be a number")),
+            None => errors.push(ApiFieldError::new(
+                key.as_str(),
+                raw.clone(),
+                "must be a number",
+            )),
         }
     }
     let params = match Params::new(values) {
@@ -170,7 +178,11 @@ fn read_locus(
 ) -> Option<LocusRequest> {
     let get = |k: &str| fields.iter().find(|(key, _)| key == k).map(|(_, v)| v);
     let mut bad = |field: &str, v: &Value, reason: &str| {
-        errors.push(ApiFieldError::new(format!("locus.{field}"), v.clone(), reason))
+        errors.push(ApiFieldError::new(
+            format!("locus.{field}"),
+            v.clone(),
+            reason,
+        ))
     };
     let param = match get("param") {
         None => ParamName::TH,
@@ -208,7 +220,11 @@ fn read_locus(
     };
     let points = match points {
         Ok(Some(p)) if p.fract() != 0.0 || !(2.0..=5000.0).contains(&p) => {
-            bad("points", &Value::from(p), "must be a whole number from 2 to 5000");
+            bad(
+                "points",
+                &Value::from(p),
+                "must be a whole number from 2 to 5000",
+            );
             return None;
         }
         Ok(p) => p.unwrap_or(400.0),
@@ -296,7 +312,9 @@ pub async fn post_analysis(body: Bytes) -> Result<Json<AnalysisResponse>, ApiErr
     let value: Value = serde_json::from_slice(&body)
         .map_err(|e| ApiError::BadRequest(format!("the body is not valid JSON: {e}")))?;
     let Value::Object(obj) = value else {
-        return Err(ApiError::BadRequest("the body must be a JSON object".into()));
+        return Err(ApiError::BadRequest(
+            "the body must be a JSON object".into(),
+        ));
     };
     let mut errors = Vec::new();
     let mut overrides = Vec::new();
@@ -420,8 +438,7 @@ pub async fn get_analysis(RawQuery(raw): RawQuery) -> Result<Json<AnalysisRespon
     ))]
 pub async fn get_locus(RawQuery(raw): RawQuery) -> Result<Json<LocusResponse>, ApiError> {
     let pairs = query_pairs(raw)?;
-    let (preset, overrides, locus_fields, errors) =
-        split_query(&pairs, &LocusKeys { prefix: "" });
+    let (preset, overrides, locus_fields, errors) = split_query(&pairs, &LocusKeys { prefix: "" });
     let r = resolve(preset.as_ref(), &overrides, &locus_fields, errors)?;
     let l = locus(&r.params, &r.locus)?;
     let summary_poles = stirling_lab::analysis::poles::closed_loop(

@@ -12,7 +12,14 @@ use super::{api, error};
         title = "stirling-lab",
         description = "Control-based analysis of a free-piston Stirling engine (Riofrio et al., ACC 2008). SI units throughout; parameter names a, a_r, b, b_d, b_p, k_d, k_p, m_d, m_p, p0, t_h, t_k, v_h0, v_k0."
     ),
-    paths(api::health, api::list_presets, api::get_analysis, api::post_analysis, api::get_locus, spec),
+    paths(
+        api::health,
+        api::list_presets,
+        api::get_analysis,
+        api::post_analysis,
+        api::get_locus,
+        spec
+    ),
     components(schemas(error::ErrorBody, error::ApiFieldError))
 )]
 pub struct ApiDoc;

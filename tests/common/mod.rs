@@ -32,7 +32,10 @@ impl Server {
             .next()
             .expect("a URL at the end of the line")
             .to_string();
-        assert!(url.starts_with("http://127.0.0.1:"), "unexpected line {line:?}");
+        assert!(
+            url.starts_with("http://127.0.0.1:"),
+            "unexpected line {line:?}"
+        );
         Server { url, child }
     }
 
