@@ -14,6 +14,14 @@ fn bench(c: &mut Criterion) {
     c.bench_function("redraw_bundle_b10b", |b| {
         b.iter(|| redraw(black_box(&p), black_box(&loci), 1000).unwrap())
     });
+    let one = [loci[0]];
+    c.bench_function("api_redraw_one_locus_json", |b| {
+        b.iter(|| serde_json::to_vec(&redraw(black_box(&p), &one, 1000).unwrap()).unwrap())
+    });
+    let a = redraw(&p, &one, 1000).unwrap();
+    c.bench_function("json_of_one_redraw", |b| {
+        b.iter(|| serde_json::to_vec(black_box(&a)).unwrap())
+    });
     c.bench_function("summary_b10b", |b| {
         b.iter(|| analyze(black_box(&p)).unwrap())
     });

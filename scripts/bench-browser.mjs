@@ -11,19 +11,27 @@ try {
   const page = await browser.newPage({ viewport: { width: 1440, height: 1000 } });
   await page.goto(server.url + "/");
   await redraws(page);
-  await page.evaluate(() => { window.__stirlingPerf.marks.length = 0; });
+  await page.evaluate(() => {
+    const p = window.__stirlingPerf;
+    p.marks.length = 0;
+    p.fetch = [];
+    p.render = [];
+  });
   for (let i = 0; i < sweeps; i++) {
     await dragSlider(page, "#s-t_h", i % 2 === 0 ? 0.95 : 0.05, 60);
   }
   await page.waitForTimeout(200);
-  const marks = await page.evaluate(() => window.__stirlingPerf.marks.slice());
-  marks.sort((a, b) => a - b);
-  const q = (p) => marks[Math.min(marks.length - 1, Math.floor(p * marks.length))];
+  const perf = await page.evaluate(() => window.__stirlingPerf);
+  const q = (xs, p) => {
+    const s = xs.slice().sort((a, b) => a - b);
+    return +s[Math.min(s.length - 1, Math.floor(p * s.length))].toFixed(2);
+  };
   console.log(JSON.stringify({
-    samples: marks.length,
-    median_ms: +q(0.5).toFixed(2),
-    p95_ms: +q(0.95).toFixed(2),
-    max_ms: +marks[marks.length - 1].toFixed(2),
+    samples: perf.marks.length,
+    input_to_paint_median_ms: q(perf.marks, 0.5),
+    input_to_paint_p95_ms: q(perf.marks, 0.95),
+    fetch_median_ms: q(perf.fetch, 0.5),
+    render_median_ms: q(perf.render, 0.5),
   }));
 } finally {
   await browser.close();

@@ -90,9 +90,7 @@ fn serve(args: ServeArgs) -> ExitCode {
             return ExitCode::from(1);
         }
     };
-    let state = web::AppState {
-        static_dir: args.static_dir.unwrap_or_else(default_static_dir),
-    };
+    let state = web::AppState::new(args.static_dir.unwrap_or_else(default_static_dir));
     match runtime.block_on(web::serve(args.addr, state)) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {

@@ -144,6 +144,7 @@ function update(gesture = null) {
 const num = (v, d, unit) => (v == null ? "—" : `${v.toFixed(d)} ${unit}`);
 
 function showAnalysis(a) {
+  const t0 = performance.now();
   last = a;
   $("error").hidden = true;
   const status = $("status");
@@ -180,6 +181,8 @@ function showAnalysis(a) {
   plots.bode.update(a);
   plots.nyquist.update(a);
   perf.redraws += 1;
+  perf.render = (perf.render ?? []);
+  perf.render.push(performance.now() - t0);
   if (perf.pending != null) {
     const t0 = perf.pending;
     perf.pending = null;

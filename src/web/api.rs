@@ -3,16 +3,17 @@
 
 use axum::Json;
 use axum::body::Bytes;
-use axum::extract::{Query, RawQuery};
+use axum::extract::{Query, RawQuery, State};
 use serde::Serialize;
 use serde_json::{Map, Value};
 use utoipa::ToSchema;
 
 use stirling_lab::analysis::locus::{Locus, LocusRequest, Spacing, locus};
 use stirling_lab::analysis::summary::default_loci;
-use stirling_lab::analysis::{Bode, Pole, Summary, redraw, tolerance};
+use stirling_lab::analysis::{Bode, Pole, Summary, summarize, tolerance};
 use stirling_lab::model::{ParamName, ParamValues, Params, Preset, presets};
 
+use super::AppState;
 use super::error::{ApiError, ApiFieldError};
 
 /// `GET /api/health`
@@ -265,18 +266,18 @@ fn read_locus(
     Some(req)
 }
 
-fn analysis(r: Resolved) -> Result<AnalysisResponse, ApiError> {
-    let mut a = redraw(&r.params, &[r.locus], tolerance::BODE_POINTS)?;
-    let locus = a.loci.pop().expect("one locus was asked for");
+fn analysis(state: &AppState, r: Resolved) -> Result<AnalysisResponse, ApiError> {
+    let (summary, bode) = summarize(&r.params, tolerance::BODE_POINTS)?;
+    let locus = state.loci.locus(&r.params, &r.locus)?;
     let operating = Operating {
         value: r.params.get(r.locus.param),
-        poles: a.summary.poles.clone(),
+        poles: summary.poles.clone(),
     };
     Ok(AnalysisResponse {
-        summary: a.summary,
+        summary,
         params: r.params.values(),
         preset: preset_ref(r.preset),
-        bode: a.bode,
+        bode,
         locus: LocusResponse { locus, operating },
     })
 }
@@ -308,7 +309,10 @@ pub struct AnalysisRequest {
         (status = 400, description = "Malformed JSON", body = super::error::ErrorBody),
         (status = 422, description = "Unknown or invalid fields, each named", body = super::error::ErrorBody),
     ))]
-pub async fn post_analysis(body: Bytes) -> Result<Json<AnalysisResponse>, ApiError> {
+pub async fn post_analysis(
+    State(state): State<AppState>,
+    body: Bytes,
+) -> Result<Json<AnalysisResponse>, ApiError> {
     let value: Value = serde_json::from_slice(&body)
         .map_err(|e| ApiError::BadRequest(format!("the body is not valid JSON: {e}")))?;
     let Value::Object(obj) = value else {
@@ -351,23 +355,38 @@ pub async fn post_analysis(body: Bytes) -> Result<Json<AnalysisResponse>, ApiErr
         }
     }
     let r = resolve(obj.get("preset"), &overrides, &locus_fields, errors)?;
-    Ok(Json(analysis(r)?))
+    Ok(Json(analysis(&state, r)?))
+}
+
+/// A request as sent, before validation: the same for a JSON body and a query string.
+#[derive(Default)]
+struct RawRequest {
+    preset: Option<Value>,
+    overrides: Vec<(String, Value)>,
+    locus: Vec<(String, Value)>,
+    errors: Vec<ApiFieldError>,
+}
+
+impl RawRequest {
+    fn resolve(self) -> Result<Resolved, ApiError> {
+        resolve(
+            self.preset.as_ref(),
+            &self.overrides,
+            &self.locus,
+            self.errors,
+        )
+    }
 }
 
 /// Splits a query string into preset, overrides and locus fields (keys as `LocusKeys` strips).
-fn split_query(
-    q: &[(String, String)],
-    keys: &LocusKeys,
-) -> (
-    Option<Value>,
-    Vec<(String, Value)>,
-    Vec<(String, Value)>,
-    Vec<ApiFieldError>,
-) {
-    let mut preset = None;
-    let mut overrides = Vec::new();
-    let mut locus = Vec::new();
-    let mut errors = Vec::new();
+fn split_query(q: &[(String, String)], keys: &LocusKeys) -> RawRequest {
+    let mut raw = RawRequest::default();
+    let RawRequest {
+        preset,
+        overrides,
+        locus,
+        errors,
+    } = &mut raw;
     let mut seen = std::collections::HashSet::new();
     for (k, v) in q {
         if !seen.insert(k.as_str()) {
@@ -380,14 +399,14 @@ fn split_query(
         }
         let value = Value::String(v.clone());
         if k == "preset" {
-            preset = Some(value);
+            *preset = Some(value);
         } else if let Some(lk) = keys.strip(k) {
             locus.push((lk.to_string(), value));
         } else {
             overrides.push((k.clone(), value));
         }
     }
-    (preset, overrides, locus, errors)
+    raw
 }
 
 fn query_pairs(raw: Option<String>) -> Result<Vec<(String, String)>, ApiError> {
@@ -415,11 +434,13 @@ fn query_pairs(raw: Option<String>) -> Result<Vec<(String, String)>, ApiError> {
         (status = 200, description = "The redraw bundle, as POST gives it", body = AnalysisResponse),
         (status = 422, description = "Unknown or invalid fields, each named", body = super::error::ErrorBody),
     ))]
-pub async fn get_analysis(RawQuery(raw): RawQuery) -> Result<Json<AnalysisResponse>, ApiError> {
+pub async fn get_analysis(
+    State(state): State<AppState>,
+    RawQuery(raw): RawQuery,
+) -> Result<Json<AnalysisResponse>, ApiError> {
     let pairs = query_pairs(raw)?;
-    let (preset, overrides, locus, errors) = split_query(&pairs, &LocusKeys { prefix: "locus_" });
-    let r = resolve(preset.as_ref(), &overrides, &locus, errors)?;
-    Ok(Json(analysis(r)?))
+    let r = split_query(&pairs, &LocusKeys { prefix: "locus_" }).resolve()?;
+    Ok(Json(analysis(&state, r)?))
 }
 
 #[utoipa::path(get, path = "/api/locus", tag = "analysis",
@@ -438,8 +459,7 @@ pub async fn get_analysis(RawQuery(raw): RawQuery) -> Result<Json<AnalysisRespon
     ))]
 pub async fn get_locus(RawQuery(raw): RawQuery) -> Result<Json<LocusResponse>, ApiError> {
     let pairs = query_pairs(raw)?;
-    let (preset, overrides, locus_fields, errors) = split_query(&pairs, &LocusKeys { prefix: "" });
-    let r = resolve(preset.as_ref(), &overrides, &locus_fields, errors)?;
+    let r = split_query(&pairs, &LocusKeys { prefix: "" }).resolve()?;
     let l = locus(&r.params, &r.locus)?;
     let summary_poles = stirling_lab::analysis::poles::closed_loop(
         &stirling_lab::analysis::poles::linear(&r.params)?,

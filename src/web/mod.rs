@@ -1,6 +1,7 @@
 //! The web layer: `app(state)` is the whole route table; `serve` runs it until SIGINT/SIGTERM.
 
 pub mod api;
+pub mod cache;
 pub mod error;
 pub mod openapi;
 pub mod pages;
@@ -10,6 +11,7 @@ use axum::extract::{DefaultBodyLimit, OriginalUri};
 use axum::http::{HeaderName, HeaderValue, StatusCode, header};
 use axum::response::{IntoResponse, Response};
 use axum::routing::get;
+use axum::serve::ListenerExt;
 use std::net::SocketAddr;
 use std::path::PathBuf;
 use std::time::Duration;
@@ -37,6 +39,16 @@ pub const CSP: &str = "default-src 'self'; script-src 'self'; style-src 'self'; 
 #[derive(Clone)]
 pub struct AppState {
     pub static_dir: PathBuf,
+    pub loci: std::sync::Arc<cache::LocusCache>,
+}
+
+impl AppState {
+    pub fn new(static_dir: PathBuf) -> Self {
+        AppState {
+            static_dir,
+            loci: Default::default(),
+        }
+    }
 }
 
 pub fn app(state: AppState) -> Router {
@@ -100,6 +112,12 @@ pub async fn serve(addr: SocketAddr, state: AppState) -> std::io::Result<()> {
     // Tests and scripts read this line to find the port when binding to :0.
     println!("stirling-lab listening on http://{local}");
     tracing::info!(%local, "listening");
+    // Without TCP_NODELAY a response's last segment can wait on the peer's delayed ACK.
+    let listener = listener.tap_io(|tcp| {
+        if let Err(e) = tcp.set_nodelay(true) {
+            tracing::warn!(error = %e, "cannot set TCP_NODELAY");
+        }
+    });
     axum::serve(listener, app(state))
         .with_graceful_shutdown(shutdown_signal())
         .await

@@ -24,6 +24,7 @@ export function createAnalyzer(onResult, onError) {
     inFlight = true;
     const { body, tag, gesture } = wanted;
     wanted = null;
+    const sent = performance.now();
     try {
       const res = await fetch("/api/analysis", {
         method: "POST",
@@ -31,6 +32,7 @@ export function createAnalyzer(onResult, onError) {
         body: JSON.stringify(body),
       });
       const data = await res.json();
+      (window.__stirlingPerf.fetch ??= []).push(performance.now() - sent);
       const current = tag === latestTag || (gesture !== null && gesture === latestGesture);
       if (current) {
         if (res.ok) onResult(data, tag);
