@@ -2,6 +2,7 @@
 //! operating summary.
 
 mod cli;
+mod store;
 mod web;
 
 use clap::{Args, Parser, Subcommand};
@@ -41,6 +42,10 @@ struct ServeArgs {
     /// Folder of the page's static files [default: static/ of the source tree if present, else ./static]
     #[arg(long, env = "STIRLING_STATIC_DIR")]
     static_dir: Option<PathBuf>,
+    /// Saved configurations: a SQLite file path (or sqlite://PATH), or postgres://USER@HOST:PORT/DB
+    /// [default: $STIRLING_DATA_DIR/stirling-lab.db, STIRLING_DATA_DIR defaulting to ./data]
+    #[arg(long = "db", env = "DATABASE_URL")]
+    db: Option<String>,
 }
 
 /// `static/` of the source tree when it is there (cargo run, tests), else `./static`.
@@ -90,7 +95,19 @@ fn serve(args: ServeArgs) -> ExitCode {
             return ExitCode::from(1);
         }
     };
-    let state = web::AppState::new(args.static_dir.unwrap_or_else(default_static_dir));
+    let db = args.db.unwrap_or_else(|| {
+        let dir = std::env::var("STIRLING_DATA_DIR").unwrap_or_else(|_| "data".into());
+        format!("{dir}/stirling-lab.db")
+    });
+    let store = match runtime.block_on(store::Store::open(&db)) {
+        Ok(s) => s,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return ExitCode::from(1);
+        }
+    };
+    tracing::info!(backend = store.kind(), "store open");
+    let state = web::AppState::new(args.static_dir.unwrap_or_else(default_static_dir), store);
     match runtime.block_on(web::serve(args.addr, state)) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {

@@ -313,28 +313,21 @@ pub async fn post_analysis(
     State(state): State<AppState>,
     body: Bytes,
 ) -> Result<Json<AnalysisResponse>, ApiError> {
-    let value: Value = serde_json::from_slice(&body)
-        .map_err(|e| ApiError::BadRequest(format!("the body is not valid JSON: {e}")))?;
-    let Value::Object(obj) = value else {
-        return Err(ApiError::BadRequest(
-            "the body must be a JSON object".into(),
-        ));
-    };
-    let mut errors = Vec::new();
-    let mut overrides = Vec::new();
-    let mut locus_fields = Vec::new();
+    let obj = json_object(&body)?;
+    let mut raw = RawRequest::default();
     for (k, v) in &obj {
         match (k.as_str(), v) {
-            ("preset", _) => {}
+            ("preset", _) => raw.preset = Some(v.clone()),
             ("params", Value::Object(m)) => {
-                overrides.extend(m.iter().map(|(k, v)| (k.clone(), v.clone())));
+                raw.overrides
+                    .extend(m.iter().map(|(k, v)| (k.clone(), v.clone())));
             }
             ("locus", Value::Object(m)) => {
                 for (k, v) in m {
                     if (LocusKeys { prefix: "" }).strip(k).is_some() {
-                        locus_fields.push((k.clone(), v.clone()));
+                        raw.locus.push((k.clone(), v.clone()));
                     } else {
-                        errors.push(ApiFieldError::new(
+                        raw.errors.push(ApiFieldError::new(
                             format!("locus.{k}"),
                             v.clone(),
                             "unknown field (known: param, from, to, points, spacing)",
@@ -342,33 +335,43 @@ pub async fn post_analysis(
                     }
                 }
             }
-            ("params" | "locus", _) => errors.push(ApiFieldError::new(
+            ("params" | "locus", _) => raw.errors.push(ApiFieldError::new(
                 k.as_str(),
                 v.clone(),
                 "must be an object",
             )),
-            _ => errors.push(ApiFieldError::new(
+            _ => raw.errors.push(ApiFieldError::new(
                 k.as_str(),
                 v.clone(),
                 "unknown field (known: preset, params, locus)",
             )),
         }
     }
-    let r = resolve(obj.get("preset"), &overrides, &locus_fields, errors)?;
-    Ok(Json(analysis(&state, r)?))
+    Ok(Json(analysis(&state, raw.resolve()?)?))
+}
+
+/// The body as a JSON object, or 400.
+pub fn json_object(body: &[u8]) -> Result<Map<String, Value>, ApiError> {
+    let value: Value = serde_json::from_slice(body)
+        .map_err(|e| ApiError::BadRequest(format!("the body is not valid JSON: {e}")))?;
+    match value {
+        Value::Object(obj) => Ok(obj),
+        _ => Err(ApiError::BadRequest("the body must be a JSON object".into())),
+    }
 }
 
 /// A request as sent, before validation: the same for a JSON body and a query string.
 #[derive(Default)]
-struct RawRequest {
-    preset: Option<Value>,
-    overrides: Vec<(String, Value)>,
-    locus: Vec<(String, Value)>,
-    errors: Vec<ApiFieldError>,
+pub struct RawRequest {
+    pub preset: Option<Value>,
+    pub overrides: Vec<(String, Value)>,
+    pub locus: Vec<(String, Value)>,
+    /// Problems found while reading it, reported with the validation's.
+    pub errors: Vec<ApiFieldError>,
 }
 
 impl RawRequest {
-    fn resolve(self) -> Result<Resolved, ApiError> {
+    pub fn resolve(self) -> Result<Resolved, ApiError> {
         resolve(
             self.preset.as_ref(),
             &self.overrides,

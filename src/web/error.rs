@@ -21,6 +21,15 @@ pub enum ApiError {
     IllConditioned(String),
     /// No such route or resource (404).
     NotFound(String),
+    /// The store cannot answer now (503); the cause is logged, not shown.
+    Unavailable,
+}
+
+impl ApiError {
+    pub fn storage(e: crate::store::StoreError) -> Self {
+        tracing::error!(error = %e, "store failure");
+        ApiError::Unavailable
+    }
 }
 
 /// One refused field. `value` is what the client sent, as JSON.
@@ -85,6 +94,11 @@ impl IntoResponse for ApiError {
                 Vec::new(),
             ),
             ApiError::NotFound(what) => (StatusCode::NOT_FOUND, what, Vec::new()),
+            ApiError::Unavailable => (
+                StatusCode::SERVICE_UNAVAILABLE,
+                "saved configurations are unavailable right now; try again".into(),
+                Vec::new(),
+            ),
         };
         (status, Json(ErrorBody { error, fields })).into_response()
     }

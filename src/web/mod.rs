@@ -2,6 +2,7 @@
 
 pub mod api;
 pub mod cache;
+pub mod configs;
 pub mod error;
 pub mod openapi;
 pub mod pages;
@@ -10,7 +11,7 @@ use axum::Router;
 use axum::extract::{DefaultBodyLimit, OriginalUri};
 use axum::http::{HeaderName, HeaderValue, StatusCode, header};
 use axum::response::{IntoResponse, Response};
-use axum::routing::get;
+use axum::routing::{get, post};
 use axum::serve::ListenerExt;
 use std::net::SocketAddr;
 use std::path::PathBuf;
@@ -24,6 +25,7 @@ use tower_http::set_header::SetResponseHeaderLayer;
 use tower_http::timeout::TimeoutLayer;
 use tower_http::trace::TraceLayer;
 
+use crate::store::Store;
 use error::ApiError;
 
 /// Largest request body accepted, bytes.
@@ -39,13 +41,15 @@ pub const CSP: &str = "default-src 'self'; script-src 'self'; style-src 'self'; 
 #[derive(Clone)]
 pub struct AppState {
     pub static_dir: PathBuf,
+    pub store: Store,
     pub loci: std::sync::Arc<cache::LocusCache>,
 }
 
 impl AppState {
-    pub fn new(static_dir: PathBuf) -> Self {
+    pub fn new(static_dir: PathBuf, store: Store) -> Self {
         AppState {
             static_dir,
+            store,
             loci: Default::default(),
         }
     }
@@ -57,6 +61,8 @@ pub fn app(state: AppState) -> Router {
         .route("/presets", get(api::list_presets))
         .route("/analysis", get(api::get_analysis).post(api::post_analysis))
         .route("/locus", get(api::get_locus))
+        .route("/configs", post(configs::save))
+        .route("/configs/{id}", get(configs::get))
         .route("/openapi.json", get(openapi::spec))
         .fallback(api_not_found);
 
@@ -72,6 +78,7 @@ pub fn app(state: AppState) -> Router {
     ];
     let mut router = Router::new()
         .route("/", get(pages::index))
+        .route("/c/{id}", get(pages::saved))
         .nest("/api", api)
         .nest_service(
             "/static",

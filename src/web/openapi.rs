@@ -4,7 +4,7 @@
 use axum::Json;
 use utoipa::OpenApi;
 
-use super::{api, error};
+use super::{api, configs, error};
 
 #[derive(OpenApi)]
 #[openapi(
@@ -18,6 +18,8 @@ use super::{api, error};
         api::get_analysis,
         api::post_analysis,
         api::get_locus,
+        configs::save,
+        configs::get,
         spec
     ),
     components(schemas(error::ErrorBody, error::ApiFieldError))

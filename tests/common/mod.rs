@@ -12,10 +12,28 @@ pub struct Server {
     child: Child,
 }
 
+/// A fresh SQLite file path under the system's temporary folder.
+pub fn temp_db() -> String {
+    use std::sync::atomic::{AtomicUsize, Ordering};
+    static N: AtomicUsize = AtomicUsize::new(0);
+    let dir = std::env::temp_dir().join(format!(
+        "stirling-lab-test-{}-{}",
+        std::process::id(),
+        N.fetch_add(1, Ordering::SeqCst)
+    ));
+    dir.join("test.db").to_string_lossy().into_owned()
+}
+
 impl Server {
+    /// A server on a fresh SQLite file.
     pub fn start() -> Server {
+        Server::start_with(&temp_db())
+    }
+
+    /// A server on the given store (a SQLite path or a postgres:// URL).
+    pub fn start_with(db: &str) -> Server {
         let mut child = Command::new(env!("CARGO_BIN_EXE_stirling-lab"))
-            .args(["serve", "--addr", "127.0.0.1:0"])
+            .args(["serve", "--addr", "127.0.0.1:0", "--db", db])
             .env("RUST_LOG", "warn")
             .stdout(Stdio::piped())
             .stderr(Stdio::inherit())
@@ -78,6 +96,14 @@ impl Server {
 
     pub fn post_json(&self, path: &str, body: &serde_json::Value) -> (u16, serde_json::Value) {
         self.post_raw(path, &body.to_string())
+    }
+}
+
+impl Server {
+    /// kill -9: no shutdown, no flush, nothing.
+    pub fn kill_hard(&mut self) {
+        let _ = self.child.kill();
+        let _ = self.child.wait();
     }
 }
 

@@ -1,0 +1,64 @@
+//! The schema, versioned: each migration runs once, in order, inside a transaction, and is
+//! recorded in `schema_migrations`. Applied at every start-up.
+
+use sqlx::{PgPool, SqlitePool};
+
+use super::StoreError;
+
+/// (version, SQL). The same SQL serves both backends: TEXT columns only.
+const MIGRATIONS: &[(i64, &str)] = &[(
+    1,
+    "CREATE TABLE configs (
+        id TEXT PRIMARY KEY,
+        name TEXT NOT NULL,
+        note TEXT,
+        preset TEXT NOT NULL,
+        params TEXT NOT NULL,
+        view TEXT,
+        created_at TEXT NOT NULL
+    )",
+)];
+
+const LEDGER: &str = "CREATE TABLE IF NOT EXISTS schema_migrations (version BIGINT PRIMARY KEY, applied_at TEXT NOT NULL)";
+
+macro_rules! run {
+    ($pool:expr, $lock:expr) => {{
+        let mut tx = $pool.begin().await?;
+        if let Some(lock) = $lock {
+            sqlx::query(lock).execute(&mut *tx).await?;
+        }
+        sqlx::query(LEDGER).execute(&mut *tx).await?;
+        tx.commit().await?;
+        for (version, sql) in MIGRATIONS {
+            let mut tx = $pool.begin().await?;
+            if let Some(lock) = $lock {
+                sqlx::query(lock).execute(&mut *tx).await?;
+            }
+            let done: Option<(i64,)> =
+                sqlx::query_as("SELECT version FROM schema_migrations WHERE version = $1")
+                    .bind(version)
+                    .fetch_optional(&mut *tx)
+                    .await?;
+            if done.is_none() {
+                sqlx::query(*sql).execute(&mut *tx).await?;
+                sqlx::query("INSERT INTO schema_migrations (version, applied_at) VALUES ($1, $2)")
+                    .bind(version)
+                    .bind(super::id::now_rfc3339())
+                    .execute(&mut *tx)
+                    .await?;
+            }
+            tx.commit().await?;
+        }
+        Ok(())
+    }};
+}
+
+pub async fn run_sqlite(pool: &SqlitePool) -> Result<(), StoreError> {
+    run!(pool, None::<&'static str>)
+}
+
+/// Several instances may start at once against one database: an advisory lock held for each
+/// migration's transaction lets exactly one of them apply it.
+pub async fn run_postgres(pool: &PgPool) -> Result<(), StoreError> {
+    run!(pool, Some("SELECT pg_advisory_xact_lock(7261004)"))
+}

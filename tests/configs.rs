@@ -1,0 +1,202 @@
+//! Saved configurations and share links against a real server, on SQLite and, when the test
+//! command has started one, on PostgreSQL (`STIRLING_TEST_PG_URL`).
+
+mod common;
+
+use common::Server;
+use serde_json::{Value, json};
+use std::collections::HashSet;
+
+/// The stores to prove: a fresh SQLite file always, PostgreSQL when the test command gave one.
+fn stores() -> Vec<String> {
+    let mut out = vec![common::temp_db()];
+    match std::env::var("STIRLING_TEST_PG_URL") {
+        Ok(url) => out.push(url),
+        Err(_) if std::env::var("CI").is_ok() => {
+            panic!("CI must prove PostgreSQL too: STIRLING_TEST_PG_URL is not set")
+        }
+        Err(_) => eprintln!("STIRLING_TEST_PG_URL not set: PostgreSQL not tested in this run"),
+    }
+    out
+}
+
+fn fields(v: &Value) -> Vec<String> {
+    let mut f: Vec<String> = v["fields"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|f| f["field"].as_str().unwrap().to_string())
+        .collect();
+    f.sort();
+    f
+}
+
+#[test]
+fn a_saved_configuration_reads_back_unchanged_and_opens_at_its_link() {
+    for db in stores() {
+        let s = Server::start_with(&db);
+        let body = json!({"name": "B-10B, too much friction", "note": "for the lab",
+                          "preset": "b10b", "params": {"b_p": 8.0, "t_h": 640},
+                          "view": {"locus": "b_p", "nyquist": "full"}});
+        let (status, saved) = s.post_json("/api/configs", &body);
+        assert_eq!(status, 201, "{db}: {saved}");
+        let id = saved["id"].as_str().unwrap();
+        assert_eq!(id.len(), 12);
+        assert_eq!(saved["url"], format!("/c/{id}"));
+        let (status, c) = s.get_json(&format!("/api/configs/{id}"));
+        assert_eq!(status, 200);
+        assert_eq!(c["name"], "B-10B, too much friction");
+        assert_eq!(c["note"], "for the lab");
+        assert_eq!(c["preset"], "b10b");
+        assert_eq!(c["params"]["b_p"], 8.0);
+        assert_eq!(c["params"]["t_h"], 640.0);
+        assert_eq!(c["params"]["m_p"], 0.465, "the full parameter set is stored");
+        assert_eq!(c["view"], json!({"locus": "b_p", "nyquist": "full"}));
+        assert!(c["created_at"].as_str().unwrap().ends_with('Z'));
+        let (status, page, _) = s.get(&format!("/c/{id}"));
+        assert_eq!(status, 200);
+        assert!(page.contains("<title>B-10B, too much friction — stirling-lab</title>"));
+        assert!(page.contains("id=\"saved-config\""));
+    }
+}
+
+#[test]
+fn saving_again_makes_a_new_id_and_never_changes_the_first() {
+    for db in stores() {
+        let s = Server::start_with(&db);
+        let body = json!({"name": "same", "params": {}});
+        let ids: HashSet<String> = (0..20)
+            .map(|_| {
+                let (status, v) = s.post_json("/api/configs", &body);
+                assert_eq!(status, 201);
+                v["id"].as_str().unwrap().to_string()
+            })
+            .collect();
+        assert_eq!(ids.len(), 20);
+        for id in &ids {
+            // URL-safe and unguessable: 12 characters of a 64-letter alphabet (72 bits).
+            assert!(id.bytes().all(|b| b.is_ascii_alphanumeric() || b == b'-' || b == b'_'));
+        }
+    }
+}
+
+#[test]
+fn unknown_ids_are_a_json_404_on_the_api_and_a_friendly_page_on_c() {
+    let s = Server::start();
+    for id in ["AAAAAAAAAAAA", "short", "..%2F..%2Fetc"] {
+        let (status, v) = s.get_json(&format!("/api/configs/{id}"));
+        assert_eq!(status, 404, "{id}");
+        assert!(v["error"].as_str().unwrap().contains("no saved configuration"));
+        let (status, page, h) = s.get(&format!("/c/{id}"));
+        assert_eq!(status, 404);
+        assert!(h["content-type"].to_str().unwrap().starts_with("text/html"));
+        assert!(page.contains("No saved configuration has this link"));
+    }
+}
+
+#[test]
+fn nothing_lists_saved_configurations() {
+    let s = Server::start();
+    s.post_json("/api/configs", &json!({"name": "secret", "params": {}}));
+    for path in ["/api/configs", "/api/configs/", "/c/", "/c"] {
+        let (status, body, _) = s.get(path);
+        assert!(status == 404 || status == 405, "{path}: {status}");
+        assert!(!body.contains("secret"));
+    }
+}
+
+#[test]
+fn bad_saves_name_every_field() {
+    let s = Server::start();
+    let (status, v) = s.post_json(
+        "/api/configs",
+        &json!({"name": "", "note": "x".repeat(2001), "params": {"t_h": -3, "zz": 1},
+                "view": {"locus": "k_d", "zoom": 2}, "extra": 1}),
+    );
+    assert_eq!(status, 422, "{v}");
+    assert_eq!(
+        fields(&v),
+        ["extra", "name", "note", "t_h", "view.locus", "view.zoom", "zz"]
+    );
+    let (status, v) = s.post_json("/api/configs", &json!({"name": "x".repeat(121), "params": {}}));
+    assert_eq!(status, 422);
+    assert_eq!(fields(&v), ["name"]);
+    let (status, v) = s.post_json("/api/configs", &json!({"note": 5}));
+    assert_eq!(status, 422);
+    assert_eq!(fields(&v), ["name", "note", "params"]);
+    let (status, _) = s.post_raw("/api/configs", "{not json");
+    assert_eq!(status, 400);
+    // 120 characters of a multi-byte script are fine: the limit counts characters.
+    let (status, _) = s.post_json("/api/configs", &json!({"name": "é".repeat(120), "params": {}}));
+    assert_eq!(status, 201);
+}
+
+#[test]
+fn markup_in_a_name_is_text_on_the_page() {
+    let s = Server::start();
+    let (_, saved) = s.post_json(
+        "/api/configs",
+        &json!({"name": "<script>alert(1)</script>", "note": "<img src=x onerror=alert(2)>", "params": {}}),
+    );
+    let (_, page, _) = s.get(saved["url"].as_str().unwrap());
+    assert!(!page.contains("<script>alert(1)</script>"));
+    assert!(!page.contains("<img src=x"));
+    assert!(
+        page.contains("&#60;script&#62;alert(1)&#60;/script&#62;")
+            || page.contains("&lt;script&gt;alert(1)&lt;/script&gt;")
+    );
+}
+
+/// At least 500 concurrent saves, the server killed with SIGKILL part-way, restarted on the same
+/// file: every save that was answered 201 is there, unchanged.
+#[test]
+fn every_acknowledged_save_survives_kill_9() {
+    let db = common::temp_db();
+    let mut s = Server::start_with(&db);
+    let url = s.url.clone();
+    let agent = s.agent();
+    let (tx, rx) = std::sync::mpsc::channel::<(String, Value)>();
+    let workers: Vec<_> = (0..16)
+        .map(|w| {
+            let (agent, url, tx) = (agent.clone(), url.clone(), tx.clone());
+            std::thread::spawn(move || {
+                for i in 0..50 {
+                    let body = json!({"name": format!("save {w}-{i}"), "note": format!("worker {w}"),
+                                      "params": {"t_h": 400.0 + (w * 50 + i) as f64}});
+                    let Ok(mut res) = agent
+                        .post(&format!("{url}/api/configs"))
+                        .header("content-type", "application/json")
+                        .send(body.to_string())
+                    else {
+                        return; // the server is gone
+                    };
+                    if res.status().as_u16() == 201 {
+                        let v: Value = serde_json::from_str(&res.body_mut().read_to_string().unwrap()).unwrap();
+                        let _ = tx.send((v["id"].as_str().unwrap().to_string(), body));
+                    }
+                }
+            })
+        })
+        .collect();
+    drop(tx);
+    // Kill part-way: after 300 of the 800 saves were acknowledged.
+    let mut acked = Vec::new();
+    while let Ok(item) = rx.recv() {
+        acked.push(item);
+        if acked.len() == 300 {
+            s.kill_hard();
+        }
+    }
+    for w in workers {
+        w.join().unwrap();
+    }
+    assert!(acked.len() >= 300, "only {} saves answered", acked.len());
+    let s2 = Server::start_with(&db);
+    for (id, body) in &acked {
+        let (status, c) = s2.get_json(&format!("/api/configs/{id}"));
+        assert_eq!(status, 200, "acknowledged save {id} lost");
+        assert_eq!(c["name"], body["name"]);
+        assert_eq!(c["note"], body["note"]);
+        assert_eq!(c["params"]["t_h"], body["params"]["t_h"]);
+    }
+}
