@@ -14,6 +14,10 @@ let plots = null;
 let last = null; // the last analysis drawn
 const perf = (window.__stirlingPerf = { marks: [], redraws: 0 });
 
+// A saved configuration the page was opened with (/c/{id}), or null.
+const savedEl = document.getElementById("saved-config");
+const saved = savedEl ? JSON.parse(savedEl.dataset.json) : null;
+
 const labels = {};
 for (const span of $("param-meta").content.querySelectorAll("span")) {
   labels[span.dataset.name] = span.dataset.label;
@@ -134,9 +138,41 @@ function change(name, value, gesture = null) {
 }
 
 function update(gesture = null) {
-  history.replaceState(null, "", `${location.pathname}?${toQuery(state)}`);
+  writeUrl();
   syncControls();
+  showSavedBanner();
   analyzer.request(requestBody(state), gesture);
+}
+
+/** The address bar holds the view: on /c/{id} only what differs from the saved record. */
+function writeUrl() {
+  const q = saved
+    ? toQuery(state, { preset: false, locus: saved.view?.locus ?? "t_h", nyquist: saved.view?.nyquist ?? "near" })
+    : toQuery(state);
+  history.replaceState(null, "", q ? `${location.pathname}?${q}` : location.pathname);
+}
+
+function showSavedBanner() {
+  const banner = $("saved-banner");
+  if (!saved) return;
+  banner.hidden = false;
+  banner.replaceChildren();
+  const strong = document.createElement("strong");
+  strong.textContent = saved.name;
+  const date = new Date(saved.created_at);
+  const variant = Object.keys(state.overrides).length > 0;
+  banner.append(
+    variant ? "Unsaved variant of the saved configuration " : "Saved configuration ",
+    strong,
+    `, saved ${date.toLocaleString(undefined, { dateStyle: "medium", timeStyle: "short" })}.`,
+  );
+  if (saved.note) {
+    const note = document.createElement("span");
+    note.className = "note";
+    note.textContent = ` ${saved.note}`;
+    banner.append(note);
+  }
+  if (variant) banner.append(" The saved record is unchanged; Save & share to keep this variant.");
 }
 
 // ------------------------------------------------------------------ readouts
@@ -206,12 +242,75 @@ const analyzer = createAnalyzer(showAnalysis, showError);
 // ------------------------------------------------------------------ wiring
 
 $("preset").addEventListener("change", () => {
+  if (saved) {
+    // Another preset leaves the saved configuration behind.
+    location.href = `/?preset=${encodeURIComponent($("preset").value)}`;
+    return;
+  }
   state.preset = $("preset").value;
   state.presetParams = presets.find((p) => p.id === state.preset).params;
   state.overrides = {};
   buildControls();
   update();
 });
+// ------------------------------------------------------------------ save & share
+
+const dialog = $("save-dialog");
+$("save").addEventListener("click", () => {
+  $("save-form").hidden = false;
+  $("save-done").hidden = true;
+  $("save-error").hidden = true;
+  if (!$("save-name").value && saved) $("save-name").value = saved.name;
+  dialog.showModal();
+  $("save-name").focus();
+});
+$("save-cancel").addEventListener("click", () => dialog.close());
+$("save-close").addEventListener("click", () => dialog.close());
+$("save-form").addEventListener("submit", async (e) => {
+  e.preventDefault();
+  $("save-submit").disabled = true;
+  try {
+    const res = await fetch("/api/configs", {
+      method: "POST",
+      headers: { "content-type": "application/json", accept: "application/json" },
+      body: JSON.stringify({
+        name: $("save-name").value,
+        note: $("save-note").value || null,
+        preset: state.preset,
+        params: currentParams(state),
+        view: { locus: state.locus, nyquist: state.nyquist },
+      }),
+    });
+    const body = await res.json();
+    if (!res.ok) {
+      const fields = (body.fields ?? []).map((f) => `${f.field}: ${f.reason}`).join("; ");
+      $("save-error").textContent = fields || body.error;
+      $("save-error").hidden = false;
+      return;
+    }
+    $("share-url").value = new URL(body.url, location.origin).href;
+    $("save-form").hidden = true;
+    $("save-done").hidden = false;
+    $("share-copied").hidden = true;
+    $("share-url").select();
+  } catch (err) {
+    $("save-error").textContent = `The server did not answer (${err.message}).`;
+    $("save-error").hidden = false;
+  } finally {
+    $("save-submit").disabled = false;
+  }
+});
+$("share-copy").addEventListener("click", async () => {
+  const input = $("share-url");
+  input.select();
+  try {
+    await navigator.clipboard.writeText(input.value);
+  } catch {
+    document.execCommand("copy");
+  }
+  $("share-copied").hidden = false;
+});
+
 $("reset").addEventListener("click", () => {
   state.overrides = {};
   update();
@@ -223,7 +322,7 @@ $("locus-param").addEventListener("change", () => {
 for (const [id, view] of [["nyq-near", "near"], ["nyq-full", "full"]]) {
   $(id).addEventListener("click", () => {
     state.nyquist = view;
-    history.replaceState(null, "", `${location.pathname}?${toQuery(state)}`);
+    writeUrl();
     syncControls();
     plots.nyquist.redraw();
   });
@@ -248,8 +347,17 @@ function makePlots() {
 
 async function start() {
   presets = await getJson("/api/presets");
-  fromQuery(state, location.search, presets.map((p) => p.id));
-  state.presetParams = presets.find((p) => p.id === state.preset).params;
+  if (saved) {
+    // The saved record is the base; the query holds an unsaved variant's changes on top of it.
+    state.preset = saved.preset;
+    state.locus = saved.view?.locus ?? state.locus;
+    state.nyquist = saved.view?.nyquist ?? state.nyquist;
+    fromQuery(state, location.search, []);
+    state.presetParams = saved.params;
+  } else {
+    fromQuery(state, location.search, presets.map((p) => p.id));
+    state.presetParams = presets.find((p) => p.id === state.preset).params;
+  }
   makePlots();
   buildControls();
   update();

@@ -50,7 +50,10 @@ fn a_saved_configuration_reads_back_unchanged_and_opens_at_its_link() {
         assert_eq!(c["preset"], "b10b");
         assert_eq!(c["params"]["b_p"], 8.0);
         assert_eq!(c["params"]["t_h"], 640.0);
-        assert_eq!(c["params"]["m_p"], 0.465, "the full parameter set is stored");
+        assert_eq!(
+            c["params"]["m_p"], 0.465,
+            "the full parameter set is stored"
+        );
         assert_eq!(c["view"], json!({"locus": "b_p", "nyquist": "full"}));
         assert!(c["created_at"].as_str().unwrap().ends_with('Z'));
         let (status, page, _) = s.get(&format!("/c/{id}"));
@@ -75,7 +78,10 @@ fn saving_again_makes_a_new_id_and_never_changes_the_first() {
         assert_eq!(ids.len(), 20);
         for id in &ids {
             // URL-safe and unguessable: 12 characters of a 64-letter alphabet (72 bits).
-            assert!(id.bytes().all(|b| b.is_ascii_alphanumeric() || b == b'-' || b == b'_'));
+            assert!(
+                id.bytes()
+                    .all(|b| b.is_ascii_alphanumeric() || b == b'-' || b == b'_')
+            );
         }
     }
 }
@@ -86,7 +92,12 @@ fn unknown_ids_are_a_json_404_on_the_api_and_a_friendly_page_on_c() {
     for id in ["AAAAAAAAAAAA", "short", "..%2F..%2Fetc"] {
         let (status, v) = s.get_json(&format!("/api/configs/{id}"));
         assert_eq!(status, 404, "{id}");
-        assert!(v["error"].as_str().unwrap().contains("no saved configuration"));
+        assert!(
+            v["error"]
+                .as_str()
+                .unwrap()
+                .contains("no saved configuration")
+        );
         let (status, page, h) = s.get(&format!("/c/{id}"));
         assert_eq!(status, 404);
         assert!(h["content-type"].to_str().unwrap().starts_with("text/html"));
@@ -116,9 +127,20 @@ fn bad_saves_name_every_field() {
     assert_eq!(status, 422, "{v}");
     assert_eq!(
         fields(&v),
-        ["extra", "name", "note", "t_h", "view.locus", "view.zoom", "zz"]
+        [
+            "extra",
+            "name",
+            "note",
+            "t_h",
+            "view.locus",
+            "view.zoom",
+            "zz"
+        ]
     );
-    let (status, v) = s.post_json("/api/configs", &json!({"name": "x".repeat(121), "params": {}}));
+    let (status, v) = s.post_json(
+        "/api/configs",
+        &json!({"name": "x".repeat(121), "params": {}}),
+    );
     assert_eq!(status, 422);
     assert_eq!(fields(&v), ["name"]);
     let (status, v) = s.post_json("/api/configs", &json!({"note": 5}));
@@ -127,7 +149,10 @@ fn bad_saves_name_every_field() {
     let (status, _) = s.post_raw("/api/configs", "{not json");
     assert_eq!(status, 400);
     // 120 characters of a multi-byte script are fine: the limit counts characters.
-    let (status, _) = s.post_json("/api/configs", &json!({"name": "é".repeat(120), "params": {}}));
+    let (status, _) = s.post_json(
+        "/api/configs",
+        &json!({"name": "é".repeat(120), "params": {}}),
+    );
     assert_eq!(status, 201);
 }
 
@@ -199,4 +224,27 @@ fn every_acknowledged_save_survives_kill_9() {
         assert_eq!(c["note"], body["note"]);
         assert_eq!(c["params"]["t_h"], body["params"]["t_h"]);
     }
+}
+
+#[test]
+fn two_instances_share_one_postgres_store() {
+    let Ok(url) = std::env::var("STIRLING_TEST_PG_URL") else {
+        assert!(
+            std::env::var("CI").is_err(),
+            "CI must set STIRLING_TEST_PG_URL"
+        );
+        eprintln!("STIRLING_TEST_PG_URL not set: PostgreSQL not tested in this run");
+        return;
+    };
+    let a = Server::start_with(&url);
+    let b = Server::start_with(&url);
+    let (status, saved) = a.post_json(
+        "/api/configs",
+        &json!({"name": "from A", "params": {"b": 20}}),
+    );
+    assert_eq!(status, 201);
+    let (status, c) = b.get_json(&format!("/api/configs/{}", saved["id"].as_str().unwrap()));
+    assert_eq!(status, 200);
+    assert_eq!(c["name"], "from A");
+    assert_eq!(c["params"]["b"], 20.0);
 }

@@ -19,8 +19,7 @@ pub fn new_id() -> String {
 /// Whether `s` has the shape of an id (so a malformed one is a 404 without a query).
 pub fn looks_like_id(s: &str) -> bool {
     s.len() == 12
-        && s
-            .bytes()
+        && s.bytes()
             .all(|b| b.is_ascii_alphanumeric() || b == b'-' || b == b'_')
 }
 

@@ -112,7 +112,10 @@ impl Store {
             Backend::Postgres(pool)
         } else {
             let path = url.strip_prefix("sqlite://").unwrap_or(url);
-            if let Some(dir) = Path::new(path).parent().filter(|d| !d.as_os_str().is_empty()) {
+            if let Some(dir) = Path::new(path)
+                .parent()
+                .filter(|d| !d.as_os_str().is_empty())
+            {
                 std::fs::create_dir_all(dir)
                     .map_err(|e| StoreError::Open(format!("{}: {e}", dir.display())))?;
             }
@@ -209,9 +212,8 @@ where
     for<'a> Option<String>: sqlx::Decode<'a, R::Database> + sqlx::Type<R::Database>,
 {
     let text = |col: &str| -> Result<String, StoreError> { Ok(r.try_get::<String, _>(col)?) };
-    let json = |s: &str| {
-        serde_json::from_str::<Value>(s).map_err(|e| StoreError::Corrupt(e.to_string()))
-    };
+    let json =
+        |s: &str| serde_json::from_str::<Value>(s).map_err(|e| StoreError::Corrupt(e.to_string()));
     let view: Option<String> = r.try_get("view")?;
     Ok(Config {
         id: text("id")?,

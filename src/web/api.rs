@@ -356,7 +356,9 @@ pub fn json_object(body: &[u8]) -> Result<Map<String, Value>, ApiError> {
         .map_err(|e| ApiError::BadRequest(format!("the body is not valid JSON: {e}")))?;
     match value {
         Value::Object(obj) => Ok(obj),
-        _ => Err(ApiError::BadRequest("the body must be a JSON object".into())),
+        _ => Err(ApiError::BadRequest(
+            "the body must be a JSON object".into(),
+        )),
     }
 }
 

@@ -91,8 +91,16 @@ pub async fn save(State(state): State<AppState>, body: Bytes) -> Result<Response
                 Err(mut e) => errors.append(&mut e),
             },
             ("view", Value::Null) => {}
-            ("name" | "note", _) => errors.push(ApiFieldError::new(k.as_str(), v.clone(), "must be a string")),
-            ("params" | "view", _) => errors.push(ApiFieldError::new(k.as_str(), v.clone(), "must be an object")),
+            ("name" | "note", _) => errors.push(ApiFieldError::new(
+                k.as_str(),
+                v.clone(),
+                "must be a string",
+            )),
+            ("params" | "view", _) => errors.push(ApiFieldError::new(
+                k.as_str(),
+                v.clone(),
+                "must be an object",
+            )),
             _ => errors.push(ApiFieldError::new(
                 k.as_str(),
                 v.clone(),
@@ -145,8 +153,16 @@ fn read_view(m: &Map<String, Value>) -> Result<Value, Vec<ApiFieldError>> {
             }
         };
         if !ok {
-            let allowed = if k == "locus" { "t_h, b or b_p" } else { "near or full" };
-            errors.push(ApiFieldError::new(format!("view.{k}"), v.clone(), format!("must be {allowed}")));
+            let allowed = if k == "locus" {
+                "t_h, b or b_p"
+            } else {
+                "near or full"
+            };
+            errors.push(ApiFieldError::new(
+                format!("view.{k}"),
+                v.clone(),
+                format!("must be {allowed}"),
+            ));
         }
     }
     if errors.is_empty() {
@@ -170,7 +186,10 @@ pub async fn find(state: &AppState, id: &str) -> Result<Option<Config>, ApiError
         (status = 200, description = "The saved configuration", body = Config),
         (status = 404, description = "No configuration has this id", body = super::error::ErrorBody),
     ))]
-pub async fn get(State(state): State<AppState>, Path(id): Path<String>) -> Result<Json<Config>, ApiError> {
+pub async fn get(
+    State(state): State<AppState>,
+    Path(id): Path<String>,
+) -> Result<Json<Config>, ApiError> {
     find(&state, &id)
         .await?
         .map(Json)

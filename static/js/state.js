@@ -76,19 +76,22 @@ export function fromQuery(state, search, presetIds) {
   }
 }
 
-/** The query string for the state: preset, changed parameters, view. */
-export function toQuery(state) {
+/**
+ * The query string for the state: what differs from `base` (the page's defaults, or on a saved
+ * link the saved record's view, with no preset: the record fixes it).
+ */
+export function toQuery(state, base = { preset: true, locus: "t_h", nyquist: "near" }) {
   const q = new URLSearchParams();
-  q.set("preset", state.preset);
+  if (base.preset) q.set("preset", state.preset);
   for (const name of Object.keys(PARAMS)) {
     if (name in state.overrides) q.set(name, String(state.overrides[name]));
   }
-  if (state.locus !== "t_h") q.set("locus", state.locus);
-  if (state.nyquist !== "near") q.set("nyquist", state.nyquist);
+  if (state.locus !== base.locus) q.set("locus", state.locus);
+  if (state.nyquist !== base.nyquist) q.set("nyquist", state.nyquist);
   return q.toString();
 }
 
-/** The request body for /api/analysis. */
+/** The request body for /api/analysis: every parameter, so a saved record's base travels too. */
 export function requestBody(state) {
-  return { preset: state.preset, params: { ...state.overrides }, locus: { param: state.locus } };
+  return { preset: state.preset, params: currentParams(state), locus: { param: state.locus } };
 }

@@ -126,3 +126,50 @@ test("phone width, projector width and the dark theme stay readable", async () =
     await page.close();
   }
 });
+
+test("save & share: a link that opens the same view, a variant that leaves the record alone, markup shown as text", async () => {
+  const { page, errors } = await open(server.url + "/?preset=b10b&b_p=8&locus=b_p");
+  await page.click("#save");
+  const name = "<script>alert(1)</script> B-10B, too much friction";
+  await page.fill("#save-name", name);
+  await page.fill("#save-note", "<img src=x onerror=alert(2)> hand this out");
+  await page.click("#save-submit");
+  await page.waitForSelector("#save-done:not([hidden])");
+  const link = await page.locator("#share-url").inputValue();
+  assert.match(link, /\/c\/[A-Za-z0-9_-]{12}$/);
+  await page.click("#share-copy");
+  await page.waitForSelector("#share-copied:not([hidden])");
+  await page.screenshot({ path: `${SHOTS}/saved-dialog.png` });
+  let dialogs = 0;
+  page.on("dialog", (d) => { dialogs += 1; d.dismiss(); });
+
+  // A student opens the link: same view, the name as text in the title and the banner.
+  const student = await open(link);
+  student.page.on("dialog", (d) => { dialogs += 1; d.dismiss(); });
+  assert.equal(await student.page.title(), `${name} — stirling-lab`);
+  assert.match(await text(student.page, "#saved-banner"), /Saved configuration/);
+  assert.ok((await text(student.page, "#saved-banner")).includes(name));
+  assert.ok((await text(student.page, "#saved-banner")).includes("<img src=x onerror=alert(2)>"));
+  assert.equal(await student.page.locator("#saved-banner script, #saved-banner img").count(), 0);
+  assert.match(await text(student.page, "#status"), /STALLED/);
+  assert.equal(await student.page.locator("#s-b_p").inputValue(), "8");
+  assert.equal(await student.page.locator("#locus-param").inputValue(), "b_p");
+  await student.page.screenshot({ path: `${SHOTS}/saved-link.png`, fullPage: true });
+
+  // Moving a slider makes an unsaved variant in the URL; the record is untouched.
+  const id = link.split("/").pop();
+  await student.page.locator("#s-b_p").focus();
+  for (let i = 0; i < 300; i++) await student.page.keyboard.press("ArrowLeft");
+  await student.page.waitForFunction(() => document.getElementById("status").dataset.state === "running");
+  const variant = new URL(student.page.url());
+  assert.equal(variant.pathname, `/c/${id}`);
+  assert.equal(Number(variant.searchParams.get("b_p")), 5);
+  assert.match(await text(student.page, "#saved-banner"), /Unsaved variant/);
+  const record = await (await fetch(`${server.url}/api/configs/${id}`)).json();
+  assert.equal(record.params.b_p, 8);
+  assert.equal(record.name, name);
+  assert.equal(dialogs, 0, "no script ran from the name or note");
+  assert.deepEqual([...errors, ...student.errors], []);
+  await student.page.close();
+  await page.close();
+});
