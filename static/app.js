@@ -340,8 +340,9 @@ function makePlots() {
   const tip = $("tooltip");
   plots = {
     locus: createLocus($("plot-locus"), tip, (name, value) => change(name, Number(value.toPrecision(6)))),
-    bode: createBode($("plot-mag"), $("plot-phase"), tip),
-    nyquist: createNyquist($("plot-nyquist"), tip, () => state.nyquist),
+    // Bode and Nyquist are linked: a frequency hovered on one is marked on the other.
+    bode: createBode($("plot-mag"), $("plot-phase"), tip, (w) => plots.nyquist.highlight(w)),
+    nyquist: createNyquist($("plot-nyquist"), tip, () => state.nyquist, (w) => plots.bode.highlight(w)),
   };
 }
 

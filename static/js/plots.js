@@ -251,9 +251,10 @@ export function createLocus(el, tooltip, onPick) {
 
 // ---------------------------------------------------------------- Bode
 
-export function createBode(magEl, phaseEl, tooltip) {
+export function createBode(magEl, phaseEl, tooltip, onHover = () => {}) {
   const p = palette();
   let a = null;
+  let linked = null; // a frequency hovered on the Nyquist plot
   const sync = uPlot.sync("bode");
   const common = (yLabel, ySize, draw, label) => ({
     ...sizeOf(label === "mag" ? magEl : phaseEl),
@@ -266,7 +267,11 @@ export function createBode(magEl, phaseEl, tooltip) {
       draw: [draw],
       setCursor: [(u) => {
         const i = u.cursor.idx;
-        if (!a || i == null || u.cursor.left < 0) return hide(tooltip);
+        if (!a || i == null || u.cursor.left < 0) {
+          onHover(null);
+          return hide(tooltip);
+        }
+        onHover(a.bode.w_rad_s[i]);
         const r = u.over.getBoundingClientRect();
         show(tooltip, { clientX: r.left + u.cursor.left, clientY: r.top + u.cursor.top },
           `ω = ${fmt(a.bode.w_rad_s[i], 2)} rad/s (${(a.bode.w_rad_s[i] / 2 / Math.PI).toFixed(2)} Hz)\n|L| = ${a.bode.mag_db[i].toFixed(2)} dB\n∠L = ${a.bode.phase_deg[i].toFixed(1)}°`);
@@ -274,8 +279,12 @@ export function createBode(magEl, phaseEl, tooltip) {
     },
   });
   const dpr = () => devicePixelRatio;
+  const drawLinked = (u) => {
+    if (linked != null && linked > 0) vline(u, linked, p.series[4], [2 * dpr(), 2 * dpr()]);
+  };
   const drawMag = (u) => {
     if (!a) return;
+    drawLinked(u);
     hline(u, 0, p.ink, [6 * dpr(), 4 * dpr()]);
     for (const c of a.margins.phase_crossovers) {
       if (c.w_rad_s <= 0) continue;
@@ -294,6 +303,7 @@ export function createBode(magEl, phaseEl, tooltip) {
   };
   const drawPhase = (u) => {
     if (!a) return;
+    drawLinked(u);
     const [lo, hi] = [u.scales.y.min, u.scales.y.max];
     for (let k = Math.ceil((lo + 180) / 360); k <= Math.floor((hi + 180) / 360); k++) {
       hline(u, -180 + 360 * k, p.ink, [6 * dpr(), 4 * dpr()]);
@@ -323,7 +333,10 @@ export function createBode(magEl, phaseEl, tooltip) {
   const mag = new uPlot(common("|L|  [dB]", 60, drawMag, "mag"), empty, magEl);
   const phase = new uPlot(common("∠L  [deg]", 60, drawPhase, "phase"), empty, phaseEl);
   for (const [u, el] of [[mag, magEl], [phase, phaseEl]]) {
-    u.over.addEventListener("mouseleave", () => hide(tooltip));
+    u.over.addEventListener("mouseleave", () => {
+      hide(tooltip);
+      onHover(null);
+    });
     new ResizeObserver(() => {
       const s = sizeOf(el);
       if (s.width !== u.width || s.height !== u.height) u.setSize(s);
@@ -334,6 +347,13 @@ export function createBode(magEl, phaseEl, tooltip) {
       a = analysis;
       mag.setData([a.bode.w_rad_s, a.bode.mag_db]);
       phase.setData([a.bode.w_rad_s, a.bode.phase_deg]);
+    },
+    /** Marks a frequency hovered elsewhere (null clears it). */
+    highlight(w) {
+      if (w === linked) return;
+      linked = w;
+      mag.redraw(false, false);
+      phase.redraw(false, false);
     },
     u: mag,
   };
@@ -347,9 +367,10 @@ function nearestIndex(xs, x) {
 
 // ---------------------------------------------------------------- Nyquist
 
-export function createNyquist(el, tooltip, getView) {
+export function createNyquist(el, tooltip, getView, onHover = () => {}) {
   const p = palette();
   let a = null;
+  let linked = null; // a frequency hovered on the Bode plot
   let pos_ = [[], []], neg = [[], []];
   const circle = [[], []];
   for (let i = 0; i <= 128; i++) {
@@ -395,17 +416,35 @@ export function createNyquist(el, tooltip, getView) {
         ctx.beginPath(); ctx.moveTo(x - s, y); ctx.lineTo(x + s, y); ctx.moveTo(x, y - s); ctx.lineTo(x, y + s); ctx.stroke();
         text(ctx, "−1", x - 6 * dpr, y - 12 * dpr, p.stall, "right", p.panel);
       });
+      if (linked != null) {
+        // L(jω) and its mirror L(−jω) at the frequency hovered on the Bode plot.
+        const i = nearestIndex(a.nyquist.w_rad_s, linked);
+        clip(u, () => {
+          for (const sign of [1, -1]) {
+            const [x, y] = pos(u, a.nyquist.re[i], sign * a.nyquist.im[i]);
+            ctx.strokeStyle = p.series[4]; ctx.lineWidth = 2.5 * dpr;
+            ctx.beginPath(); ctx.arc(x, y, 7 * dpr, 0, 2 * Math.PI); ctx.stroke();
+          }
+        });
+      }
       const n = a.nyquist;
       text(ctx, `N = ${n.encirclements_cw}  P = ${n.open_loop_rhp_poles}  Z = ${n.predicted_rhp_poles}`, u.bbox.left + 8 * dpr, u.bbox.top + 14 * dpr, p.ink, "left", p.panel);
     },
     onMove: (u, e) => {
       if (!a) return;
       const hit = nearest(u, e, [[a.nyquist.re, a.nyquist.im]]);
-      if (!hit) return hide(tooltip);
+      if (!hit) {
+        onHover(null);
+        return hide(tooltip);
+      }
       const i = hit.i, n = a.nyquist;
+      onHover(Math.abs(n.w_rad_s[i]));
       show(tooltip, e, `ω = ${fmt(n.w_rad_s[i], 2)} rad/s\nL = ${fmt(n.re[i], 3)} ${n.im[i] < 0 ? "−" : "+"} ${fmt(Math.abs(n.im[i]), 3)}j`);
     },
-    onLeave: () => hide(tooltip),
+    onLeave: () => {
+      hide(tooltip);
+      onHover(null);
+    },
   });
   return {
     update(analysis) {
@@ -418,6 +457,12 @@ export function createNyquist(el, tooltip, getView) {
     },
     redraw() {
       plot.setData([null, circle, pos_, neg]);
+    },
+    /** Marks a frequency hovered elsewhere (null clears it). */
+    highlight(w) {
+      if (w === linked) return;
+      linked = w;
+      plot.u.redraw(false, false);
     },
     u: plot.u,
   };

@@ -44,6 +44,16 @@ test("b10b reads RUNNING at 12.87 Hz with the paper's margins", async () => {
     assert.equal(await page.locator(`#${id} canvas`).count(), 1, id);
   }
   await page.screenshot({ path: `${SHOTS}/b10b.png`, fullPage: true });
+  // Linked plots: hovering the Bode plot marks the same frequency on the Nyquist curve, with a
+  // tooltip of values.
+  const nyqBefore = await page.locator("#plot-nyquist canvas").screenshot();
+  const mag = await page.locator("#plot-mag .u-over").boundingBox();
+  await page.mouse.move(mag.x + mag.width * 0.75, mag.y + mag.height / 2);
+  await page.waitForSelector("#tooltip:not([hidden])");
+  assert.match(await text(page, "#tooltip"), /ω = .* rad\/s/);
+  const nyqAfter = await page.locator("#plot-nyquist canvas").screenshot();
+  assert.notDeepEqual(nyqAfter, nyqBefore, "the Nyquist plot marks the hovered frequency");
+  await page.screenshot({ path: `${SHOTS}/linked-hover.png` });
   assert.deepEqual(errors, []);
   await page.close();
 });
