@@ -46,6 +46,9 @@ struct ServeArgs {
     /// [default: $STIRLING_DATA_DIR/stirling-lab.db, STIRLING_DATA_DIR defaulting to ./data]
     #[arg(long = "db", env = "DATABASE_URL")]
     db: Option<String>,
+    /// Seconds a client has to send its request headers before the connection is closed.
+    #[arg(long, env = "STIRLING_HEADER_TIMEOUT_SECS", default_value_t = 10.0)]
+    header_timeout_secs: f64,
 }
 
 /// `static/` of the source tree when it is there (cargo run, tests), else `./static`.
@@ -108,7 +111,16 @@ fn serve(args: ServeArgs) -> ExitCode {
     };
     tracing::info!(backend = store.kind(), "store open");
     let state = web::AppState::new(args.static_dir.unwrap_or_else(default_static_dir), store);
-    match runtime.block_on(web::serve(args.addr, state)) {
+    let secs = args.header_timeout_secs;
+    if !(secs.is_finite() && (0.1..=3600.0).contains(&secs)) {
+        eprintln!("error: --header-timeout-secs must be between 0.1 and 3600, not {secs}");
+        return ExitCode::from(2);
+    }
+    let opts = web::ServeOptions {
+        header_read_timeout: std::time::Duration::from_secs_f64(secs),
+        ..Default::default()
+    };
+    match runtime.block_on(web::serve(args.addr, state, opts)) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("error: cannot serve on {}: {e}", args.addr);

@@ -36,7 +36,8 @@ impl ApiError {
 #[derive(Debug, Clone, Serialize, ToSchema)]
 pub struct ApiFieldError {
     pub field: String,
-    #[schema(value_type = Object)]
+    /// Any JSON value: what was sent.
+    #[schema(value_type = Value)]
     pub value: Value,
     pub reason: String,
 }

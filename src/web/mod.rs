@@ -12,7 +12,6 @@ use axum::extract::{DefaultBodyLimit, OriginalUri};
 use axum::http::{HeaderName, HeaderValue, StatusCode, header};
 use axum::response::{IntoResponse, Response};
 use axum::routing::{get, post};
-use axum::serve::ListenerExt;
 use std::net::SocketAddr;
 use std::path::PathBuf;
 use std::time::Duration;
@@ -112,22 +111,80 @@ async fn api_not_found(OriginalUri(uri): OriginalUri) -> Response {
     ApiError::NotFound(format!("no API route {}", uri.path())).into_response()
 }
 
-/// Binds, prints the URL, serves until SIGINT or SIGTERM, then finishes in-flight requests.
-pub async fn serve(addr: SocketAddr, state: AppState) -> std::io::Result<()> {
+/// How the server treats connections.
+#[derive(Clone, Copy, Debug)]
+pub struct ServeOptions {
+    /// A client must send its request headers within this time, or the connection is closed
+    /// (no slow-loris client holds a connection open).
+    pub header_read_timeout: Duration,
+    /// After SIGTERM, in-flight requests get this long to finish.
+    pub drain_timeout: Duration,
+}
+
+impl Default for ServeOptions {
+    fn default() -> Self {
+        ServeOptions {
+            header_read_timeout: Duration::from_secs(10),
+            drain_timeout: Duration::from_secs(30),
+        }
+    }
+}
+
+/// Binds, prints the URL, serves until SIGINT or SIGTERM, then stops accepting and lets every
+/// in-flight request finish (up to the drain timeout) before returning.
+pub async fn serve(addr: SocketAddr, state: AppState, opts: ServeOptions) -> std::io::Result<()> {
+    use hyper_util::rt::{TokioIo, TokioTimer};
+    use hyper_util::server::graceful::GracefulShutdown;
+    use hyper_util::service::TowerToHyperService;
+
     let listener = tokio::net::TcpListener::bind(addr).await?;
     let local = listener.local_addr()?;
     // Tests and scripts read this line to find the port when binding to :0.
     println!("stirling-lab listening on http://{local}");
     tracing::info!(%local, "listening");
-    // Without TCP_NODELAY a response's last segment can wait on the peer's delayed ACK.
-    let listener = listener.tap_io(|tcp| {
-        if let Err(e) = tcp.set_nodelay(true) {
-            tracing::warn!(error = %e, "cannot set TCP_NODELAY");
+
+    let router = app(state);
+    let mut http = hyper::server::conn::http1::Builder::new();
+    http.timer(TokioTimer::new())
+        .header_read_timeout(opts.header_read_timeout)
+        .keep_alive(true);
+    let graceful = GracefulShutdown::new();
+    let signal = shutdown_signal();
+    tokio::pin!(signal);
+    loop {
+        tokio::select! {
+            accepted = listener.accept() => {
+                let (stream, peer) = match accepted {
+                    Ok(c) => c,
+                    Err(e) => {
+                        // Out of file descriptors and the like: wait a moment, keep serving.
+                        tracing::warn!(error = %e, "accept failed");
+                        tokio::time::sleep(Duration::from_millis(50)).await;
+                        continue;
+                    }
+                };
+                // Without TCP_NODELAY a response's last segment can wait on the peer's delayed ACK.
+                if let Err(e) = stream.set_nodelay(true) {
+                    tracing::warn!(error = %e, "cannot set TCP_NODELAY");
+                }
+                let service = TowerToHyperService::new(router.clone());
+                let conn = http.serve_connection(TokioIo::new(stream), service);
+                let conn = graceful.watch(conn);
+                tokio::spawn(async move {
+                    if let Err(e) = conn.await {
+                        tracing::debug!(%peer, error = %e, "connection ended with an error");
+                    }
+                });
+            }
+            () = &mut signal => break,
         }
-    });
-    axum::serve(listener, app(state))
-        .with_graceful_shutdown(shutdown_signal())
-        .await
+    }
+    drop(listener);
+    tokio::select! {
+        () = graceful.shutdown() => tracing::info!("all connections finished"),
+        () = tokio::time::sleep(opts.drain_timeout) => tracing::warn!("drain timeout: closing the remaining connections"),
+    }
+    Ok(())
 }
 
 async fn shutdown_signal() {

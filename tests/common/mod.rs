@@ -32,8 +32,20 @@ impl Server {
 
     /// A server on the given store (a SQLite path or a postgres:// URL).
     pub fn start_with(db: &str) -> Server {
-        let mut child = Command::new(env!("CARGO_BIN_EXE_stirling-lab"))
-            .args(["serve", "--addr", "127.0.0.1:0", "--db", db])
+        Server::start_args(db, &[])
+    }
+
+    /// A server on the given store with extra `serve` flags.
+    pub fn start_args(db: &str, extra: &[&str]) -> Server {
+        let mut cmd = Command::new(env!("CARGO_BIN_EXE_stirling-lab"));
+        cmd.args(["serve", "--addr", "127.0.0.1:0", "--db", db])
+            .args(extra);
+        Server::start_command(cmd)
+    }
+
+    /// Starts `cmd` (a `serve` command line, perhaps run as another user) and reads its URL.
+    pub fn start_command(mut cmd: Command) -> Server {
+        let mut child = cmd
             .env("RUST_LOG", "warn")
             .stdout(Stdio::piped())
             .stderr(Stdio::inherit())
@@ -104,6 +116,27 @@ impl Server {
     pub fn kill_hard(&mut self) {
         let _ = self.child.kill();
         let _ = self.child.wait();
+    }
+
+    /// SIGTERM, as an orchestrator stops a container.
+    pub fn terminate(&self) {
+        let status = Command::new("kill")
+            .args(["-TERM", &self.child.id().to_string()])
+            .status()
+            .expect("kill runs");
+        assert!(status.success());
+    }
+
+    /// Waits for the process to exit, at most `secs` seconds; its exit status.
+    pub fn wait_exit(&mut self, secs: u64) -> Option<std::process::ExitStatus> {
+        let deadline = std::time::Instant::now() + Duration::from_secs(secs);
+        while std::time::Instant::now() < deadline {
+            if let Ok(Some(status)) = self.child.try_wait() {
+                return Some(status);
+            }
+            std::thread::sleep(Duration::from_millis(20));
+        }
+        None
     }
 }
 
