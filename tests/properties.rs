@@ -203,3 +203,29 @@ proptest! {
         }
     }
 }
+
+proptest! {
+    #![proptest_config(config(64))]
+
+    /// Every parameter scaled by its own factor from 1e-9 to 1e9: a finite analysis or a clear
+    /// "numerically ill-conditioned" error, never a NaN and never a panic.
+    #[test]
+    fn extreme_but_valid_scales_give_finite_results_or_a_clear_error(
+        exps in prop::collection::vec(-9.0f64..9.0, 14)
+    ) {
+        let base = presets::b10b().params.values();
+        let mut v = base;
+        for (name, e) in ParamName::ALL.iter().zip(exps) {
+            v.set(*name, base.get(*name) * 10f64.powf(e));
+        }
+        v.a_r = v.a * 0.158; // keep a_r < a
+        let Ok(p) = Params::new(v) else { return Ok(()) };
+        match redraw(&p, &default_loci(&p, 30), 50) {
+            Ok(a) => {
+                prop_assert!(a.summary.is_finite() && a.bode.is_finite() && a.loci.is_finite());
+            }
+            Err(AnalysisError::IllConditioned { reason }) => prop_assert!(!reason.is_empty()),
+            Err(e) => prop_assert!(false, "unexpected error {e}"),
+        }
+    }
+}

@@ -450,7 +450,7 @@ pub async fn get_analysis(
 
 #[utoipa::path(get, path = "/api/locus", tag = "analysis",
     params(
-        ("param" = String, Query, description = "Parameter to sweep"),
+        ("param" = Option<String>, Query, description = "Parameter to sweep (default t_h)"),
         ("from" = Option<f64>, Query, description = "Start of the sweep"),
         ("to" = Option<f64>, Query, description = "End of the sweep"),
         ("points" = Option<u32>, Query, description = "Points (2-5000, default 400)"),
