@@ -178,36 +178,14 @@ fn markup_in_a_name_is_text_on_the_page() {
 fn every_acknowledged_save_survives_kill_9() {
     let db = common::temp_db();
     let mut s = Server::start_with(&db);
-    let url = s.url.clone();
-    let agent = s.agent();
-    let (tx, rx) = std::sync::mpsc::channel::<(String, Value)>();
-    let workers: Vec<_> = (0..16)
-        .map(|w| {
-            let (agent, url, tx) = (agent.clone(), url.clone(), tx.clone());
-            std::thread::spawn(move || {
-                for i in 0..50 {
-                    let body = json!({"name": format!("save {w}-{i}"), "note": format!("worker {w}"),
-                                      "params": {"t_h": 400.0 + (w * 50 + i) as f64}});
-                    let Ok(mut res) = agent
-                        .post(&format!("{url}/api/configs"))
-                        .header("content-type", "application/json")
-                        .send(body.to_string())
-                    else {
-                        return; // the server is gone
-                    };
-                    if res.status().as_u16() == 201 {
-                        let v: Value = serde_json::from_str(&res.body_mut().read_to_string().unwrap()).unwrap();
-                        let _ = tx.send((v["id"].as_str().unwrap().to_string(), body));
-                    }
-                }
-            })
-        })
-        .collect();
-    drop(tx);
-    // Kill part-way: after 300 of the 800 saves were acknowledged.
+    // 16 clients × 50 saves = 800, killed after 300 are acknowledged.
+    let (rx, workers) = common::save_load(&s, 16, 50, false, |w, i| {
+        json!({"name": format!("save {w}-{i}"), "note": format!("worker {w}"),
+               "params": {"b": 1.0 + (w * 50 + i) as f64}})
+    });
     let mut acked = Vec::new();
-    while let Ok(item) = rx.recv() {
-        acked.push(item);
+    while let Ok((_, saved)) = rx.recv() {
+        acked.extend(saved);
         if acked.len() == 300 {
             s.kill_hard();
         }
@@ -216,14 +194,7 @@ fn every_acknowledged_save_survives_kill_9() {
         w.join().unwrap();
     }
     assert!(acked.len() >= 300, "only {} saves answered", acked.len());
-    let s2 = Server::start_with(&db);
-    for (id, body) in &acked {
-        let (status, c) = s2.get_json(&format!("/api/configs/{id}"));
-        assert_eq!(status, 200, "acknowledged save {id} lost");
-        assert_eq!(c["name"], body["name"]);
-        assert_eq!(c["note"], body["note"]);
-        assert_eq!(c["params"]["t_h"], body["params"]["t_h"]);
-    }
+    common::assert_all_stored(&Server::start_with(&db), &acked);
 }
 
 #[test]

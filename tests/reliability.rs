@@ -4,7 +4,7 @@
 mod common;
 
 use common::Server;
-use serde_json::{Value, json};
+use serde_json::json;
 use std::io::{Read, Write};
 use std::net::TcpStream;
 use std::time::{Duration, Instant};
@@ -42,42 +42,14 @@ fn a_client_that_never_finishes_its_headers_is_disconnected() {
 fn sigterm_under_load_drains_and_loses_no_acknowledged_save() {
     let db = common::temp_db();
     let mut s = Server::start_with(&db);
-    let url = s.url.clone();
-    let agent = s.agent();
-    let (tx, rx) = std::sync::mpsc::channel::<(u16, Option<(String, Value)>)>();
-    let workers: Vec<_> = (0..8)
-        .map(|w| {
-            let (agent, url, tx) = (agent.clone(), url.clone(), tx.clone());
-            std::thread::spawn(move || {
-                for i in 0.. {
-                    let body =
-                        json!({"name": format!("drain {w}-{i}"), "params": {"b": 1.0 + i as f64}});
-                    let Ok(mut res) = agent
-                        .post(&format!("{url}/api/configs"))
-                        .header("content-type", "application/json")
-                        .send(body.to_string())
-                    else {
-                        return; // refused: the server has stopped accepting
-                    };
-                    let status = res.status().as_u16();
-                    let saved = (status == 201).then(|| {
-                        let v: Value =
-                            serde_json::from_str(&res.body_mut().read_to_string().unwrap())
-                                .unwrap();
-                        (v["id"].as_str().unwrap().to_string(), body)
-                    });
-                    if tx.send((status, saved)).is_err() {
-                        return;
-                    }
-                    // Mix in the heavy redraw request too.
-                    let _ = agent
-                        .get(&format!("{url}/api/analysis?b_p={}", 0.1 + i as f64 * 1e-3))
-                        .call();
-                }
-            })
-        })
-        .collect();
-    drop(tx);
+    // 8 clients saving and analysing without pause; SIGTERM after 200 saves.
+    let (rx, workers) = common::save_load(
+        &s,
+        8,
+        usize::MAX,
+        true,
+        |w, i| json!({"name": format!("drain {w}-{i}"), "params": {"b": 1.0 + i as f64}}),
+    );
     let mut acked = Vec::new();
     let mut statuses = Vec::new();
     let mut terminated = false;
@@ -100,12 +72,7 @@ fn sigterm_under_load_drains_and_loses_no_acknowledged_save() {
         "every answered save is a 201, none cut short: {:?}",
         statuses.iter().filter(|&&st| st != 201).collect::<Vec<_>>()
     );
-    let s2 = Server::start_with(&db);
-    for (id, body) in &acked {
-        let (status, c) = s2.get_json(&format!("/api/configs/{id}"));
-        assert_eq!(status, 200, "acknowledged save {id} lost");
-        assert_eq!(c["name"], body["name"]);
-    }
+    common::assert_all_stored(&Server::start_with(&db), &acked);
 }
 
 #[test]

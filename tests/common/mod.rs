@@ -146,3 +146,65 @@ impl Drop for Server {
         let _ = self.child.wait();
     }
 }
+
+/// One answered save: its status, and (id, body) when it was a 201.
+pub type Answer = (u16, Option<(String, serde_json::Value)>);
+
+/// `workers` threads saving configurations as fast as the server answers, `per_worker` each (or
+/// until the server stops answering); with `analyse`, each save is followed by a full analysis.
+/// Every answer arrives on the channel; the threads end when the server is gone.
+pub fn save_load(
+    server: &Server,
+    workers: usize,
+    per_worker: usize,
+    analyse: bool,
+    body: fn(usize, usize) -> serde_json::Value,
+) -> (
+    std::sync::mpsc::Receiver<Answer>,
+    Vec<std::thread::JoinHandle<()>>,
+) {
+    let (tx, rx) = std::sync::mpsc::channel::<Answer>();
+    let handles = (0..workers)
+        .map(|w| {
+            let (agent, url, tx) = (server.agent(), server.url.clone(), tx.clone());
+            std::thread::spawn(move || {
+                for i in 0..per_worker {
+                    let sent = body(w, i);
+                    let Ok(mut res) = agent
+                        .post(&format!("{url}/api/configs"))
+                        .header("content-type", "application/json")
+                        .send(sent.to_string())
+                    else {
+                        return; // refused or reset: the server is gone
+                    };
+                    let status = res.status().as_u16();
+                    let saved = (status == 201).then(|| {
+                        let text = res.body_mut().read_to_string().unwrap_or_default();
+                        let v: serde_json::Value = serde_json::from_str(&text).unwrap_or_default();
+                        (v["id"].as_str().unwrap_or_default().to_string(), sent)
+                    });
+                    if tx.send((status, saved)).is_err() {
+                        return;
+                    }
+                    if analyse {
+                        let _ = agent
+                            .get(&format!("{url}/api/analysis?b_p={}", 0.1 + i as f64 * 1e-3))
+                            .call();
+                    }
+                }
+            })
+        })
+        .collect();
+    (rx, handles)
+}
+
+/// Every acknowledged save reads back from `server` with the name it was saved under.
+pub fn assert_all_stored(server: &Server, acked: &[(String, serde_json::Value)]) {
+    for (id, body) in acked {
+        let (status, c) = server.get_json(&format!("/api/configs/{id}"));
+        assert_eq!(status, 200, "acknowledged save {id} lost");
+        assert_eq!(c["name"], body["name"]);
+        assert_eq!(c["note"], body.get("note").cloned().unwrap_or_default());
+        assert_eq!(c["params"]["b"], body["params"]["b"]);
+    }
+}
