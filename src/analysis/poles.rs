@@ -11,7 +11,7 @@ use crate::impl_finite;
 use nalgebra::Matrix4;
 
 use crate::model::linear::{characteristic, state_matrix};
-use crate::model::poly::aberth;
+use crate::model::poly::{aberth, aberth_pairs};
 use crate::model::{C64, Linear, ParamName, Params};
 
 /// One closed-loop pole.
@@ -94,11 +94,20 @@ impl<'a> Tracker<'a> {
     pub fn poles(&mut self, v: f64) -> Result<[C64; 4], AnalysisError> {
         let p = self.base.with(self.name, v)?;
         check_state(&state_matrix(&p))?;
-        if let Some(mut z) = self.last
-            && aberth(&characteristic(&p), &mut z)
-        {
-            self.last = Some(z);
-            return Ok(z);
+        if let Some(mut z) = self.last {
+            let c = characteristic(&p);
+            // Two conjugate pairs (the usual case): iterate only the upper members.
+            if let Some(mut u) = upper_pairs(&z)
+                && aberth_pairs(&c, &mut u)
+            {
+                let z = [u[0], u[0].conj(), u[1], u[1].conj()];
+                self.last = Some(z);
+                return Ok(z);
+            }
+            if aberth(&c, &mut z) {
+                self.last = Some(z);
+                return Ok(z);
+            }
         }
         let z = closed_loop(&Linear::new(&p))?;
         self.last = Some(z);
@@ -141,6 +150,25 @@ pub fn dominant(poles: &[C64; 4]) -> C64 {
     let top = poles[0];
     // Sorted by real part then imaginary part, so a pair's upper member comes first.
     C64::new(top.re, top.im.abs())
+}
+
+/// The upper members of two conjugate pairs, if the four roots are two such pairs.
+fn upper_pairs(z: &[C64; 4]) -> Option<[C64; 2]> {
+    let mut up: Vec<C64> = z.iter().copied().filter(|r| r.im > 0.0).collect();
+    if up.len() != 2 {
+        return None;
+    }
+    // Each upper root must have its mirror among the lower ones.
+    for u in &up {
+        let mirrored = z
+            .iter()
+            .any(|r| r.im < 0.0 && (r.conj() - u).norm_sqr() <= 1e-12 * u.norm_sqr());
+        if !mirrored {
+            return None;
+        }
+    }
+    up.sort_by(|a, b| a.re.total_cmp(&b.re));
+    Some([up[0], up[1]])
 }
 
 /// Whether the engine runs, from the Routh array of its characteristic polynomial: exact for a

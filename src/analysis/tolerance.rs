@@ -78,3 +78,7 @@ pub const ROUTH_REL: f64 = 1e-9;
 
 /// The Bode phase is checked against its exact factor-by-factor value every this many samples.
 pub const PHASE_ANCHOR_EVERY: usize = 16;
+
+/// A conjugate pair whose imaginary part falls below this fraction of its magnitude is about to
+/// split into two real roots: the sweep leaves the pair iteration for the full one.
+pub const PAIR_SPLIT_REL: f64 = 1e-6;

@@ -227,6 +227,60 @@ pub fn aberth(c: &[f64], z: &mut [C64]) -> bool {
     aberth_iter(c, z, tolerance::ABERTH_MAX_ITER)
 }
 
+/// Aberth–Ehrlich for a real polynomial whose roots are all complex-conjugate pairs: only the
+/// upper members `u` are iterated, each conjugate standing in for itself in the correction sum,
+/// which halves the work of a sweep. Returns false (leaving `u` unusable) when it does not
+/// converge or a pair comes within `tolerance::PAIR_SPLIT_REL` of the real axis, where a pair
+/// may split into two real roots and the full iteration must take over.
+pub fn aberth_pairs(c: &[f64], u: &mut [C64]) -> bool {
+    let n = c.len() - 1;
+    debug_assert_eq!(2 * u.len(), n);
+    let horner = |s: C64| {
+        let (mut p, mut dp) = (C64::new(c[n], 0.0), C64::new(0.0, 0.0));
+        for &ck in c[..n].iter().rev() {
+            dp = dp * s + p;
+            p = p * s + ck;
+        }
+        (p, dp)
+    };
+    let tol_sq = tolerance::ABERTH_REL * tolerance::ABERTH_REL;
+    for _ in 0..tolerance::ABERTH_MAX_ITER {
+        let mut done = true;
+        for i in 0..u.len() {
+            let z = u[i];
+            let split_sq = tolerance::PAIR_SPLIT_REL * tolerance::PAIR_SPLIT_REL;
+            if z.im <= 0.0 || z.im * z.im <= split_sq * z.norm_sqr() {
+                return false;
+            }
+            let (p, dp) = horner(z);
+            if p.norm_sqr() == 0.0 {
+                continue;
+            }
+            let ratio = p / dp;
+            let mut sum = (z - z.conj()).inv();
+            for (j, w) in u.iter().enumerate() {
+                if j != i {
+                    sum += (z - w).inv() + (z - w.conj()).inv();
+                }
+            }
+            let step = ratio / (C64::new(1.0, 0.0) - ratio * sum);
+            if !(step.re.is_finite() && step.im.is_finite()) {
+                return false;
+            }
+            u[i] -= step;
+            if step.norm_sqr() > tol_sq * u[i].norm_sqr() {
+                done = false;
+            }
+        }
+        if done {
+            return u
+                .iter()
+                .all(|z| z.im > tolerance::PAIR_SPLIT_REL * z.norm());
+        }
+    }
+    false
+}
+
 /// All roots by Aberth–Ehrlich from guesses spread on a circle of the roots' geometric-mean
 /// radius (off the real axis, so conjugate pairs separate): the fallback for the rare matrices on
 /// which the QR iteration stalls (an undamped engine's ±σ ± jω quadruple).
@@ -386,6 +440,26 @@ mod tests {
         for (a, b) in z.iter().zip(&exact) {
             assert!(close(*a, *b), "{a} vs {b}");
         }
+    }
+
+    #[test]
+    fn pair_iteration_finds_conjugate_roots_and_refuses_near_real_ones() {
+        let p = &Poly::quadratic(1.0, 2.0, 5.0) * &Poly::quadratic(1.0, 30.0, 400.0);
+        let exact = p.roots().unwrap();
+        let mut u: Vec<C64> = exact
+            .iter()
+            .filter(|z| z.im > 0.0)
+            .map(|z| z * C64::new(1.03, 0.02))
+            .collect();
+        assert!(aberth_pairs(p.coef(), &mut u));
+        for z in &u {
+            assert!(exact.iter().any(|e| close(*z, *e)), "{z}");
+        }
+        // (s + 1)(s + 2)(s² + 2s + 5): a real pair cannot be found as a conjugate pair.
+        let q = &(&Poly::new(vec![1.0, 1.0]) * &Poly::new(vec![2.0, 1.0]))
+            * &Poly::quadratic(1.0, 2.0, 5.0);
+        let mut u = vec![C64::new(-1.5, 0.1), C64::new(-1.0, 2.0)];
+        assert!(!aberth_pairs(q.coef(), &mut u));
     }
 
     #[test]
