@@ -22,6 +22,10 @@ fn bench(c: &mut Criterion) {
     c.bench_function("json_of_one_redraw", |b| {
         b.iter(|| serde_json::to_vec(black_box(&a)).unwrap())
     });
+    let (x, y) = stirling_lab::analysis::design_map::default_axes(&p, 200);
+    c.bench_function("design_map_200x200_both_cores", |b| {
+        b.iter(|| stirling_lab::analysis::design_map::design_map(black_box(&p), &x, &y).unwrap())
+    });
     c.bench_function("summary_b10b", |b| {
         b.iter(|| analyze(black_box(&p)).unwrap())
     });

@@ -287,3 +287,23 @@ fn the_healthcheck_command_answers_for_a_running_server() {
         .unwrap();
     assert!(!status.success());
 }
+
+#[test]
+fn the_design_map_shows_where_the_engine_runs() {
+    let s = Server::start();
+    let (status, v) = s.get_json("/api/design-map?x_points=40&y_points=30");
+    assert_eq!(status, 200, "{v}");
+    assert_eq!(v["x_param"], "t_h");
+    assert_eq!(v["y_param"], "b_p");
+    assert_eq!(v["growth_rate_per_s"].as_array().unwrap().len(), 1200);
+    let f = v["running_fraction"].as_f64().unwrap();
+    assert!(f > 0.05 && f < 0.95, "{f}");
+    let (status, v) = s.get_json("/api/design-map?x_param=k_d&x_from=100&x_to=2000&y_param=b&y_from=0&y_to=300&x_points=20&y_points=20&t_h=700");
+    assert_eq!(status, 200, "{v}");
+    let (status, v) =
+        s.get_json("/api/design-map?x_points=1000&y_param=t_h&x_spacing=cubic&y_from=abc");
+    assert_eq!(status, 422);
+    let mut f = fields(&v);
+    f.sort();
+    assert_eq!(f, ["x.points", "x.spacing", "y.from"]);
+}

@@ -8,6 +8,7 @@ use serde::Serialize;
 use serde_json::{Map, Value};
 use utoipa::ToSchema;
 
+use stirling_lab::analysis::design_map::{Axis, DesignMap, default_axes, design_map};
 use stirling_lab::analysis::locus::{Locus, LocusRequest, Spacing, locus};
 use stirling_lab::analysis::summary::default_loci;
 use stirling_lab::analysis::{Bode, Pole, Summary, summarize, tolerance};
@@ -476,4 +477,88 @@ pub async fn get_locus(RawQuery(raw): RawQuery) -> Result<Json<LocusResponse>, A
             poles: summary_poles.iter().map(|&z| Pole::new(z)).collect(),
         },
     }))
+}
+
+#[utoipa::path(get, path = "/api/design-map", tag = "analysis",
+    params(
+        ("x_param" = Option<String>, Query, description = "Parameter along x (default t_h)"),
+        ("x_from" = Option<f64>, Query, description = "Start of x"),
+        ("x_to" = Option<f64>, Query, description = "End of x"),
+        ("x_points" = Option<u32>, Query, description = "Cells along x (2-400, default 200)"),
+        ("x_spacing" = Option<String>, Query, description = "linear or log"),
+        ("y_param" = Option<String>, Query, description = "Parameter along y (default b_p)"),
+        ("y_from" = Option<f64>, Query, description = "Start of y"),
+        ("y_to" = Option<f64>, Query, description = "End of y"),
+        ("y_points" = Option<u32>, Query, description = "Cells along y (2-400, default 200)"),
+        ("y_spacing" = Option<String>, Query, description = "linear or log"),
+        ("preset" = Option<String>, Query, description = "Preset id (default b10b)"),
+        ("t_h" = Option<f64>, Query, description = "Any parameter by its name overrides the preset"),
+    ),
+    responses(
+        (status = 200, description = "Growth rate and frequency of the dominant pole over the grid", body = DesignMap),
+        (status = 422, description = "Unknown or invalid fields, each named", body = super::error::ErrorBody),
+    ))]
+pub async fn get_design_map(RawQuery(raw): RawQuery) -> Result<Json<DesignMap>, ApiError> {
+    let pairs = query_pairs(raw)?;
+    let mut raw = RawRequest::default();
+    let mut axes: [Vec<(String, String)>; 2] = Default::default();
+    for (k, v) in pairs {
+        let axis = ["x_", "y_"]
+            .iter()
+            .position(|p| k.starts_with(p) && (LocusKeys { prefix: p }).strip(&k).is_some());
+        match (k.as_str(), axis) {
+            (_, Some(i)) => axes[i].push((k[2..].to_string(), v)),
+            ("preset", _) => raw.preset = Some(Value::String(v)),
+            _ => raw.overrides.push((k, Value::String(v))),
+        }
+    }
+    let r = raw.resolve()?;
+    let (dx, dy) = default_axes(&r.params, 200);
+    let mut errors = Vec::new();
+    let x = read_axis("x", &axes[0], dx, &mut errors);
+    let y = read_axis("y", &axes[1], dy, &mut errors);
+    match (x, y) {
+        (Some(x), Some(y)) if errors.is_empty() => Ok(Json(design_map(&r.params, &x, &y)?)),
+        _ => Err(ApiError::Invalid(errors)),
+    }
+}
+
+/// One axis of a design map from its query fields over the default axis.
+fn read_axis(
+    name: &str,
+    fields: &[(String, String)],
+    mut axis: Axis,
+    errors: &mut Vec<ApiFieldError>,
+) -> Option<Axis> {
+    let mut ok = true;
+    for (k, v) in fields {
+        let mut bad = |reason: &str| {
+            errors.push(ApiFieldError::new(
+                format!("{name}.{k}"),
+                Value::String(v.clone()),
+                reason,
+            ));
+            ok = false;
+        };
+        let num = v.trim().parse::<f64>();
+        match (k.as_str(), num) {
+            ("param", _) => match v.parse::<ParamName>() {
+                Ok(p) => axis.param = p,
+                Err(e) => bad(&e.to_string()),
+            },
+            ("from", Ok(n)) => axis.from = n,
+            ("to", Ok(n)) => axis.to = n,
+            ("points", Ok(n)) if n.fract() == 0.0 && (2.0..=400.0).contains(&n) => {
+                axis.points = n as usize
+            }
+            ("points", _) => bad("must be a whole number from 2 to 400"),
+            ("spacing", _) => match v.as_str() {
+                "linear" => axis.spacing = Spacing::Linear,
+                "log" => axis.spacing = Spacing::Log,
+                _ => bad("must be \"linear\" or \"log\""),
+            },
+            _ => bad("must be a number"),
+        }
+    }
+    ok.then_some(axis)
 }

@@ -60,6 +60,7 @@ pub fn app(state: AppState) -> Router {
         .route("/presets", get(api::list_presets))
         .route("/analysis", get(api::get_analysis).post(api::post_analysis))
         .route("/locus", get(api::get_locus))
+        .route("/design-map", get(api::get_design_map))
         .route("/configs", post(configs::save))
         .route("/configs/{id}", get(configs::get))
         .route("/openapi.json", get(openapi::spec))

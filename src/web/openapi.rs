@@ -18,6 +18,7 @@ use super::{api, configs, error};
         api::get_analysis,
         api::post_analysis,
         api::get_locus,
+        api::get_design_map,
         configs::save,
         configs::get,
         spec
