@@ -2,7 +2,7 @@
 // a new analysis (latest wins) and redraws readouts and plots from it.
 
 import { createAnalyzer, getJson } from "./js/api.js";
-import { createBode, createLocus, createNyquist } from "./js/plots.js";
+import { createBode, createDesignMap, createLocus, createNyquist } from "./js/plots.js";
 import {
   PARAMS, createState, currentParams, fromQuery, requestBody, setParam, sliderRange, toQuery,
 } from "./js/state.js";
@@ -216,6 +216,8 @@ function showAnalysis(a) {
   plots.locus.update(a);
   plots.bode.update(a);
   plots.nyquist.update(a);
+  plots.map.mark(a.params.t_h, a.params.b_p);
+  refreshMap(a.params);
   perf.redraws += 1;
   perf.render = (perf.render ?? []);
   perf.render.push(performance.now() - t0);
@@ -335,14 +337,44 @@ $("theme").addEventListener("click", () => {
   if (last) showAnalysis(last);
 });
 
+// The design map over T_h × b_p does not depend on T_h or b_p: it is fetched again only when
+// another parameter changes, one request at a time.
+let mapKey = null;
+let mapBusy = false;
+async function refreshMap(params) {
+  const rest = { ...params };
+  delete rest.t_h;
+  delete rest.b_p;
+  const key = new URLSearchParams(Object.entries(rest).map(([k, v]) => [k, String(v)])).toString();
+  if (key === mapKey || mapBusy) return;
+  mapBusy = true;
+  try {
+    const map = await getJson(`/api/design-map?x_points=160&y_points=120&${key}`);
+    mapKey = key;
+    plots.map.update(map);
+    plots.map.mark(params.t_h, params.b_p);
+  } catch {
+    // A map that cannot be drawn leaves the last one; the readouts say what is wrong.
+  } finally {
+    mapBusy = false;
+  }
+  const now = currentParams(state);
+  if (last && (now.t_h !== params.t_h || now.b_p !== params.b_p || key !== mapKey)) refreshMap(now);
+}
+
 function makePlots() {
-  for (const id of ["plot-locus", "plot-mag", "plot-phase", "plot-nyquist"]) $(id).replaceChildren();
+  mapKey = null;
+  for (const id of ["plot-locus", "plot-mag", "plot-phase", "plot-nyquist", "plot-map"]) $(id).replaceChildren();
   const tip = $("tooltip");
   plots = {
     locus: createLocus($("plot-locus"), tip, (name, value) => change(name, Number(value.toPrecision(6)))),
     // Bode and Nyquist are linked: a frequency hovered on one is marked on the other.
     bode: createBode($("plot-mag"), $("plot-phase"), tip, (w) => plots.nyquist.highlight(w)),
     nyquist: createNyquist($("plot-nyquist"), tip, () => state.nyquist, (w) => plots.bode.highlight(w)),
+    map: createDesignMap($("plot-map"), tip, (th, bp) => {
+      setParam(state, "t_h", th);
+      change("b_p", bp);
+    }),
   };
 }
 

@@ -509,3 +509,108 @@ function show(tip, e, s) {
 function hide(tip) {
   tip.hidden = true;
 }
+
+// ---------------------------------------------------------------- design map
+
+/**
+ * Growth rate over two parameters as a heat map (orange: runs, blue: stalled, the running/stalled
+ * boundary drawn), the operating point marked; a click moves the operating point there.
+ */
+export function createDesignMap(el, tooltip, onPick) {
+  const p = palette();
+  let m = null;
+  let here = null; // [x, y] of the operating point
+  const opts = {
+    ...sizeOf(el),
+    legend: { show: false },
+    cursor: { drag: { x: false, y: false, setScale: false }, points: { show: false } },
+    scales: {
+      x: { time: false, auto: false, range: () => (m ? [m.x[0], m.x[m.x.length - 1]] : [0, 1]) },
+      y: { auto: false, range: () => (m ? [m.y[0], m.y[m.y.length - 1]] : [0, 1]) },
+    },
+    axes: [axis(p, "T_h  [K]"), axis(p, "b_p  [N·s/m]", { size: 60 })],
+    series: [{}, { show: false }],
+    hooks: { draw: [(u) => draw(u)] },
+  };
+  const u = new uPlot(opts, [[0, 1], [0, 0]], el);
+  const color = (g, scale) => {
+    // Diverging, colour-blind safe: blue (#0072b2) for decay, orange (#e69f00) for growth.
+    const t = Math.min(1, Math.abs(g) / scale) ** 0.5;
+    const [r, gr, b] = g > 0 ? [230, 159, 0] : [0, 114, 178];
+    const mix = (c) => Math.round(255 + (c - 255) * (0.25 + 0.75 * t));
+    return `rgb(${mix(r)},${mix(gr)},${mix(b)})`;
+  };
+  function draw(u) {
+    if (!m) return;
+    const ctx = u.ctx, dpr = devicePixelRatio;
+    const nx = m.x.length, ny = m.y.length, g = m.growth_rate_per_s;
+    const scale = Math.max(1e-9, ...g.map(Math.abs)) * 0.5;
+    const xs = m.x.map((v) => u.valToPos(v, "x", true)), ys = m.y.map((v) => u.valToPos(v, "y", true));
+    const half = (a, i) => (i + 1 < a.length ? (a[i + 1] - a[i]) / 2 : (a[i] - a[i - 1]) / 2);
+    for (let j = 0; j < ny; j++) {
+      for (let i = 0; i < nx; i++) {
+        const hx = half(xs, i), hy = half(ys, j);
+        ctx.fillStyle = color(g[j * nx + i], scale);
+        ctx.fillRect(xs[i] - hx, ys[j] - hy, 2 * hx + 1, 2 * hy - 1);
+      }
+    }
+    // The boundary: cell edges between a running and a stalled cell.
+    ctx.strokeStyle = p.ink; ctx.lineWidth = 2 * dpr;
+    ctx.beginPath();
+    for (let j = 0; j < ny; j++) {
+      for (let i = 0; i < nx; i++) {
+        const run = g[j * nx + i] > 0;
+        if (i + 1 < nx && (g[j * nx + i + 1] > 0) !== run) {
+          const x = (xs[i] + xs[i + 1]) / 2;
+          ctx.moveTo(x, ys[j] - half(ys, j)); ctx.lineTo(x, ys[j] + half(ys, j));
+        }
+        if (j + 1 < ny && (g[(j + 1) * nx + i] > 0) !== run) {
+          const y = (ys[j] + ys[j + 1]) / 2;
+          ctx.moveTo(xs[i] - half(xs, i), y); ctx.lineTo(xs[i] + half(xs, i), y);
+        }
+      }
+    }
+    ctx.stroke();
+    if (here) {
+      const [x, y] = pos(u, here[0], here[1]);
+      const s = 7 * dpr;
+      ctx.fillStyle = p.panel; ctx.strokeStyle = p.ink; ctx.lineWidth = 2 * dpr;
+      ctx.fillRect(x - s, y - s, 2 * s, 2 * s); ctx.strokeRect(x - s, y - s, 2 * s, 2 * s);
+    }
+    text(ctx, "orange: runs · blue: stalled", u.bbox.left + 6 * dpr, u.bbox.top + 12 * dpr, p.ink, "left", p.panel);
+  }
+  const at = (e) => {
+    const r = u.over.getBoundingClientRect();
+    return [u.posToVal(e.clientX - r.left, "x"), u.posToVal(e.clientY - r.top, "y")];
+  };
+  u.over.addEventListener("mousemove", (e) => {
+    if (!m) return;
+    const [x, y] = at(e);
+    const i = nearestIndex(m.x, x), j = nearestIndex(m.y, y);
+    const g = m.growth_rate_per_s[j * m.x.length + i];
+    show(tooltip, e, `T_h = ${x.toFixed(1)} K, b_p = ${y.toFixed(3)} N·s/m\n${g > 0 ? "runs" : "stalled"}: growth ${g.toFixed(2)} 1/s, ${m.frequency_hz[j * m.x.length + i].toFixed(2)} Hz\n(click to move there)`);
+  });
+  u.over.addEventListener("mouseleave", () => hide(tooltip));
+  u.over.addEventListener("click", (e) => {
+    if (!m) return;
+    const [x, y] = at(e);
+    onPick(Number(x.toPrecision(5)), Number(Math.max(0, y).toPrecision(4)));
+  });
+  new ResizeObserver(() => {
+    const s = sizeOf(el);
+    if (s.width !== u.width || s.height !== u.height) u.setSize(s);
+  }).observe(el);
+  return {
+    update(map) {
+      m = map;
+      el.dataset.ready = "true";
+      u.setData([[m.x[0], m.x[m.x.length - 1]], [null, null]], false);
+      u.setScale("x", { min: m.x[0], max: m.x[m.x.length - 1] });
+      u.setScale("y", { min: m.y[0], max: m.y[m.y.length - 1] });
+    },
+    mark(x, y) {
+      here = [x, y];
+      u.redraw(false, false);
+    },
+  };
+}

@@ -183,3 +183,21 @@ test("save & share: a link that opens the same view, a variant that leaves the r
   await student.page.close();
   await page.close();
 });
+
+test("the design map shows where the engine runs; a click moves the operating point there", async () => {
+  const { page, errors } = await open(server.url + "/");
+  await page.waitForSelector("#plot-map[data-ready]", { timeout: 20000 });
+  await page.locator("#plot-map").scrollIntoViewIfNeeded();
+  const map = await page.locator("#plot-map .u-over").boundingBox();
+  const n = await redraws(page);
+  // Top left of T_h × b_p: cold and rough, stalled.
+  await page.mouse.click(map.x + map.width * 0.05, map.y + map.height * 0.1);
+  await page.waitForFunction(() => document.getElementById("status").dataset.state === "stalled");
+  const url = new URL(page.url());
+  assert.ok(Number(url.searchParams.get("t_h")) < 400, url.search);
+  assert.ok(Number(url.searchParams.get("b_p")) > 15, url.search);
+  assert.ok((await redraws(page)) > n);
+  await page.locator("#plot-map").screenshot({ path: `${SHOTS}/design-map.png` });
+  assert.deepEqual(errors, []);
+  await page.close();
+});
