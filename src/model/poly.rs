@@ -227,6 +227,17 @@ pub fn aberth(c: &[f64], z: &mut [C64]) -> bool {
     aberth_iter(c, z, tolerance::ABERTH_MAX_ITER)
 }
 
+/// p(s) and p'(s) together by Horner's scheme, for ascending coefficients `c`.
+fn value_and_slope(c: &[f64], s: C64) -> (C64, C64) {
+    let n = c.len() - 1;
+    let (mut p, mut dp) = (C64::new(c[n], 0.0), C64::new(0.0, 0.0));
+    for &ck in c[..n].iter().rev() {
+        dp = dp * s + p;
+        p = p * s + ck;
+    }
+    (p, dp)
+}
+
 /// Aberth–Ehrlich for a real polynomial whose roots are all complex-conjugate pairs: only the
 /// upper members `u` are iterated, each conjugate standing in for itself in the correction sum,
 /// which halves the work of a sweep. Returns false (leaving `u` unusable) when it does not
@@ -235,14 +246,7 @@ pub fn aberth(c: &[f64], z: &mut [C64]) -> bool {
 pub fn aberth_pairs(c: &[f64], u: &mut [C64]) -> bool {
     let n = c.len() - 1;
     debug_assert_eq!(2 * u.len(), n);
-    let horner = |s: C64| {
-        let (mut p, mut dp) = (C64::new(c[n], 0.0), C64::new(0.0, 0.0));
-        for &ck in c[..n].iter().rev() {
-            dp = dp * s + p;
-            p = p * s + ck;
-        }
-        (p, dp)
-    };
+    let horner = |s: C64| value_and_slope(c, s);
     let tol_sq = tolerance::ABERTH_REL * tolerance::ABERTH_REL;
     for _ in 0..tolerance::ABERTH_MAX_ITER {
         let mut done = true;
@@ -296,14 +300,7 @@ pub fn aberth_cold(p: &Poly) -> Option<Vec<C64>> {
 fn aberth_iter(c: &[f64], z: &mut [C64], max_iter: usize) -> bool {
     let n = c.len() - 1;
     debug_assert_eq!(z.len(), n);
-    let horner = |s: C64| {
-        let (mut p, mut dp) = (C64::new(c[n], 0.0), C64::new(0.0, 0.0));
-        for &ck in c[..n].iter().rev() {
-            dp = dp * s + p;
-            p = p * s + ck;
-        }
-        (p, dp)
-    };
+    let horner = |s: C64| value_and_slope(c, s);
     for _ in 0..max_iter {
         let mut done = true;
         for i in 0..n {

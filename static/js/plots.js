@@ -24,6 +24,17 @@ function sizeOf(el) {
   return { width: Math.max(200, el.clientWidth), height: Math.max(160, el.clientHeight) };
 }
 
+/** Resizes the plot with its element; `after` runs once the new size is set. */
+function followSize(el, u, after = () => {}) {
+  new ResizeObserver(() => {
+    const s = sizeOf(el);
+    if (s.width !== u.width || s.height !== u.height) {
+      u.setSize(s);
+      after();
+    }
+  }).observe(el);
+}
+
 function axis(p, label, extra = {}) {
   return {
     label,
@@ -79,14 +90,10 @@ function xyPlot(el, p, { xLabel, yLabel, series, draw, box, onMove, onLeave, onC
   if (onMove) u.over.addEventListener("mousemove", (e) => onMove(u, e));
   if (onLeave) u.over.addEventListener("mouseleave", () => onLeave());
   if (onClick) u.over.addEventListener("click", (e) => onClick(u, e));
-  new ResizeObserver(() => {
-    const s = sizeOf(el);
-    if (s.width !== u.width || s.height !== u.height) {
-      u.setSize(s);
-      view.box = box(u);
-      u.redraw(false, true);
-    }
-  }).observe(el);
+  followSize(el, u, () => {
+    view.box = box(u);
+    u.redraw(false, true);
+  });
   return {
     u,
     setData(data) {
@@ -337,10 +344,7 @@ export function createBode(magEl, phaseEl, tooltip, onHover = () => {}) {
       hide(tooltip);
       onHover(null);
     });
-    new ResizeObserver(() => {
-      const s = sizeOf(el);
-      if (s.width !== u.width || s.height !== u.height) u.setSize(s);
-    }).observe(el);
+    followSize(el, u);
   }
   return {
     update(analysis) {
@@ -596,10 +600,7 @@ export function createDesignMap(el, tooltip, onPick) {
     const [x, y] = at(e);
     onPick(Number(x.toPrecision(5)), Number(Math.max(0, y).toPrecision(4)));
   });
-  new ResizeObserver(() => {
-    const s = sizeOf(el);
-    if (s.width !== u.width || s.height !== u.height) u.setSize(s);
-  }).observe(el);
+  followSize(el, u);
   return {
     update(map) {
       m = map;
