@@ -300,7 +300,20 @@ pub struct AnalysisRequest {
     preset: Option<String>,
     /// Parameter overrides in SI units; any parameter left out comes from the preset.
     params: Option<Map<String, Value>>,
-    locus: Option<LocusRequest>,
+    locus: Option<LocusFields>,
+}
+
+/// The locus of a request: every field may be left out (t_h over the dashboard's range, 400
+/// points, linear).
+#[derive(ToSchema)]
+#[allow(dead_code)] // documents the body for OpenAPI; the handler reads it field by field
+pub struct LocusFields {
+    param: Option<ParamName>,
+    from: Option<f64>,
+    to: Option<f64>,
+    /// 2 to 5000.
+    points: Option<u32>,
+    spacing: Option<Spacing>,
 }
 
 #[utoipa::path(post, path = "/api/analysis", tag = "analysis",
