@@ -38,15 +38,9 @@ impl Axis {
     }
 
     fn values(&self) -> Vec<f64> {
-        let n = self.points;
+        let (sweep, n) = (self.as_locus(), self.points);
         (0..n)
-            .map(|i| {
-                let t = i as f64 / (n - 1) as f64;
-                match self.spacing {
-                    Spacing::Linear => self.from + (self.to - self.from) * t,
-                    Spacing::Log => self.from * (self.to / self.from).powf(t),
-                }
-            })
+            .map(|i| sweep.value(i as f64 / (n - 1) as f64))
             .collect()
     }
 }

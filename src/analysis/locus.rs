@@ -93,7 +93,8 @@ impl LocusRequest {
         }
     }
 
-    fn value(&self, t: f64) -> f64 {
+    /// The swept value at fraction `t` of the range (0 = from, 1 = to), by the spacing.
+    pub fn value(&self, t: f64) -> f64 {
         match self.spacing {
             Spacing::Linear => self.from + (self.to - self.from) * t,
             Spacing::Log => self.from * (self.to / self.from).powf(t),

@@ -140,11 +140,6 @@ pub fn marginal(poles: &[C64]) -> bool {
         .any(|z| z.re.abs() <= tolerance::AXIS_REL * z.norm())
 }
 
-/// The largest real part of the poles: positive while the engine runs.
-pub fn spectral_abscissa(p: &Params) -> Result<f64, AnalysisError> {
-    Ok(closed_loop(&linear(p)?)?[0].re)
-}
-
 /// The dominant pole: the largest real part, the upper one of a conjugate pair.
 pub fn dominant(poles: &[C64; 4]) -> C64 {
     let top = poles[0];
