@@ -5,6 +5,7 @@ pub mod critical;
 pub mod design_map;
 pub mod error;
 pub mod finite;
+pub mod fit;
 pub mod frequency;
 pub mod locus;
 pub mod margins;

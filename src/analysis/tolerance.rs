@@ -82,3 +82,50 @@ pub const PHASE_ANCHOR_EVERY: usize = 16;
 /// A conjugate pair whose imaginary part falls below this fraction of its magnitude is about to
 /// split into two real roots: the sweep leaves the pair iteration for the full one.
 pub const PAIR_SPLIT_REL: f64 = 1e-6;
+
+/// Nonlinear simulation: relative tolerance of the adaptive Dormand–Prince integrator.
+pub const SIM_RTOL: f64 = 1e-9;
+
+/// Nonlinear simulation: absolute tolerance, in the integrator's scaled units (positions in stop
+/// widths, velocities in stop widths per radian, energies in m_p·(stop·ω)²).
+pub const SIM_ATOL: f64 = 1e-12;
+
+/// Nonlinear simulation: cap on accepted steps per run (a run past it is reported, not truncated).
+pub const SIM_MAX_STEPS: u32 = 2_000_000;
+
+/// Start-up measurement: the linear regime ends where the displacer first exceeds this fraction of
+/// its stop (the Schmidt pressure's curvature changes growth and frequency by about its square).
+pub const STARTUP_LINEAR_FRACTION: f64 = 0.02;
+
+/// Start-up measurement: the faster modes are waited out for this many of their e-folding times.
+pub const STARTUP_SETTLE_EFOLDS: f64 = 12.0;
+
+/// A limit cycle has converged when amplitude and period change by less than this fraction from
+/// one cycle to the next.
+pub const LIMIT_CYCLE_REL: f64 = 1e-3;
+
+/// The energy balance over the last cycle (indicated work against load, losses and the change of
+/// stored energy) must close to this fraction of the indicated work.
+pub const ENERGY_BALANCE_REL: f64 = 1e-4;
+
+/// Step of the central differences that linearize the nonlinear model, in scaled units.
+pub const JACOBIAN_STEP: f64 = 1e-6;
+
+/// An oscillation smaller than this fraction of the stop counts as died out.
+pub const STALLED_AMPLITUDE_REL: f64 = 1e-6;
+
+/// Fitting: relative step of the central differences behind the Jacobian (in log-parameter).
+pub const FIT_DIFF_STEP: f64 = 1e-6;
+
+/// Fitting: a singular value of the scaled Jacobian below this fraction of the largest means the
+/// targets cannot identify that combination of unknowns.
+pub const FIT_RANK_REL: f64 = 1e-6;
+
+/// Fitting: a target counts as met when its residual is below this fraction of its value (or of
+/// one unit for margins in dB and degrees).
+pub const FIT_RESIDUAL_REL: f64 = 1e-6;
+
+/// Fitting: weight of the pull toward the starting values (per unit of ln(parameter)), so that
+/// where the targets leave a direction free the fit stays at the nearest solution instead of
+/// drifting along it; small enough not to move an identifiable fit beyond `FIT_RESIDUAL_REL`.
+pub const FIT_PRIOR_WEIGHT: f64 = 1e-6;

@@ -1,0 +1,10 @@
+//! Beyond the linear paper: the engine's nonlinear time domain (eqs. (5), (6) with the full
+//! Schmidt pressure of eq. (7)), bounded by end stops and the load, and the power it delivers.
+
+pub mod engine;
+pub mod power;
+pub mod simulate;
+
+pub use engine::{Alternator, Engine, SimConfig, SimOptions};
+pub use power::{LinearLoad, LoadPoint, LoadSweep, linear_load, load_sweep};
+pub use simulate::{Cycle, Linearized, Outcome, Simulation, Startup, simulate};
