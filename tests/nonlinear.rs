@@ -9,7 +9,7 @@ use stirling_lab::nonlinear::{
 };
 
 fn b10b() -> Params {
-    presets::b10b().params.clone()
+    presets::b10b().params
 }
 
 fn engine(p: &Params, o: SimOptions) -> Engine {
@@ -79,7 +79,7 @@ fn b10b_settles_on_a_limit_cycle_that_balances_its_energy() {
 
 #[test]
 fn stalled_engine_decays() {
-    let p = presets::find("b10b-cold").unwrap().params.clone();
+    let p = presets::find("b10b-cold").unwrap().params;
     let sim = simulate(&engine(&p, SimOptions::default())).unwrap();
     eprintln!("{:?} {:?}", sim.outcome, sim.startup);
     assert!(!sim.linearized.running);
