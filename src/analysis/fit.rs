@@ -208,7 +208,7 @@ fn check(p: &Params, unknowns: &[ParamName], targets: &Targets) -> Result<(), An
     let mut bad = Vec::new();
     if unknowns.is_empty() || unknowns.len() > MAX_UNKNOWNS {
         bad.push(FieldError::new(
-            "unknowns",
+            "fit.unknowns",
             unknowns.len() as f64,
             format!("choose from 1 to {MAX_UNKNOWNS} parameters to fit"),
         ));
@@ -216,7 +216,7 @@ fn check(p: &Params, unknowns: &[ParamName], targets: &Targets) -> Result<(), An
     for (k, name) in unknowns.iter().enumerate() {
         if unknowns[..k].contains(name) {
             bad.push(FieldError::new(
-                format!("unknowns[{k}]"),
+                format!("fit.unknowns[{k}]"),
                 k as f64,
                 format!("{name} is listed twice"),
             ));
@@ -232,7 +232,7 @@ fn check(p: &Params, unknowns: &[ParamName], targets: &Targets) -> Result<(), An
     let wanted = targets.wanted();
     if wanted.iter().all(Option::is_none) {
         bad.push(FieldError::new(
-            "targets",
+            "fit.targets",
             0.0,
             format!("give at least one of {}", TARGET_NAMES.join(", ")),
         ));
@@ -242,13 +242,13 @@ fn check(p: &Params, unknowns: &[ParamName], targets: &Targets) -> Result<(), An
         let positive = matches!(*name, "onset_t_h_k" | "frequency_hz");
         if !w.is_finite() {
             bad.push(FieldError::new(
-                format!("targets.{name}"),
+                format!("fit.targets.{name}"),
                 w,
                 "must be finite",
             ));
         } else if positive && w <= 0.0 {
             bad.push(FieldError::new(
-                format!("targets.{name}"),
+                format!("fit.targets.{name}"),
                 w,
                 "must be positive",
             ));

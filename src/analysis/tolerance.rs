@@ -91,7 +91,10 @@ pub const SIM_RTOL: f64 = 1e-9;
 pub const SIM_ATOL: f64 = 1e-12;
 
 /// Nonlinear simulation: cap on accepted steps per run (a run past it is reported, not truncated).
-pub const SIM_MAX_STEPS: u32 = 2_000_000;
+pub const SIM_MAX_STEPS: u32 = 1_000_000;
+
+/// Nonlinear simulation: cap on accepted steps over all the runs of one load sweep.
+pub const SWEEP_MAX_STEPS: u64 = 5_000_000;
 
 /// Start-up measurement: the linear regime ends where the displacer first exceeds this fraction of
 /// its stop (the Schmidt pressure's curvature changes growth and frequency by about its square).

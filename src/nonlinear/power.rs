@@ -8,9 +8,9 @@ use utoipa::ToSchema;
 
 use super::engine::{Engine, SimConfig, State};
 use super::simulate::{Cycle, Outcome, integrate, last_cycle, linearize, reference_w};
-use crate::analysis::AnalysisError;
 use crate::analysis::critical::critical_value;
 use crate::analysis::poles::{closed_loop, dominant, linear};
+use crate::analysis::{AnalysisError, tolerance};
 use crate::impl_finite;
 use crate::model::{FieldError, ParamName, Params};
 
@@ -132,6 +132,7 @@ fn settle(
     c: &SimConfig,
     b_load: f64,
     s0: State,
+    steps: &mut u64,
 ) -> Result<(LoadPoint, State), AnalysisError> {
     let e = Engine::new(p, SimConfig { b_load, ..*c });
     let lin = linearize(&e)?;
@@ -140,6 +141,13 @@ fn settle(
     let (mut s, mut t) = (s0, 0.0);
     loop {
         let run = integrate(&e, s, t, chunk, dx)?;
+        *steps += run.steps.accepted;
+        if *steps > tolerance::SWEEP_MAX_STEPS {
+            return Err(AnalysisError::ill(format!(
+                "the sweep needs more than {} integrator steps; use fewer points or softer stops",
+                tolerance::SWEEP_MAX_STEPS
+            )));
+        }
         let (outcome, cycle) = last_cycle(&e, &run);
         s = *run.s.last().expect("a run has samples");
         t += chunk;
@@ -203,10 +211,11 @@ pub fn load_sweep(
     let mut s = start;
     let mut out: Vec<LoadPoint> = Vec::with_capacity(points);
     let mut ends: Vec<State> = Vec::with_capacity(points);
+    let mut steps = 0;
     for k in 0..points {
         let b = from + (to - from) * k as f64 / (points - 1) as f64;
         // A stalled load leaves nothing to continue from: restart from the small displacement.
-        let (pt, end) = settle(p, c, b, s)?;
+        let (pt, end) = settle(p, c, b, s, &mut steps)?;
         s = if pt.outcome == Outcome::Stopped {
             start
         } else {
@@ -215,7 +224,7 @@ pub fn load_sweep(
         out.push(pt);
         ends.push(end);
     }
-    let best = best_load(p, c, &out, &ends)?;
+    let best = best_load(p, c, &out, &ends, &mut steps)?;
     let linear = linear_load(p, c, best.as_ref().map_or(c.y_stop_m, |b| b.y_amplitude_m))?;
     Ok(LoadSweep {
         points: out,
@@ -230,6 +239,7 @@ fn best_load(
     c: &SimConfig,
     pts: &[LoadPoint],
     ends: &[State],
+    steps: &mut u64,
 ) -> Result<Option<LoadPoint>, AnalysisError> {
     let k = (0..pts.len())
         .max_by(|&i, &j| pts[i].load_power_w.total_cmp(&pts[j].load_power_w))
@@ -253,7 +263,7 @@ fn best_load(
     if !(a < 0.0 && vertex > x0 && vertex < x2) {
         return Ok(Some(pts[k].clone()));
     }
-    let (refined, _) = settle(p, c, vertex, ends[k])?;
+    let (refined, _) = settle(p, c, vertex, ends[k], steps)?;
     Ok(Some(if refined.load_power_w >= pts[k].load_power_w {
         refined
     } else {

@@ -95,14 +95,13 @@ impl LocusKeys {
     }
 }
 
-/// Reads a preset id, parameter overrides and locus fields into a validated request, collecting
-/// every problem before answering.
-fn resolve(
+/// The preset a request names (default b10b) with its parameter overrides applied and validated;
+/// every problem goes to `errors`.
+pub fn read_params(
     preset: Option<&Value>,
     overrides: &[(String, Value)],
-    locus_fields: &[(String, Value)],
-    mut errors: Vec<ApiFieldError>,
-) -> Result<Resolved, ApiError> {
+    errors: &mut Vec<ApiFieldError>,
+) -> (&'static Preset, Option<Params>) {
     let preset = match preset {
         None => presets::b10b(),
         Some(Value::String(id)) => match presets::find(id) {
@@ -152,7 +151,18 @@ fn resolve(
             None
         }
     };
+    (preset, params)
+}
 
+/// Reads a preset id, parameter overrides and locus fields into a validated request, collecting
+/// every problem before answering.
+fn resolve(
+    preset: Option<&Value>,
+    overrides: &[(String, Value)],
+    locus_fields: &[(String, Value)],
+    mut errors: Vec<ApiFieldError>,
+) -> Result<Resolved, ApiError> {
+    let (preset, params) = read_params(preset, overrides, &mut errors);
     let locus = read_locus(locus_fields, params.as_ref(), &mut errors);
     match (params, locus) {
         (Some(params), Some(locus)) if errors.is_empty() => Ok(Resolved {
@@ -283,7 +293,7 @@ fn analysis(state: &AppState, r: Resolved) -> Result<AnalysisResponse, ApiError>
     })
 }
 
-fn preset_ref(p: &Preset) -> PresetRef {
+pub fn preset_ref(p: &Preset) -> PresetRef {
     PresetRef {
         id: p.id.to_string(),
         name: p.name.clone(),

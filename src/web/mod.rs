@@ -4,6 +4,7 @@ pub mod api;
 pub mod cache;
 pub mod configs;
 pub mod error;
+pub mod nonlinear;
 pub mod openapi;
 pub mod pages;
 
@@ -61,6 +62,9 @@ pub fn app(state: AppState) -> Router {
         .route("/analysis", get(api::get_analysis).post(api::post_analysis))
         .route("/locus", get(api::get_locus))
         .route("/design-map", get(api::get_design_map))
+        .route("/simulate", post(nonlinear::post_simulate))
+        .route("/load-sweep", post(nonlinear::post_load_sweep))
+        .route("/fit", post(nonlinear::post_fit))
         .route("/configs", post(configs::save))
         .route("/configs/{id}", get(configs::get))
         .route("/openapi.json", get(openapi::spec))

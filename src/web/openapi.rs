@@ -4,7 +4,7 @@
 use axum::Json;
 use utoipa::OpenApi;
 
-use super::{api, configs, error};
+use super::{api, configs, error, nonlinear};
 
 #[derive(OpenApi)]
 #[openapi(
@@ -19,6 +19,9 @@ use super::{api, configs, error};
         api::post_analysis,
         api::get_locus,
         api::get_design_map,
+        nonlinear::post_simulate,
+        nonlinear::post_load_sweep,
+        nonlinear::post_fit,
         configs::save,
         configs::get,
         spec
