@@ -219,3 +219,54 @@ fn two_instances_share_one_postgres_store() {
     assert_eq!(c["name"], "from A");
     assert_eq!(c["params"]["b"], 20.0);
 }
+
+#[test]
+fn every_view_of_the_page_is_saved_and_checked() {
+    let s = Server::start();
+    let view = json!({
+        "locus": "b", "nyquist": "near", "map_x": "k_d", "map_y": "b",
+        "sim": {"b_load": 2.5, "duration_s": 3.0, "alternator": {"motor_constant_n_per_a": 2.0, "resistance_ohm": 3.0}},
+        "fit": {"unknowns": ["k_d", "k_p"], "targets": {"onset_t_h_k": 355.0}}
+    });
+    let (status, v) = s.post_json(
+        "/api/configs",
+        &json!({"name": "all views", "params": {}, "view": view}),
+    );
+    assert_eq!(status, 201, "{v}");
+    let (_, c) = s.get_json(&format!("/api/configs/{}", v["id"].as_str().unwrap()));
+    assert_eq!(c["view"], view);
+
+    let bad = json!({"name": "x", "params": {},
+        "view": {"map_x": "zz", "sim": {"b_load": "lots"}, "fit": {"unknowns": ["k_d"], "bogus": 1}}});
+    let (status, v) = s.post_json("/api/configs", &bad);
+    assert_eq!(status, 422, "{v}");
+    assert_eq!(
+        fields(&v),
+        ["view.fit.bogus", "view.map_x", "view.sim.b_load"]
+    );
+    // Values checked against the saved engine: a stop beyond the hot space.
+    let (status, v) = s.post_json(
+        "/api/configs",
+        &json!({"name": "x", "params": {}, "view": {"sim": {"x_stop_m": 1.0}}}),
+    );
+    assert_eq!(status, 422, "{v}");
+    assert_eq!(fields(&v), ["view.sim.x_stop_m", "view.sim.y_stop_m"]);
+}
+
+#[test]
+fn an_exported_file_is_checked_without_being_stored() {
+    let s = Server::start();
+    let file = json!({"name": "exported", "note": null, "preset": "b10b", "params": {"t_h": 650.0},
+                      "view": {"locus": "t_h", "sim": {"b_load": 1.0}}});
+    let (status, v) = s.post_json("/api/configs/check", &file);
+    assert_eq!(status, 200, "{v}");
+    assert_eq!(v["params"]["t_h"], 650.0);
+    assert_eq!(v["params"]["k_d"], 618.723, "filled in from the preset");
+    assert_eq!(v["view"]["sim"]["b_load"], 1.0);
+    let (status, v) = s.post_json(
+        "/api/configs/check",
+        &json!({"name": "", "params": {"m_d": -1}}),
+    );
+    assert_eq!(status, 422);
+    assert_eq!(fields(&v), ["m_d", "name"]);
+}

@@ -153,21 +153,35 @@ pub fn design_map(p: &Params, x: &Axis, y: &Axis) -> Result<DesignMap, AnalysisE
 /// T_h from just above T_k to 1500 K against b_p from 0 to 20 N·s/m.
 pub fn default_axes(p: &Params, side: usize) -> (Axis, Axis) {
     (
-        Axis {
-            param: ParamName::TH,
-            from: p.t_k * 1.001,
-            to: 1500f64.max(p.t_k * 2.0),
-            points: side,
-            spacing: Spacing::Linear,
-        },
-        Axis {
-            param: ParamName::BP,
-            from: 0.0,
-            to: 20.0,
-            points: side,
-            spacing: Spacing::Linear,
-        },
+        default_axis(p, ParamName::TH, side),
+        default_axis(p, ParamName::BP, side),
     )
+}
+
+/// The range a map shows for `param` when none is given: the dashboard's slider ranges for T_h,
+/// b and b_p; zero to three times the value for the other dampings and stiffnesses; a third to
+/// three times the value, log-spaced, for the rest.
+pub fn default_axis(p: &Params, param: ParamName, side: usize) -> Axis {
+    let v = p.get(param);
+    let (from, to, spacing) = match param {
+        ParamName::TH => (p.t_k * 1.001, 1500f64.max(p.t_k * 2.0), Spacing::Linear),
+        ParamName::B => (0.0, 300.0, Spacing::Linear),
+        ParamName::BP => (0.0, 20.0, Spacing::Linear),
+        ParamName::AR => (
+            p.a_r / 3.0,
+            p.a_r.max(p.a * 0.9).min(3.0 * p.a_r),
+            Spacing::Log,
+        ),
+        _ if param.may_be_zero() => (0.0, (3.0 * v).max(1.0), Spacing::Linear),
+        _ => (v / 3.0, 3.0 * v, Spacing::Log),
+    };
+    Axis {
+        param,
+        from,
+        to,
+        points: side,
+        spacing,
+    }
 }
 
 #[cfg(test)]

@@ -8,7 +8,7 @@ use serde::Serialize;
 use serde_json::{Map, Value};
 use utoipa::ToSchema;
 
-use stirling_lab::analysis::design_map::{Axis, DesignMap, default_axes, design_map};
+use stirling_lab::analysis::design_map::{Axis, DesignMap, default_axes, default_axis, design_map};
 use stirling_lab::analysis::locus::{Locus, LocusRequest, Spacing, locus};
 use stirling_lab::analysis::summary::default_loci;
 use stirling_lab::analysis::{Bode, Pole, Summary, summarize, tolerance};
@@ -386,6 +386,29 @@ pub fn json_object(body: &[u8]) -> Result<Map<String, Value>, ApiError> {
     }
 }
 
+/// A part of a body read by serde; a bad field is named `<prefix>.<path>` with the value found
+/// there.
+pub fn deserialize_part<T: serde::de::DeserializeOwned>(
+    prefix: &str,
+    v: &Value,
+) -> Result<T, ApiFieldError> {
+    serde_path_to_error::deserialize::<_, T>(v).map_err(|e| {
+        let path = e.path().to_string();
+        let field = if path == "." {
+            prefix.to_string()
+        } else {
+            format!("{prefix}.{path}")
+        };
+        let pointer: String = path
+            .split('.')
+            .filter(|s| !s.is_empty())
+            .map(|s| format!("/{}", s.trim_matches(|c| c == '[' || c == ']')))
+            .collect();
+        let value = v.pointer(&pointer).cloned().unwrap_or_else(|| v.clone());
+        ApiFieldError::new(field, value, e.into_inner().to_string())
+    })
+}
+
 /// A request as sent, before validation: the same for a JSON body and a query string.
 #[derive(Default)]
 pub struct RawRequest {
@@ -536,7 +559,17 @@ pub async fn get_design_map(RawQuery(raw): RawQuery) -> Result<Json<DesignMap>, 
         }
     }
     let r = raw.resolve()?;
-    let (dx, dy) = default_axes(&r.params, 200);
+    let (mut dx, mut dy) = default_axes(&r.params, 200);
+    // A chosen parameter brings its own default range.
+    for (fields, axis) in axes.iter().zip([&mut dx, &mut dy]) {
+        if let Some(name) = fields
+            .iter()
+            .find(|(k, _)| k == "param")
+            .and_then(|(_, v)| v.parse::<ParamName>().ok())
+        {
+            *axis = default_axis(&r.params, name, 200);
+        }
+    }
     let mut errors = Vec::new();
     let x = read_axis("x", &axes[0], dx, &mut errors);
     let y = read_axis("y", &axes[1], dy, &mut errors);

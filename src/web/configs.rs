@@ -6,12 +6,16 @@ use axum::body::Bytes;
 use axum::extract::{Path, State};
 use axum::http::{StatusCode, header};
 use axum::response::{IntoResponse, Response};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use serde_json::{Map, Value};
 use utoipa::ToSchema;
 
 use super::AppState;
-use super::api::RawRequest;
+use stirling_lab::analysis::fit::Targets;
+use stirling_lab::model::{ParamName, ParamValues, Params};
+use stirling_lab::nonlinear::SimOptions;
+
+use super::api::{RawRequest, deserialize_part};
 use super::error::{ApiError, ApiFieldError};
 use crate::store::{Config, NewConfig};
 
@@ -30,7 +34,8 @@ pub struct SaveRequest {
     preset: Option<String>,
     /// Parameters in SI units, validated as `/api/analysis` validates them.
     params: Map<String, Value>,
-    /// The page's view: {"locus": "t_h" | "b" | "b_p", "nyquist": "near" | "full"}.
+    /// The page's view: {"locus": "t_h" | "b" | "b_p", "nyquist": "near" | "full", "map_x",
+    /// "map_y": parameter names, "sim": simulation options, "fit": {unknowns, targets}}.
     view: Option<Map<String, Value>>,
 }
 
@@ -49,7 +54,52 @@ pub struct Saved {
         (status = 422, description = "Unknown or invalid fields, each named", body = super::error::ErrorBody),
     ))]
 pub async fn save(State(state): State<AppState>, body: Bytes) -> Result<Response, ApiError> {
-    let obj = super::api::json_object(&body)?;
+    let config = read_config(&body)?;
+    let saved = state.store.save(config).await.map_err(ApiError::storage)?;
+    let url = format!("/c/{}", saved.id);
+    Ok((
+        StatusCode::CREATED,
+        [(header::LOCATION, url.clone())],
+        Json(Saved { id: saved.id, url }),
+    )
+        .into_response())
+}
+
+/// A configuration file as the page exports it, checked and normalized (every parameter filled
+/// in from the preset).
+#[derive(Debug, Serialize, ToSchema)]
+pub struct CheckedConfig {
+    pub name: String,
+    pub note: Option<String>,
+    pub preset: String,
+    pub params: ParamValues,
+    #[schema(value_type = Option<Object>)]
+    pub view: Option<Value>,
+}
+
+#[utoipa::path(post, path = "/api/configs/check", tag = "configs",
+    request_body = SaveRequest,
+    responses(
+        (status = 200, description = "The configuration is valid; nothing is stored", body = CheckedConfig),
+        (status = 400, description = "Malformed JSON", body = super::error::ErrorBody),
+        (status = 422, description = "Unknown or invalid fields, each named", body = super::error::ErrorBody),
+    ))]
+pub async fn check(body: Bytes) -> Result<Json<CheckedConfig>, ApiError> {
+    let c = read_config(&body)?;
+    let params: ParamValues =
+        serde_json::from_value(c.params).expect("read_config stores valid parameters");
+    Ok(Json(CheckedConfig {
+        name: c.name,
+        note: c.note,
+        preset: c.preset,
+        params,
+        view: c.view,
+    }))
+}
+
+/// The body of a save (or of an exported file), validated field by field.
+fn read_config(body: &[u8]) -> Result<NewConfig, ApiError> {
+    let obj = super::api::json_object(body)?;
     let mut errors = Vec::new();
     let mut raw = RawRequest::default();
     let mut name = None;
@@ -116,53 +166,46 @@ pub async fn save(State(state): State<AppState>, body: Bytes) -> Result<Response
     }
     raw.errors = errors;
     let resolved = raw.resolve()?;
-    let saved = state
-        .store
-        .save(NewConfig {
-            name: name.expect("validated above"),
-            note,
-            preset: resolved.preset.id.to_string(),
-            params: serde_json::to_value(resolved.params.values()).expect("parameters serialize"),
-            view,
-        })
-        .await
-        .map_err(ApiError::storage)?;
-    let url = format!("/c/{}", saved.id);
-    Ok((
-        StatusCode::CREATED,
-        [(header::LOCATION, url.clone())],
-        Json(Saved { id: saved.id, url }),
-    )
-        .into_response())
+    check_view_sim(&view, &resolved.params)?;
+    Ok(NewConfig {
+        name: name.expect("validated above"),
+        note,
+        preset: resolved.preset.id.to_string(),
+        params: serde_json::to_value(resolved.params.values()).expect("parameters serialize"),
+        view,
+    })
 }
 
 /// The page's view: only the keys and values the page knows.
 fn read_view(m: &Map<String, Value>) -> Result<Value, Vec<ApiFieldError>> {
     let mut errors = Vec::new();
     for (k, v) in m {
-        let ok = match k.as_str() {
-            "locus" => matches!(v.as_str(), Some("t_h" | "b" | "b_p")),
-            "nyquist" => matches!(v.as_str(), Some("near" | "full")),
-            _ => {
-                errors.push(ApiFieldError::new(
-                    format!("view.{k}"),
+        let field = format!("view.{k}");
+        let choice = |allowed: &[&str]| {
+            if v.as_str().is_some_and(|s| allowed.contains(&s)) {
+                Ok(())
+            } else {
+                Err(ApiFieldError::new(
+                    &field,
                     v.clone(),
-                    "unknown field (known: locus, nyquist)",
-                ));
-                continue;
+                    format!("must be one of {}", allowed.join(", ")),
+                ))
             }
         };
-        if !ok {
-            let allowed = if k == "locus" {
-                "t_h, b or b_p"
-            } else {
-                "near or full"
-            };
-            errors.push(ApiFieldError::new(
-                format!("view.{k}"),
+        let checked = match k.as_str() {
+            "locus" => choice(&["t_h", "b", "b_p"]),
+            "nyquist" => choice(&["near", "full"]),
+            "map_x" | "map_y" => deserialize_part::<ParamName>(&field, v).map(drop),
+            "sim" => deserialize_part::<SimOptions>(&field, v).map(drop),
+            "fit" => deserialize_part::<FitView>(&field, v).map(drop),
+            _ => Err(ApiFieldError::new(
+                &field,
                 v.clone(),
-                format!("must be {allowed}"),
-            ));
+                "unknown field (known: locus, nyquist, map_x, map_y, sim, fit)",
+            )),
+        };
+        if let Err(e) = checked {
+            errors.push(e);
         }
     }
     if errors.is_empty() {
@@ -170,6 +213,42 @@ fn read_view(m: &Map<String, Value>) -> Result<Value, Vec<ApiFieldError>> {
     } else {
         Err(errors)
     }
+}
+
+/// The fit form as the page keeps it: the unknowns ticked and the targets typed (either may be
+/// empty while the user is still filling it in).
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+#[allow(dead_code)] // read to validate a saved view
+struct FitView {
+    #[serde(default)]
+    unknowns: Vec<ParamName>,
+    #[serde(default)]
+    targets: Targets,
+}
+
+/// A saved view's simulation options, checked against the saved parameters (stops scale with the
+/// engine), with every bad field named under `view.sim`.
+fn check_view_sim(view: &Option<Value>, params: &Params) -> Result<(), ApiError> {
+    let Some(sim) = view.as_ref().and_then(|v| v.get("sim")) else {
+        return Ok(());
+    };
+    let opts: SimOptions =
+        deserialize_part("view.sim", sim).map_err(|e| ApiError::Invalid(vec![e]))?;
+    opts.resolve(params)
+        .map(drop)
+        .map_err(|e| match ApiError::from(e) {
+            ApiError::Invalid(fields) => ApiError::Invalid(
+                fields
+                    .into_iter()
+                    .map(|mut f| {
+                        f.field = format!("view.{}", f.field);
+                        f
+                    })
+                    .collect(),
+            ),
+            other => other,
+        })
 }
 
 /// The record with `id`, or `None` (a malformed id is simply not found).

@@ -66,6 +66,7 @@ pub fn app(state: AppState) -> Router {
         .route("/load-sweep", post(nonlinear::post_load_sweep))
         .route("/fit", post(nonlinear::post_fit))
         .route("/configs", post(configs::save))
+        .route("/configs/check", post(configs::check))
         .route("/configs/{id}", get(configs::get))
         .route("/openapi.json", get(openapi::spec))
         .fallback(api_not_found);

@@ -16,7 +16,7 @@ use stirling_lab::nonlinear::{
     Engine, LinearLoad, LoadSweep, SimOptions, Simulation, linear_load, load_sweep, simulate,
 };
 
-use super::api::{PresetRef, json_object, preset_ref, read_params};
+use super::api::{PresetRef, deserialize_part, json_object, preset_ref, read_params};
 use super::error::{ApiError, ApiFieldError};
 
 /// A body read: the preset, validated parameters, and the named parts still as JSON.
@@ -66,23 +66,10 @@ impl Body {
         let Some(v) = self.parts.get(name) else {
             return Some(T::default());
         };
-        match serde_path_to_error::deserialize::<_, T>(v) {
+        match deserialize_part(name, v) {
             Ok(t) => Some(t),
             Err(e) => {
-                let path = e.path().to_string();
-                let field = if path == "." {
-                    name.to_string()
-                } else {
-                    format!("{name}.{path}")
-                };
-                let pointer: String = path
-                    .split('.')
-                    .filter(|s| !s.is_empty())
-                    .map(|s| format!("/{}", s.trim_matches(|c| c == '[' || c == ']')))
-                    .collect();
-                let value = v.pointer(&pointer).cloned().unwrap_or_else(|| v.clone());
-                self.errors
-                    .push(ApiFieldError::new(field, value, e.into_inner().to_string()));
+                self.errors.push(e);
                 None
             }
         }

@@ -23,6 +23,7 @@ use super::{api, configs, error, nonlinear};
         nonlinear::post_load_sweep,
         nonlinear::post_fit,
         configs::save,
+        configs::check,
         configs::get,
         spec
     ),
