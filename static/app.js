@@ -1,11 +1,16 @@
 // The dashboard: sliders and boxes change the one state object; every change asks the server for
 // a new analysis (latest wins) and redraws readouts and plots from it.
 
-import { createAnalyzer, getJson } from "./js/api.js";
+import { createAnalyzer, describeError, getJson, postJson } from "./js/api.js";
+import { downloadCsv, downloadJson, downloadPng } from "./js/export.js";
 import { createBode, createDesignMap, createLocus, createNyquist } from "./js/plots.js";
 import {
-  PARAMS, createState, currentParams, fromQuery, requestBody, setParam, sliderRange, toQuery,
+  PARAMS, PARAM_NAMES, applyView, createState, currentParams,
+  fromQuery, requestBody, setParam, simOptions, sliderRange, toQuery, viewOf,
 } from "./js/state.js";
+import { createFitPanel } from "./js/fitpanel.js";
+import { createSimPanel } from "./js/simpanel.js";
+import { createLoadCurve, createPV, createTraces } from "./js/timeplots.js";
 
 const $ = (id) => document.getElementById(id);
 const state = createState();
@@ -115,6 +120,10 @@ function syncControls() {
   }
   $("preset").value = state.preset;
   $("locus-param").value = state.locus;
+  $("map-x").value = state.map_x;
+  $("map-y").value = state.map_y;
+  simPanel.sync();
+  fitPanel.sync();
   $("nyq-near").setAttribute("aria-pressed", String(state.nyquist === "near"));
   $("nyq-full").setAttribute("aria-pressed", String(state.nyquist === "full"));
   const p = presets.find((x) => x.id === state.preset);
@@ -142,13 +151,21 @@ function update(gesture = null) {
   syncControls();
   showSavedBanner();
   analyzer.request(requestBody(state), gesture);
+  simulator.request(simBody(), gesture);
+  markSweepStale();
 }
 
+const simBody = () => ({ preset: state.preset, params: currentParams(state), sim: simOptions(state) });
+
 /** The address bar holds the view: on /c/{id} only what differs from the saved record. */
+function savedBase() {
+  const b = createState();
+  applyView(b, saved.view);
+  return { ...b, preset: false };
+}
+
 function writeUrl() {
-  const q = saved
-    ? toQuery(state, { preset: false, locus: saved.view?.locus ?? "t_h", nyquist: saved.view?.nyquist ?? "near" })
-    : toQuery(state);
+  const q = saved ? toQuery(state, savedBase()) : toQuery(state);
   history.replaceState(null, "", q ? `${location.pathname}?${q}` : location.pathname);
 }
 
@@ -160,7 +177,7 @@ function showSavedBanner() {
   const strong = document.createElement("strong");
   strong.textContent = saved.name;
   const date = new Date(saved.created_at);
-  const variant = Object.keys(state.overrides).length > 0;
+  const variant = Object.keys(state.overrides).length > 0 || toQuery(state, savedBase()) !== "";
   banner.append(
     variant ? "Unsaved variant of the saved configuration " : "Saved configuration ",
     strong,
@@ -216,8 +233,9 @@ function showAnalysis(a) {
   plots.locus.update(a);
   plots.bode.update(a);
   plots.nyquist.update(a);
-  plots.map.mark(a.params.t_h, a.params.b_p);
+  plots.map.mark(a.params);
   refreshMap(a.params);
+  fitPanel.hint(a);
   perf.redraws += 1;
   perf.render = (perf.render ?? []);
   perf.render.push(performance.now() - t0);
@@ -234,8 +252,7 @@ function showAnalysis(a) {
 
 function showError(err) {
   const e = $("error");
-  const fields = (err.fields ?? []).map((f) => `${f.field}: ${f.reason}`).join("; ");
-  e.textContent = fields ? `${err.error} — ${fields}` : err.error;
+  e.textContent = describeError(err);
   e.hidden = false;
 }
 
@@ -280,7 +297,7 @@ $("save-form").addEventListener("submit", async (e) => {
         note: $("save-note").value || null,
         preset: state.preset,
         params: currentParams(state),
-        view: { locus: state.locus, nyquist: state.nyquist },
+        view: viewOf(state),
       }),
     });
     const body = await res.json();
@@ -337,45 +354,199 @@ $("theme").addEventListener("click", () => {
   if (last) showAnalysis(last);
 });
 
-// The design map over T_h × b_p does not depend on T_h or b_p: it is fetched again only when
-// another parameter changes, one request at a time.
+// ------------------------------------------------------------------ time domain, load, fit
+
+let lastSim = null;
+let lastSweep = null;
+const simPanel = createSimPanel(state, () => update());
+const fitPanel = createFitPanel(state, () => writeUrl(), (values) => {
+  for (const [k, v] of Object.entries(values)) setParam(state, k, v);
+  buildControls();
+  update();
+});
+
+function showSim(r) {
+  lastSim = r;
+  simPanel.show(r);
+  plots.traces.update(r);
+  plots.pv.update(r);
+  plots.load.mark(r.simulation.config.b_load);
+  document.body.dataset.sims = String(Number(document.body.dataset.sims ?? 0) + 1);
+}
+const simulator = createAnalyzer(showSim, (err) => simPanel.showError(err, describeError(err)), "/api/simulate");
+
+let sweepFor = null; // the request the shown sweep answers
+function markSweepStale() {
+  const note = $("sweep-note");
+  if (!lastSweep) {
+    note.textContent = "Simulates the limit cycle at each load (about 0.1 s of server time).";
+    return;
+  }
+  const stale = JSON.stringify(simBody()) !== sweepFor;
+  const best = lastSweep.best;
+  note.textContent = (best
+    ? `Most power into the load: ${best.load_power_w.toFixed(3)} W at b_load = ${best.b_load.toFixed(3)} N·s/m (${(best.y_amplitude_m * 1e3).toFixed(2)} mm piston stroke, ${best.frequency_hz.toFixed(2)} Hz).`
+    : "No load of the sweep keeps the engine running.") + (stale ? " The engine has changed since: sweep again." : "");
+  note.dataset.stale = String(stale);
+}
+
+$("sweep-run").addEventListener("click", async () => {
+  const btn = $("sweep-run");
+  btn.disabled = true;
+  btn.textContent = "Sweeping…";
+  const body = simBody();
+  try {
+    const { ok, body: res } = await postJson("/api/load-sweep", body);
+    if (!ok) {
+      $("sweep-note").textContent = describeError(res);
+      return;
+    }
+    lastSweep = res;
+    sweepFor = JSON.stringify(body);
+    plots.load.update(res);
+    markSweepStale();
+  } catch (err) {
+    $("sweep-note").textContent = `The server did not answer (${err.message}).`;
+  } finally {
+    btn.disabled = false;
+    btn.textContent = "Sweep load";
+  }
+});
+
+for (const id of ["map-x", "map-y"]) {
+  $(id).addEventListener("change", () => {
+    const x = $("map-x").value, y = $("map-y").value;
+    if (x === y) {
+      // Two axes must differ: swap instead.
+      [state.map_x, state.map_y] = id === "map-x" ? [x, state.map_x] : [state.map_y, y];
+    } else {
+      [state.map_x, state.map_y] = [x, y];
+    }
+    update();
+  });
+}
+
+// ------------------------------------------------------------------ export and import
+
+const TITLES = {
+  locus: () => `Root locus over ${state.locus}`,
+  bode: () => "Bode plot of L(jω)",
+  nyquist: () => "Nyquist plot of L(jω)",
+  map: () => `Design map ${state.map_x} × ${state.map_y}`,
+  traces: () => "x(t) and y(t), nonlinear",
+  pv: () => "PV diagram of the last cycle",
+  load: () => "Power against load",
+};
+for (const group of document.querySelectorAll(".exports")) {
+  const key = group.dataset.plot;
+  for (const btn of group.querySelectorAll("button")) {
+    btn.addEventListener("click", () => {
+      const plot = plots[key];
+      const file = `stirling-lab-${key}`;
+      const title = `${TITLES[key]()} — stirling-lab, ${state.preset}`;
+      if (btn.dataset.kind === "png") return downloadPng(`${file}.png`, title, plot.uplots());
+      const rows = plot.csv();
+      if (rows) downloadCsv(`${file}.csv`, rows);
+    });
+  }
+}
+
+$("export-config").addEventListener("click", () => {
+  downloadJson("stirling-lab-config.json", {
+    name: saved?.name ?? `${state.preset} configuration`,
+    note: saved?.note ?? null,
+    preset: state.preset,
+    params: currentParams(state),
+    view: viewOf(state),
+  });
+});
+
+$("import-config").addEventListener("change", async () => {
+  const file = $("import-config").files[0];
+  $("import-config").value = "";
+  if (!file) return;
+  let body;
+  try {
+    body = JSON.parse(await file.text());
+  } catch (err) {
+    return showError({ error: `${file.name} is not JSON (${err.message}).`, fields: [] });
+  }
+  // Checked by the server like any input: the same rules as saving.
+  const { ok, body: checked } = await postJson("/api/configs/check", body);
+  if (!ok) return showError({ ...checked, error: `${file.name} cannot be imported: ${checked.error}` });
+  if (saved) {
+    // An imported file leaves the saved record behind, like another preset does.
+    location.href = `/?${toQuery(importedState(checked))}`;
+    return;
+  }
+  const s = importedState(checked);
+  Object.assign(state, s);
+  buildControls();
+  update();
+});
+
+function importedState(c) {
+  const s = createState();
+  s.preset = c.preset;
+  s.presetParams = presets.find((p) => p.id === c.preset).params;
+  for (const [k, v] of Object.entries(c.params)) setParam(s, k, v);
+  applyView(s, c.view);
+  return s;
+}
+
+// The design map over two parameters does not depend on their values: it is fetched again only
+// when another parameter or an axis changes, one request at a time.
 let mapKey = null;
 let mapBusy = false;
 async function refreshMap(params) {
   const rest = { ...params };
-  delete rest.t_h;
-  delete rest.b_p;
-  const key = new URLSearchParams(Object.entries(rest).map(([k, v]) => [k, String(v)])).toString();
+  delete rest[state.map_x];
+  delete rest[state.map_y];
+  const key = new URLSearchParams([
+    ["x_param", state.map_x], ["y_param", state.map_y], ["x_points", "160"], ["y_points", "120"],
+    ...Object.entries(rest).map(([k, v]) => [k, String(v)]),
+  ]).toString();
   if (key === mapKey || mapBusy) return;
   mapBusy = true;
   try {
-    const map = await getJson(`/api/design-map?x_points=160&y_points=120&${key}`);
+    const map = await getJson(`/api/design-map?${key}`);
     mapKey = key;
     plots.map.update(map);
-    plots.map.mark(params.t_h, params.b_p);
+    plots.map.mark(params);
   } catch {
     // A map that cannot be drawn leaves the last one; the readouts say what is wrong.
   } finally {
     mapBusy = false;
   }
-  const now = currentParams(state);
-  if (last && (now.t_h !== params.t_h || now.b_p !== params.b_p || key !== mapKey)) refreshMap(now);
+  if (last) {
+    const now = currentParams(state);
+    const changed = PARAM_NAMES.some((n) => now[n] !== params[n]);
+    if (changed || key !== mapKey) refreshMap(now);
+  }
 }
 
 function makePlots() {
   mapKey = null;
-  for (const id of ["plot-locus", "plot-mag", "plot-phase", "plot-nyquist", "plot-map"]) $(id).replaceChildren();
+  for (const id of ["plot-locus", "plot-mag", "plot-phase", "plot-nyquist", "plot-map", "plot-traces", "plot-pv", "plot-load"]) $(id).replaceChildren();
   const tip = $("tooltip");
   plots = {
     locus: createLocus($("plot-locus"), tip, (name, value) => change(name, Number(value.toPrecision(6)))),
     // Bode and Nyquist are linked: a frequency hovered on one is marked on the other.
     bode: createBode($("plot-mag"), $("plot-phase"), tip, (w) => plots.nyquist.highlight(w)),
     nyquist: createNyquist($("plot-nyquist"), tip, () => state.nyquist, (w) => plots.bode.highlight(w)),
-    map: createDesignMap($("plot-map"), tip, (th, bp) => {
-      setParam(state, "t_h", th);
-      change("b_p", bp);
+    map: createDesignMap($("plot-map"), tip, (xName, x, yName, y) => {
+      setParam(state, xName, x);
+      change(yName, y);
+    }),
+    traces: createTraces($("plot-traces"), tip),
+    pv: createPV($("plot-pv"), tip),
+    load: createLoadCurve($("plot-load"), tip, (b) => {
+      state.sim.b_load = Number(b.toPrecision(4));
+      update();
     }),
   };
+  if (lastSim) showSim(lastSim);
+  if (lastSweep) plots.load.update(lastSweep);
 }
 
 async function start() {
@@ -383,14 +554,15 @@ async function start() {
   if (saved) {
     // The saved record is the base; the query holds an unsaved variant's changes on top of it.
     state.preset = saved.preset;
-    state.locus = saved.view?.locus ?? state.locus;
-    state.nyquist = saved.view?.nyquist ?? state.nyquist;
+    applyView(state, saved.view);
     fromQuery(state, location.search, []);
     state.presetParams = saved.params;
   } else {
     fromQuery(state, location.search, presets.map((p) => p.id));
     state.presetParams = presets.find((p) => p.id === state.preset).params;
   }
+  simPanel.build();
+  fitPanel.build();
   makePlots();
   buildControls();
   update();

@@ -13,7 +13,7 @@ export async function getJson(url) {
  * @param {(body: object) => void} onResult  called with the analysis for the newest state
  * @param {(err: {error: string, fields: object[]}) => void} onError
  */
-export function createAnalyzer(onResult, onError) {
+export function createAnalyzer(onResult, onError, url = "/api/analysis") {
   let inFlight = false;
   let wanted = null; // { body, tag, gesture }
   let latestTag = 0;
@@ -26,13 +26,13 @@ export function createAnalyzer(onResult, onError) {
     wanted = null;
     const sent = performance.now();
     try {
-      const res = await fetch("/api/analysis", {
+      const res = await fetch(url, {
         method: "POST",
         headers: { "content-type": "application/json", accept: "application/json" },
         body: JSON.stringify(body),
       });
       const data = await res.json();
-      (window.__stirlingPerf.fetch ??= []).push(performance.now() - sent);
+      if (url === "/api/analysis") (window.__stirlingPerf.fetch ??= []).push(performance.now() - sent);
       const current = tag === latestTag || (gesture !== null && gesture === latestGesture);
       if (current) {
         if (res.ok) onResult(data, tag);
@@ -59,4 +59,20 @@ export function createAnalyzer(onResult, onError) {
       return latestTag;
     },
   };
+}
+
+/** POSTs JSON; resolves to {ok, status, body}. */
+export async function postJson(url, body) {
+  const res = await fetch(url, {
+    method: "POST",
+    headers: { "content-type": "application/json", accept: "application/json" },
+    body: JSON.stringify(body),
+  });
+  return { ok: res.ok, status: res.status, body: await res.json() };
+}
+
+/** "error — field: reason; ..." for an API error body. */
+export function describeError(err) {
+  const fields = (err.fields ?? []).map((f) => `${f.field}: ${f.reason}`).join("; ");
+  return fields ? `${err.error} — ${fields}` : err.error;
 }

@@ -19,6 +19,11 @@ function palette() {
 
 const fmt = (v, d = 3) => (Math.abs(v) >= 1e4 || (Math.abs(v) < 1e-2 && v !== 0) ? v.toExponential(2) : v.toFixed(d));
 const UNITS = { t_h: "K", b: "N·s/m", b_p: "N·s/m" };
+const SI_UNITS = {
+  a: "m²", a_r: "m²", b: "N·s/m", b_d: "N·s/m", b_p: "N·s/m", k_d: "N/m", k_p: "N/m",
+  m_d: "kg", m_p: "kg", p0: "Pa", t_h: "K", t_k: "K", v_h0: "m³", v_k0: "m³",
+};
+export const unitOf = (name) => SI_UNITS[name] ?? "";
 
 function sizeOf(el) {
   return { width: Math.max(200, el.clientWidth), height: Math.max(160, el.clientHeight) };
@@ -253,6 +258,14 @@ export function createLocus(el, tooltip, onPick) {
       plot.setData([null, ...a.locus.branches.map((b) => [b.re, b.im])]);
     },
     u: plot.u,
+    uplots: () => [plot.u],
+    csv: () => {
+      if (!a) return null;
+      const l = a.locus;
+      const head = [`${l.param}`, ...l.branches.flatMap((_, k) => [`re_${k + 1}_per_s`, `im_${k + 1}_rad_s`])];
+      const rows = l.values.map((v, i) => [v, ...l.branches.flatMap((b) => [b.re[i], b.im[i]])]);
+      return [head, ...rows];
+    },
   };
 }
 
@@ -352,6 +365,8 @@ export function createBode(magEl, phaseEl, tooltip, onHover = () => {}) {
       mag.setData([a.bode.w_rad_s, a.bode.mag_db]);
       phase.setData([a.bode.w_rad_s, a.bode.phase_deg]);
     },
+    uplots: () => [mag, phase],
+    csv: () => a && [["w_rad_s", "mag_db", "phase_deg"], ...a.bode.w_rad_s.map((w, i) => [w, a.bode.mag_db[i], a.bode.phase_deg[i]])],
     /** Marks a frequency hovered elsewhere (null clears it). */
     highlight(w) {
       if (w === linked) return;
@@ -462,6 +477,8 @@ export function createNyquist(el, tooltip, getView, onHover = () => {}) {
     redraw() {
       plot.setData([null, circle, pos_, neg]);
     },
+    uplots: () => [plot.u],
+    csv: () => a && [["w_rad_s", "re", "im"], ...a.nyquist.w_rad_s.map((w, i) => [w, a.nyquist.re[i], a.nyquist.im[i]])],
     /** Marks a frequency hovered elsewhere (null clears it). */
     highlight(w) {
       if (w === linked) return;
@@ -537,6 +554,8 @@ export function createDesignMap(el, tooltip, onPick) {
     hooks: { draw: [(u) => draw(u)] },
   };
   const u = new uPlot(opts, [[0, 1], [0, 0]], el);
+  const unit = (name) => unitOf(name);
+  const label = (name) => `${name}  [${unit(name)}]`;
   const color = (g, scale) => {
     // Diverging, colour-blind safe: blue (#0072b2) for decay, orange (#e69f00) for growth.
     const t = Math.min(1, Math.abs(g) / scale) ** 0.5;
@@ -592,26 +611,37 @@ export function createDesignMap(el, tooltip, onPick) {
     const [x, y] = at(e);
     const i = nearestIndex(m.x, x), j = nearestIndex(m.y, y);
     const g = m.growth_rate_per_s[j * m.x.length + i];
-    show(tooltip, e, `T_h = ${x.toFixed(1)} K, b_p = ${y.toFixed(3)} N·s/m\n${g > 0 ? "runs" : "stalled"}: growth ${g.toFixed(2)} 1/s, ${m.frequency_hz[j * m.x.length + i].toFixed(2)} Hz\n(click to move there)`);
+    show(tooltip, e, `${m.x_param} = ${fmt(x, 4)} ${unit(m.x_param)}, ${m.y_param} = ${fmt(y, 4)} ${unit(m.y_param)}\n${g > 0 ? "runs" : "stalled"}: growth ${g.toFixed(2)} 1/s, ${m.frequency_hz[j * m.x.length + i].toFixed(2)} Hz\n(click to move there)`);
   });
   u.over.addEventListener("mouseleave", () => hide(tooltip));
   u.over.addEventListener("click", (e) => {
     if (!m) return;
     const [x, y] = at(e);
-    onPick(Number(x.toPrecision(5)), Number(Math.max(0, y).toPrecision(4)));
+    onPick(m.x_param, Number(Math.max(0, x).toPrecision(5)), m.y_param, Number(Math.max(0, y).toPrecision(5)));
   });
   followSize(el, u);
   return {
     update(map) {
       m = map;
       el.dataset.ready = "true";
+      u.axes[0].label = label(m.x_param);
+      u.axes[1].label = label(m.y_param);
       u.setData([[m.x[0], m.x[m.x.length - 1]], [null, null]], false);
       u.setScale("x", { min: m.x[0], max: m.x[m.x.length - 1] });
       u.setScale("y", { min: m.y[0], max: m.y[m.y.length - 1] });
     },
-    mark(x, y) {
-      here = [x, y];
+    mark(params) {
+      here = m ? [params[m.x_param], params[m.y_param]] : null;
       u.redraw(false, false);
+    },
+    uplots: () => [u],
+    csv: () => {
+      if (!m) return null;
+      const rows = [[m.x_param, m.y_param, "growth_rate_per_s", "frequency_hz"]];
+      m.y.forEach((y, j) => m.x.forEach((x, i) => rows.push([x, y, m.growth_rate_per_s[j * m.x.length + i], m.frequency_hz[j * m.x.length + i]])));
+      return rows;
     },
   };
 }
+
+export { axis, clip, fitBox, fmt, followSize, hide, hline, line, nearest, nearestIndex, palette, pos, show, sizeOf, text, vline, xyPlot };

@@ -20,6 +20,34 @@ export const PARAMS = {
 };
 
 export const LOCUS_PARAMS = ["t_h", "b", "b_p"];
+export const PARAM_NAMES = Object.keys(PARAMS);
+
+/** The simulation options the page offers: URL key, unit shown, SI scale, API field. */
+export const SIM_FIELDS = {
+  b_load: { unit: "N·s/m", scale: 1, label: "Load damping b_load" },
+  duration_s: { unit: "s", scale: 1, label: "Engine time" },
+  x_stop_m: { unit: "mm", scale: 1e3, label: "Displacer stop |x|" },
+  y_stop_m: { unit: "mm", scale: 1e3, label: "Piston stop |y|" },
+  stop_stiffness_n_per_m: { unit: "kN/m", scale: 1e-3, label: "Stop stiffness" },
+  stop_damping_ratio: { unit: "", scale: 1, label: "Stop damping ratio" },
+  x0_m: { unit: "mm", scale: 1e3, label: "Initial displacer offset" },
+  v_c: { unit: "cm³", scale: 1e6, label: "Cold dead volume V_c" },
+  v_r: { unit: "cm³", scale: 1e6, label: "Regenerator volume V_r" },
+  v_e: { unit: "cm³", scale: 1e6, label: "Hot dead volume V_e" },
+};
+/** The alternator's fields (all three given, or no alternator). */
+export const ALT_FIELDS = {
+  motor_constant_n_per_a: { unit: "N/A", scale: 1, label: "Motor constant K" },
+  resistance_ohm: { unit: "Ω", scale: 1, label: "Resistance R" },
+  inductance_h: { unit: "mH", scale: 1e3, label: "Inductance L" },
+};
+export const FIT_TARGETS = {
+  onset_t_h_k: { unit: "K", label: "Onset T_h" },
+  frequency_hz: { unit: "Hz", label: "Frequency" },
+  gain_margin_db: { unit: "dB", label: "Gain margin" },
+  phase_margin_deg: { unit: "°", label: "Phase margin" },
+};
+export const DEFAULT_VIEW = { locus: "t_h", nyquist: "near", map_x: "t_h", map_y: "b_p" };
 export const NYQUIST_VIEWS = ["near", "full"];
 
 /** Slider ranges (SI) chosen to hold the onset temperature and both critical frictions. */
@@ -42,6 +70,50 @@ export function createState() {
     overrides: {}, // parameter -> SI value, where it differs from the preset
     locus: "t_h",
     nyquist: "near",
+    map_x: "t_h",
+    map_y: "b_p",
+    sim: {}, // SIM_FIELDS key -> SI value, where set (the server fills in the rest)
+    alt: null, // {motor_constant_n_per_a, resistance_ohm, inductance_h} or null
+    fit: { unknowns: [], targets: {} },
+  };
+}
+
+/** The simulation options for the API (only what the user set). */
+export function simOptions(state) {
+  const o = { ...state.sim };
+  if (state.alt) o.alternator = { ...state.alt };
+  return o;
+}
+
+/** The page's view as a saved configuration keeps it. */
+export function viewOf(state) {
+  return {
+    locus: state.locus,
+    nyquist: state.nyquist,
+    map_x: state.map_x,
+    map_y: state.map_y,
+    sim: simOptions(state),
+    fit: { unknowns: [...state.fit.unknowns], targets: { ...state.fit.targets } },
+  };
+}
+
+/** Applies a saved (or imported) view over the defaults; unknown or bad keys are ignored. */
+export function applyView(state, view = {}) {
+  const v = view ?? {};
+  if (LOCUS_PARAMS.includes(v.locus)) state.locus = v.locus;
+  if (NYQUIST_VIEWS.includes(v.nyquist)) state.nyquist = v.nyquist;
+  if (PARAM_NAMES.includes(v.map_x)) state.map_x = v.map_x;
+  if (PARAM_NAMES.includes(v.map_y)) state.map_y = v.map_y;
+  state.sim = {};
+  state.alt = null;
+  for (const [k, x] of Object.entries(v.sim ?? {})) {
+    if (k in SIM_FIELDS && Number.isFinite(x)) state.sim[k] = x;
+    if (k === "alternator" && x) state.alt = { inductance_h: 0, ...x };
+  }
+  const f = v.fit ?? {};
+  state.fit = {
+    unknowns: (f.unknowns ?? []).filter((n) => PARAM_NAMES.includes(n)),
+    targets: Object.fromEntries(Object.entries(f.targets ?? {}).filter(([k, x]) => k in FIT_TARGETS && Number.isFinite(x))),
   };
 }
 
@@ -67,6 +139,30 @@ export function fromQuery(state, search, presetIds) {
   if (locus && LOCUS_PARAMS.includes(locus)) state.locus = locus;
   const nyq = q.get("nyquist");
   if (nyq && NYQUIST_VIEWS.includes(nyq)) state.nyquist = nyq;
+  for (const k of ["map_x", "map_y"]) {
+    const v = q.get(k);
+    if (v && PARAM_NAMES.includes(v)) state[k] = v;
+  }
+  const numberAt = (key) => {
+    const raw = q.get(key);
+    if (raw === null || raw.trim() === "") return null;
+    const v = Number(raw);
+    return Number.isFinite(v) ? v : null;
+  };
+  for (const k of Object.keys(SIM_FIELDS)) {
+    const v = numberAt(`sim_${k}`);
+    if (v !== null) state.sim[k] = v;
+  }
+  const alt = Object.keys(ALT_FIELDS).map((k) => numberAt(`alt_${k}`));
+  if (alt[0] !== null && alt[1] !== null) {
+    state.alt = { motor_constant_n_per_a: alt[0], resistance_ohm: alt[1], inductance_h: alt[2] ?? 0 };
+  }
+  const unknowns = q.get("fit");
+  if (unknowns !== null) state.fit.unknowns = unknowns.split(",").filter((n) => PARAM_NAMES.includes(n));
+  for (const k of Object.keys(FIT_TARGETS)) {
+    const v = numberAt(`fit_${k}`);
+    if (v !== null) state.fit.targets[k] = v;
+  }
   state.overrides = {};
   for (const name of Object.keys(PARAMS)) {
     const raw = q.get(name);
@@ -80,14 +176,26 @@ export function fromQuery(state, search, presetIds) {
  * The query string for the state: what differs from `base` (the page's defaults, or on a saved
  * link the saved record's view, with no preset: the record fixes it).
  */
-export function toQuery(state, base = { preset: true, locus: "t_h", nyquist: "near" }) {
+export function toQuery(state, base = { preset: true, ...DEFAULT_VIEW, sim: {}, alt: null, fit: { unknowns: [], targets: {} } }) {
   const q = new URLSearchParams();
   if (base.preset) q.set("preset", state.preset);
   for (const name of Object.keys(PARAMS)) {
     if (name in state.overrides) q.set(name, String(state.overrides[name]));
   }
-  if (state.locus !== base.locus) q.set("locus", state.locus);
-  if (state.nyquist !== base.nyquist) q.set("nyquist", state.nyquist);
+  for (const k of ["locus", "nyquist", "map_x", "map_y"]) {
+    if (state[k] !== base[k]) q.set(k, state[k]);
+  }
+  for (const [k, v] of Object.entries(state.sim)) {
+    if (base.sim?.[k] !== v) q.set(`sim_${k}`, String(v));
+  }
+  if (JSON.stringify(state.alt) !== JSON.stringify(base.alt ?? null) && state.alt) {
+    for (const k of Object.keys(ALT_FIELDS)) q.set(`alt_${k}`, String(state.alt[k] ?? 0));
+  }
+  const f = state.fit, bf = base.fit ?? { unknowns: [], targets: {} };
+  if (f.unknowns.join(",") !== bf.unknowns.join(",")) q.set("fit", f.unknowns.join(","));
+  for (const [k, v] of Object.entries(f.targets)) {
+    if (bf.targets[k] !== v) q.set(`fit_${k}`, String(v));
+  }
   return q.toString();
 }
 

@@ -1,0 +1,143 @@
+// "Fit to measurements": tick the unknown parameters, type what was measured, fit; the result
+// says plainly when the measurements cannot pin the unknowns down. The form lives in `state.fit`
+// (so it is in the URL and in saved views).
+
+import { describeError, postJson } from "./api.js";
+import { FIT_TARGETS, PARAM_NAMES, currentParams } from "./state.js";
+
+const $ = (id) => document.getElementById(id);
+const fmt = (v) => (v == null ? "—" : String(Number(v.toPrecision(6))));
+
+/**
+ * @param {object} state the page state
+ * @param {() => void} onFormChange the form changed (URL to rewrite)
+ * @param {(values: object) => void} onApply set these parameters (SI)
+ */
+export function createFitPanel(state, onFormChange, onApply) {
+  let result = null;
+
+  function build() {
+    const boxes = $("fit-unknowns");
+    boxes.replaceChildren();
+    for (const name of PARAM_NAMES) {
+      const label = document.createElement("label");
+      label.className = "check";
+      const box = document.createElement("input");
+      box.type = "checkbox";
+      box.id = `fit-u-${name}`;
+      box.addEventListener("change", () => {
+        const set = new Set(state.fit.unknowns);
+        if (box.checked) set.add(name); else set.delete(name);
+        state.fit.unknowns = PARAM_NAMES.filter((n) => set.has(n));
+        onFormChange();
+      });
+      label.append(box, ` ${name}`);
+      boxes.append(label);
+    }
+    const targets = $("fit-targets");
+    targets.replaceChildren();
+    for (const [k, meta] of Object.entries(FIT_TARGETS)) {
+      const label = document.createElement("label");
+      label.htmlFor = `fit-t-${k}`;
+      label.textContent = meta.label;
+      const num = document.createElement("span");
+      num.className = "num";
+      num.innerHTML = `<input type="number" id="fit-t-${k}" step="any" inputmode="decimal"><span class="unit"></span>`;
+      num.querySelector(".unit").textContent = meta.unit;
+      const box = num.querySelector("input");
+      box.addEventListener("change", () => {
+        const v = Number(box.value);
+        if (box.value.trim() === "") delete state.fit.targets[k];
+        else if (Number.isFinite(v)) state.fit.targets[k] = v;
+        else return box.setAttribute("aria-invalid", "true");
+        box.removeAttribute("aria-invalid");
+        onFormChange();
+      });
+      targets.append(label, num);
+    }
+    $("fit-form").addEventListener("submit", (e) => {
+      e.preventDefault();
+      run();
+    });
+    $("fit-apply").addEventListener("click", () => {
+      if (!result) return;
+      onApply(Object.fromEntries(result.fitted.map((f) => [f.param, f.value])));
+    });
+  }
+
+  function sync() {
+    for (const name of PARAM_NAMES) {
+      const box = $(`fit-u-${name}`);
+      if (box) box.checked = state.fit.unknowns.includes(name);
+    }
+    for (const k of Object.keys(FIT_TARGETS)) {
+      const box = $(`fit-t-${k}`);
+      if (box && document.activeElement !== box) box.value = k in state.fit.targets ? String(state.fit.targets[k]) : "";
+    }
+  }
+
+  /** Placeholders: what the model gives now, so a user sees what each target means. */
+  function hint(a) {
+    const now = {
+      onset_t_h_k: a.onset_t_h_k,
+      frequency_hz: a.frequency_hz,
+      gain_margin_db: a.margins.gain_margin_db,
+      phase_margin_deg: a.margins.phase_margin_deg,
+    };
+    for (const [k, v] of Object.entries(now)) {
+      const box = $(`fit-t-${k}`);
+      if (box) {
+        box.placeholder = v == null ? "none" : String(Number(v.toPrecision(4)));
+        box.title = v == null ? "the model has none now" : `the model gives ${fmt(v)} now`;
+      }
+    }
+  }
+
+  async function run() {
+    $("fit-error").hidden = true;
+    $("fit-run").disabled = true;
+    try {
+      const { ok, body } = await postJson("/api/fit", {
+        preset: state.preset,
+        params: currentParams(state),
+        fit: { unknowns: state.fit.unknowns, targets: state.fit.targets },
+      });
+      if (!ok) {
+        $("fit-error").textContent = describeError(body);
+        $("fit-error").hidden = false;
+        $("fit-result").hidden = true;
+        return;
+      }
+      result = body;
+      show(body);
+    } catch (err) {
+      $("fit-error").textContent = `The server did not answer (${err.message}).`;
+      $("fit-error").hidden = false;
+    } finally {
+      $("fit-run").disabled = false;
+    }
+  }
+
+  function show(f) {
+    $("fit-result").hidden = false;
+    const msg = $("fit-message");
+    msg.textContent = f.message;
+    msg.dataset.state = f.converged && f.identifiable ? "ok" : "warn";
+    const rows = (body, cells) => {
+      body.replaceChildren();
+      for (const c of cells) {
+        const tr = document.createElement("tr");
+        for (const v of c) {
+          const td = document.createElement("td");
+          td.textContent = v;
+          tr.append(td);
+        }
+        body.append(tr);
+      }
+    };
+    rows($("fit-params"), f.fitted.map((x) => [x.param, fmt(x.start), fmt(x.value)]));
+    rows($("fit-residuals"), f.targets.map((t) => [t.target, fmt(t.wanted), fmt(t.achieved), t.residual == null ? "—" : `${t.residual.toExponential(2)}${t.met ? " ✓" : ""}`]));
+  }
+
+  return { build, sync, hint };
+}
