@@ -623,6 +623,7 @@ export function createDesignMap(el, tooltip, onPick) {
   return {
     update(map) {
       m = map;
+      hide(tooltip);
       el.dataset.ready = "true";
       u.axes[0].label = label(m.x_param);
       u.axes[1].label = label(m.y_param);
