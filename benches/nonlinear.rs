@@ -11,13 +11,17 @@ fn bench(c: &mut Criterion) {
     let p = presets::b10b().params;
     let engine = |o: SimOptions| Engine::new(&p, o.resolve(&p).unwrap());
     let two = engine(SimOptions::default());
-    c.bench_function("simulate_2s_b10b", |b| b.iter(|| simulate(black_box(&two)).unwrap()));
+    c.bench_function("simulate_2s_b10b", |b| {
+        b.iter(|| simulate(black_box(&two)).unwrap())
+    });
     let ten = engine(SimOptions {
         b_load: 2.0,
         duration_s: Some(10.0),
         ..Default::default()
     });
-    c.bench_function("simulate_10s_b10b_loaded", |b| b.iter(|| simulate(black_box(&ten)).unwrap()));
+    c.bench_function("simulate_10s_b10b_loaded", |b| {
+        b.iter(|| simulate(black_box(&ten)).unwrap())
+    });
     let cfg = SimOptions::default().resolve(&p).unwrap();
     let mut slow = c.benchmark_group("slow");
     slow.sample_size(10);

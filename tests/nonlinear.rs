@@ -4,8 +4,9 @@
 use stirling_lab::analysis::poles::{closed_loop, linear};
 use stirling_lab::analysis::tolerance;
 use stirling_lab::model::{ParamName, Params, presets};
+use stirling_lab::nonlinear::simulate::{integrate, linearize};
 use stirling_lab::nonlinear::{
-    Alternator, Engine, Outcome, SimOptions, linear_load, load_sweep, simulate,
+    Alternator, Engine, Outcome, SimConfig, SimOptions, linear_load, load_sweep, simulate,
 };
 
 fn b10b() -> Params {
@@ -306,5 +307,47 @@ fn soft_stops_that_let_a_gas_space_close_are_an_error_not_a_panic() {
     assert!(
         err.to_string().contains("sim.stop_stiffness_n_per_m"),
         "{err}"
+    );
+}
+
+/// ode_solvers extrapolates an "endpoint" sample when the sample grid lands on the end time; with
+/// stiff stops that sample was wild and read as a closed gas space. The run now ends half a sample
+/// past the end and drops it.
+#[test]
+fn stiff_stops_and_a_grid_that_lands_on_the_end_time_are_fine() {
+    let p = b10b();
+    let c = SimOptions {
+        stop_stiffness_n_per_m: Some(1e7),
+        ..Default::default()
+    }
+    .resolve(&p)
+    .unwrap();
+    // Mid-cycle, in contact with a stop: where the 100-point sweep with these stops used to fail.
+    let s0 = [
+        -0.000859100381549056,
+        0.8120899991518513,
+        -0.0027215030412402414,
+        0.7016514262814469,
+        0.0,
+        91.93232195285802,
+        2.4227552622073127,
+        108.12506959947201,
+    ];
+    let e = Engine::new(
+        &p,
+        SimConfig {
+            b_load: 8.0 * 3.0 / 99.0,
+            ..c
+        },
+    );
+    let f = linearize(&e).unwrap().frequency_hz;
+    let run = integrate(&e, s0, 0.0, 20.0 / f, 1.0 / (64.0 * f)).unwrap();
+    assert_eq!(run.t.len(), 1281);
+    let sim = simulate(&Engine::new(&p, c)).unwrap();
+    assert_eq!(sim.t_s.len(), 2000);
+    assert!(
+        (sim.t_s.last().unwrap() - 2.0).abs() < 1e-9,
+        "{:?}",
+        sim.t_s.last()
     );
 }

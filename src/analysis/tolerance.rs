@@ -93,6 +93,10 @@ pub const SIM_ATOL: f64 = 1e-12;
 /// Nonlinear simulation: cap on accepted steps per run (a run past it is reported, not truncated).
 pub const SIM_MAX_STEPS: u32 = 1_000_000;
 
+/// Nonlinear simulation: cap on the samples kept internally (the user's grid subdivided for the
+/// start-up and cycle measurements), which bounds a run's memory.
+pub const SIM_MAX_SAMPLES: usize = 200_000;
+
 /// Nonlinear simulation: cap on accepted steps over all the runs of one load sweep.
 pub const SWEEP_MAX_STEPS: u64 = 5_000_000;
 

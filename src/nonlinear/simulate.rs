@@ -104,10 +104,13 @@ pub fn integrate(
         d,
         closed_at: &closed_at,
     };
+    // Run half a sample past the end: ode_solvers adds an "endpoint" sample by extrapolating
+    // the step before the last when the sample grid lands on the end time, which the stops can
+    // make wild. The extra half sample is dropped below.
     let mut stepper = Dopri5::from_param(
         system,
         t0,
-        t0 + duration,
+        t0 + duration + 0.5 * dx,
         dx,
         u0,
         tolerance::SIM_RTOL,
@@ -128,7 +131,9 @@ pub fn integrate(
             tolerance::SIM_MAX_STEPS
         )),
         IntegrationError::StepSizeUnderflow { x } => {
-            AnalysisError::ill(format!("the integrator's step vanished at t = {x:.6} s"))
+            AnalysisError::ill(format!(
+                "the integrator's step vanished at t = {x:.6} s: the model is too stiff there (very stiff stops, a very heavy load or a tiny coil inductance)"
+            ))
         }
         IntegrationError::StiffnessDetected { x } => {
             AnalysisError::ill(format!("the model became stiff at t = {x:.6} s"))
@@ -147,15 +152,17 @@ pub fn integrate(
         });
     }
     let (t, u) = stepper.results().get();
-    let s: Vec<State> = u
+    let keep = t.partition_point(|&tk| tk <= t0 + duration + 0.25 * dx);
+    let s: Vec<State> = u[..keep]
         .iter()
         .map(|u| std::array::from_fn(|k| u[k] * d[k]))
         .collect();
+    let t = &t[..keep];
     if s.iter().flatten().any(|v| !v.is_finite()) {
         return Err(AnalysisError::ill("the simulation left the finite numbers"));
     }
     Ok(Trajectory {
-        t: t.clone(),
+        t: t.to_vec(),
         s,
         steps: Steps {
             accepted: stats.accepted_steps as u64,
@@ -598,13 +605,14 @@ impl Finite for SimConfig {
 }
 
 /// The internal sampling step: the user's grid, subdivided so that every cycle of the fastest
-/// relevant oscillation gets at least 64 samples.
+/// relevant oscillation gets at least 64 samples, within `tolerance::SIM_MAX_SAMPLES` in all.
 fn sampling(e: &Engine, lin: &Linearized) -> (f64, usize) {
     let c = &e.c;
     let user_dx = c.duration_s / (c.samples - 1) as f64;
     let f = lin.frequency_hz.max(reference_w(e) / (2.0 * PI));
     let want = 1.0 / (64.0 * f);
-    let sub = (user_dx / want).ceil().max(1.0) as usize;
+    let cap = (tolerance::SIM_MAX_SAMPLES / c.samples).max(1);
+    let sub = ((user_dx / want).ceil().max(1.0) as usize).min(cap);
     (user_dx / sub as f64, sub)
 }
 
