@@ -122,6 +122,8 @@ function syncControls() {
   $("locus-param").value = state.locus;
   $("map-x").value = state.map_x;
   $("map-y").value = state.map_y;
+  $("map-growth").setAttribute("aria-pressed", String(state.map_color === "growth"));
+  $("map-frequency").setAttribute("aria-pressed", String(state.map_color === "frequency"));
   simPanel.sync();
   fitPanel.sync();
   $("nyq-near").setAttribute("aria-pressed", String(state.nyquist === "near"));
@@ -426,6 +428,15 @@ for (const id of ["map-x", "map-y"]) {
   });
 }
 
+for (const [id, color] of [["map-growth", "growth"], ["map-frequency", "frequency"]]) {
+  $(id).addEventListener("click", () => {
+    state.map_color = color;
+    writeUrl();
+    syncControls();
+    plots.map.redraw();
+  });
+}
+
 // ------------------------------------------------------------------ export and import
 
 const TITLES = {
@@ -537,7 +548,7 @@ function makePlots() {
     map: createDesignMap($("plot-map"), tip, (xName, x, yName, y) => {
       setParam(state, xName, x);
       change(yName, y);
-    }),
+    }, () => state.map_color),
     traces: createTraces($("plot-traces"), tip),
     pv: createPV($("plot-pv"), tip),
     load: createLoadCurve($("plot-load"), tip, (b) => {

@@ -224,7 +224,7 @@ fn two_instances_share_one_postgres_store() {
 fn every_view_of_the_page_is_saved_and_checked() {
     let s = Server::start();
     let view = json!({
-        "locus": "b", "nyquist": "near", "map_x": "k_d", "map_y": "b",
+        "locus": "b", "nyquist": "near", "map_x": "k_d", "map_y": "b", "map_color": "frequency",
         "sim": {"b_load": 2.5, "duration_s": 3.0, "alternator": {"motor_constant_n_per_a": 2.0, "resistance_ohm": 3.0}},
         "fit": {"unknowns": ["k_d", "k_p"], "targets": {"onset_t_h_k": 355.0}}
     });

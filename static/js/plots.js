@@ -537,7 +537,7 @@ function hide(tip) {
  * Growth rate over two parameters as a heat map (orange: runs, blue: stalled, the running/stalled
  * boundary drawn), the operating point marked; a click moves the operating point there.
  */
-export function createDesignMap(el, tooltip, onPick) {
+export function createDesignMap(el, tooltip, onPick, getColorBy = () => "growth") {
   const p = palette();
   let m = null;
   let here = null; // [x, y] of the operating point
@@ -563,17 +563,29 @@ export function createDesignMap(el, tooltip, onPick) {
     const mix = (c) => Math.round(255 + (c - 255) * (0.25 + 0.75 * t));
     return `rgb(${mix(r)},${mix(gr)},${mix(b)})`;
   };
+  // Sequential (viridis stops) for frequency.
+  const VIRIDIS = [[68, 1, 84], [59, 82, 139], [33, 145, 140], [94, 201, 98], [253, 231, 37]];
+  const seq = (t) => {
+    const x = Math.min(0.9999, Math.max(0, t)) * (VIRIDIS.length - 1), i = Math.floor(x), f = x - i;
+    const [a, b] = [VIRIDIS[i], VIRIDIS[i + 1]];
+    return `rgb(${a.map((c, k) => Math.round(c + (b[k] - c) * f)).join(",")})`;
+  };
   function draw(u) {
     if (!m) return;
     const ctx = u.ctx, dpr = devicePixelRatio;
     const nx = m.x.length, ny = m.y.length, g = m.growth_rate_per_s;
     const scale = Math.max(1e-9, ...g.map(Math.abs)) * 0.5;
+    const byFreq = getColorBy() === "frequency";
+    const fr = m.frequency_hz;
+    let fLo = Infinity, fHi = -Infinity;
+    for (const v of fr) { if (v < fLo) fLo = v; if (v > fHi) fHi = v; }
+    const cell = byFreq ? (k) => seq((fr[k] - fLo) / Math.max(1e-12, fHi - fLo)) : (k) => color(g[k], scale);
     const xs = m.x.map((v) => u.valToPos(v, "x", true)), ys = m.y.map((v) => u.valToPos(v, "y", true));
     const half = (a, i) => (i + 1 < a.length ? (a[i + 1] - a[i]) / 2 : (a[i] - a[i - 1]) / 2);
     for (let j = 0; j < ny; j++) {
       for (let i = 0; i < nx; i++) {
         const hx = half(xs, i), hy = half(ys, j);
-        ctx.fillStyle = color(g[j * nx + i], scale);
+        ctx.fillStyle = cell(j * nx + i);
         ctx.fillRect(xs[i] - hx, ys[j] - hy, 2 * hx + 1, 2 * hy - 1);
       }
     }
@@ -600,7 +612,9 @@ export function createDesignMap(el, tooltip, onPick) {
       ctx.fillStyle = p.panel; ctx.strokeStyle = p.ink; ctx.lineWidth = 2 * dpr;
       ctx.fillRect(x - s, y - s, 2 * s, 2 * s); ctx.strokeRect(x - s, y - s, 2 * s, 2 * s);
     }
-    text(ctx, "orange: runs · blue: stalled", u.bbox.left + 6 * dpr, u.bbox.top + 12 * dpr, p.ink, "left", p.panel);
+    text(ctx, byFreq
+      ? `frequency ${fLo.toFixed(1)} Hz (dark) … ${fHi.toFixed(1)} Hz (light) · line: runs/stalled boundary`
+      : "orange: runs · blue: stalled", u.bbox.left + 6 * dpr, u.bbox.top + 12 * dpr, p.ink, "left", p.panel);
   }
   const at = (e) => {
     const r = u.over.getBoundingClientRect();
@@ -633,6 +647,9 @@ export function createDesignMap(el, tooltip, onPick) {
     },
     mark(params) {
       here = m ? [params[m.x_param], params[m.y_param]] : null;
+      u.redraw(false, false);
+    },
+    redraw() {
       u.redraw(false, false);
     },
     uplots: () => [u],

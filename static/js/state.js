@@ -47,7 +47,8 @@ export const FIT_TARGETS = {
   gain_margin_db: { unit: "dB", label: "Gain margin" },
   phase_margin_deg: { unit: "°", label: "Phase margin" },
 };
-export const DEFAULT_VIEW = { locus: "t_h", nyquist: "near", map_x: "t_h", map_y: "b_p" };
+export const MAP_COLORS = ["growth", "frequency"];
+export const DEFAULT_VIEW = { locus: "t_h", nyquist: "near", map_x: "t_h", map_y: "b_p", map_color: "growth" };
 export const NYQUIST_VIEWS = ["near", "full"];
 
 /** Slider ranges (SI) chosen to hold the onset temperature and both critical frictions. */
@@ -72,6 +73,7 @@ export function createState() {
     nyquist: "near",
     map_x: "t_h",
     map_y: "b_p",
+    map_color: "growth",
     sim: {}, // SIM_FIELDS key -> SI value, where set (the server fills in the rest)
     alt: null, // {motor_constant_n_per_a, resistance_ohm, inductance_h} or null
     fit: { unknowns: [], targets: {} },
@@ -92,6 +94,7 @@ export function viewOf(state) {
     nyquist: state.nyquist,
     map_x: state.map_x,
     map_y: state.map_y,
+    map_color: state.map_color,
     sim: simOptions(state),
     fit: { unknowns: [...state.fit.unknowns], targets: { ...state.fit.targets } },
   };
@@ -104,6 +107,7 @@ export function applyView(state, view = {}) {
   if (NYQUIST_VIEWS.includes(v.nyquist)) state.nyquist = v.nyquist;
   if (PARAM_NAMES.includes(v.map_x)) state.map_x = v.map_x;
   if (PARAM_NAMES.includes(v.map_y)) state.map_y = v.map_y;
+  if (MAP_COLORS.includes(v.map_color)) state.map_color = v.map_color;
   state.sim = {};
   state.alt = null;
   for (const [k, x] of Object.entries(v.sim ?? {})) {
@@ -143,6 +147,8 @@ export function fromQuery(state, search, presetIds) {
     const v = q.get(k);
     if (v && PARAM_NAMES.includes(v)) state[k] = v;
   }
+  const color = q.get("map_color");
+  if (color && MAP_COLORS.includes(color)) state.map_color = color;
   const numberAt = (key) => {
     const raw = q.get(key);
     if (raw === null || raw.trim() === "") return null;
@@ -182,7 +188,7 @@ export function toQuery(state, base = { preset: true, ...DEFAULT_VIEW, sim: {}, 
   for (const name of Object.keys(PARAMS)) {
     if (name in state.overrides) q.set(name, String(state.overrides[name]));
   }
-  for (const k of ["locus", "nyquist", "map_x", "map_y"]) {
+  for (const k of ["locus", "nyquist", "map_x", "map_y", "map_color"]) {
     if (state[k] !== base[k]) q.set(k, state[k]);
   }
   for (const [k, v] of Object.entries(state.sim)) {

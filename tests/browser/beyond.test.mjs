@@ -136,6 +136,11 @@ test("the design map takes any two parameters, keeps them in the URL, and a clic
   await page.mouse.click(box.x + box.width * 0.3, box.y + box.height * 0.5);
   await redraws(page, n + 1);
   assert.ok(query(page).has("k_d") && query(page).has("b_p"), page.url());
+  // Coloured by frequency instead of growth: in the URL, the map redrawn.
+  const before = await page.locator("#plot-map canvas").screenshot();
+  await page.click("#map-frequency");
+  assert.equal(query(page).get("map_color"), "frequency");
+  assert.notDeepEqual(await page.locator("#plot-map canvas").screenshot(), before);
   // The same axis on both sides swaps them.
   await page.selectOption("#map-y", "k_d");
   assert.equal(query(page).get("map_y"), "k_d");
