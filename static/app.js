@@ -2,6 +2,7 @@
 // a new analysis (latest wins) and redraws readouts and plots from it.
 
 import { createAnalyzer, describeError, getJson, postJson } from "./js/api.js";
+import { numberField } from "./js/dom.js";
 import { downloadCsv, downloadJson, downloadPng } from "./js/export.js";
 import { createBode, createDesignMap, createLocus, createNyquist } from "./js/plots.js";
 import {
@@ -73,18 +74,10 @@ function buildControls() {
       });
       box.addEventListener("change", () => commitBox(name, box, 1));
     } else {
-      const id = `p-${name}`;
-      const label = document.createElement("label");
-      label.htmlFor = id;
-      label.textContent = name;
+      const { label, num, box } = numberField(`p-${name}`, name, meta.unit);
       const small = document.createElement("small");
       small.textContent = labels[name] ?? "";
       label.append(small);
-      const num = document.createElement("span");
-      num.className = "num";
-      num.innerHTML = `<input type="number" id="${id}" step="any" inputmode="decimal"><span class="unit"></span>`;
-      num.querySelector(".unit").textContent = meta.unit;
-      const box = num.querySelector("input");
       box.addEventListener("change", () => commitBox(name, box, meta.scale));
       others.append(label, num);
     }

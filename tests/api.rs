@@ -2,17 +2,8 @@
 
 mod common;
 
-use common::Server;
+use common::{Server, fields};
 use serde_json::{Value, json};
-
-fn fields(v: &Value) -> Vec<String> {
-    v["fields"]
-        .as_array()
-        .expect("fields is a list")
-        .iter()
-        .map(|f| f["field"].as_str().unwrap().to_string())
-        .collect()
-}
 
 #[test]
 fn health_says_ok_with_the_version() {

@@ -20,13 +20,9 @@ fn stores() -> Vec<String> {
     out
 }
 
+/// The named fields, sorted.
 fn fields(v: &Value) -> Vec<String> {
-    let mut f: Vec<String> = v["fields"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|f| f["field"].as_str().unwrap().to_string())
-        .collect();
+    let mut f = common::fields(v);
     f.sort();
     f
 }

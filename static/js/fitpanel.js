@@ -3,6 +3,7 @@
 // (so it is in the URL and in saved views).
 
 import { describeError, postJson } from "./api.js";
+import { numberField } from "./dom.js";
 import { FIT_TARGETS, PARAM_NAMES, currentParams } from "./state.js";
 
 const $ = (id) => document.getElementById(id);
@@ -37,14 +38,7 @@ export function createFitPanel(state, onFormChange, onApply) {
     const targets = $("fit-targets");
     targets.replaceChildren();
     for (const [k, meta] of Object.entries(FIT_TARGETS)) {
-      const label = document.createElement("label");
-      label.htmlFor = `fit-t-${k}`;
-      label.textContent = meta.label;
-      const num = document.createElement("span");
-      num.className = "num";
-      num.innerHTML = `<input type="number" id="fit-t-${k}" step="any" inputmode="decimal"><span class="unit"></span>`;
-      num.querySelector(".unit").textContent = meta.unit;
-      const box = num.querySelector("input");
+      const { label, num, box } = numberField(`fit-t-${k}`, meta.label, meta.unit);
       box.addEventListener("change", () => {
         const v = Number(box.value);
         if (box.value.trim() === "") delete state.fit.targets[k];

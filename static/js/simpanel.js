@@ -1,6 +1,7 @@
 // The time-domain panel's controls and readouts. The fields edit `state.sim` and `state.alt`;
 // a blank field means the server's default, shown as the placeholder once a run has said it.
 
+import { numberField } from "./dom.js";
 import { ALT_FIELDS, SIM_FIELDS } from "./state.js";
 
 const $ = (id) => document.getElementById(id);
@@ -8,15 +9,7 @@ const MAIN = ["b_load", "duration_s"];
 const fmt = (v) => String(Number(v.toPrecision(6)));
 
 function field(container, id, meta, onChange) {
-  const label = document.createElement("label");
-  label.htmlFor = id;
-  label.textContent = meta.label;
-  const num = document.createElement("span");
-  num.className = "num";
-  num.innerHTML = `<input type="number" id="${id}" step="any" inputmode="decimal"><span class="unit"></span>`;
-  num.querySelector(".unit").textContent = meta.unit;
-  const box = num.querySelector("input");
-  box.setAttribute("aria-label", `${meta.label}${meta.unit ? ` in ${meta.unit}` : ""}`);
+  const { label, num, box } = numberField(id, meta.label, meta.unit);
   box.addEventListener("change", () => onChange(box));
   container.append(label, num);
 }

@@ -3,31 +3,18 @@
 // PNG/CSV export and configuration export/import.
 import assert from "node:assert/strict";
 import { mkdirSync, readFileSync, writeFileSync } from "node:fs";
-import { after, before, test } from "node:test";
-import { launch, redraws, startServer } from "./harness.mjs";
+import { test } from "node:test";
+import { redraws, suite } from "./harness.mjs";
 
 const SHOTS = "target/browser";
 mkdirSync(SHOTS, { recursive: true });
 
-let server, browser;
-before(async () => {
-  server = await startServer();
-  browser = await launch();
-});
-after(async () => {
-  await browser?.close();
-  await server?.stop();
-});
+const app = suite();
 
-async function open(url, viewport = { width: 1440, height: 1000 }) {
-  const page = await browser.newPage({ viewport });
-  const errors = [];
-  page.on("pageerror", (e) => errors.push(e.message));
-  page.on("console", (m) => m.type() === "error" && errors.push(m.text()));
-  await page.goto(url);
-  await redraws(page);
-  await sims(page);
-  return { page, errors };
+async function open(url, viewport) {
+  const opened = await app.open(url, viewport);
+  await sims(opened.page);
+  return opened;
 }
 
 /** Waits until the page has drawn at least `n` simulations; returns how many it has. */
@@ -45,7 +32,7 @@ async function download(page, click) {
 }
 
 test("the time-domain view: the start-up follows the linear model, then a limit cycle with power", async () => {
-  const { page, errors } = await open(`${server.url}/?sim_b_load=2&sim_duration_s=3`);
+  const { page, errors } = await open(`${app.base}/?sim_b_load=2&sim_duration_s=3`);
   assert.equal(await text(page, "#sim-status"), "limit cycle reached");
   // "5.482 1/s (linear 5.481, off by 0.0011 %)": the numbers within 2 % and 1 %.
   const off = (s) => Number(/off by ([\d.]+) %/.exec(s)[1]);
@@ -71,7 +58,7 @@ test("the time-domain view: the start-up follows the linear model, then a limit 
 });
 
 test("sweeping the load finds the maximum-power point; a click uses that load", async () => {
-  const { page, errors } = await open(`${server.url}/`);
+  const { page, errors } = await open(`${app.base}/`);
   await page.click("#sweep-run");
   await page.waitForFunction(() => document.getElementById("plot-load").dataset.ready === "true");
   assert.match(await text(page, "#sweep-note"), /Most power into the load: [\d.]+ W at b_load = [\d.]+ N·s\/m/);
@@ -89,7 +76,7 @@ test("sweeping the load finds the maximum-power point; a click uses that load", 
 });
 
 test("fit to measurements: the form is in the URL, the fit says what it can identify, Use applies it", async () => {
-  const { page, errors } = await open(`${server.url}/?k_d=680&k_p=1050`);
+  const { page, errors } = await open(`${app.base}/?k_d=680&k_p=1050`);
   for (const n of ["k_d", "k_p"]) await page.check(`#fit-u-${n}`);
   await page.fill("#fit-t-onset_t_h_k", "360");
   await page.press("#fit-t-onset_t_h_k", "Tab");
@@ -123,7 +110,7 @@ test("fit to measurements: the form is in the URL, the fit says what it can iden
 });
 
 test("the design map takes any two parameters, keeps them in the URL, and a click sets both", async () => {
-  const { page, errors } = await open(`${server.url}/`);
+  const { page, errors } = await open(`${app.base}/`);
   await page.waitForFunction(() => document.getElementById("plot-map").dataset.ready === "true");
   const mapRequest = page.waitForRequest((r) => r.url().includes("/api/design-map") && r.url().includes("x_param=k_d"));
   await page.selectOption("#map-x", "k_d");
@@ -151,7 +138,7 @@ test("the design map takes any two parameters, keeps them in the URL, and a clic
 });
 
 test("every view travels in a saved link", async () => {
-  const url = `${server.url}/?sim_b_load=2.5&map_x=k_p&map_y=b&fit=k_d,b_d&fit_frequency_hz=13&locus=b`;
+  const url = `${app.base}/?sim_b_load=2.5&map_x=k_p&map_y=b&fit=k_d,b_d&fit_frequency_hz=13&locus=b`;
   const { page, errors } = await open(url);
   await page.click("#save");
   await page.fill("#save-name", "all views");
@@ -173,7 +160,7 @@ test("every view travels in a saved link", async () => {
 });
 
 test("each plot exports as PNG and CSV; the configuration exports and imports, checked", async () => {
-  const { page, errors } = await open(`${server.url}/?t_h=650&sim_b_load=1`);
+  const { page, errors } = await open(`${app.base}/?t_h=650&sim_b_load=1`);
   for (const key of ["locus", "bode", "nyquist", "traces", "pv"]) {
     const png = await download(page, () => page.click(`.exports[data-plot="${key}"] [data-kind="png"]`));
     assert.equal(png.name, `stirling-lab-${key}.png`);
@@ -189,7 +176,7 @@ test("each plot exports as PNG and CSV; the configuration exports and imports, c
 
   await page.close();
   // A fresh page for the configuration (Chromium throttles a burst of downloads from one page).
-  const { page: p1, errors: e1 } = await open(`${server.url}/?t_h=650&sim_b_load=1`);
+  const { page: p1, errors: e1 } = await open(`${app.base}/?t_h=650&sim_b_load=1`);
   const exported = await download(p1, () => p1.click("#export-config"));
   await p1.close();
   const config = JSON.parse(exported.body.toString());
@@ -200,7 +187,7 @@ test("each plot exports as PNG and CSV; the configuration exports and imports, c
   config.view.map_x = "k_d";
   const file = "target/browser/import.json";
   writeFileSync(file, JSON.stringify(config));
-  const { page: p2, errors: e2 } = await open(`${server.url}/`);
+  const { page: p2, errors: e2 } = await open(`${app.base}/`);
   const n = await redraws(p2);
   await p2.setInputFiles("#import-config", file);
   await redraws(p2, n + 1);

@@ -1,36 +1,19 @@
 // The dashboard in a real Chromium against a real server: reads, drags, URL state, keyboard.
 import assert from "node:assert/strict";
 import { mkdirSync } from "node:fs";
-import { after, before, test } from "node:test";
-import { dragSlider, launch, redraws, startServer } from "./harness.mjs";
+import { test } from "node:test";
+import { dragSlider, redraws, suite } from "./harness.mjs";
 
 const SHOTS = "target/browser";
 mkdirSync(SHOTS, { recursive: true });
 
-let server, browser;
-before(async () => {
-  server = await startServer();
-  browser = await launch();
-});
-after(async () => {
-  await browser?.close();
-  await server?.stop();
-});
-
-async function open(url, viewport = { width: 1440, height: 1000 }) {
-  const page = await browser.newPage({ viewport });
-  const errors = [];
-  page.on("pageerror", (e) => errors.push(e.message));
-  page.on("console", (m) => m.type() === "error" && errors.push(m.text()));
-  await page.goto(url);
-  await redraws(page);
-  return { page, errors };
-}
+const app = suite();
+const open = (url, viewport) => app.open(url, viewport);
 
 const text = (page, sel) => page.locator(sel).innerText();
 
 test("b10b reads RUNNING at 12.87 Hz with the paper's margins", async () => {
-  const { page, errors } = await open(server.url + "/");
+  const { page, errors } = await open(app.base + "/");
   assert.match(await text(page, "#status"), /RUNNING/);
   assert.equal(await text(page, "#r-frequency"), "12.87 Hz");
   assert.equal(await text(page, "#r-measured"), "12.82 Hz");
@@ -59,7 +42,7 @@ test("b10b reads RUNNING at 12.87 Hz with the paper's margins", async () => {
 });
 
 test("dragging T_h below the onset stalls the engine, redraws the plots and updates the URL", async () => {
-  const { page, errors } = await open(server.url + "/");
+  const { page, errors } = await open(app.base + "/");
   const before = await redraws(page);
   const locusBefore = await page.locator("#plot-locus canvas").screenshot();
   // The track runs 290..1500 K: 3 % of it is about 326 K, below the 360 K onset.
@@ -86,7 +69,7 @@ test("dragging T_h below the onset stalls the engine, redraws the plots and upda
 });
 
 test("sliders work from the keyboard and the swept parameter is in the URL", async () => {
-  const { page } = await open(server.url + "/?preset=b10b&b_p=5");
+  const { page } = await open(app.base + "/?preset=b10b&b_p=5");
   assert.equal(await page.locator("#s-b_p").inputValue(), "5");
   const n = await redraws(page);
   await page.locator("#s-b_p").focus();
@@ -102,7 +85,7 @@ test("sliders work from the keyboard and the swept parameter is in the URL", asy
 });
 
 test("clicking the locus sets the swept parameter; bad numbers are named", async () => {
-  const { page } = await open(server.url + "/?locus=b_p");
+  const { page } = await open(app.base + "/?locus=b_p");
   const n = await redraws(page);
   const canvas = await page.locator("#plot-locus .u-over").boundingBox();
   // Click along the plot until a branch is hit (the RHP branch crosses the axis near the top).
@@ -126,7 +109,7 @@ test("clicking the locus sets the swept parameter; bad numbers are named", async
 
 test("phone width, projector width and the dark theme stay readable", async () => {
   for (const [name, viewport] of [["phone", { width: 390, height: 844 }], ["projector", { width: 1920, height: 1080 }]]) {
-    const { page, errors } = await open(server.url + "/", viewport);
+    const { page, errors } = await open(app.base + "/", viewport);
     const overflow = await page.evaluate(() => document.documentElement.scrollWidth - innerWidth);
     assert.ok(overflow <= 1, `${name}: page scrolls sideways by ${overflow}px`);
     await page.click("#theme");
@@ -138,7 +121,7 @@ test("phone width, projector width and the dark theme stay readable", async () =
 });
 
 test("save & share: a link that opens the same view, a variant that leaves the record alone, markup shown as text", async () => {
-  const { page, errors } = await open(server.url + "/?preset=b10b&b_p=8&locus=b_p");
+  const { page, errors } = await open(app.base + "/?preset=b10b&b_p=8&locus=b_p");
   await page.click("#save");
   const name = "<script>alert(1)</script> B-10B, too much friction";
   await page.fill("#save-name", name);
@@ -175,7 +158,7 @@ test("save & share: a link that opens the same view, a variant that leaves the r
   assert.equal(variant.pathname, `/c/${id}`);
   assert.equal(Number(variant.searchParams.get("b_p")), 5);
   assert.match(await text(student.page, "#saved-banner"), /Unsaved variant/);
-  const record = await (await fetch(`${server.url}/api/configs/${id}`)).json();
+  const record = await (await fetch(`${app.base}/api/configs/${id}`)).json();
   assert.equal(record.params.b_p, 8);
   assert.equal(record.name, name);
   assert.equal(dialogs, 0, "no script ran from the name or note");
@@ -185,7 +168,7 @@ test("save & share: a link that opens the same view, a variant that leaves the r
 });
 
 test("the design map shows where the engine runs; a click moves the operating point there", async () => {
-  const { page, errors } = await open(server.url + "/");
+  const { page, errors } = await open(app.base + "/");
   await page.waitForSelector("#plot-map[data-ready]", { timeout: 20000 });
   await page.locator("#plot-map").scrollIntoViewIfNeeded();
   const map = await page.locator("#plot-map .u-over").boundingBox();

@@ -3,6 +3,7 @@
 import { spawn } from "node:child_process";
 import { once } from "node:events";
 import { createInterface } from "node:readline";
+import { after, before } from "node:test";
 import { chromium } from "playwright-core";
 
 export const CHROMIUM = process.env.CHROMIUM ?? "/usr/bin/chromium";
@@ -61,4 +62,37 @@ export async function dragSlider(page, selector, to, steps = 20) {
     await page.waitForTimeout(16);
   }
   await page.mouse.up();
+}
+
+/**
+ * One server and one browser for a test file: registers `before`/`after` and returns
+ * `{ base, open(path, viewport) }`; `open` resolves with the page (after its first redraw)
+ * and the errors its console reports.
+ */
+export function suite() {
+  let server, browser;
+  before(async () => {
+    server = await startServer();
+    browser = await launch();
+  });
+  after(async () => {
+    await browser?.close();
+    await server?.stop();
+  });
+  const url = (path = "/") => (path.startsWith("http") ? path : server.url + path);
+  return {
+    /** The server's origin, http://127.0.0.1:PORT. */
+    get base() {
+      return server.url;
+    },
+    async open(path, viewport = { width: 1440, height: 1000 }) {
+      const page = await browser.newPage({ viewport });
+      const errors = [];
+      page.on("pageerror", (e) => errors.push(e.message));
+      page.on("console", (m) => m.type() === "error" && errors.push(m.text()));
+      await page.goto(url(path));
+      await redraws(page);
+      return { page, errors };
+    },
+  };
 }

@@ -208,3 +208,13 @@ pub fn assert_all_stored(server: &Server, acked: &[(String, serde_json::Value)])
         assert_eq!(c["params"]["b"], body["params"]["b"]);
     }
 }
+
+/// The field names of an API error body, in the order given.
+pub fn fields(v: &serde_json::Value) -> Vec<String> {
+    v["fields"]
+        .as_array()
+        .expect("fields is a list")
+        .iter()
+        .map(|f| f["field"].as_str().expect("a field name").to_string())
+        .collect()
+}
