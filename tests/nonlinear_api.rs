@@ -30,7 +30,7 @@ fn simulate_grows_at_the_linear_rate_and_settles_with_power() {
     assert!(
         num(&c["load_power_w"]) > 0.0 && num(&c["indicated_power_w"]) > num(&c["load_power_w"])
     );
-    assert!(num(&c["energy_balance_rel"]).abs() < 1e-4);
+    assert!(num(&c["energy_balance_rel"]).abs() < 1e-5);
     assert!(c["pv_volume_m3"].as_array().unwrap().len() > 20);
     assert_eq!(v["preset"]["provenance"], "reconstructed");
     let ll = &v["linear_load"];

@@ -229,3 +229,44 @@ proptest! {
         }
     }
 }
+
+proptest! {
+    #![proptest_config(config(24))]
+
+    /// The nonlinear simulation over random engines, loads, stops and dead volumes: a finite
+    /// result or a named error, never a panic; where it settles, its energy balance closes.
+    #[test]
+    fn simulation_is_finite_or_a_named_error(
+        p in engine(),
+        b_load in 0.0f64..20.0,
+        stiffness_decades in 2.0f64..6.0,
+        zeta in 0.0f64..2.0,
+        dead in prop::collection::vec(0.0f64..0.5, 3),
+        coil in prop::option::of((0.5f64..5.0, 0.5f64..5.0, 0.0f64..0.05)),
+    ) {
+        use stirling_lab::nonlinear::{Alternator, Engine, SimOptions, simulate};
+        let opts = SimOptions {
+            v_c: dead[0] * p.v_k0,
+            v_r: dead[1] * p.v_k0,
+            v_e: dead[2] * p.v_h0,
+            b_load,
+            alternator: coil.map(|(k, r, l)| Alternator { motor_constant_n_per_a: k, resistance_ohm: r, inductance_h: l }),
+            stop_stiffness_n_per_m: Some(p.k_p.max(1.0) * 10f64.powf(stiffness_decades)),
+            stop_damping_ratio: Some(zeta),
+            duration_s: Some(0.3),
+            samples: Some(300),
+            ..Default::default()
+        };
+        let c = opts.resolve(&p).expect("options within range");
+        match simulate(&Engine::new(&p, c)) {
+            Ok(sim) => {
+                let json = serde_json::to_string(&sim).unwrap();
+                prop_assert!(!json.contains("NaN") && !json.contains("inf"));
+                if let Some(cy) = sim.cycle {
+                    prop_assert!(cy.energy_balance_rel.abs() < stirling_lab::analysis::tolerance::ENERGY_BALANCE_REL, "{cy:?}");
+                }
+            }
+            Err(e) => prop_assert!(!e.to_string().is_empty()),
+        }
+    }
+}

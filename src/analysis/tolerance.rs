@@ -112,8 +112,9 @@ pub const STARTUP_SETTLE_EFOLDS: f64 = 12.0;
 pub const LIMIT_CYCLE_REL: f64 = 1e-3;
 
 /// The energy balance over the last cycle (indicated work against load, losses and the change of
-/// stored energy) must close to this fraction of the indicated work.
-pub const ENERGY_BALANCE_REL: f64 = 1e-4;
+/// stored energy) must close to this fraction of the largest of those terms (b10b: about 1e-9;
+/// 5,000 random engines, loads, stops, coils and dead volumes: at most about 1.2e-6).
+pub const ENERGY_BALANCE_REL: f64 = 1e-5;
 
 /// Step of the central differences that linearize the nonlinear model, in scaled units.
 pub const JACOBIAN_STEP: f64 = 1e-6;

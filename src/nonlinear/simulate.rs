@@ -385,7 +385,8 @@ pub struct Cycle {
     pub loss_power_w: f64,
     /// Stored energy (kinetic, springs, coil) at the end minus at the start of the cycle, J.
     pub stored_change_j: f64,
-    /// (∮P dV − load − loss − stored change) / ∮P dV: the integrator's energy error.
+    /// (∮P dV − load − loss − stored change) over the largest of those four: the integrator's
+    /// energy error (on a settled cycle the largest is ∮P dV).
     pub energy_balance_rel: f64,
     /// Relative change of amplitude and period from the cycle before.
     pub change_rel: f64,
@@ -414,24 +415,36 @@ impl_finite!(Cycle {
     pv_pressure_pa
 });
 
-/// Cubic Hermite interpolation of the state between two samples, using the model's derivative.
+/// The state at time `t` inside the run: integrated from the sample before it with the same error
+/// control (near a stop the motion has a kink that no interpolation between samples resolves).
+/// Falls back to cubic Hermite interpolation if that short run fails.
 fn state_at(e: &Engine, run: &Trajectory, t: f64) -> State {
     let k = run
         .t
         .partition_point(|&tk| tk <= t)
         .clamp(1, run.t.len() - 1);
-    let (t0, t1) = (run.t[k - 1], run.t[k]);
-    let (s0, s1) = (&run.s[k - 1], &run.s[k]);
-    let (f0, f1) = (e.rhs(s0), e.rhs(s1));
-    let h = t1 - t0;
-    let u = (t - t0) / h;
+    let (t0, s0) = (run.t[k - 1], run.s[k - 1]);
+    let h = t - t0;
+    if h <= 0.0 {
+        return s0;
+    }
+    if let Ok(short) = integrate(e, s0, t0, h, h)
+        && let Some(end) = short.s.last()
+        && (short.t.last().copied().unwrap_or(t0) - t).abs() <= 1e-9 * h.max(t.abs() * 1e-6)
+    {
+        return *end;
+    }
+    let (t1, s1) = (run.t[k], run.s[k]);
+    let (f0, f1) = (e.rhs(&s0), e.rhs(&s1));
+    let dt = t1 - t0;
+    let u = h / dt;
     let (h00, h10, h01, h11) = (
         (1.0 + 2.0 * u) * (1.0 - u).powi(2),
         u * (1.0 - u).powi(2),
         u * u * (3.0 - 2.0 * u),
         u * u * (u - 1.0),
     );
-    std::array::from_fn(|i| h00 * s0[i] + h10 * h * f0[i] + h01 * s1[i] + h11 * h * f1[i])
+    std::array::from_fn(|i| h00 * s0[i] + h10 * dt * f0[i] + h01 * s1[i] + h11 * dt * f1[i])
 }
 
 /// Piston maxima with their cycle's peak-to-peak amplitude.
@@ -525,8 +538,11 @@ fn cycle(e: &Engine, run: &Trajectory, t0: f64, t1: f64, change: f64) -> Cycle {
     let load = s1[ix::E_LOAD] - s0[ix::E_LOAD];
     let loss = s1[ix::E_LOSS] - s0[ix::E_LOSS];
     let stored = e.stored_energy(&s1) - e.stored_energy(&s0);
-    let balance = if work != 0.0 {
-        (work - load - loss - stored) / work.abs()
+    let scale = [work, load, loss, stored]
+        .iter()
+        .fold(0.0_f64, |m, v| m.max(v.abs()));
+    let balance = if scale > 0.0 {
+        (work - load - loss - stored) / scale
     } else {
         0.0
     };
