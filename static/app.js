@@ -150,7 +150,14 @@ function update(gesture = null) {
   markSweepStale();
 }
 
-const simBody = () => ({ preset: state.preset, params: currentParams(state), sim: simOptions(state) });
+const simBody = () => ({
+  preset: state.preset,
+  params: currentParams(state),
+  sim: simOptions(state),
+  ...(state.lin_y != null ? { linear: { y_amplitude_m: state.lin_y } } : {}),
+});
+/** The load sweep's body: the engine and the simulation options (the stroke is not its). */
+const sweepBody = () => ({ preset: state.preset, params: currentParams(state), sim: simOptions(state) });
 
 /** The address bar holds the view: on /c/{id} only what differs from the saved record. */
 function savedBase() {
@@ -377,7 +384,7 @@ function markSweepStale() {
     note.textContent = "Simulates the limit cycle at each load (about 0.1 s of server time).";
     return;
   }
-  const stale = JSON.stringify(simBody()) !== sweepFor;
+  const stale = JSON.stringify(sweepBody()) !== sweepFor;
   const best = lastSweep.best;
   note.textContent = (best
     ? `Most power into the load: ${best.load_power_w.toFixed(3)} W at b_load = ${best.b_load.toFixed(3)} N·s/m (${(best.y_amplitude_m * 1e3).toFixed(2)} mm piston stroke, ${best.frequency_hz.toFixed(2)} Hz).`
@@ -389,7 +396,7 @@ $("sweep-run").addEventListener("click", async () => {
   const btn = $("sweep-run");
   btn.disabled = true;
   btn.textContent = "Sweeping…";
-  const body = simBody();
+  const body = sweepBody();
   try {
     const { ok, body: res } = await postJson("/api/load-sweep", body);
     if (!ok) {

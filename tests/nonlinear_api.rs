@@ -171,3 +171,21 @@ fn the_new_endpoints_are_in_the_openapi_document() {
         assert!(v["paths"][p]["post"].is_object(), "{p}");
     }
 }
+
+#[test]
+fn the_linear_power_is_given_at_the_stroke_asked_for() {
+    let s = Server::start();
+    let (status, v) = s.post_json(
+        "/api/simulate",
+        &json!({"linear": {"y_amplitude_m": 0.004}}),
+    );
+    assert_eq!(status, 200, "{v}");
+    let l = &v["linear_load"];
+    assert_eq!(num(&l["y_amplitude_m"]), 0.004);
+    let w = 2.0 * std::f64::consts::PI * num(&l["frequency_hz_at_max"]);
+    let want = 0.5 * num(&l["b_load_max"]) * w * w * 0.004f64.powi(2);
+    assert!((num(&l["power_at_max_w"]) - want).abs() < 1e-9 * want);
+    let (status, v) = s.post_json("/api/simulate", &json!({"linear": {"y_amplitude_m": -1}}));
+    assert_eq!(status, 422);
+    assert_eq!(fields(&v), ["linear.y_amplitude_m"]);
+}

@@ -35,8 +35,8 @@ pub struct SaveRequest {
     /// Parameters in SI units, validated as `/api/analysis` validates them.
     params: Map<String, Value>,
     /// The page's view: {"locus": "t_h" | "b" | "b_p", "nyquist": "near" | "full", "map_x",
-    /// "map_y": parameter names, "map_color": "growth" | "frequency", "sim": simulation options,
-    /// "fit": {unknowns, targets}}.
+    /// "map_y": parameter names, "map_color": "growth" | "frequency", "lin_y_m": the stroke of
+    /// the linear power figure, "sim": simulation options, "fit": {unknowns, targets}}.
     view: Option<Map<String, Value>>,
 }
 
@@ -198,12 +198,20 @@ fn read_view(m: &Map<String, Value>) -> Result<Value, Vec<ApiFieldError>> {
             "nyquist" => choice(&["near", "full"]),
             "map_x" | "map_y" => deserialize_part::<ParamName>(&field, v).map(drop),
             "map_color" => choice(&["growth", "frequency"]),
+            "lin_y_m" => match v.as_f64() {
+                Some(y) if y > 0.0 => Ok(()),
+                _ => Err(ApiFieldError::new(
+                    &field,
+                    v.clone(),
+                    "must be a positive number of metres",
+                )),
+            },
             "sim" => deserialize_part::<SimOptions>(&field, v).map(drop),
             "fit" => deserialize_part::<FitView>(&field, v).map(drop),
             _ => Err(ApiFieldError::new(
                 &field,
                 v.clone(),
-                "unknown field (known: locus, nyquist, map_x, map_y, map_color, sim, fit)",
+                "unknown field (known: locus, nyquist, map_x, map_y, map_color, lin_y_m, sim, fit)",
             )),
         };
         if let Err(e) = checked {

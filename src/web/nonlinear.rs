@@ -124,6 +124,16 @@ pub struct SimulateRequest {
     /// Parameter overrides in SI units.
     params: Option<Map<String, Value>>,
     sim: Option<SimOptions>,
+    linear: Option<LinearOptions>,
+}
+
+/// What the linear model's power figures are given for.
+#[derive(Debug, Clone, Copy, Default, Deserialize, ToSchema)]
+#[serde(deny_unknown_fields, default)]
+pub struct LinearOptions {
+    /// Piston amplitude for the linear power, m (default: the simulated last cycle's, or the
+    /// piston's stop when there is no cycle).
+    pub y_amplitude_m: Option<f64>,
 }
 
 /// A simulated start-up with what the linear model says about its load.
@@ -132,7 +142,8 @@ pub struct SimulateResponse {
     pub params: ParamValues,
     pub preset: PresetRef,
     pub simulation: Simulation,
-    /// At the piston amplitude of the last cycle (or the stop, when there is none).
+    /// At `linear.y_amplitude_m`, or the piston amplitude of the last cycle (or the stop, when
+    /// there is none).
     pub linear_load: LinearLoad,
 }
 
@@ -144,17 +155,29 @@ pub struct SimulateResponse {
         (status = 422, description = "Unknown or invalid fields, each named; or a run the integrator cannot finish", body = super::error::ErrorBody),
     ))]
 pub async fn post_simulate(body: Bytes) -> Result<Json<SimulateResponse>, ApiError> {
-    let mut b = Body::read(&body, &["sim"])?;
+    let mut b = Body::read(&body, &["sim", "linear"])?;
     let opts: Option<SimOptions> = b.part("sim");
+    let linear: Option<LinearOptions> = b.part("linear");
+    let chosen = linear.and_then(|l| l.y_amplitude_m);
+    if let Some(y) = chosen
+        && !(y.is_finite() && y > 0.0)
+    {
+        b.errors.push(ApiFieldError::new(
+            "linear.y_amplitude_m",
+            Value::from(y),
+            "must be a positive number of metres",
+        ));
+    }
     let config = opts.and_then(|o| b.check(|p| o.resolve(p)));
     let (preset, params) = b.finish()?;
     let config = config.ok_or(ApiError::Invalid(Vec::new()))?;
     blocking(move || {
         let sim = simulate(&Engine::new(&params, config))?;
-        let amplitude = sim
+        let from_run = sim
             .cycle
             .as_ref()
             .map_or(config.y_stop_m, |c| c.y_amplitude_m);
+        let amplitude = chosen.unwrap_or(from_run);
         let linear_load = linear_load(&params, &config, amplitude)?;
         Ok(Json(SimulateResponse {
             params: params.values(),

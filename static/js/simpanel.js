@@ -20,6 +20,7 @@ function field(container, id, meta, onChange) {
  */
 export function createSimPanel(state, update) {
   let config = null; // the resolved options of the last run
+  let lastLinear = null; // the linear model's load figures of the last run
 
   function build() {
     const main = $("sim-fields"), more = $("sim-more-fields"), alt = $("alt-fields");
@@ -37,6 +38,15 @@ export function createSimPanel(state, update) {
         update();
       });
     }
+    field(main, "lin-y", { label: "Stroke for the linear power", unit: "mm" }, (box) => {
+      const raw = box.value.trim();
+      const v = Number(raw);
+      if (raw === "") state.lin_y = null;
+      else if (Number.isFinite(v) && v > 0) state.lin_y = v / 1e3;
+      else return box.setAttribute("aria-invalid", "true");
+      box.removeAttribute("aria-invalid");
+      update();
+    });
     for (const [k, meta] of Object.entries(ALT_FIELDS)) {
       field(alt, `alt-${k}`, meta, (box) => {
         const v = Number(box.value);
@@ -60,6 +70,12 @@ export function createSimPanel(state, update) {
       box.placeholder = config && config[k] != null ? fmt(config[k] * meta.scale) : "";
       box.title = "blank: the default, shown greyed";
     }
+    const lin = $("lin-y");
+    if (lin && document.activeElement !== lin) {
+      lin.value = state.lin_y != null ? fmt(state.lin_y * 1e3) : "";
+      lin.placeholder = lastLinear ? fmt(lastLinear.y_amplitude_m * 1e3) : "";
+      lin.title = "blank: the simulated stroke";
+    }
     $("alt-on").checked = state.alt != null;
     $("alt-fields").hidden = state.alt == null;
     if (state.alt) $("sim-more").open = true;
@@ -75,6 +91,7 @@ export function createSimPanel(state, update) {
   function show(r) {
     const s = r.simulation;
     config = s.config;
+    lastLinear = r.linear_load;
     sync();
     $("sim-error").hidden = true;
     const pill = $("sim-status");

@@ -74,6 +74,7 @@ export function createState() {
     map_x: "t_h",
     map_y: "b_p",
     map_color: "growth",
+    lin_y: null, // piston amplitude (m) for the linear power figure, or null: the simulated one
     sim: {}, // SIM_FIELDS key -> SI value, where set (the server fills in the rest)
     alt: null, // {motor_constant_n_per_a, resistance_ohm, inductance_h} or null
     fit: { unknowns: [], targets: {} },
@@ -95,6 +96,7 @@ export function viewOf(state) {
     map_x: state.map_x,
     map_y: state.map_y,
     map_color: state.map_color,
+    ...(state.lin_y != null ? { lin_y_m: state.lin_y } : {}),
     sim: simOptions(state),
     fit: { unknowns: [...state.fit.unknowns], targets: { ...state.fit.targets } },
   };
@@ -108,6 +110,7 @@ export function applyView(state, view = {}) {
   if (PARAM_NAMES.includes(v.map_x)) state.map_x = v.map_x;
   if (PARAM_NAMES.includes(v.map_y)) state.map_y = v.map_y;
   if (MAP_COLORS.includes(v.map_color)) state.map_color = v.map_color;
+  state.lin_y = Number.isFinite(v.lin_y_m) && v.lin_y_m > 0 ? v.lin_y_m : null;
   state.sim = {};
   state.alt = null;
   for (const [k, x] of Object.entries(v.sim ?? {})) {
@@ -155,6 +158,8 @@ export function fromQuery(state, search, presetIds) {
     const v = Number(raw);
     return Number.isFinite(v) ? v : null;
   };
+  const linY = numberAt("lin_y");
+  if (linY !== null && linY > 0) state.lin_y = linY;
   for (const k of Object.keys(SIM_FIELDS)) {
     const v = numberAt(`sim_${k}`);
     if (v !== null) state.sim[k] = v;
@@ -191,6 +196,7 @@ export function toQuery(state, base = { preset: true, ...DEFAULT_VIEW, sim: {}, 
   for (const k of ["locus", "nyquist", "map_x", "map_y", "map_color"]) {
     if (state[k] !== base[k]) q.set(k, state[k]);
   }
+  if (state.lin_y != null && state.lin_y !== base.lin_y) q.set("lin_y", String(state.lin_y));
   for (const [k, v] of Object.entries(state.sim)) {
     if (base.sim?.[k] !== v) q.set(`sim_${k}`, String(v));
   }

@@ -40,6 +40,13 @@ test("the time-domain view: the start-up follows the linear model, then a limit 
   assert.ok(off(await text(page, "#s-freq")) < 1);
   assert.match(await text(page, "#s-load"), /W$/);
   assert.match(await text(page, "#s-bmax"), /6\.604/);
+  // The linear power at a stroke the user picks.
+  const n = await sims(page);
+  await page.fill("#lin-y", "4");
+  await page.press("#lin-y", "Enter");
+  await sims(page, n + 1);
+  assert.match(await text(page, "#s-plin"), /at that load, 4\.00 mm/);
+  assert.equal(query(page).get("lin_y"), "0.004");
   for (const id of ["plot-traces", "plot-pv"]) {
     assert.equal(await page.locator(`#${id}`).getAttribute("data-ready"), "true", id);
   }
