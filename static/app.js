@@ -146,8 +146,18 @@ function update(gesture = null) {
   syncControls();
   showSavedBanner();
   analyzer.request(requestBody(state), gesture);
-  simulator.request(simBody(), gesture);
+  requestSimulation(gesture);
   markSweepStale();
+}
+
+// The simulation follows a drag once it pauses (SIM_SETTLE_MS without input), so that the
+// analysis keeps the browser's and the server's attention while the thumb moves.
+const SIM_SETTLE_MS = 120;
+let simTimer = null;
+function requestSimulation(gesture) {
+  clearTimeout(simTimer);
+  if (gesture) simTimer = setTimeout(() => simulator.request(simBody()), SIM_SETTLE_MS);
+  else simulator.request(simBody());
 }
 
 const simBody = () => ({

@@ -570,9 +570,11 @@ export function createDesignMap(el, tooltip, onPick, getColorBy = () => "growth"
     const [a, b] = [VIRIDIS[i], VIRIDIS[i + 1]];
     return `rgb(${a.map((c, k) => Math.round(c + (b[k] - c) * f)).join(",")})`;
   };
-  function draw(u) {
-    if (!m) return;
-    const ctx = u.ctx, dpr = devicePixelRatio;
+  // The cells, the boundary and the legend are painted once into a layer per map, colouring and
+  // plot geometry; a redraw (the operating point moving with a slider) only copies it.
+  let layer = null; // { key, map, canvas }
+  function paintCells(ctx, u) {
+    const dpr = devicePixelRatio;
     const nx = m.x.length, ny = m.y.length, g = m.growth_rate_per_s;
     const scale = Math.max(1e-9, ...g.map(Math.abs)) * 0.5;
     const byFreq = getColorBy() === "frequency";
@@ -606,15 +608,32 @@ export function createDesignMap(el, tooltip, onPick, getColorBy = () => "growth"
       }
     }
     ctx.stroke();
+    text(ctx, byFreq
+      ? `frequency ${fLo.toFixed(1)} Hz (dark) … ${fHi.toFixed(1)} Hz (light) · line: runs/stalled boundary`
+      : "orange: runs · blue: stalled", u.bbox.left + 6 * dpr, u.bbox.top + 12 * dpr, p.ink, "left", p.panel);
+  }
+  function draw(u) {
+    if (!m) return;
+    const ctx = u.ctx, dpr = devicePixelRatio;
+    const { left, top, width, height } = u.bbox;
+    const key = [getColorBy(), left, top, width, height, ctx.canvas.width, ctx.canvas.height,
+      u.scales.x.min, u.scales.x.max, u.scales.y.min, u.scales.y.max].join("|");
+    if (!layer || layer.key !== key || layer.map !== m) {
+      const canvas = layer?.canvas ?? document.createElement("canvas");
+      canvas.width = ctx.canvas.width;
+      canvas.height = ctx.canvas.height;
+      const lc = canvas.getContext("2d");
+      lc.clearRect(0, 0, canvas.width, canvas.height);
+      paintCells(lc, u);
+      layer = { key, map: m, canvas };
+    }
+    ctx.drawImage(layer.canvas, 0, 0);
     if (here) {
       const [x, y] = pos(u, here[0], here[1]);
       const s = 7 * dpr;
       ctx.fillStyle = p.panel; ctx.strokeStyle = p.ink; ctx.lineWidth = 2 * dpr;
       ctx.fillRect(x - s, y - s, 2 * s, 2 * s); ctx.strokeRect(x - s, y - s, 2 * s, 2 * s);
     }
-    text(ctx, byFreq
-      ? `frequency ${fLo.toFixed(1)} Hz (dark) … ${fHi.toFixed(1)} Hz (light) · line: runs/stalled boundary`
-      : "orange: runs · blue: stalled", u.bbox.left + 6 * dpr, u.bbox.top + 12 * dpr, p.ink, "left", p.panel);
   }
   const at = (e) => {
     const r = u.over.getBoundingClientRect();
