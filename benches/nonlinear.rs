@@ -10,7 +10,10 @@ use stirling_lab::nonlinear::{Engine, SimOptions, load_sweep, simulate};
 fn bench(c: &mut Criterion) {
     let p = presets::b10b().params;
     let engine = |o: SimOptions| Engine::new(&p, o.resolve(&p).unwrap());
-    let two = engine(SimOptions::default());
+    let two = engine(SimOptions {
+        duration_s: Some(2.0),
+        ..Default::default()
+    });
     c.bench_function("simulate_2s_b10b", |b| {
         b.iter(|| simulate(black_box(&two)).unwrap())
     });

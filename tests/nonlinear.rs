@@ -318,6 +318,7 @@ fn stiff_stops_and_a_grid_that_lands_on_the_end_time_are_fine() {
     let p = b10b();
     let c = SimOptions {
         stop_stiffness_n_per_m: Some(1e7),
+        duration_s: Some(2.0),
         ..Default::default()
     }
     .resolve(&p)
@@ -349,5 +350,29 @@ fn stiff_stops_and_a_grid_that_lands_on_the_end_time_are_fine() {
         (sim.t_s.last().unwrap() - 2.0).abs() < 1e-9,
         "{:?}",
         sim.t_s.last()
+    );
+}
+
+#[test]
+fn the_default_run_is_long_enough_to_settle() {
+    let p = b10b();
+    for b_load in [0.0, 2.0, 4.0] {
+        let o = SimOptions {
+            b_load,
+            ..Default::default()
+        };
+        let sim = simulate(&engine(&p, o)).unwrap();
+        assert_eq!(
+            sim.outcome,
+            Outcome::LimitCycle,
+            "b_load {b_load}: {:?}",
+            sim.config.duration_s
+        );
+    }
+    let cold = presets::find("b10b-cold").unwrap().params;
+    let c = SimOptions::default().resolve(&cold).unwrap();
+    assert_eq!(
+        c.duration_s,
+        stirling_lab::nonlinear::engine::DEFAULT_DURATION_S
     );
 }

@@ -6,6 +6,7 @@ use serde::{Deserialize, Serialize};
 use utoipa::ToSchema;
 
 use crate::analysis::AnalysisError;
+use crate::analysis::poles::{closed_loop, dominant, linear};
 use crate::model::{FieldError, Params};
 
 /// Default stop position as a fraction of the travel that would close a gas space.
@@ -16,7 +17,14 @@ const STOP_STIFFNESS_FACTOR: f64 = 100.0;
 const STOP_DAMPING_RATIO: f64 = 0.2;
 /// Default initial displacer displacement as a fraction of its stop.
 const X0_FRACTION: f64 = 1e-3;
+/// The shortest default run, s.
 pub const DEFAULT_DURATION_S: f64 = 2.0;
+/// The longest default run, s.
+const DEFAULT_DURATION_MAX_S: f64 = 20.0;
+/// Cycles a default run adds after the linear model says the stops are reached, or growth
+/// e-folding times where those are longer (near the stall the cycle settles as slowly as it grew).
+const SETTLE_CYCLES: f64 = 15.0;
+const SETTLE_EFOLDS: f64 = 5.0;
 pub const MAX_DURATION_S: f64 = 60.0;
 pub const DEFAULT_SAMPLES: usize = 2000;
 pub const MAX_SAMPLES: usize = 20_000;
@@ -58,7 +66,8 @@ pub struct SimOptions {
     pub stop_damping_ratio: Option<f64>,
     /// Initial displacer displacement, m (default 0.001 of its stop).
     pub x0_m: Option<f64>,
-    /// Engine time simulated, s (default 2, at most 60).
+    /// Engine time simulated, s (at most 60; default: long enough for the linear model's growth
+    /// to reach the stops, plus 15 cycles or 5 growth times, from 2 to 20 s).
     pub duration_s: Option<f64>,
     /// Output samples, evenly spaced (default 2000, 2 to 20000).
     pub samples: Option<usize>,
@@ -163,7 +172,9 @@ impl SimOptions {
             x0 != 0.0 && x0.abs() <= x_stop,
             "must be non-zero and within the displacer's stop",
         );
-        let duration = self.duration_s.unwrap_or(DEFAULT_DURATION_S);
+        let duration = self
+            .duration_s
+            .unwrap_or_else(|| default_duration(p, self, x_stop, x0));
         check(
             "duration_s",
             duration,
@@ -196,6 +207,30 @@ impl SimOptions {
             samples,
         })
     }
+}
+
+/// How long a run needs by default: the linear model's time to grow from `x0` to the stop, plus
+/// `SETTLE_CYCLES` cycles or `SETTLE_EFOLDS` growth times, within [DEFAULT_DURATION_S,
+/// DEFAULT_DURATION_MAX_S]. The load enters as
+/// piston damping (an alternator as K²/R); a stalled or unresolvable engine gets the minimum.
+fn default_duration(p: &Params, o: &SimOptions, x_stop: f64, x0: f64) -> f64 {
+    let alt = o
+        .alternator
+        .map_or(0.0, |a| a.motor_constant_n_per_a.powi(2) / a.resistance_ohm);
+    let load = o.b_load + alt;
+    let estimate = (|| {
+        let loaded = p.with(crate::model::ParamName::BP, p.b_p + load).ok()?;
+        let poles = closed_loop(&linear(&loaded).ok()?).ok()?;
+        let top = dominant(&poles);
+        let f = top.im / (2.0 * std::f64::consts::PI);
+        (top.re > 0.0 && f > 0.0 && x0 != 0.0).then(|| {
+            (x_stop / x0.abs()).ln() / top.re + (SETTLE_CYCLES / f).max(SETTLE_EFOLDS / top.re)
+        })
+    })();
+    estimate
+        .filter(|t| t.is_finite())
+        .unwrap_or(DEFAULT_DURATION_S)
+        .clamp(DEFAULT_DURATION_S, DEFAULT_DURATION_MAX_S)
 }
 
 /// Index of each state in the integrated vector: positions and velocities, the alternator's
