@@ -29,7 +29,7 @@ fn bench(c: &mut Criterion) {
     let mut slow = c.benchmark_group("slow");
     slow.sample_size(10);
     slow.bench_function("load_sweep_25_points", |b| {
-        b.iter(|| load_sweep(black_box(&p), &cfg, 0.0, 1.2 * 6.604252, 25).unwrap())
+        b.iter(|| load_sweep(black_box(&p), &cfg, 0.0, None, 25).unwrap())
     });
     slow.finish();
     let unknowns = [ParamName::KD, ParamName::KP, ParamName::BD, ParamName::VH0];

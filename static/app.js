@@ -160,20 +160,24 @@ function requestSimulation(gesture) {
   else simulator.request(simBody());
 }
 
+/** The load sweep's body: the engine and the simulation options. */
+const sweepBody = () => ({ preset: state.preset, params: currentParams(state), sim: simOptions(state) });
+/** The simulation's: the same, and the stroke for the linear power when one is chosen. */
 const simBody = () => ({
-  preset: state.preset,
-  params: currentParams(state),
-  sim: simOptions(state),
+  ...sweepBody(),
   ...(state.lin_y != null ? { linear: { y_amplitude_m: state.lin_y } } : {}),
 });
-/** The load sweep's body: the engine and the simulation options (the stroke is not its). */
-const sweepBody = () => ({ preset: state.preset, params: currentParams(state), sim: simOptions(state) });
 
 /** The address bar holds the view: on /c/{id} only what differs from the saved record. */
+/** The saved record's view, the base its unsaved variants are written against (read once). */
+let savedBaseState = null;
 function savedBase() {
-  const b = createState();
-  applyView(b, saved.view);
-  return { ...b, preset: false };
+  if (!savedBaseState) {
+    savedBaseState = createState();
+    applyView(savedBaseState, saved.view);
+    savedBaseState.preset = false;
+  }
+  return savedBaseState;
 }
 
 function writeUrl() {

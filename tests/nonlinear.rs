@@ -97,7 +97,7 @@ fn load_sweep_finds_an_interior_maximum() {
     let p = b10b();
     let c = SimOptions::default().resolve(&p).unwrap();
     let t = std::time::Instant::now();
-    let sweep = load_sweep(&p, &c, 0.0, 8.0, 17).unwrap();
+    let sweep = load_sweep(&p, &c, 0.0, Some(8.0), 17).unwrap();
     eprintln!("{:?}", t.elapsed());
     for pt in &sweep.points {
         eprintln!(

@@ -7,6 +7,7 @@ use utoipa::ToSchema;
 
 use crate::analysis::AnalysisError;
 use crate::analysis::poles::{closed_loop, dominant, linear};
+use crate::impl_finite;
 use crate::model::{FieldError, Params};
 
 /// Default stop position as a fraction of the travel that would close a gas space.
@@ -89,6 +90,26 @@ pub struct SimConfig {
     pub duration_s: f64,
     pub samples: usize,
 }
+
+impl_finite!(Alternator {
+    motor_constant_n_per_a,
+    resistance_ohm,
+    inductance_h
+});
+impl_finite!(SimConfig {
+    v_c,
+    v_r,
+    v_e,
+    b_load,
+    alternator,
+    x_stop_m,
+    y_stop_m,
+    stop_stiffness_n_per_m,
+    stop_damping_ratio,
+    x0_m,
+    duration_s,
+    samples
+});
 
 impl SimOptions {
     /// Fills in the defaults for `p` and checks everything, naming each bad field as `sim.<name>`.
@@ -307,8 +328,8 @@ impl Engine {
         }
     }
 
-    /// The alternator's current: its state, or with no inductance K ẏ / R.
-    fn current(&self, s: &State) -> f64 {
+    /// The alternator's current: its state, or with no inductance K ẏ / R (0 without one), A.
+    pub fn current(&self, s: &State) -> f64 {
         match self.c.alternator {
             Some(a) if a.inductance_h == 0.0 => {
                 a.motor_constant_n_per_a * s[ix::VY] / a.resistance_ohm
@@ -318,9 +339,11 @@ impl Engine {
         }
     }
 
-    /// The current through the load at state `s`, A (0 without an alternator).
-    pub fn load_current(&self, s: &State) -> f64 {
-        self.current(s)
+    /// Power into the load at state `s`: the damper's b_load ẏ² and the alternator's R i², W.
+    pub fn load_power(&self, s: &State) -> f64 {
+        let r = self.c.alternator.map_or(0.0, |a| a.resistance_ohm);
+        let i = self.current(s);
+        self.c.b_load * s[ix::VY].powi(2) + r * i * i
     }
 
     /// The time derivative of the state, eqs. (5), (6), (7).
@@ -347,16 +370,7 @@ impl Engine {
         let dv = -p.a_r * vx - a_p * vy;
         let loss =
             p.b_d * vx * vx + p.b_p * vy * vy + p.b * (vx - vy) * (vx - vy) - fsx * vx - fsy * vy;
-        [
-            vx,
-            ax,
-            vy,
-            ay,
-            di,
-            dp * dv,
-            self.c.b_load * vy * vy + r * i * i,
-            loss,
-        ]
+        [vx, ax, vy, ay, di, dp * dv, self.load_power(s), loss]
     }
 
     /// Kinetic energy, spring energy and the coil's magnetic energy, J (the stops' stored energy

@@ -110,6 +110,27 @@ pub fn linear_load(
     })
 }
 
+impl LinearLoad {
+    /// The same figures at another piston amplitude (the powers go with its square).
+    pub fn at_amplitude(&self, y_amplitude_m: f64) -> LinearLoad {
+        let k = (y_amplitude_m / self.y_amplitude_m).powi(2);
+        LinearLoad {
+            y_amplitude_m,
+            power_at_max_w: self.power_at_max_w.map(|w| w * k),
+            power_at_load_w: self.power_at_load_w * k,
+            ..self.clone()
+        }
+    }
+
+    /// The top of a load sweep by default: a fifth past the largest load the linear model says
+    /// the engine carries, or 10 N·s/m when it names none.
+    pub fn default_sweep_to(&self) -> f64 {
+        self.b_load_max
+            .filter(|m| *m > 0.0)
+            .map_or(10.0, |m| 1.2 * m)
+    }
+}
+
 /// A sweep of b_load with the maximum-power point.
 #[derive(Debug, Clone, PartialEq, Serialize, ToSchema)]
 pub struct LoadSweep {
@@ -153,12 +174,12 @@ fn settle(
         t += chunk;
         let done = matches!(outcome, Outcome::LimitCycle | Outcome::Stopped) || t >= SETTLE_MAX_S;
         if done {
-            return Ok((point(b_load, outcome, cycle.as_ref(), t), s));
+            return Ok((load_point(b_load, outcome, cycle.as_ref(), t), s));
         }
     }
 }
 
-fn point(b_load: f64, outcome: Outcome, cycle: Option<&Cycle>, t: f64) -> LoadPoint {
+fn load_point(b_load: f64, outcome: Outcome, cycle: Option<&Cycle>, t: f64) -> LoadPoint {
     let moving = !matches!(outcome, Outcome::Stopped | Outcome::Decaying);
     let c = cycle.filter(|_| moving);
     LoadPoint {
@@ -173,15 +194,18 @@ fn point(b_load: f64, outcome: Outcome, cycle: Option<&Cycle>, t: f64) -> LoadPo
     }
 }
 
-/// Power against load for `points` loads from `from` to `to` N·s/m, each started from the limit
-/// cycle of the one before (a continuation: the first starts from the configured displacement).
+/// Power against load for `points` loads from `from` to `to` N·s/m (default: `default_sweep_to`),
+/// each started from the limit cycle of the one before (a continuation: the first starts from the
+/// configured displacement).
 pub fn load_sweep(
     p: &Params,
     c: &SimConfig,
     from: f64,
-    to: f64,
+    to: Option<f64>,
     points: usize,
 ) -> Result<LoadSweep, AnalysisError> {
+    let linear = linear_load(p, c, c.y_stop_m)?;
+    let to = to.unwrap_or_else(|| linear.default_sweep_to());
     let mut bad = Vec::new();
     if !(from.is_finite() && from >= 0.0) {
         bad.push(FieldError::new(
@@ -225,7 +249,10 @@ pub fn load_sweep(
         ends.push(end);
     }
     let best = best_load(p, c, &out, &ends, &mut steps)?;
-    let linear = linear_load(p, c, best.as_ref().map_or(c.y_stop_m, |b| b.y_amplitude_m))?;
+    let linear = match &best {
+        Some(b) => linear.at_amplitude(b.y_amplitude_m),
+        None => linear,
+    };
     Ok(LoadSweep {
         points: out,
         best,

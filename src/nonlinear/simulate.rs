@@ -589,6 +589,7 @@ pub struct Simulation {
     pub steps: Steps,
 }
 impl_finite!(Simulation {
+    config,
     linearized,
     startup,
     outcome,
@@ -600,25 +601,6 @@ impl_finite!(Simulation {
     load_power_w,
     steps
 });
-
-impl Finite for SimConfig {
-    fn is_finite(&self) -> bool {
-        [
-            self.v_c,
-            self.v_r,
-            self.v_e,
-            self.b_load,
-            self.x_stop_m,
-            self.y_stop_m,
-            self.stop_stiffness_n_per_m,
-            self.stop_damping_ratio,
-            self.x0_m,
-            self.duration_s,
-        ]
-        .iter()
-        .all(|v| v.is_finite())
-    }
-}
 
 /// The internal sampling step: the user's grid, subdivided so that every cycle of the fastest
 /// relevant oscillation gets at least 64 samples, within `tolerance::SIM_MAX_SAMPLES` in all.
@@ -641,11 +623,6 @@ pub fn simulate(e: &Engine) -> Result<Simulation, AnalysisError> {
     let (outcome, cycle) = last_cycle(e, &run);
     let pick: Vec<usize> = (0..run.t.len()).step_by(sub).collect();
     let series = |f: &dyn Fn(&State) -> f64| pick.iter().map(|&k| f(&run.s[k])).collect();
-    let load = |s: &State| {
-        let i = e.load_current(s);
-        let r = e.c.alternator.map_or(0.0, |a| a.resistance_ohm);
-        e.c.b_load * s[ix::VY].powi(2) + r * i * i
-    };
     let sim = Simulation {
         config: e.c,
         linearized: lin,
@@ -656,7 +633,7 @@ pub fn simulate(e: &Engine) -> Result<Simulation, AnalysisError> {
         x_m: series(&|s| s[ix::X]),
         y_m: series(&|s| s[ix::Y]),
         p_pa: series(&|s| e.point(s[ix::X], s[ix::Y]).pressure_pa),
-        load_power_w: series(&load),
+        load_power_w: series(&|s| e.load_power(s)),
         steps: run.steps,
     };
     if !sim.is_finite() {

@@ -5,9 +5,11 @@ use axum::Json;
 use axum::body::Bytes;
 use axum::extract::{Query, RawQuery, State};
 use serde::Serialize;
+use serde::de::DeserializeOwned;
 use serde_json::{Map, Value};
 use utoipa::ToSchema;
 
+use stirling_lab::analysis::AnalysisError;
 use stirling_lab::analysis::design_map::{Axis, DesignMap, default_axes, default_axis, design_map};
 use stirling_lab::analysis::locus::{Locus, LocusRequest, Spacing, locus};
 use stirling_lab::analysis::summary::default_loci;
@@ -337,41 +339,36 @@ pub async fn post_analysis(
     State(state): State<AppState>,
     body: Bytes,
 ) -> Result<Json<AnalysisResponse>, ApiError> {
-    let obj = json_object(&body)?;
-    let mut raw = RawRequest::default();
-    for (k, v) in &obj {
-        match (k.as_str(), v) {
-            ("preset", _) => raw.preset = Some(v.clone()),
-            ("params", Value::Object(m)) => {
-                raw.overrides
-                    .extend(m.iter().map(|(k, v)| (k.clone(), v.clone())));
-            }
-            ("locus", Value::Object(m)) => {
-                for (k, v) in m {
-                    if (LocusKeys { prefix: "" }).strip(k).is_some() {
-                        raw.locus.push((k.clone(), v.clone()));
-                    } else {
-                        raw.errors.push(ApiFieldError::new(
-                            format!("locus.{k}"),
-                            v.clone(),
-                            "unknown field (known: param, from, to, points, spacing)",
-                        ));
-                    }
+    let mut b = Body::read(&body, &["locus"])?;
+    let mut fields = Vec::new();
+    match b.parts.remove("locus") {
+        None => {}
+        Some(Value::Object(m)) => {
+            for (k, v) in m {
+                if (LocusKeys { prefix: "" }).strip(&k).is_some() {
+                    fields.push((k, v));
+                } else {
+                    b.errors.push(ApiFieldError::new(
+                        format!("locus.{k}"),
+                        v,
+                        "unknown field (known: param, from, to, points, spacing)",
+                    ));
                 }
             }
-            ("params" | "locus", _) => raw.errors.push(ApiFieldError::new(
-                k.as_str(),
-                v.clone(),
-                "must be an object",
-            )),
-            _ => raw.errors.push(ApiFieldError::new(
-                k.as_str(),
-                v.clone(),
-                "unknown field (known: preset, params, locus)",
-            )),
         }
+        Some(v) => b
+            .errors
+            .push(ApiFieldError::new("locus", v, "must be an object")),
     }
-    Ok(Json(analysis(&state, raw.resolve()?)?))
+    let locus = read_locus(&fields, b.params.as_ref(), &mut b.errors);
+    let (preset, params) = b.finish()?;
+    let locus = locus.ok_or(ApiError::Invalid(Vec::new()))?;
+    let r = Resolved {
+        preset,
+        params,
+        locus,
+    };
+    Ok(Json(analysis(&state, r)?))
 }
 
 /// The body as a JSON object, or 400.
@@ -383,6 +380,91 @@ pub fn json_object(body: &[u8]) -> Result<Map<String, Value>, ApiError> {
         _ => Err(ApiError::BadRequest(
             "the body must be a JSON object".into(),
         )),
+    }
+}
+
+/// A JSON body read as `{preset?, params?, <parts>}`: the preset, the validated parameters, the
+/// named parts still as JSON, and every problem found so far. Unknown keys are named.
+pub struct Body {
+    pub preset: &'static Preset,
+    pub params: Option<Params>,
+    pub parts: Map<String, Value>,
+    pub errors: Vec<ApiFieldError>,
+}
+
+impl Body {
+    pub fn read(bytes: &[u8], parts: &[&str]) -> Result<Body, ApiError> {
+        let obj = json_object(bytes)?;
+        let mut errors = Vec::new();
+        let mut preset = None;
+        let mut overrides = Vec::new();
+        let mut named = Map::new();
+        for (k, v) in obj {
+            match (k.as_str(), v) {
+                ("preset", v) => preset = Some(v),
+                ("params", Value::Object(m)) => overrides.extend(m),
+                ("params", v) => errors.push(ApiFieldError::new(k, v, "must be an object")),
+                (name, v) if parts.contains(&name) => {
+                    named.insert(k, v);
+                }
+                (_, v) => errors.push(ApiFieldError::new(
+                    k,
+                    v,
+                    format!(
+                        "unknown field (known: preset, params, {})",
+                        parts.join(", ")
+                    ),
+                )),
+            }
+        }
+        let (preset, params) = read_params(preset.as_ref(), &overrides, &mut errors);
+        Ok(Body {
+            preset,
+            params,
+            parts: named,
+            errors,
+        })
+    }
+
+    /// A part by serde, its default when left out; a bad field is named by its path.
+    pub fn part<T: DeserializeOwned + Default>(&mut self, name: &str) -> Option<T> {
+        let Some(v) = self.parts.get(name) else {
+            return Some(T::default());
+        };
+        match deserialize_part(name, v) {
+            Ok(t) => Some(t),
+            Err(e) => {
+                self.errors.push(e);
+                None
+            }
+        }
+    }
+
+    /// Checks what depends on the parameters (defaults scale with the engine) even when the
+    /// parameters themselves are bad, against the preset's, so every problem is named at once.
+    pub fn check<T>(&mut self, f: impl FnOnce(&Params) -> Result<T, AnalysisError>) -> Option<T> {
+        let p = self.params.unwrap_or(self.preset.params);
+        match f(&p) {
+            Ok(t) => Some(t),
+            Err(AnalysisError::Invalid { fields }) => {
+                self.errors
+                    .extend(fields.into_iter().map(ApiFieldError::from));
+                None
+            }
+            Err(e) => {
+                self.errors
+                    .push(ApiFieldError::new("params", Value::Null, e.to_string()));
+                None
+            }
+        }
+    }
+
+    /// The parameters, or every problem found so far.
+    pub fn finish(self) -> Result<(&'static Preset, Params), ApiError> {
+        match self.params {
+            Some(p) if self.errors.is_empty() => Ok((self.preset, p)),
+            _ => Err(ApiError::Invalid(self.errors)),
+        }
     }
 }
 

@@ -4,105 +4,18 @@
 
 use axum::Json;
 use axum::body::Bytes;
-use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 use serde_json::{Map, Value};
 use utoipa::ToSchema;
 
-use stirling_lab::analysis::AnalysisError;
 use stirling_lab::analysis::fit::{Fit, Targets, fit};
-use stirling_lab::model::{ParamName, ParamValues, Params, Preset};
+use stirling_lab::model::{ParamName, ParamValues};
 use stirling_lab::nonlinear::{
     Engine, LinearLoad, LoadSweep, SimOptions, Simulation, linear_load, load_sweep, simulate,
 };
 
-use super::api::{PresetRef, deserialize_part, json_object, preset_ref, read_params};
+use super::api::{Body, PresetRef, preset_ref};
 use super::error::{ApiError, ApiFieldError};
-
-/// A body read: the preset, validated parameters, and the named parts still as JSON.
-struct Body {
-    preset: &'static Preset,
-    params: Option<Params>,
-    parts: Map<String, Value>,
-    errors: Vec<ApiFieldError>,
-}
-
-impl Body {
-    fn read(bytes: &[u8], parts: &[&str]) -> Result<Body, ApiError> {
-        let obj = json_object(bytes)?;
-        let mut errors = Vec::new();
-        let mut preset = None;
-        let mut overrides = Vec::new();
-        let mut named = Map::new();
-        for (k, v) in obj {
-            match (k.as_str(), v) {
-                ("preset", v) => preset = Some(v),
-                ("params", Value::Object(m)) => overrides.extend(m),
-                ("params", v) => errors.push(ApiFieldError::new(k, v, "must be an object")),
-                (name, v) if parts.contains(&name) => {
-                    named.insert(k, v);
-                }
-                (_, v) => errors.push(ApiFieldError::new(
-                    k,
-                    v,
-                    format!(
-                        "unknown field (known: preset, params, {})",
-                        parts.join(", ")
-                    ),
-                )),
-            }
-        }
-        let (preset, params) = read_params(preset.as_ref(), &overrides, &mut errors);
-        Ok(Body {
-            preset,
-            params,
-            parts: named,
-            errors,
-        })
-    }
-
-    /// A part by serde, its default when left out; a bad field is named by its path.
-    fn part<T: DeserializeOwned + Default>(&mut self, name: &str) -> Option<T> {
-        let Some(v) = self.parts.get(name) else {
-            return Some(T::default());
-        };
-        match deserialize_part(name, v) {
-            Ok(t) => Some(t),
-            Err(e) => {
-                self.errors.push(e);
-                None
-            }
-        }
-    }
-
-    /// Checks what depends on the parameters (defaults scale with the engine) even when the
-    /// parameters themselves are bad, against the preset's, so every problem is named at once.
-    fn check<T>(&mut self, f: impl FnOnce(&Params) -> Result<T, AnalysisError>) -> Option<T> {
-        let p = self.params.unwrap_or(self.preset.params);
-        match f(&p) {
-            Ok(t) => Some(t),
-            Err(e) => {
-                match ApiError::from(e) {
-                    ApiError::Invalid(fields) => self.errors.extend(fields),
-                    other => self.errors.push(ApiFieldError::new(
-                        "params",
-                        Value::Null,
-                        format!("{other:?}"),
-                    )),
-                }
-                None
-            }
-        }
-    }
-
-    /// The parameters, or every problem found so far.
-    fn finish(self) -> Result<(&'static Preset, Params), ApiError> {
-        match self.params {
-            Some(p) if self.errors.is_empty() => Ok((self.preset, p)),
-            _ => Err(ApiError::Invalid(self.errors)),
-        }
-    }
-}
 
 /// Runs CPU-bound work on the blocking pool; a panic there is re-raised here, where the
 /// catch-panic layer answers it like any other.
@@ -229,16 +142,9 @@ pub async fn post_load_sweep(body: Bytes) -> Result<Json<LoadSweep>, ApiError> {
         _ => return Err(ApiError::Invalid(Vec::new())),
     };
     blocking(move || {
-        let to = match range.to {
-            Some(to) => to,
-            None => {
-                let max = linear_load(&params, &config, config.y_stop_m)?.b_load_max;
-                max.filter(|m| *m > 0.0).map_or(10.0, |m| 1.2 * m)
-            }
-        };
         let from = range.from.unwrap_or(0.0);
         let points = range.points.unwrap_or(25);
-        Ok(Json(load_sweep(&params, &config, from, to, points)?))
+        Ok(Json(load_sweep(&params, &config, from, range.to, points)?))
     })
     .await
 }

@@ -13,6 +13,8 @@ use super::AppState;
 pub struct ParamRow {
     pub name: &'static str,
     pub label: &'static str,
+    /// The SI unit, as the model's parameter table has it.
+    pub unit: &'static str,
 }
 
 pub struct PresetOption {
@@ -91,6 +93,7 @@ fn dashboard(saved: Option<SavedView>) -> Index {
         .map(|p| ParamRow {
             name: p.as_str(),
             label: p.label(),
+            unit: p.unit(),
         })
         .collect();
     Index {

@@ -18,11 +18,11 @@ function palette() {
 }
 
 const fmt = (v, d = 3) => (Math.abs(v) >= 1e4 || (Math.abs(v) < 1e-2 && v !== 0) ? v.toExponential(2) : v.toFixed(d));
-const UNITS = { t_h: "K", b: "N·s/m", b_p: "N·s/m" };
-const SI_UNITS = {
-  a: "m²", a_r: "m²", b: "N·s/m", b_d: "N·s/m", b_p: "N·s/m", k_d: "N/m", k_p: "N/m",
-  m_d: "kg", m_p: "kg", p0: "Pa", t_h: "K", t_k: "K", v_h0: "m³", v_k0: "m³",
-};
+// Each parameter's SI unit, from the server's parameter table in the page (#param-meta).
+const SI_UNITS = Object.fromEntries(
+  [...(document.getElementById("param-meta")?.content.querySelectorAll("span") ?? [])]
+    .map((s) => [s.dataset.name, s.dataset.unit]),
+);
 export const unitOf = (name) => SI_UNITS[name] ?? "";
 
 function sizeOf(el) {
@@ -220,7 +220,7 @@ export function createLocus(el, tooltip, onPick) {
           ctx.fillRect(x - s, y - s, 2 * s, 2 * s); ctx.strokeRect(x - s, y - s, 2 * s, 2 * s);
         }
         // Axis crossings, labelled with the parameter value.
-        const unit = UNITS[a.locus.param] ?? "";
+        const unit = unitOf(a.locus.param);
         for (const c of a.locus.crossings) {
           for (const sign of [1, -1]) {
             const [x, y] = pos(u, 0, sign * c.w_rad_s);
@@ -242,7 +242,7 @@ export function createLocus(el, tooltip, onPick) {
       const hit = nearest(u, e, a.locus.branches.map((b) => [b.re, b.im]));
       if (!hit) return hide(tooltip);
       const b = a.locus.branches[hit.c];
-      const unit = UNITS[a.locus.param] ?? "";
+      const unit = unitOf(a.locus.param);
       show(tooltip, e, `${a.locus.param} = ${fmt(a.locus.values[hit.i], 3)} ${unit}\ns = ${fmt(b.re[hit.i], 3)} ${b.im[hit.i] < 0 ? "−" : "+"} ${fmt(Math.abs(b.im[hit.i]), 3)}j\n${(Math.abs(b.im[hit.i]) / 2 / Math.PI).toFixed(3)} Hz   (click to set)`);
     },
     onLeave: () => hide(tooltip),
@@ -554,8 +554,7 @@ export function createDesignMap(el, tooltip, onPick, getColorBy = () => "growth"
     hooks: { draw: [(u) => draw(u)] },
   };
   const u = new uPlot(opts, [[0, 1], [0, 0]], el);
-  const unit = (name) => unitOf(name);
-  const label = (name) => `${name}  [${unit(name)}]`;
+  const label = (name) => `${name}  [${unitOf(name)}]`;
   const color = (g, scale) => {
     // Diverging, colour-blind safe: blue (#0072b2) for decay, orange (#e69f00) for growth.
     const t = Math.min(1, Math.abs(g) / scale) ** 0.5;
@@ -644,7 +643,7 @@ export function createDesignMap(el, tooltip, onPick, getColorBy = () => "growth"
     const [x, y] = at(e);
     const i = nearestIndex(m.x, x), j = nearestIndex(m.y, y);
     const g = m.growth_rate_per_s[j * m.x.length + i];
-    show(tooltip, e, `${m.x_param} = ${fmt(x, 4)} ${unit(m.x_param)}, ${m.y_param} = ${fmt(y, 4)} ${unit(m.y_param)}\n${g > 0 ? "runs" : "stalled"}: growth ${g.toFixed(2)} 1/s, ${m.frequency_hz[j * m.x.length + i].toFixed(2)} Hz\n(click to move there)`);
+    show(tooltip, e, `${m.x_param} = ${fmt(x, 4)} ${unitOf(m.x_param)}, ${m.y_param} = ${fmt(y, 4)} ${unitOf(m.y_param)}\n${g > 0 ? "runs" : "stalled"}: growth ${g.toFixed(2)} 1/s, ${m.frequency_hz[j * m.x.length + i].toFixed(2)} Hz\n(click to move there)`);
   });
   u.over.addEventListener("mouseleave", () => hide(tooltip));
   u.over.addEventListener("click", (e) => {
@@ -681,4 +680,4 @@ export function createDesignMap(el, tooltip, onPick, getColorBy = () => "growth"
   };
 }
 
-export { axis, clip, fitBox, fmt, followSize, hide, hline, line, nearest, nearestIndex, palette, pos, show, sizeOf, text, vline, xyPlot };
+export { axis, clip, fitBox, followSize, hide, hline, line, nearest, palette, pos, show, sizeOf, text, vline, xyPlot };

@@ -121,7 +121,9 @@ export function createSimPanel(state, update) {
     $("s-loss").textContent = c ? watts(c.loss_power_w) : "—";
     $("s-bal").textContent = c ? `${(c.energy_balance_rel * 100).toExponential(1)} % of ∮P dV` : "—";
     const l = r.linear_load;
-    $("s-bmax").textContent = l.b_load_max == null ? "no limit found" : `b_load up to ${l.b_load_max.toFixed(3)} N·s/m`;
+    $("s-bmax").textContent = l.b_load_max == null
+      ? "no limit found"
+      : l.b_load_max === 0 ? "none: it stalls even without load" : `b_load up to ${l.b_load_max.toFixed(3)} N·s/m`;
     $("s-bmax").title = "critical b_p minus b_p, from the linear model";
     $("s-plin").textContent = l.power_at_max_w == null
       ? "—"

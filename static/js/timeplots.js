@@ -3,7 +3,7 @@
 
 import uPlot from "../vendor/uplot/uPlot.esm.js";
 import {
-  axis, clip, fitBox, fmt, followSize, hide, hline, line, nearest, nearestIndex, palette, pos, show, sizeOf, text, vline, xyPlot,
+  axis, clip, fitBox, followSize, hide, hline, line, nearest, palette, pos, show, sizeOf, text, vline, xyPlot,
 } from "./plots.js";
 
 /** Displacer and piston against time, in mm, with the stops drawn. */
@@ -187,5 +187,3 @@ export function createLoadCurve(el, tooltip, onPick) {
       ...s.points.map((q) => [q.b_load, q.outcome, q.load_power_w, q.indicated_power_w, q.x_amplitude_m, q.y_amplitude_m, q.frequency_hz])],
   };
 }
-
-export { fmt, nearestIndex };
