@@ -388,6 +388,8 @@ pub fn json_object(body: &[u8]) -> Result<Map<String, Value>, ApiError> {
 pub struct Body {
     pub preset: &'static Preset,
     pub params: Option<Params>,
+    /// Whether the body had a `params` key at all.
+    pub params_given: bool,
     pub parts: Map<String, Value>,
     pub errors: Vec<ApiFieldError>,
 }
@@ -399,6 +401,7 @@ impl Body {
         let mut preset = None;
         let mut overrides = Vec::new();
         let mut named = Map::new();
+        let params_given = obj.contains_key("params");
         for (k, v) in obj {
             match (k.as_str(), v) {
                 ("preset", v) => preset = Some(v),
@@ -421,6 +424,7 @@ impl Body {
         Ok(Body {
             preset,
             params,
+            params_given,
             parts: named,
             errors,
         })
@@ -491,18 +495,18 @@ pub fn deserialize_part<T: serde::de::DeserializeOwned>(
     })
 }
 
-/// A request as sent, before validation: the same for a JSON body and a query string.
+/// A query-string request as sent, before validation.
 #[derive(Default)]
-pub struct RawRequest {
-    pub preset: Option<Value>,
-    pub overrides: Vec<(String, Value)>,
-    pub locus: Vec<(String, Value)>,
+struct RawRequest {
+    preset: Option<Value>,
+    overrides: Vec<(String, Value)>,
+    locus: Vec<(String, Value)>,
     /// Problems found while reading it, reported with the validation's.
-    pub errors: Vec<ApiFieldError>,
+    errors: Vec<ApiFieldError>,
 }
 
 impl RawRequest {
-    pub fn resolve(self) -> Result<Resolved, ApiError> {
+    fn resolve(self) -> Result<Resolved, ApiError> {
         resolve(
             self.preset.as_ref(),
             &self.overrides,

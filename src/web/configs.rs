@@ -12,10 +12,10 @@ use utoipa::ToSchema;
 
 use super::AppState;
 use stirling_lab::analysis::fit::Targets;
-use stirling_lab::model::{ParamName, ParamValues, Params};
+use stirling_lab::model::{ParamName, ParamValues};
 use stirling_lab::nonlinear::SimOptions;
 
-use super::api::{RawRequest, deserialize_part};
+use super::api::{Body, deserialize_part};
 use super::error::{ApiError, ApiFieldError};
 use crate::store::{Config, NewConfig};
 
@@ -55,7 +55,14 @@ pub struct Saved {
         (status = 422, description = "Unknown or invalid fields, each named", body = super::error::ErrorBody),
     ))]
 pub async fn save(State(state): State<AppState>, body: Bytes) -> Result<Response, ApiError> {
-    let config = read_config(&body)?;
+    let c = read_config(&body)?;
+    let config = NewConfig {
+        name: c.name,
+        note: c.note,
+        preset: c.preset,
+        params: serde_json::to_value(c.params).expect("parameters serialize"),
+        view: c.view,
+    };
     let saved = state.store.save(config).await.map_err(ApiError::storage)?;
     let url = format!("/c/{}", saved.id);
     Ok((
@@ -86,93 +93,88 @@ pub struct CheckedConfig {
         (status = 422, description = "Unknown or invalid fields, each named", body = super::error::ErrorBody),
     ))]
 pub async fn check(body: Bytes) -> Result<Json<CheckedConfig>, ApiError> {
-    let c = read_config(&body)?;
-    let params: ParamValues =
-        serde_json::from_value(c.params).expect("read_config stores valid parameters");
-    Ok(Json(CheckedConfig {
-        name: c.name,
-        note: c.note,
-        preset: c.preset,
-        params,
-        view: c.view,
-    }))
+    Ok(Json(read_config(&body)?))
 }
 
 /// The body of a save (or of an exported file), validated field by field.
-fn read_config(body: &[u8]) -> Result<NewConfig, ApiError> {
-    let obj = super::api::json_object(body)?;
-    let mut errors = Vec::new();
-    let mut raw = RawRequest::default();
-    let mut name = None;
-    let mut note = None;
-    let mut view = None;
-    for (k, v) in &obj {
-        match (k.as_str(), v) {
-            ("name", Value::String(s)) => {
-                let n = s.chars().count();
-                if s.trim().is_empty() || n > NAME_MAX_CHARS {
-                    errors.push(ApiFieldError::new(
-                        "name",
-                        v.clone(),
-                        format!("must be 1 to {NAME_MAX_CHARS} characters, not only spaces"),
-                    ));
-                } else {
-                    name = Some(s.clone());
-                }
+fn read_config(body: &[u8]) -> Result<CheckedConfig, ApiError> {
+    let mut b = Body::read(body, &["name", "note", "view"])?;
+    let name = match b.parts.remove("name") {
+        Some(Value::String(s)) if !s.trim().is_empty() && s.chars().count() <= NAME_MAX_CHARS => {
+            Some(s)
+        }
+        Some(v @ Value::String(_)) => {
+            b.errors.push(ApiFieldError::new(
+                "name",
+                v,
+                format!("must be 1 to {NAME_MAX_CHARS} characters, not only spaces"),
+            ));
+            None
+        }
+        Some(v) => {
+            b.errors
+                .push(ApiFieldError::new("name", v, "must be a string"));
+            None
+        }
+        None => {
+            b.errors
+                .push(ApiFieldError::new("name", Value::Null, "is required"));
+            None
+        }
+    };
+    let note = match b.parts.remove("note") {
+        None | Some(Value::Null) => None,
+        Some(Value::String(s)) if s.chars().count() > NOTE_MAX_CHARS => {
+            b.errors.push(ApiFieldError::new(
+                "note",
+                Value::from(format!("({} characters)", s.chars().count())),
+                format!("must be at most {NOTE_MAX_CHARS} characters"),
+            ));
+            None
+        }
+        Some(Value::String(s)) => (!s.is_empty()).then_some(s),
+        Some(v) => {
+            b.errors
+                .push(ApiFieldError::new("note", v, "must be a string"));
+            None
+        }
+    };
+    let view = match b.parts.remove("view") {
+        None | Some(Value::Null) => None,
+        Some(Value::Object(m)) => match read_view(&m) {
+            Ok(v) => Some(v),
+            Err(e) => {
+                b.errors.extend(e);
+                None
             }
-            ("note", Value::String(s)) => {
-                if s.chars().count() > NOTE_MAX_CHARS {
-                    errors.push(ApiFieldError::new(
-                        "note",
-                        Value::from(format!("({} characters)", s.chars().count())),
-                        format!("must be at most {NOTE_MAX_CHARS} characters"),
-                    ));
-                } else if !s.is_empty() {
-                    note = Some(s.clone());
-                }
+        },
+        Some(v) => {
+            b.errors
+                .push(ApiFieldError::new("view", v, "must be an object"));
+            None
+        }
+    };
+    if !b.params_given {
+        b.errors
+            .push(ApiFieldError::new("params", Value::Null, "is required"));
+    }
+    // The view's simulation options against the engine saved with it (stops scale with it).
+    if let Some(sim) = view.as_ref().and_then(|v| v.get("sim")) {
+        let opts: Option<SimOptions> = deserialize_part("view.sim", sim).ok();
+        if let Some(opts) = opts {
+            let before = b.errors.len();
+            b.check(|p| opts.resolve(p));
+            for f in &mut b.errors[before..] {
+                f.field = format!("view.{}", f.field);
             }
-            ("note", Value::Null) => {}
-            ("preset", _) => raw.preset = Some(v.clone()),
-            ("params", Value::Object(m)) => {
-                raw.overrides
-                    .extend(m.iter().map(|(k, v)| (k.clone(), v.clone())));
-            }
-            ("view", Value::Object(m)) => match read_view(m) {
-                Ok(v) => view = Some(v),
-                Err(mut e) => errors.append(&mut e),
-            },
-            ("view", Value::Null) => {}
-            ("name" | "note", _) => errors.push(ApiFieldError::new(
-                k.as_str(),
-                v.clone(),
-                "must be a string",
-            )),
-            ("params" | "view", _) => errors.push(ApiFieldError::new(
-                k.as_str(),
-                v.clone(),
-                "must be an object",
-            )),
-            _ => errors.push(ApiFieldError::new(
-                k.as_str(),
-                v.clone(),
-                "unknown field (known: name, note, preset, params, view)",
-            )),
         }
     }
-    if !obj.contains_key("name") {
-        errors.push(ApiFieldError::new("name", Value::Null, "is required"));
-    }
-    if !obj.contains_key("params") {
-        errors.push(ApiFieldError::new("params", Value::Null, "is required"));
-    }
-    raw.errors = errors;
-    let resolved = raw.resolve()?;
-    check_view_sim(&view, &resolved.params)?;
-    Ok(NewConfig {
-        name: name.expect("validated above"),
+    let (preset, params) = b.finish()?;
+    Ok(CheckedConfig {
+        name: name.expect("a missing or bad name is an error above"),
         note,
-        preset: resolved.preset.id.to_string(),
-        params: serde_json::to_value(resolved.params.values()).expect("parameters serialize"),
+        preset: preset.id.to_string(),
+        params: params.values(),
         view,
     })
 }
@@ -235,30 +237,6 @@ struct FitView {
     unknowns: Vec<ParamName>,
     #[serde(default)]
     targets: Targets,
-}
-
-/// A saved view's simulation options, checked against the saved parameters (stops scale with the
-/// engine), with every bad field named under `view.sim`.
-fn check_view_sim(view: &Option<Value>, params: &Params) -> Result<(), ApiError> {
-    let Some(sim) = view.as_ref().and_then(|v| v.get("sim")) else {
-        return Ok(());
-    };
-    let opts: SimOptions =
-        deserialize_part("view.sim", sim).map_err(|e| ApiError::Invalid(vec![e]))?;
-    opts.resolve(params)
-        .map(drop)
-        .map_err(|e| match ApiError::from(e) {
-            ApiError::Invalid(fields) => ApiError::Invalid(
-                fields
-                    .into_iter()
-                    .map(|mut f| {
-                        f.field = format!("view.{}", f.field);
-                        f
-                    })
-                    .collect(),
-            ),
-            other => other,
-        })
 }
 
 /// The record with `id`, or `None` (a malformed id is simply not found).
