@@ -93,9 +93,7 @@ pub fn design_map(p: &Params, x: &Axis, y: &Axis) -> Result<DesignMap, AnalysisE
             "must differ from x.param",
         ));
     }
-    if !problems.is_empty() {
-        return Err(AnalysisError::Invalid { fields: problems });
-    }
+    AnalysisError::unless_any(problems)?;
     let (xs, ys) = (x.values(), y.values());
     let row = |yv: f64| -> Result<Vec<(f64, f64)>, AnalysisError> {
         let base = p.with(y.param, yv)?;

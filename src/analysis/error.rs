@@ -22,6 +22,15 @@ impl AnalysisError {
         }
     }
 
+    /// `Ok` when no field is bad, else all of them at once.
+    pub fn unless_any(fields: Vec<FieldError>) -> Result<(), Self> {
+        if fields.is_empty() {
+            Ok(())
+        } else {
+            Err(AnalysisError::Invalid { fields })
+        }
+    }
+
     pub fn field(field: impl Into<String>, value: f64, reason: impl Into<String>) -> Self {
         AnalysisError::Invalid {
             fields: vec![FieldError::new(field, value, reason)],

@@ -254,11 +254,7 @@ fn check(p: &Params, unknowns: &[ParamName], targets: &Targets) -> Result<(), An
             ));
         }
     }
-    if bad.is_empty() {
-        Ok(())
-    } else {
-        Err(AnalysisError::Invalid { fields: bad })
-    }
+    AnalysisError::unless_any(bad)
 }
 
 /// Fits `unknowns` of `start` to `targets`.

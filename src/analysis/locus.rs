@@ -86,11 +86,7 @@ impl LocusRequest {
                 format!("must be between 2 and {MAX_POINTS}"),
             );
         }
-        if fields.is_empty() {
-            Ok(())
-        } else {
-            Err(AnalysisError::Invalid { fields })
-        }
+        AnalysisError::unless_any(fields)
     }
 
     /// The swept value at fraction `t` of the range (0 = from, 1 = to), by the spacing.

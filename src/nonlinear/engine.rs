@@ -210,9 +210,7 @@ impl SimOptions {
                 format!("must be a whole number from 2 to {MAX_SAMPLES}"),
             ));
         }
-        if !bad.is_empty() {
-            return Err(AnalysisError::Invalid { fields: bad });
-        }
+        AnalysisError::unless_any(bad)?;
         Ok(SimConfig {
             v_c: self.v_c,
             v_r: self.v_r,

@@ -228,9 +228,7 @@ pub fn load_sweep(
             format!("must be a whole number from 3 to {MAX_SWEEP_POINTS}"),
         ));
     }
-    if !bad.is_empty() {
-        return Err(AnalysisError::Invalid { fields: bad });
-    }
+    AnalysisError::unless_any(bad)?;
     let start = Engine::new(p, *c).initial_state();
     let mut s = start;
     let mut out: Vec<LoadPoint> = Vec::with_capacity(points);
