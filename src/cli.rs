@@ -5,7 +5,8 @@ use std::fmt::Write as _;
 use std::process::ExitCode;
 
 use stirling_lab::analysis::{self, Summary};
-use stirling_lab::model::{FieldError, ParamName, Params, presets};
+use stirling_lab::api::engine::{self, Overrides};
+use stirling_lab::model::{ParamName, Params, PresetId};
 
 #[derive(Args)]
 pub struct AnalyzeArgs {
@@ -49,17 +50,11 @@ pub fn analyze(args: AnalyzeArgs) -> ExitCode {
     }
 }
 
-/// The preset with the `--set` overrides applied, or every problem found, one line each naming
-/// the field.
+/// The preset with the `--set` overrides applied and checked as the API checks them, or every
+/// problem found, one line each naming the field.
 pub fn build_params(preset: &str, sets: &[String]) -> Result<Params, Vec<String>> {
-    let Some(base) = presets::find(preset) else {
-        let ids: Vec<&str> = presets::all().iter().map(|p| p.id).collect();
-        return Err(vec![format!(
-            "preset: unknown preset '{preset}' (known: {})",
-            ids.join(", ")
-        )]);
-    };
-    let mut values = base.params.values();
+    let preset: PresetId = preset.parse().map_err(|e| vec![format!("preset: {e}")])?;
+    let mut overrides = Overrides::default();
     let mut errors = Vec::new();
     for s in sets {
         let Some((name, value)) = s.split_once('=') else {
@@ -70,7 +65,9 @@ pub fn build_params(preset: &str, sets: &[String]) -> Result<Params, Vec<String>
         let parsed_name = name.parse::<ParamName>();
         let parsed_value = value.trim().parse::<f64>();
         match (parsed_name, parsed_value) {
-            (Ok(n), Ok(v)) => values.set(n, v),
+            (Ok(n), Ok(v)) => {
+                overrides.0.insert(n, v);
+            }
             (Err(e), _) => errors.push(format!("{name}: {e}")),
             (_, Err(_)) => errors.push(format!("{name}: '{}' is not a number", value.trim())),
         }
@@ -78,7 +75,14 @@ pub fn build_params(preset: &str, sets: &[String]) -> Result<Params, Vec<String>
     if !errors.is_empty() {
         return Err(errors);
     }
-    Params::new(values).map_err(|e| e.0.iter().map(FieldError::to_string).collect())
+    let mut problems = Vec::new();
+    match engine::resolve(Some(preset), &overrides, &mut problems) {
+        (_, Some(p)) => Ok(p),
+        _ => Err(problems
+            .iter()
+            .map(|p| format!("{} = {}: {}", p.field, p.value, p.reason))
+            .collect()),
+    }
 }
 
 fn opt(v: Option<f64>, digits: usize, unit: &str) -> String {

@@ -5,6 +5,10 @@ mod cli;
 mod store;
 mod web;
 
+// The elementary functions from the `libm` crate, as in the WebAssembly module: one
+// implementation on both hosts, the same bytes for the same request.
+stirling_lab::one_libm!();
+
 use clap::{Args, Parser, Subcommand};
 use std::net::SocketAddr;
 use std::path::PathBuf;

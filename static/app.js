@@ -1,13 +1,16 @@
-// The dashboard: sliders and boxes change the one state object; every change asks the server for
-// a new analysis (latest wins) and redraws readouts and plots from it.
+// The dashboard: sliders and boxes change the one state object; every change asks the core for a
+// new analysis (latest wins) — in this browser by its WebAssembly module, or on the server — and
+// redraws readouts and plots from it.
 
-import { createAnalyzer, describeError, getJson, postJson } from "./js/api.js";
+import { createRequester, describeError } from "./js/api.js";
+import { CORE_URL, MAIN_PARAMS, PARAMS, PARAM_NAMES, PRESETS } from "./js/boot.js";
+import { createCompute } from "./js/compute.js";
 import { numberField } from "./js/dom.js";
 import { downloadCsv, downloadJson, downloadPng } from "./js/export.js";
 import { createBode, createDesignMap, createLocus, createNyquist } from "./js/plots.js";
 import {
-  PARAMS, PARAM_NAMES, applyView, createState, currentParams,
-  fromQuery, requestBody, setParam, simOptions, sliderRange, toQuery, viewOf,
+  analysisBody, applyView, createState, currentParams, engineOf,
+  fromQuery, setParam, simOptions, toQuery, viewOf,
 } from "./js/state.js";
 import { createFitPanel } from "./js/fitpanel.js";
 import { createSimPanel } from "./js/simpanel.js";
@@ -15,19 +18,16 @@ import { createLoadCurve, createPV, createTraces } from "./js/timeplots.js";
 
 const $ = (id) => document.getElementById(id);
 const state = createState();
-let presets = [];
+const presets = PRESETS;
 let plots = null;
 let last = null; // the last analysis drawn
-const perf = (window.__stirlingPerf = { marks: [], redraws: 0 });
+let redraws = 0;
+let compute = null; // compute.js: where the numbers come from
+let ranges = null; // each parameter's shown range, from the last analysis
 
 // A saved configuration the page was opened with (/c/{id}), or null.
 const savedEl = document.getElementById("saved-config");
 const saved = savedEl ? JSON.parse(savedEl.dataset.json) : null;
-
-const labels = {};
-for (const span of $("param-meta").content.querySelectorAll("span")) {
-  labels[span.dataset.name] = span.dataset.label;
-}
 
 // ------------------------------------------------------------------ theme
 
@@ -48,41 +48,60 @@ function buildControls() {
   sliders.replaceChildren();
   const others = $("other-params");
   others.replaceChildren();
-  const params = currentParams(state);
-  for (const [name, meta] of Object.entries(PARAMS)) {
-    if (meta.main) {
-      const r = sliderRange(name, params);
+  for (const name of [...MAIN_PARAMS, ...PARAM_NAMES.filter((n) => !MAIN_PARAMS.includes(n))]) {
+    const meta = PARAMS[name];
+    if (MAIN_PARAMS.includes(name)) {
       const wrap = document.createElement("div");
       wrap.className = "slider";
       wrap.innerHTML = `
         <label for="s-${name}"><span class="name"></span><span class="hint"></span></label>
         <div class="row">
-          <input type="range" id="s-${name}" min="${r.min}" max="${r.max}" step="${r.step}">
+          <input type="range" id="s-${name}" disabled>
           <span class="num"><input type="number" id="n-${name}" step="any" inputmode="decimal"><span class="unit"></span></span>
         </div>
-        <div class="marks"><span>${r.min}</span><span>${r.max} ${meta.unit}</span></div>`;
+        <div class="marks"><span class="lo"></span><span class="hi"></span></div>`;
       wrap.querySelector(".name").textContent = meta.label;
-      wrap.querySelector(".unit").textContent = meta.unit;
-      wrap.querySelector(`#n-${name}`).setAttribute("aria-label", `${meta.label} in ${meta.unit}`);
+      wrap.querySelector(".unit").textContent = meta.display_unit;
+      wrap.querySelector(`#n-${name}`).setAttribute("aria-label", `${meta.label} in ${meta.display_unit}`);
       sliders.append(wrap);
       const range = wrap.querySelector(`#s-${name}`);
       const box = wrap.querySelector(`#n-${name}`);
       range.addEventListener("input", () => {
-        perf.pending = performance.now();
         box.value = range.value;
-        change(name, Number(range.value), `drag:${name}`);
+        change(name, Number(range.value) / meta.display_scale, `drag:${name}`);
       });
-      box.addEventListener("change", () => commitBox(name, box, 1));
+      range.addEventListener("change", () => settle());
+      box.addEventListener("change", () => commitBox(name, box, meta.display_scale));
     } else {
-      const { label, num, box } = numberField(`p-${name}`, name, meta.unit);
+      const { label, num, box } = numberField(`p-${name}`, name, meta.display_unit);
       const small = document.createElement("small");
-      small.textContent = labels[name] ?? "";
+      small.textContent = meta.label;
       label.append(small);
-      box.addEventListener("change", () => commitBox(name, box, meta.scale));
+      box.addEventListener("change", () => commitBox(name, box, meta.display_scale));
       others.append(label, num);
     }
   }
+  applyRanges();
   syncControls();
+}
+
+/** The sliders' tracks: each main parameter's shown range, as the core gives it for this engine. */
+function applyRanges() {
+  if (!ranges) return;
+  for (const name of MAIN_PARAMS) {
+    const r = ranges[name], scale = PARAMS[name].display_scale;
+    const range = $(`s-${name}`);
+    if (!range || !r) continue;
+    const [min, max, step] = [r.from * scale, r.to * scale, r.step * scale].map((v) => String(Number(v.toPrecision(12))));
+    if (range.min !== min || range.max !== max || range.step !== step) {
+      Object.assign(range, { min, max, step });
+      const marks = range.closest(".slider");
+      marks.querySelector(".lo").textContent = min;
+      marks.querySelector(".hi").textContent = `${max} ${PARAMS[name].display_unit}`;
+    }
+    range.disabled = false;
+    if (document.activeElement !== range) range.value = String(currentParams(state)[name] * scale);
+  }
 }
 
 /** A number box: empty or invalid input is marked and not sent; the server names bad values. */
@@ -98,17 +117,18 @@ function commitBox(name, box, scale) {
 
 function syncControls() {
   const params = currentParams(state);
-  for (const [name, meta] of Object.entries(PARAMS)) {
-    const v = params[name];
-    if (meta.main) {
+  for (const name of PARAM_NAMES) {
+    const meta = PARAMS[name];
+    const v = params[name] * meta.display_scale;
+    if (MAIN_PARAMS.includes(name)) {
       const range = $(`s-${name}`), box = $(`n-${name}`);
-      if (document.activeElement !== range) range.value = String(v);
+      if (document.activeElement !== range && ranges) range.value = String(v);
       if (document.activeElement !== box) box.value = fmtInput(v);
       const hint = range.closest(".slider").querySelector(".hint");
       hint.textContent = name in state.overrides ? "changed" : "";
     } else {
       const box = $(`p-${name}`);
-      if (document.activeElement !== box) box.value = fmtInput(v * meta.scale);
+      if (document.activeElement !== box) box.value = fmtInput(v);
     }
   }
   $("preset").value = state.preset;
@@ -145,23 +165,60 @@ function update(gesture = null) {
   writeUrl();
   syncControls();
   showSavedBanner();
-  analyzer.request(requestBody(state), gesture);
+  requestAnalysis(gesture);
   requestSimulation(gesture);
+  refreshMap(gesture);
   markSweepStale();
 }
 
-// The simulation follows a drag once it pauses (SIM_SETTLE_MS without input), so that the
-// analysis keeps the browser's and the server's attention while the thumb moves.
+/** The analysis of the state now: computed here and drawn at once, or asked of the server. */
+function requestAnalysis(gesture) {
+  if (!compute) return;
+  if (compute.now) {
+    const r = compute.now("analysis", analysisBody(state));
+    if (r.ok) showAnalysis(r.body);
+    else showError(r.body);
+  } else {
+    analyzer.request(analysisBody(state), gesture);
+  }
+}
+
+/** Runs `onShow` whenever `el` comes near the screen; `near(el)` says whether it is now. */
+const nearScreen = new Map();
+function watchNear(el, onShow) {
+  new IntersectionObserver(([e]) => {
+    nearScreen.set(el, e.isIntersecting);
+    if (e.isIntersecting) onShow();
+  }, { rootMargin: "300px" }).observe(el);
+}
+const near = (el) => nearScreen.get(el) === true;
+
+// The simulation runs only while its panel is on (or near) the screen, and follows a drag once it
+// pauses (SIM_SETTLE_MS without input), so that each redraw of the analysis gets the machine
+// first while the thumb moves. Off screen, it is run when the panel comes into view.
 const SIM_SETTLE_MS = 120;
 let simTimer = null;
+let simStale = true;
+const simPanelEl = document.querySelector("section.sim");
 function requestSimulation(gesture) {
   clearTimeout(simTimer);
-  if (gesture) simTimer = setTimeout(() => simulator.request(simBody()), SIM_SETTLE_MS);
-  else simulator.request(simBody());
+  simStale = true;
+  if (!simulator || !near(simPanelEl)) return;
+  const run = () => {
+    simStale = false;
+    simulator.request(simBody());
+  };
+  if (gesture) simTimer = setTimeout(run, SIM_SETTLE_MS);
+  else run();
+}
+
+/** A drag ended: the design map at full resolution, the simulation now. */
+function settle() {
+  refreshMap(null);
 }
 
 /** The load sweep's body: the engine and the simulation options. */
-const sweepBody = () => ({ preset: state.preset, params: currentParams(state), sim: simOptions(state) });
+const sweepBody = () => ({ ...engineOf(state), sim: simOptions(state) });
 /** The simulation's: the same, and the stroke for the linear power when one is chosen. */
 const simBody = () => ({
   ...sweepBody(),
@@ -181,7 +238,8 @@ function savedBase() {
 }
 
 function writeUrl() {
-  const q = saved ? toQuery(state, savedBase()) : toQuery(state);
+  let q = saved ? toQuery(state, savedBase()) : toQuery(state);
+  if (compute && !compute.local && compute.forced) q += `${q ? "&" : ""}compute=server`;
   history.replaceState(null, "", q ? `${location.pathname}?${q}` : location.pathname);
 }
 
@@ -213,8 +271,11 @@ function showSavedBanner() {
 const num = (v, d, unit) => (v == null ? "—" : `${v.toFixed(d)} ${unit}`);
 
 function showAnalysis(a) {
-  const t0 = performance.now();
   last = a;
+  if (JSON.stringify(a.ranges) !== JSON.stringify(ranges)) {
+    ranges = a.ranges;
+    applyRanges();
+  }
   $("error").hidden = true;
   const status = $("status");
   status.dataset.state = a.running ? "running" : "stalled";
@@ -250,20 +311,9 @@ function showAnalysis(a) {
   plots.bode.update(a);
   plots.nyquist.update(a);
   plots.map.mark(a.params);
-  refreshMap(a.params);
   fitPanel.hint(a);
-  perf.redraws += 1;
-  perf.render = (perf.render ?? []);
-  perf.render.push(performance.now() - t0);
-  if (perf.pending != null) {
-    const t0 = perf.pending;
-    perf.pending = null;
-    requestAnimationFrame(() => {
-      perf.marks.push(performance.now() - t0);
-      performance.measure("slider-to-paint", { start: t0, end: performance.now() });
-    });
-  }
-  document.body.dataset.redraws = String(perf.redraws);
+  redraws += 1;
+  document.body.dataset.redraws = String(redraws);
 }
 
 function showError(err) {
@@ -272,7 +322,7 @@ function showError(err) {
   e.hidden = false;
 }
 
-const analyzer = createAnalyzer(showAnalysis, showError);
+let analyzer = null;
 
 // ------------------------------------------------------------------ wiring
 
@@ -285,9 +335,16 @@ $("preset").addEventListener("change", () => {
   state.preset = $("preset").value;
   state.presetParams = presets.find((p) => p.id === state.preset).params;
   state.overrides = {};
+  showPresetSummary();
   buildControls();
   update();
 });
+
+/** The chosen preset's one-line reason beside the selector. */
+function showPresetSummary() {
+  const p = presets.find((x) => x.id === state.preset);
+  $("preset-summary").textContent = p ? p.summary : "";
+}
 // ------------------------------------------------------------------ save & share
 
 const dialog = $("save-dialog");
@@ -328,8 +385,8 @@ $("save-form").addEventListener("submit", async (e) => {
     $("save-done").hidden = false;
     $("share-copied").hidden = true;
     $("share-url").select();
-  } catch (err) {
-    $("save-error").textContent = `The server did not answer (${err.message}).`;
+  } catch {
+    $("save-error").textContent = "Saving and sharing need the server, which cannot be reached right now. Nothing is lost: the plots keep working here, and the address bar still holds this view.";
     $("save-error").hidden = false;
   } finally {
     $("save-submit").disabled = false;
@@ -379,7 +436,7 @@ const fitPanel = createFitPanel(state, () => writeUrl(), (values) => {
   for (const [k, v] of Object.entries(values)) setParam(state, k, v);
   buildControls();
   update();
-});
+}, (op, body) => compute.call(op, body, "jobs"));
 
 function showSim(r) {
   lastSim = r;
@@ -389,7 +446,7 @@ function showSim(r) {
   plots.load.mark(r.simulation.config.b_load);
   document.body.dataset.sims = String(Number(document.body.dataset.sims ?? 0) + 1);
 }
-const simulator = createAnalyzer(showSim, (err) => simPanel.showError(err, describeError(err)), "/api/simulate");
+let simulator = null;
 
 let sweepFor = null; // the request the shown sweep answers
 function markSweepStale() {
@@ -412,7 +469,7 @@ $("sweep-run").addEventListener("click", async () => {
   btn.textContent = "Sweeping…";
   const body = sweepBody();
   try {
-    const { ok, body: res } = await postJson("/api/load-sweep", body);
+    const { ok, body: res } = await compute.call("load-sweep", body, "jobs");
     if (!ok) {
       $("sweep-note").textContent = describeError(res);
       return;
@@ -497,7 +554,7 @@ $("import-config").addEventListener("change", async () => {
     return showError({ error: `${file.name} is not JSON (${err.message}).`, fields: [] });
   }
   // Checked by the server like any input: the same rules as saving.
-  const { ok, body: checked } = await postJson("/api/configs/check", body);
+  const { ok, body: checked } = await compute.call("configs/check", body, "jobs");
   if (!ok) return showError({ ...checked, error: `${file.name} cannot be imported: ${checked.error}` });
   if (saved) {
     // An imported file leaves the saved record behind, like another preset does.
@@ -519,39 +576,39 @@ function importedState(c) {
   return s;
 }
 
-// The design map over two parameters does not depend on their values: it is fetched again only
-// when another parameter or an axis changes, one request at a time.
+// The design map over two parameters does not depend on their values: it is computed again only
+// when another parameter or an axis changes, one request at a time (latest wins). During a drag it
+// is coarse, so it keeps up; when the drag ends, full.
+const MAP_FULL = [160, 120];
+const MAP_COARSE = [64, 48];
 let mapKey = null;
-let mapBusy = false;
-async function refreshMap(params) {
-  const rest = { ...params };
+let mapper = null;
+function mapBody(coarse) {
+  const [x, y] = coarse ? MAP_COARSE : MAP_FULL;
+  return { ...engineOf(state), x: { param: state.map_x, points: x }, y: { param: state.map_y, points: y } };
+}
+const mapPanelEl = document.getElementById("plot-map").closest("section");
+function refreshMap(gesture) {
+  if (!mapper || !near(mapPanelEl)) return;
+  const rest = { ...currentParams(state) };
   delete rest[state.map_x];
   delete rest[state.map_y];
-  const key = new URLSearchParams([
-    ["x_param", state.map_x], ["y_param", state.map_y], ["x_points", "160"], ["y_points", "120"],
-    ...Object.entries(rest).map(([k, v]) => [k, String(v)]),
-  ]).toString();
-  if (key === mapKey || mapBusy) return;
-  mapBusy = true;
-  try {
-    const map = await getJson(`/api/design-map?${key}`);
-    mapKey = key;
-    plots.map.update(map);
-    plots.map.mark(params);
-  } catch {
-    // A map that cannot be drawn leaves the last one; the readouts say what is wrong.
-  } finally {
-    mapBusy = false;
-  }
-  if (last) {
-    const now = currentParams(state);
-    const changed = PARAM_NAMES.some((n) => now[n] !== params[n]);
-    if (changed || key !== mapKey) refreshMap(now);
-  }
+  const coarse = gesture !== null;
+  const key = JSON.stringify([state.map_x, state.map_y, rest, coarse ? "coarse" : "full"]);
+  const fullKey = JSON.stringify([state.map_x, state.map_y, rest, "full"]);
+  // What is drawn is already right (a coarse map is not asked for over a full one).
+  if (key === mapKey || fullKey === mapKey) return;
+  mapKey = key;
+  mapper.request(mapBody(coarse), gesture);
+}
+function showMap(map) {
+  plots.map.update(map);
+  plots.map.mark(currentParams(state));
 }
 
 function makePlots() {
   mapKey = null;
+  const redrawMap = mapper !== null;
   for (const id of ["plot-locus", "plot-mag", "plot-phase", "plot-nyquist", "plot-map", "plot-traces", "plot-pv", "plot-load"]) $(id).replaceChildren();
   const tip = $("tooltip");
   plots = {
@@ -572,10 +629,19 @@ function makePlots() {
   };
   if (lastSim) showSim(lastSim);
   if (lastSweep) plots.load.update(lastSweep);
+  if (redrawMap) refreshMap(null);
+}
+
+/** Says where the numbers come from, and why when it is the server. */
+function showComputeMode() {
+  const el = $("compute-mode");
+  el.dataset.mode = compute.local ? "local" : "server";
+  el.textContent = compute.local
+    ? "Computed in this browser (the core as WebAssembly); the server only saves and shares."
+    : `Computed on the server: ${compute.reason}.`;
 }
 
 async function start() {
-  presets = await getJson("/api/presets");
   if (saved) {
     // The saved record is the base; the query holds an unsaved variant's changes on top of it.
     state.preset = saved.preset;
@@ -586,11 +652,22 @@ async function start() {
     fromQuery(state, location.search, presets.map((p) => p.id));
     state.presetParams = presets.find((p) => p.id === state.preset).params;
   }
+  showPresetSummary();
   simPanel.build();
   fitPanel.build();
   makePlots();
   buildControls();
+  const forceServer = new URLSearchParams(location.search).get("compute") === "server";
+  compute = await createCompute(CORE_URL, forceServer);
+  showComputeMode();
+  analyzer = createRequester((b) => compute.call("analysis", b), showAnalysis, showError);
+  simulator = createRequester((b) => compute.call("simulate", b, "sim"), showSim, (err) => simPanel.showError(err, describeError(err)));
+  mapper = createRequester((b) => compute.call("design-map", b, "map"), showMap, () => {
+    // A map that cannot be drawn leaves the last one; the readouts say what is wrong.
+  });
+  watchNear(simPanelEl, () => simStale && requestSimulation(null));
+  watchNear(mapPanelEl, () => refreshMap(null));
   update();
 }
 
-start().catch((e) => showError({ error: `Could not load the page's data: ${e.message}` }));
+start().catch((e) => showError({ error: `Could not start the page: ${e.message}`, fields: [] }));

@@ -153,19 +153,20 @@ fn bad_query_values_are_named_with_422() {
         ("b=-1", "b"),
         ("nope=1", "nope"),
         ("preset=xyz", "preset"),
-        ("locus_param=zz", "locus.param"),
-        ("locus_from=5&locus_to=5", "locus.to"),
-        ("locus_param=m_d&locus_from=-1&locus_to=1", "locus.from"),
-        ("locus_points=100000", "locus.points"),
+        ("locus_param=zz", "locus_param"),
+        ("locus_from=5&locus_to=5", "locus_to"),
+        ("locus_param=m_d&locus_from=-1&locus_to=1", "locus_from"),
+        ("locus_points=100000", "locus_points"),
         ("t_h=1&t_h=2", "t_h"),
     ] {
         let (status, v) = s.get_json(&format!("/api/analysis?{query}"));
         assert_eq!(status, 422, "{query}: {v}");
         assert!(fields(&v).contains(&field.to_string()), "{query}: {v}");
     }
+    // A GET names each bad field by the query key the client sent.
     let (status, v) = s.get_json("/api/locus?param=b_p&from=x");
     assert_eq!(status, 422);
-    assert_eq!(fields(&v), ["locus.from"]);
+    assert_eq!(fields(&v), ["from"]);
 }
 
 #[test]
@@ -296,5 +297,5 @@ fn the_design_map_shows_where_the_engine_runs() {
     assert_eq!(status, 422);
     let mut f = fields(&v);
     f.sort();
-    assert_eq!(f, ["x.points", "x.spacing", "y.from"]);
+    assert_eq!(f, ["x_points", "x_spacing", "y_from"]);
 }

@@ -118,7 +118,7 @@ fn bad_saves_name_every_field() {
     let (status, v) = s.post_json(
         "/api/configs",
         &json!({"name": "", "note": "x".repeat(2001), "params": {"t_h": -3, "zz": 1},
-                "view": {"locus": "k_d", "zoom": 2}, "extra": 1}),
+                "view": {"locus": "zz", "zoom": 2}, "extra": 1}),
     );
     assert_eq!(status, 422, "{v}");
     assert_eq!(

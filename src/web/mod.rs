@@ -1,10 +1,8 @@
 //! The web layer: `app(state)` is the whole route table; `serve` runs it until SIGINT/SIGTERM.
 
 pub mod api;
-pub mod cache;
 pub mod configs;
 pub mod error;
-pub mod nonlinear;
 pub mod openapi;
 pub mod pages;
 
@@ -26,7 +24,7 @@ use tower_http::timeout::TimeoutLayer;
 use tower_http::trace::TraceLayer;
 
 use crate::store::Store;
-use error::ApiError;
+use error::HttpError;
 
 /// Largest request body accepted, bytes.
 pub const BODY_LIMIT: usize = 64 * 1024;
@@ -35,14 +33,16 @@ pub const REQUEST_TIMEOUT: Duration = Duration::from_secs(10);
 /// Responses smaller than this are sent uncompressed: gzip on small JSON costs more than it saves.
 pub const COMPRESS_ABOVE_BYTES: u64 = 1024;
 
-/// No inline scripts or styles; everything from this origin; never framed.
-pub const CSP: &str = "default-src 'self'; script-src 'self'; style-src 'self'; img-src 'self' data: blob:; connect-src 'self'; font-src 'self'; object-src 'none'; base-uri 'none'; form-action 'self'; frame-ancestors 'none'";
+/// No inline scripts or styles; everything from this origin; never framed. WebAssembly may be
+/// compiled (the core's module), nothing else evaluated.
+pub const CSP: &str = "default-src 'self'; script-src 'self' 'wasm-unsafe-eval'; worker-src 'self'; style-src 'self'; img-src 'self' data: blob:; connect-src 'self'; font-src 'self'; object-src 'none'; base-uri 'none'; form-action 'self'; frame-ancestors 'none'";
 
 #[derive(Clone)]
 pub struct AppState {
     pub static_dir: PathBuf,
     pub store: Store,
-    pub loci: std::sync::Arc<cache::LocusCache>,
+    /// What the core keeps between calls (the locus memo of the redraw path).
+    pub core: std::sync::Arc<stirling_lab::api::Context>,
 }
 
 impl AppState {
@@ -50,7 +50,7 @@ impl AppState {
         AppState {
             static_dir,
             store,
-            loci: Default::default(),
+            core: Default::default(),
         }
     }
 }
@@ -58,13 +58,17 @@ impl AppState {
 pub fn app(state: AppState) -> Router {
     let api = Router::new()
         .route("/health", get(api::health))
-        .route("/presets", get(api::list_presets))
+        .route("/meta", get(api::meta))
+        .route("/presets", get(api::presets))
         .route("/analysis", get(api::get_analysis).post(api::post_analysis))
-        .route("/locus", get(api::get_locus))
-        .route("/design-map", get(api::get_design_map))
-        .route("/simulate", post(nonlinear::post_simulate))
-        .route("/load-sweep", post(nonlinear::post_load_sweep))
-        .route("/fit", post(nonlinear::post_fit))
+        .route("/locus", get(api::get_locus).post(api::post_locus))
+        .route(
+            "/design-map",
+            get(api::get_design_map).post(api::post_design_map),
+        )
+        .route("/simulate", post(api::post_simulate))
+        .route("/load-sweep", post(api::post_load_sweep))
+        .route("/fit", post(api::post_fit))
         .route("/configs", post(configs::save))
         .route("/configs/check", post(configs::check))
         .route("/configs/{id}", get(configs::get))
@@ -84,6 +88,7 @@ pub fn app(state: AppState) -> Router {
     let mut router = Router::new()
         .route("/", get(pages::index))
         .route("/c/{id}", get(pages::saved))
+        .route("/core/{file}", get(pages::core_module))
         .nest("/api", api)
         .nest_service(
             "/static",
@@ -114,7 +119,7 @@ pub fn app(state: AppState) -> Router {
 }
 
 async fn api_not_found(OriginalUri(uri): OriginalUri) -> Response {
-    ApiError::NotFound(format!("no API route {}", uri.path())).into_response()
+    HttpError::NotFound(format!("no API route {}", uri.path())).into_response()
 }
 
 /// How the server treats connections.

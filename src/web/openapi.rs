@@ -1,35 +1,103 @@
 //! `GET /api/openapi.json`: OpenAPI 3.1 for every endpoint, generated from the handlers and the
-//! library's result types.
+//! core's request and response types. A GET's query parameters are derived from the same types
+//! its POST body parses into (the query shape of each operation says which key goes where), so
+//! what the document declares is what the server reads, bounds included.
 
 use axum::Json;
-use utoipa::OpenApi;
+use utoipa::openapi::path::{Parameter, ParameterBuilder, ParameterIn};
+use utoipa::openapi::schema::Schema;
+use utoipa::openapi::{RefOr, Required};
+use utoipa::{Modify, OpenApi, PartialSchema};
 
-use super::{api, configs, error, nonlinear};
+use super::{api, configs};
+use stirling_lab::api::Op;
+use stirling_lab::api::analysis::{AxisOptions, LocusOptions};
+use stirling_lab::api::engine::Overrides;
+use stirling_lab::api::error::{ErrorBody, Problem};
+use stirling_lab::model::PresetId;
 
 #[derive(OpenApi)]
 #[openapi(
     info(
         title = "stirling-lab",
-        description = "Control-based analysis of a free-piston Stirling engine (Riofrio et al., ACC 2008). SI units throughout; parameter names a, a_r, b, b_d, b_p, k_d, k_p, m_d, m_p, p0, t_h, t_k, v_h0, v_k0."
+        description = "Control-based analysis of a free-piston Stirling engine (Riofrio et al., ACC 2008). SI units throughout; parameter names a, a_r, b, b_d, b_p, k_d, k_p, m_d, m_p, p0, t_h, t_k, v_h0, v_k0. The WebAssembly module the page loads answers the same requests with the same bytes."
     ),
     paths(
         api::health,
-        api::list_presets,
+        api::meta,
+        api::presets,
         api::get_analysis,
         api::post_analysis,
         api::get_locus,
+        api::post_locus,
         api::get_design_map,
-        nonlinear::post_simulate,
-        nonlinear::post_load_sweep,
-        nonlinear::post_fit,
+        api::post_design_map,
+        api::post_simulate,
+        api::post_load_sweep,
+        api::post_fit,
         configs::save,
         configs::check,
         configs::get,
         spec
     ),
-    components(schemas(error::ErrorBody, error::ApiFieldError))
+    components(schemas(ErrorBody, Problem, PresetId)),
+    modifiers(&QueryParameters)
 )]
 pub struct ApiDoc;
+
+/// Declares each GET's query parameters from its POST body's types.
+struct QueryParameters;
+
+impl Modify for QueryParameters {
+    fn modify(&self, doc: &mut utoipa::openapi::OpenApi) {
+        for (path, op) in [
+            ("/api/analysis", Op::Analysis),
+            ("/api/locus", Op::Locus),
+            ("/api/design-map", Op::DesignMap),
+        ] {
+            let Some(get) = doc.paths.paths.get_mut(path).and_then(|p| p.get.as_mut()) else {
+                continue;
+            };
+            let mut params = vec![query(
+                "preset",
+                "Preset to start from (default b10b)",
+                PresetId::schema(),
+            )];
+            for part in op.shape().parts {
+                let schema = match part.key {
+                    "locus" => LocusOptions::schema(),
+                    _ => AxisOptions::schema(),
+                };
+                for (field, s) in properties(schema) {
+                    let desc = format!("{} of the body's `{}`", field, part.key);
+                    params.push(query(&format!("{}{field}", part.prefix), &desc, s));
+                }
+            }
+            for (name, s) in properties(Overrides::schema()) {
+                params.push(query(&name, "Overrides the preset's parameter", s));
+            }
+            get.parameters = Some(params.into_iter().map(RefOr::T).collect());
+        }
+    }
+}
+
+fn query(name: &str, description: &str, schema: RefOr<Schema>) -> Parameter {
+    ParameterBuilder::new()
+        .name(name)
+        .parameter_in(ParameterIn::Query)
+        .required(Required::False)
+        .description(Some(description))
+        .schema(Some(schema))
+        .build()
+}
+
+/// The properties of an object schema, by name.
+fn properties(schema: RefOr<Schema>) -> Vec<(String, RefOr<Schema>)> {
+    match schema {
+        RefOr::T(Schema::Object(o)) => o.properties.into_iter().collect(),
+        _ => Vec::new(),
+    }
+}
 
 #[utoipa::path(get, path = "/api/openapi.json", tag = "service",
     responses((status = 200, description = "This document", content_type = "application/json")))]

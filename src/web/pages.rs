@@ -1,26 +1,34 @@
-//! askama pages: the dashboard and the not-found page.
+//! askama pages: the dashboard and the not-found page, and the core's WebAssembly module.
 
 use askama::Template;
 use axum::extract::{Path, State};
-use axum::http::StatusCode;
+use axum::http::{StatusCode, header};
 use axum::response::{Html, IntoResponse, Response};
 
+use stirling_lab::api::meta::{MAIN_PARAMS, meta};
 use stirling_lab::model::{ParamName, presets};
 
 use super::AppState;
 
-/// One parameter as the page's "all parameters" panel shows it.
-pub struct ParamRow {
-    pub name: &'static str,
-    pub label: &'static str,
-    /// The SI unit, as the model's parameter table has it.
-    pub unit: &'static str,
+/// The core built for wasm32 by build.rs (empty when it could not be built here).
+static CORE_WASM: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/core.wasm"));
+
+/// Where the page loads the module from: a name that changes with its bytes, so it is cached for
+/// good. `None` without a module.
+pub fn core_url() -> Option<String> {
+    (!CORE_WASM.is_empty()).then(|| format!("/core/stirling-{}.wasm", env!("STIRLING_WASM_TAG")))
 }
 
 pub struct PresetOption {
     pub id: &'static str,
-    pub name: String,
-    pub description: String,
+    pub short_name: String,
+    pub summary: String,
+}
+
+/// A parameter in a selector.
+pub struct ParamOption {
+    pub name: &'static str,
+    pub symbol: &'static str,
 }
 
 #[derive(Template)]
@@ -28,7 +36,13 @@ pub struct PresetOption {
 pub struct Index {
     pub version: &'static str,
     pub presets: Vec<PresetOption>,
-    pub params: Vec<ParamRow>,
+    /// Every parameter, the three with sliders first (the root locus offers them first).
+    pub locus_params: Vec<ParamOption>,
+    pub params: Vec<ParamOption>,
+    /// What the page needs to know, as the core says it: `/api/meta` and `/api/presets`.
+    pub meta_json: String,
+    pub presets_json: String,
+    pub core_url: String,
     /// A saved configuration to open with, as JSON (escaped by the template into an attribute).
     pub saved: Option<SavedView>,
 }
@@ -49,7 +63,7 @@ fn render(t: impl Template, status: StatusCode) -> Response {
         Ok(html) => (status, Html(html)).into_response(),
         Err(e) => {
             tracing::error!(error = %e, "template failed");
-            (StatusCode::INTERNAL_SERVER_ERROR, "template error").into_response()
+            super::error::error_response(StatusCode::INTERNAL_SERVER_ERROR, "template error")
         }
     }
 }
@@ -79,28 +93,49 @@ pub async fn saved(State(state): State<AppState>, Path(id): Path<String>) -> Res
     }
 }
 
+fn option(p: ParamName) -> ParamOption {
+    ParamOption {
+        name: p.as_str(),
+        symbol: p.symbol(),
+    }
+}
+
 fn dashboard(saved: Option<SavedView>) -> Index {
     let presets = presets::all()
         .iter()
         .map(|p| PresetOption {
-            id: p.id,
-            name: p.name.clone(),
-            description: p.description.clone(),
+            id: p.id.as_str(),
+            short_name: p.short_name.clone(),
+            summary: p.summary.clone(),
         })
         .collect();
-    let params = ParamName::ALL
-        .iter()
-        .map(|p| ParamRow {
-            name: p.as_str(),
-            label: p.label(),
-            unit: p.unit(),
-        })
-        .collect();
+    let rest = ParamName::ALL
+        .into_iter()
+        .filter(|p| !MAIN_PARAMS.contains(p));
     Index {
         version: env!("CARGO_PKG_VERSION"),
         presets,
-        params,
+        locus_params: MAIN_PARAMS.into_iter().chain(rest).map(option).collect(),
+        params: ParamName::ALL.into_iter().map(option).collect(),
+        meta_json: serde_json::to_string(&meta()).expect("meta serializes"),
+        presets_json: serde_json::to_string(presets::all()).expect("presets serialize"),
+        core_url: core_url().unwrap_or_default(),
         saved,
+    }
+}
+
+/// The core's module, under the name `core_url` gives it (any other name is not found).
+pub async fn core_module(Path(file): Path<String>) -> Response {
+    match core_url() {
+        Some(url) if url.ends_with(&format!("/{file}")) => (
+            [
+                (header::CONTENT_TYPE, "application/wasm"),
+                (header::CACHE_CONTROL, "public, max-age=31536000, immutable"),
+            ],
+            CORE_WASM,
+        )
+            .into_response(),
+        _ => not_found().await,
     }
 }
 

@@ -1,19 +1,14 @@
-// Talking to the server: at most one analysis request in flight, and the latest wanted state is
-// always the next one sent. A response for a state that has since changed is dropped unseen,
+// Asking for results: at most one request of a kind in flight, and the latest wanted state is
+// always the next one sent. An answer for a state that has since changed is dropped unseen,
 // except within one continuous gesture (a slider drag): there each answer is drawn as it comes,
 // so the plots follow the thumb instead of waiting for the drag to end.
 
-export async function getJson(url) {
-  const res = await fetch(url, { headers: { accept: "application/json" } });
-  if (!res.ok) throw new Error(`${url}: ${res.status}`);
-  return res.json();
-}
-
 /**
- * @param {(body: object) => void} onResult  called with the analysis for the newest state
- * @param {(err: {error: string, fields: object[]}) => void} onError
+ * @param {(body: object) => Promise<{ok: boolean, body: object}>} send computes one request
+ * @param {(result: object, tag: number) => void} onResult called with the answer for the newest state
+ * @param {(err: {error: string, fields: object[]}, tag: number) => void} onError
  */
-export function createAnalyzer(onResult, onError, url = "/api/analysis") {
+export function createRequester(send, onResult, onError) {
   let inFlight = false;
   let wanted = null; // { body, tag, gesture }
   let latestTag = 0;
@@ -24,19 +19,12 @@ export function createAnalyzer(onResult, onError, url = "/api/analysis") {
     inFlight = true;
     const { body, tag, gesture } = wanted;
     wanted = null;
-    const sent = performance.now();
     try {
-      const res = await fetch(url, {
-        method: "POST",
-        headers: { "content-type": "application/json", accept: "application/json" },
-        body: JSON.stringify(body),
-      });
-      const data = await res.json();
-      if (url === "/api/analysis") (window.__stirlingPerf.fetch ??= []).push(performance.now() - sent);
+      const res = await send(body);
       const current = tag === latestTag || (gesture !== null && gesture === latestGesture);
       if (current) {
-        if (res.ok) onResult(data, tag);
-        else onError(data, tag);
+        if (res.ok) onResult(res.body, tag);
+        else onError(res.body, tag);
       }
     } catch (e) {
       if (tag === latestTag) onError({ error: `The server did not answer (${e.message}).`, fields: [] }, tag);
@@ -48,8 +36,8 @@ export function createAnalyzer(onResult, onError, url = "/api/analysis") {
 
   return {
     /**
-     * Ask for the analysis of `body`; returns the tag its result will carry. Requests that share a
-     * `gesture` name (one slider's drag) may each be drawn; any other change drops older answers.
+     * Ask for `body`; returns the tag its result will carry. Requests that share a `gesture`
+     * name (one slider's drag) may each be drawn; any other change drops older answers.
      */
     request(body, gesture = null) {
       latestTag += 1;
@@ -58,10 +46,14 @@ export function createAnalyzer(onResult, onError, url = "/api/analysis") {
       pump();
       return latestTag;
     },
+    /** The tag of the newest request. */
+    get latest() {
+      return latestTag;
+    },
   };
 }
 
-/** POSTs JSON; resolves to {ok, status, body}. */
+/** POSTs JSON to the server; resolves to {ok, status, body}. */
 export async function postJson(url, body) {
   const res = await fetch(url, {
     method: "POST",

@@ -2,9 +2,10 @@
 // says plainly when the measurements cannot pin the unknowns down. The form lives in `state.fit`
 // (so it is in the URL and in saved views).
 
-import { describeError, postJson } from "./api.js";
+import { describeError } from "./api.js";
+import { PARAM_NAMES } from "./boot.js";
 import { numberField } from "./dom.js";
-import { FIT_TARGETS, PARAM_NAMES, currentParams } from "./state.js";
+import { FIT_TARGETS, engineOf } from "./state.js";
 
 const $ = (id) => document.getElementById(id);
 const fmt = (v) => (v == null ? "—" : String(Number(v.toPrecision(6))));
@@ -13,8 +14,9 @@ const fmt = (v) => (v == null ? "—" : String(Number(v.toPrecision(6))));
  * @param {object} state the page state
  * @param {() => void} onFormChange the form changed (URL to rewrite)
  * @param {(values: object) => void} onApply set these parameters (SI)
+ * @param {(op: string, body: object) => Promise<{ok, body}>} compute runs a request (compute.js)
  */
-export function createFitPanel(state, onFormChange, onApply) {
+export function createFitPanel(state, onFormChange, onApply, compute) {
   let result = null;
 
   function build() {
@@ -38,7 +40,7 @@ export function createFitPanel(state, onFormChange, onApply) {
     const targets = $("fit-targets");
     targets.replaceChildren();
     for (const [k, meta] of Object.entries(FIT_TARGETS)) {
-      const { label, num, box } = numberField(`fit-t-${k}`, meta.label, meta.unit);
+      const { label, num, box } = numberField(`fit-t-${k}`, meta.label, meta.display_unit);
       box.addEventListener("change", () => {
         const v = Number(box.value);
         if (box.value.trim() === "") delete state.fit.targets[k];
@@ -91,9 +93,8 @@ export function createFitPanel(state, onFormChange, onApply) {
     $("fit-error").hidden = true;
     $("fit-run").disabled = true;
     try {
-      const { ok, body } = await postJson("/api/fit", {
-        preset: state.preset,
-        params: currentParams(state),
+      const { ok, body } = await compute("fit", {
+        ...engineOf(state),
         fit: { unknowns: state.fit.unknowns, targets: state.fit.targets },
       });
       if (!ok) {

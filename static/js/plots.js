@@ -2,6 +2,7 @@
 // analysis JSON with setData (no rebuild while a slider moves).
 
 import uPlot from "../vendor/uplot/uPlot.esm.js";
+import { unitOf } from "./boot.js";
 
 const css = (name) => getComputedStyle(document.documentElement).getPropertyValue(name).trim();
 
@@ -18,12 +19,6 @@ function palette() {
 }
 
 const fmt = (v, d = 3) => (Math.abs(v) >= 1e4 || (Math.abs(v) < 1e-2 && v !== 0) ? v.toExponential(2) : v.toFixed(d));
-// Each parameter's SI unit, from the server's parameter table in the page (#param-meta).
-const SI_UNITS = Object.fromEntries(
-  [...(document.getElementById("param-meta")?.content.querySelectorAll("span") ?? [])]
-    .map((s) => [s.dataset.name, s.dataset.unit]),
-);
-export const unitOf = (name) => SI_UNITS[name] ?? "";
 
 function sizeOf(el) {
   return { width: Math.max(200, el.clientWidth), height: Math.max(160, el.clientHeight) };

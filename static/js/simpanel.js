@@ -1,5 +1,5 @@
 // The time-domain panel's controls and readouts. The fields edit `state.sim` and `state.alt`;
-// a blank field means the server's default, shown as the placeholder once a run has said it.
+// a blank field means the core's default, shown as the placeholder once a run has said it.
 
 import { numberField } from "./dom.js";
 import { ALT_FIELDS, SIM_FIELDS } from "./state.js";
@@ -9,7 +9,7 @@ const MAIN = ["b_load", "duration_s"];
 const fmt = (v) => String(Number(v.toPrecision(6)));
 
 function field(container, id, meta, onChange) {
-  const { label, num, box } = numberField(id, meta.label, meta.unit);
+  const { label, num, box } = numberField(id, meta.label, meta.display_unit);
   box.addEventListener("change", () => onChange(box));
   container.append(label, num);
 }
@@ -32,13 +32,13 @@ export function createSimPanel(state, update) {
         const raw = box.value.trim();
         const v = Number(raw);
         if (raw === "") delete state.sim[k];
-        else if (Number.isFinite(v)) state.sim[k] = v / meta.scale;
+        else if (Number.isFinite(v)) state.sim[k] = v / meta.display_scale;
         else return box.setAttribute("aria-invalid", "true");
         box.removeAttribute("aria-invalid");
         update();
       });
     }
-    field(main, "lin-y", { label: "Stroke for the linear power", unit: "mm" }, (box) => {
+    field(main, "lin-y", { label: "Stroke for the linear power", display_unit: "mm" }, (box) => {
       const raw = box.value.trim();
       const v = Number(raw);
       if (raw === "") state.lin_y = null;
@@ -52,7 +52,7 @@ export function createSimPanel(state, update) {
         const v = Number(box.value);
         if (box.value.trim() === "" || !Number.isFinite(v)) return box.setAttribute("aria-invalid", "true");
         box.removeAttribute("aria-invalid");
-        state.alt = { ...state.alt, [k]: v / meta.scale };
+        state.alt = { ...state.alt, [k]: v / meta.display_scale };
         update();
       });
     }
@@ -66,8 +66,8 @@ export function createSimPanel(state, update) {
     for (const [k, meta] of Object.entries(SIM_FIELDS)) {
       const box = $(`sim-${k}`);
       if (!box || document.activeElement === box) continue;
-      box.value = k in state.sim ? fmt(state.sim[k] * meta.scale) : "";
-      box.placeholder = config && config[k] != null ? fmt(config[k] * meta.scale) : "";
+      box.value = k in state.sim ? fmt(state.sim[k] * meta.display_scale) : "";
+      box.placeholder = config && config[k] != null ? fmt(config[k] * meta.display_scale) : "";
       box.title = "blank: the default, shown greyed";
     }
     const lin = $("lin-y");
@@ -81,7 +81,7 @@ export function createSimPanel(state, update) {
     if (state.alt) $("sim-more").open = true;
     for (const [k, meta] of Object.entries(ALT_FIELDS)) {
       const box = $(`alt-${k}`);
-      if (box && document.activeElement !== box) box.value = state.alt ? fmt((state.alt[k] ?? 0) * meta.scale) : "";
+      if (box && document.activeElement !== box) box.value = state.alt ? fmt((state.alt[k] ?? 0) * meta.display_scale) : "";
     }
   }
 

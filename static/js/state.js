@@ -1,81 +1,32 @@
 // The page's one state object, mirrored to the URL query (replaceState): copying the address bar
-// reproduces the view; opening such a URL restores it.
+// reproduces the view; opening such a URL restores it. Which keys and values are valid comes from
+// the core's meta (boot.js), not from a list kept here.
 
-/** Every parameter with its SI unit and how the page shows it (engineering units). */
-export const PARAMS = {
-  t_h: { unit: "K", scale: 1, main: true, label: "Hot-side temperature T_h" },
-  b: { unit: "N·s/m", scale: 1, main: true, label: "Rod–piston damping b" },
-  b_p: { unit: "N·s/m", scale: 1, main: true, label: "Piston–wall damping b_p" },
-  a: { unit: "cm²", scale: 1e4 },
-  a_r: { unit: "cm²", scale: 1e4 },
-  b_d: { unit: "N·s/m", scale: 1 },
-  k_d: { unit: "N/m", scale: 1 },
-  k_p: { unit: "N/m", scale: 1 },
-  m_d: { unit: "g", scale: 1e3 },
-  m_p: { unit: "g", scale: 1e3 },
-  p0: { unit: "kPa", scale: 1e-3 },
-  t_k: { unit: "K", scale: 1 },
-  v_h0: { unit: "cm³", scale: 1e6 },
-  v_k0: { unit: "cm³", scale: 1e6 },
-};
+import { META, PARAM_NAMES, PRESETS, byName } from "./boot.js";
 
-export const LOCUS_PARAMS = ["t_h", "b", "b_p"];
-export const PARAM_NAMES = Object.keys(PARAMS);
-
-/** The simulation options the page offers: URL key, unit shown, SI scale, API field. */
-export const SIM_FIELDS = {
-  b_load: { unit: "N·s/m", scale: 1, label: "Load damping b_load" },
-  duration_s: { unit: "s", scale: 1, label: "Engine time" },
-  x_stop_m: { unit: "mm", scale: 1e3, label: "Displacer stop |x|" },
-  y_stop_m: { unit: "mm", scale: 1e3, label: "Piston stop |y|" },
-  stop_stiffness_n_per_m: { unit: "kN/m", scale: 1e-3, label: "Stop stiffness" },
-  stop_damping_ratio: { unit: "", scale: 1, label: "Stop damping ratio" },
-  x0_m: { unit: "mm", scale: 1e3, label: "Initial displacer offset" },
-  v_c: { unit: "cm³", scale: 1e6, label: "Cold dead volume V_c" },
-  v_r: { unit: "cm³", scale: 1e6, label: "Regenerator volume V_r" },
-  v_e: { unit: "cm³", scale: 1e6, label: "Hot dead volume V_e" },
+export const SIM_FIELDS = byName(META.sim_fields);
+export const ALT_FIELDS = byName(META.alternator_fields);
+export const FIT_TARGETS = byName(META.fit_targets);
+const MAP_COLORS = META.map_colors.map((c) => c.id);
+const NYQUIST_VIEWS = META.nyquist_views.map((c) => c.id);
+export const DEFAULT_VIEW = META.default_view;
+const VIEW_KEYS = Object.keys(DEFAULT_VIEW);
+const CHOICES = {
+  locus: PARAM_NAMES,
+  nyquist: NYQUIST_VIEWS,
+  map_x: PARAM_NAMES,
+  map_y: PARAM_NAMES,
+  map_color: MAP_COLORS,
 };
-/** The alternator's fields (all three given, or no alternator). */
-export const ALT_FIELDS = {
-  motor_constant_n_per_a: { unit: "N/A", scale: 1, label: "Motor constant K" },
-  resistance_ohm: { unit: "Ω", scale: 1, label: "Resistance R" },
-  inductance_h: { unit: "mH", scale: 1e3, label: "Inductance L" },
-};
-export const FIT_TARGETS = {
-  onset_t_h_k: { unit: "K", label: "Onset T_h" },
-  frequency_hz: { unit: "Hz", label: "Frequency" },
-  gain_margin_db: { unit: "dB", label: "Gain margin" },
-  phase_margin_deg: { unit: "°", label: "Phase margin" },
-};
-export const MAP_COLORS = ["growth", "frequency"];
-export const DEFAULT_VIEW = { locus: "t_h", nyquist: "near", map_x: "t_h", map_y: "b_p", map_color: "growth" };
-export const NYQUIST_VIEWS = ["near", "full"];
-
-/** Slider ranges (SI) chosen to hold the onset temperature and both critical frictions. */
-export function sliderRange(name, params) {
-  switch (name) {
-    case "t_h":
-      return { min: Math.ceil(params.t_k + 1), max: 1500, step: 1 };
-    case "b":
-      return { min: 0, max: 300, step: 0.5 };
-    case "b_p":
-      return { min: 0, max: 20, step: 0.01 };
-  }
-  return null;
-}
 
 export function createState() {
   return {
-    preset: "b10b",
-    presetParams: null, // the preset's parameters (SI), from /api/presets
-    overrides: {}, // parameter -> SI value, where it differs from the preset
-    locus: "t_h",
-    nyquist: "near",
-    map_x: "t_h",
-    map_y: "b_p",
-    map_color: "growth",
+    preset: PRESETS[0].id,
+    presetParams: null, // the preset's (or the saved record's) parameters, SI
+    overrides: {}, // parameter -> SI value, where it differs from presetParams
+    ...DEFAULT_VIEW,
     lin_y: null, // piston amplitude (m) for the linear power figure, or null: the simulated one
-    sim: {}, // SIM_FIELDS key -> SI value, where set (the server fills in the rest)
+    sim: {}, // simulation option -> SI value, where set (the core fills in the rest)
     alt: null, // {motor_constant_n_per_a, resistance_ohm, inductance_h} or null
     fit: { unknowns: [], targets: {} },
   };
@@ -91,11 +42,7 @@ export function simOptions(state) {
 /** The page's view as a saved configuration keeps it. */
 export function viewOf(state) {
   return {
-    locus: state.locus,
-    nyquist: state.nyquist,
-    map_x: state.map_x,
-    map_y: state.map_y,
-    map_color: state.map_color,
+    ...Object.fromEntries(VIEW_KEYS.map((k) => [k, state[k]])),
     ...(state.lin_y != null ? { lin_y_m: state.lin_y } : {}),
     sim: simOptions(state),
     fit: { unknowns: [...state.fit.unknowns], targets: { ...state.fit.targets } },
@@ -105,11 +52,7 @@ export function viewOf(state) {
 /** Applies a saved (or imported) view over the defaults; unknown or bad keys are ignored. */
 export function applyView(state, view = {}) {
   const v = view ?? {};
-  if (LOCUS_PARAMS.includes(v.locus)) state.locus = v.locus;
-  if (NYQUIST_VIEWS.includes(v.nyquist)) state.nyquist = v.nyquist;
-  if (PARAM_NAMES.includes(v.map_x)) state.map_x = v.map_x;
-  if (PARAM_NAMES.includes(v.map_y)) state.map_y = v.map_y;
-  if (MAP_COLORS.includes(v.map_color)) state.map_color = v.map_color;
+  for (const k of VIEW_KEYS) if (CHOICES[k].includes(v[k])) state[k] = v[k];
   state.lin_y = Number.isFinite(v.lin_y_m) && v.lin_y_m > 0 ? v.lin_y_m : null;
   state.sim = {};
   state.alt = null;
@@ -142,16 +85,10 @@ export function fromQuery(state, search, presetIds) {
   const q = new URLSearchParams(search);
   const preset = q.get("preset");
   if (preset && presetIds.includes(preset)) state.preset = preset;
-  const locus = q.get("locus");
-  if (locus && LOCUS_PARAMS.includes(locus)) state.locus = locus;
-  const nyq = q.get("nyquist");
-  if (nyq && NYQUIST_VIEWS.includes(nyq)) state.nyquist = nyq;
-  for (const k of ["map_x", "map_y"]) {
+  for (const k of VIEW_KEYS) {
     const v = q.get(k);
-    if (v && PARAM_NAMES.includes(v)) state[k] = v;
+    if (v && CHOICES[k].includes(v)) state[k] = v;
   }
-  const color = q.get("map_color");
-  if (color && MAP_COLORS.includes(color)) state.map_color = color;
   const numberAt = (key) => {
     const raw = q.get(key);
     if (raw === null || raw.trim() === "") return null;
@@ -175,11 +112,9 @@ export function fromQuery(state, search, presetIds) {
     if (v !== null) state.fit.targets[k] = v;
   }
   state.overrides = {};
-  for (const name of Object.keys(PARAMS)) {
-    const raw = q.get(name);
-    if (raw === null || raw.trim() === "") continue;
-    const v = Number(raw);
-    if (Number.isFinite(v)) state.overrides[name] = v;
+  for (const name of PARAM_NAMES) {
+    const v = numberAt(name);
+    if (v !== null) state.overrides[name] = v;
   }
 }
 
@@ -190,10 +125,10 @@ export function fromQuery(state, search, presetIds) {
 export function toQuery(state, base = { preset: true, ...DEFAULT_VIEW, sim: {}, alt: null, fit: { unknowns: [], targets: {} } }) {
   const q = new URLSearchParams();
   if (base.preset) q.set("preset", state.preset);
-  for (const name of Object.keys(PARAMS)) {
+  for (const name of PARAM_NAMES) {
     if (name in state.overrides) q.set(name, String(state.overrides[name]));
   }
-  for (const k of ["locus", "nyquist", "map_x", "map_y", "map_color"]) {
+  for (const k of VIEW_KEYS) {
     if (state[k] !== base[k]) q.set(k, state[k]);
   }
   if (state.lin_y != null && state.lin_y !== base.lin_y) q.set("lin_y", String(state.lin_y));
@@ -211,7 +146,12 @@ export function toQuery(state, base = { preset: true, ...DEFAULT_VIEW, sim: {}, 
   return q.toString();
 }
 
-/** The request body for /api/analysis: every parameter, so a saved record's base travels too. */
-export function requestBody(state) {
-  return { preset: state.preset, params: currentParams(state), locus: { param: state.locus } };
+/** The engine part of every request: the preset and every parameter (a saved record's base too). */
+export function engineOf(state) {
+  return { preset: state.preset, params: currentParams(state) };
+}
+
+/** The analysis request. */
+export function analysisBody(state) {
+  return { ...engineOf(state), locus: { param: state.locus } };
 }

@@ -1,0 +1,174 @@
+//! Critical values: where a parameter turns the engine between running and stalled (onset T_h,
+//! critical b_p, critical b, or any parameter). The spectral abscissa (largest real part of the
+//! poles) is continuous in every parameter and positive exactly while the engine runs, so a sign
+//! change on a sampled range brackets the critical value and Brent's method refines it.
+
+use serde::Serialize;
+use utoipa::ToSchema;
+
+use super::error::AnalysisError;
+use super::poles::{Tracker, running_by_routh};
+use crate::impl_finite;
+use crate::model::{ParamName, Params, ranges};
+use crate::numeric::{roots, tolerance};
+
+/// The outcome of a search for one parameter's critical value.
+#[derive(Debug, Clone, PartialEq, Serialize, ToSchema)]
+pub struct CriticalValue {
+    pub param: ParamName,
+    /// The critical value, or `None` when the running state does not change in the range.
+    pub value: Option<f64>,
+    /// True when the engine runs above the critical value, false when it runs below it.
+    pub runs_above: Option<bool>,
+    /// Why there is no value.
+    pub reason: Option<String>,
+    /// The range searched, [from, to].
+    #[schema(value_type = Vec<f64>)]
+    pub range: (f64, f64),
+}
+impl_finite!(CriticalValue { value, range });
+
+impl Default for CriticalValue {
+    fn default() -> Self {
+        CriticalValue {
+            param: ParamName::TH,
+            value: None,
+            runs_above: None,
+            reason: None,
+            range: (0.0, 0.0),
+        }
+    }
+}
+
+/// The paper's three critical values.
+#[derive(Debug, Clone, PartialEq, Serialize, ToSchema)]
+pub struct Critical {
+    pub t_h: Option<f64>,
+    pub b: Option<f64>,
+    pub b_p: Option<f64>,
+    pub details: Vec<CriticalValue>,
+}
+impl_finite!(Critical {
+    t_h,
+    b,
+    b_p,
+    details
+});
+
+/// The grid of the search: log-spaced (with 0 first when the range starts there), with the
+/// current value included so the nearest change is bracketed next to it.
+fn grid(lo: f64, hi: f64, current: f64) -> Vec<f64> {
+    let n = tolerance::CRITICAL_GRID;
+    let mut g = Vec::with_capacity(n + 2);
+    let start = if lo > 0.0 {
+        lo
+    } else {
+        g.push(0.0);
+        (hi * 1e-8).max(f64::MIN_POSITIVE)
+    };
+    for i in 0..n {
+        g.push(start * (hi / start).powf(i as f64 / (n - 1) as f64));
+    }
+    if current > lo && current < hi {
+        g.push(current);
+    }
+    g.sort_by(f64::total_cmp);
+    g.dedup();
+    g
+}
+
+/// The critical value of `name` nearest to its current value, within `range` (default:
+/// `model::ranges::searched`).
+pub fn critical_value(
+    p: &Params,
+    name: ParamName,
+    range: Option<(f64, f64)>,
+) -> Result<CriticalValue, AnalysisError> {
+    let (lo, hi) = range.unwrap_or_else(|| ranges::searched(p, name));
+    let current = p.get(name);
+    let mut tracker = Tracker::new(p, name);
+    // The spectral abscissa, snapped to exactly 0 when the leading pole is on the axis to within
+    // rounding (a lossless engine), so that marginal points neither run nor stall.
+    let mut sigma = |v: f64| -> Result<f64, AnalysisError> {
+        let z = tracker.poles(v)?;
+        let lead = z.iter().fold(z[0], |m, z| if z.re > m.re { *z } else { m });
+        Ok(if lead.re.abs() <= tolerance::AXIS_REL * lead.norm() {
+            0.0
+        } else {
+            lead.re
+        })
+    };
+    // Only values that make a valid engine (a above a_r, a_r below a) are searched.
+    let mut g = grid(lo, hi, current);
+    g.retain(|&v| p.with(name, v).is_ok());
+    if g.len() < 2 {
+        return Err(AnalysisError::field(
+            "range",
+            lo,
+            format!("no valid value of {name} between {lo:e} and {hi:e}"),
+        ));
+    }
+    // Running or stalled at each grid point: the Routh array where it is clear, the poles where not.
+    let mut s = Vec::with_capacity(g.len());
+    for &v in &g {
+        s.push(match running_by_routh(&p.with(name, v)?)? {
+            Some(true) => 1.0,
+            Some(false) => -1.0,
+            None => sigma(v)?,
+        });
+    }
+    let mut best: Option<(usize, f64)> = None;
+    for i in 0..g.len() - 1 {
+        if (s[i] > 0.0) != (s[i + 1] > 0.0) {
+            // Distance in decades (or linear for a bracket at zero).
+            let mid = 0.5 * (g[i] + g[i + 1]);
+            let d = if current > 0.0 && mid > 0.0 {
+                (mid / current).ln().abs()
+            } else {
+                (mid - current).abs()
+            };
+            if best.is_none_or(|(_, bd)| d < bd) {
+                best = Some((i, d));
+            }
+        }
+    }
+    let Some((i, _)) = best else {
+        let state = if s[0] > 0.0 { "runs" } else { "is stalled" };
+        return Ok(CriticalValue {
+            param: name,
+            reason: Some(format!(
+                "the engine {state} for every {name} from {lo:.6e} to {hi:.6e} {}",
+                name.unit()
+            )),
+            range: (lo, hi),
+            ..Default::default()
+        });
+    };
+    let (a, b) = (g[i], g[i + 1]);
+    let mut f = |v: f64| sigma(v).unwrap_or(f64::NAN);
+    // Brent needs a strict sign change; where an end is marginal, bisect on running/stalled.
+    let value = roots::brent(&mut f, a, b, b).unwrap_or_else(|| {
+        let running_at_a = s[i] > 0.0;
+        roots::bisect(|v| (f(v) > 0.0) == running_at_a, a, b)
+    });
+    Ok(CriticalValue {
+        param: name,
+        value: Some(value),
+        runs_above: Some(s[i + 1] > 0.0),
+        reason: None,
+        range: (lo, hi),
+    })
+}
+
+/// Onset T_h, critical b and critical b_p.
+pub fn paper_critical_values(p: &Params) -> Result<Critical, AnalysisError> {
+    let t_h = critical_value(p, ParamName::TH, None)?;
+    let b = critical_value(p, ParamName::B, None)?;
+    let b_p = critical_value(p, ParamName::BP, None)?;
+    Ok(Critical {
+        t_h: t_h.value,
+        b: b.value,
+        b_p: b_p.value,
+        details: vec![t_h, b, b_p],
+    })
+}

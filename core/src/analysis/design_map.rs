@@ -1,0 +1,157 @@
+//! The design map: growth rate and frequency of the dominant pole over a grid of two parameters
+//! (default T_h × b_p), so the running/stalled boundary can be seen at a glance. Each row is a
+//! sweep (poles tracked from cell to cell), and rows are shared between the cores.
+
+use serde::Serialize;
+use std::f64::consts::PI;
+use utoipa::ToSchema;
+
+use super::error::AnalysisError;
+use super::locus::Sweep;
+use super::poles::Tracker;
+use crate::impl_finite;
+use crate::model::{ParamName, Params};
+
+/// Largest grid side.
+pub const MAX_SIDE: usize = 400;
+/// Grid side when none is asked for.
+pub const DEFAULT_SIDE: usize = 200;
+
+#[derive(Debug, Clone, PartialEq, Serialize, ToSchema)]
+pub struct DesignMap {
+    pub x_param: ParamName,
+    pub y_param: ParamName,
+    pub x: Vec<f64>,
+    pub y: Vec<f64>,
+    /// Real part of the dominant pole, 1/s, row by row (y outer, x inner): > 0 where it runs.
+    #[serde(serialize_with = "crate::numeric::finite::plot_samples")]
+    pub growth_rate_per_s: Vec<f64>,
+    /// Frequency of the dominant pole pair, Hz, same layout.
+    #[serde(serialize_with = "crate::numeric::finite::plot_samples")]
+    pub frequency_hz: Vec<f64>,
+    /// Share of the cells where the engine runs.
+    pub running_fraction: f64,
+}
+impl_finite!(DesignMap {
+    x,
+    y,
+    growth_rate_per_s,
+    frequency_hz,
+    running_fraction
+});
+
+/// The map of `p` over `x` × `y` (the two parameters must differ).
+pub fn design_map(p: &Params, x: &Sweep, y: &Sweep) -> Result<DesignMap, AnalysisError> {
+    let mut problems = Vec::new();
+    for (name, axis) in [("x", x), ("y", y)] {
+        if let Err(AnalysisError::Invalid { fields }) = axis.check(p, name, MAX_SIDE) {
+            problems.extend(fields);
+        }
+    }
+    if x.param == y.param {
+        problems.push(crate::model::FieldError::new(
+            "y.param",
+            f64::NAN,
+            "must differ from x.param",
+        ));
+    }
+    AnalysisError::unless_any(problems)?;
+    let (xs, ys) = (x.values(), y.values());
+    let row = |yv: f64| -> Result<Vec<(f64, f64)>, AnalysisError> {
+        let base = p.with(y.param, yv)?;
+        let mut tracker = Tracker::new(&base, x.param);
+        xs.iter()
+            .map(|&xv| {
+                let z = tracker.poles(xv)?;
+                let lead = z.iter().fold(z[0], |m, r| if r.re > m.re { *r } else { m });
+                Ok((lead.re, lead.im.abs() / (2.0 * PI)))
+            })
+            .collect()
+    };
+    // Rows are independent: on as many threads as the host has (one where there are none, as in
+    // the browser's WebAssembly).
+    let threads = std::thread::available_parallelism()
+        .map(|n| n.get())
+        .unwrap_or(1)
+        .clamp(1, ys.len());
+    let row = &row;
+    let rows: Vec<Result<Vec<(f64, f64)>, AnalysisError>> = if threads == 1 {
+        ys.iter().map(|&yv| row(yv)).collect()
+    } else {
+        let chunk = ys.len().div_ceil(threads);
+        std::thread::scope(|s| {
+            let handles: Vec<_> = ys
+                .chunks(chunk)
+                .map(|part| s.spawn(move || part.iter().map(|&yv| row(yv)).collect::<Vec<_>>()))
+                .collect();
+            handles
+                .into_iter()
+                .flat_map(|h| h.join().expect("a design-map row does not panic"))
+                .collect()
+        })
+    };
+    let mut growth = Vec::with_capacity(xs.len() * ys.len());
+    let mut freq = Vec::with_capacity(xs.len() * ys.len());
+    for r in rows {
+        for (g, f) in r? {
+            growth.push(g);
+            freq.push(f);
+        }
+    }
+    let running = growth.iter().filter(|g| **g > 0.0).count();
+    let map = DesignMap {
+        x_param: x.param,
+        y_param: y.param,
+        running_fraction: running as f64 / growth.len() as f64,
+        x: xs,
+        y: ys,
+        growth_rate_per_s: growth,
+        frequency_hz: freq,
+    };
+    if !crate::numeric::finite::Finite::is_finite(&map) {
+        return Err(AnalysisError::ill(
+            "the design map produced a non-finite pole",
+        ));
+    }
+    Ok(map)
+}
+
+/// T_h against b_p over their shown ranges: the onset temperature for each piston friction.
+pub fn default_axes(p: &Params, side: usize) -> (Sweep, Sweep) {
+    (
+        Sweep::shown(p, ParamName::TH, side),
+        Sweep::shown(p, ParamName::BP, side),
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::presets;
+
+    #[test]
+    fn the_b10b_map_runs_hot_and_smooth_and_stalls_cold_or_rough() {
+        let p = presets::b10b().params;
+        let (x, y) = default_axes(&p, 60);
+        let m = design_map(&p, &x, &y).unwrap();
+        assert_eq!(m.growth_rate_per_s.len(), 3600);
+        let at = |i: usize, j: usize| m.growth_rate_per_s[j * 60 + i];
+        assert!(at(59, 0) > 0.0, "hot, no piston friction: runs");
+        assert!(at(0, 0) < 0.0, "just above T_k: stalled");
+        assert!(at(30, 59) < 0.0, "b_p = 20: stalled");
+        assert!(m.running_fraction > 0.05 && m.running_fraction < 0.95);
+    }
+
+    #[test]
+    fn bad_axes_are_named() {
+        let p = presets::b10b().params;
+        let (mut x, _) = default_axes(&p, 10);
+        let y = x;
+        x.points = 1000;
+        let AnalysisError::Invalid { fields } = design_map(&p, &x, &y).unwrap_err() else {
+            panic!()
+        };
+        let names: Vec<&str> = fields.iter().map(|f| f.field.as_str()).collect();
+        assert_eq!(names, ["x.points", "y.param"]);
+    }
+}

@@ -1,0 +1,421 @@
+//! Fitting to measurements: the parameters a user does not know, solved by Levenberg–Marquardt
+//! (the `levenberg-marquardt` crate) so that the linear model gives the measured onset
+//! temperature, frequency and, optionally, margins — and a plain statement when the targets cannot
+//! identify the unknowns (a rank-deficient Jacobian).
+
+use levenberg_marquardt::{LeastSquaresProblem, LevenbergMarquardt};
+use nalgebra::{DMatrix, DVector, Dyn, Owned};
+use serde::{Deserialize, Serialize};
+use std::f64::consts::PI;
+use utoipa::ToSchema;
+
+use super::critical::critical_value;
+use super::error::AnalysisError;
+use super::frequency::LoopRoots;
+use super::margins::margins;
+use super::poles::{closed_loop, dominant, linear, rhp_count};
+use crate::impl_finite;
+use crate::model::{FieldError, ParamName, ParamValues, Params};
+use crate::numeric::tolerance;
+
+/// What was measured. At least one target; each left out is not fitted.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize, ToSchema)]
+#[serde(deny_unknown_fields, default)]
+pub struct Targets {
+    /// The hot-side temperature at which the engine starts, K.
+    pub onset_t_h_k: Option<f64>,
+    /// The running frequency at the parameters' T_h, Hz.
+    pub frequency_hz: Option<f64>,
+    /// The headline gain margin, dB (negative while running, as the paper reads it).
+    pub gain_margin_db: Option<f64>,
+    /// The headline phase margin, degrees.
+    pub phase_margin_deg: Option<f64>,
+}
+
+/// The four figures a fit can aim at, in the order of `Targets::wanted`: name, label, unit.
+pub const TARGETS: [(&str, &str, &str); 4] = [
+    ("onset_t_h_k", "Onset T_h", "K"),
+    ("frequency_hz", "Frequency", "Hz"),
+    ("gain_margin_db", "Gain margin", "dB"),
+    ("phase_margin_deg", "Phase margin", "°"),
+];
+
+impl Targets {
+    fn wanted(&self) -> [Option<f64>; 4] {
+        [
+            self.onset_t_h_k,
+            self.frequency_hz,
+            self.gain_margin_db,
+            self.phase_margin_deg,
+        ]
+    }
+}
+
+/// Largest number of unknowns.
+pub const MAX_UNKNOWNS: usize = 8;
+
+/// The model's four figures for `p`; each `None` where it does not exist (no onset in range, no
+/// crossover).
+pub fn figures(p: &Params) -> Result<[Option<f64>; 4], AnalysisError> {
+    let lin = linear(p)?;
+    let poles = closed_loop(&lin)?;
+    let running = rhp_count(&poles) > 0;
+    let freq = dominant(&poles).im / (2.0 * PI);
+    let onset = critical_value(p, ParamName::TH, None)?.value;
+    let m = margins(&lin, &LoopRoots::new(&lin)?, running)?;
+    Ok([onset, Some(freq), m.gain_margin_db, m.phase_margin_deg])
+}
+
+/// One fitted unknown.
+#[derive(Debug, Clone, PartialEq, Serialize, ToSchema)]
+pub struct Fitted {
+    pub param: ParamName,
+    pub start: f64,
+    pub value: f64,
+}
+impl_finite!(Fitted { start, value });
+
+/// One target, as wanted and as the fitted model gives it.
+#[derive(Debug, Clone, PartialEq, Serialize, ToSchema)]
+pub struct TargetFit {
+    pub target: String,
+    pub wanted: f64,
+    /// Null when the fitted model has no such figure.
+    pub achieved: Option<f64>,
+    /// achieved − wanted, in the target's unit.
+    pub residual: Option<f64>,
+    /// Within `FIT_RESIDUAL_REL`.
+    pub met: bool,
+}
+impl_finite!(TargetFit {
+    wanted,
+    achieved,
+    residual,
+    met
+});
+
+/// The outcome of a fit.
+#[derive(Debug, Clone, PartialEq, Serialize, ToSchema)]
+pub struct Fit {
+    pub fitted: Vec<Fitted>,
+    /// The whole parameter set with the fitted values.
+    pub params: ParamValues,
+    pub targets: Vec<TargetFit>,
+    /// Every target met.
+    pub converged: bool,
+    /// The targets determine the unknowns (full column rank of the scaled Jacobian).
+    pub identifiable: bool,
+    pub rank: usize,
+    /// Singular values of the Jacobian of relative residuals against log-parameters, largest first.
+    pub singular_values: Vec<f64>,
+    /// Where not identifiable: the combination of unknowns (relative changes) the targets cannot see.
+    pub unidentified_direction: Vec<(ParamName, f64)>,
+    /// The optimizer's own word on how it stopped.
+    pub termination: String,
+    pub evaluations: usize,
+    /// A sentence for the user.
+    pub message: String,
+}
+impl_finite!(Fit {
+    fitted,
+    targets,
+    converged,
+    identifiable,
+    rank,
+    singular_values,
+    termination,
+    evaluations,
+    message
+});
+
+impl crate::numeric::finite::Finite for (ParamName, f64) {
+    fn is_finite(&self) -> bool {
+        self.1.is_finite()
+    }
+}
+
+/// Residual of a figure that does not exist at a trial point: large, so the step is refused.
+const MISSING: f64 = 1e3;
+
+struct Problem {
+    base: ParamValues,
+    unknowns: Vec<ParamName>,
+    /// (index into the four figures, wanted value, scale).
+    targets: Vec<(usize, f64, f64)>,
+    /// ln of each unknown.
+    x: DVector<f64>,
+    /// ln of each unknown's starting value.
+    x0: DVector<f64>,
+}
+
+impl Problem {
+    fn params_at(&self, x: &DVector<f64>) -> Option<Params> {
+        let mut v = self.base;
+        for (k, name) in self.unknowns.iter().enumerate() {
+            v.set(*name, x[k].exp());
+        }
+        Params::new(v).ok()
+    }
+
+    fn residuals_at(&self, x: &DVector<f64>) -> Option<DVector<f64>> {
+        let f = self.params_at(x).and_then(|p| figures(&p).ok());
+        let r = self.targets.iter().map(|&(i, want, scale)| {
+            f.and_then(|f| f[i])
+                .map_or(MISSING, |got| (got - want) / scale)
+        });
+        let prior = (x - &self.x0) * tolerance::FIT_PRIOR_WEIGHT;
+        Some(DVector::from_iterator(
+            self.targets.len() + x.len(),
+            r.chain(prior.iter().copied()),
+        ))
+    }
+}
+
+impl LeastSquaresProblem<f64, Dyn, Dyn> for Problem {
+    type ResidualStorage = Owned<f64, Dyn>;
+    type JacobianStorage = Owned<f64, Dyn, Dyn>;
+    type ParameterStorage = Owned<f64, Dyn>;
+
+    fn set_params(&mut self, x: &DVector<f64>) {
+        self.x.copy_from(x);
+    }
+
+    fn params(&self) -> DVector<f64> {
+        self.x.clone()
+    }
+
+    fn residuals(&self) -> Option<DVector<f64>> {
+        self.residuals_at(&self.x)
+    }
+
+    /// Central differences in ln(parameter).
+    fn jacobian(&self) -> Option<DMatrix<f64>> {
+        let h = tolerance::FIT_DIFF_STEP;
+        let mut j = DMatrix::zeros(self.targets.len() + self.x.len(), self.unknowns.len());
+        for c in 0..self.unknowns.len() {
+            let (mut up, mut down) = (self.x.clone(), self.x.clone());
+            up[c] += h;
+            down[c] -= h;
+            let col = (self.residuals_at(&up)? - self.residuals_at(&down)?) / (2.0 * h);
+            j.set_column(c, &col);
+        }
+        Some(j)
+    }
+}
+
+/// Reads and checks a fit request, naming every bad field.
+fn check(p: &Params, unknowns: &[ParamName], targets: &Targets) -> Result<(), AnalysisError> {
+    let mut bad = Vec::new();
+    if unknowns.is_empty() || unknowns.len() > MAX_UNKNOWNS {
+        bad.push(FieldError::new(
+            "fit.unknowns",
+            unknowns.len() as f64,
+            format!("choose from 1 to {MAX_UNKNOWNS} parameters to fit"),
+        ));
+    }
+    for (k, name) in unknowns.iter().enumerate() {
+        if unknowns[..k].contains(name) {
+            bad.push(FieldError::new(
+                format!("fit.unknowns[{k}]"),
+                k as f64,
+                format!("{name} is listed twice"),
+            ));
+        }
+        if p.get(*name) <= 0.0 {
+            bad.push(FieldError::new(
+                format!("params.{name}"),
+                p.get(*name),
+                "an unknown is fitted in log scale: give it a positive starting value",
+            ));
+        }
+    }
+    let wanted = targets.wanted();
+    if wanted.iter().all(Option::is_none) {
+        bad.push(FieldError::new(
+            "fit.targets",
+            0.0,
+            format!("give at least one of {}", TARGETS.map(|t| t.0).join(", ")),
+        ));
+    }
+    for (name, w) in TARGETS.iter().map(|t| &t.0).zip(wanted) {
+        let Some(w) = w else { continue };
+        let positive = matches!(*name, "onset_t_h_k" | "frequency_hz");
+        if !w.is_finite() {
+            bad.push(FieldError::new(
+                format!("fit.targets.{name}"),
+                w,
+                "must be finite",
+            ));
+        } else if positive && w <= 0.0 {
+            bad.push(FieldError::new(
+                format!("fit.targets.{name}"),
+                w,
+                "must be positive",
+            ));
+        }
+    }
+    AnalysisError::unless_any(bad)
+}
+
+/// Fits `unknowns` of `start` to `targets`.
+pub fn fit(
+    start: &Params,
+    unknowns: &[ParamName],
+    targets: &Targets,
+) -> Result<Fit, AnalysisError> {
+    check(start, unknowns, targets)?;
+    let wanted = targets.wanted();
+    let targets_ix: Vec<(usize, f64, f64)> = wanted
+        .iter()
+        .enumerate()
+        .filter_map(|(i, w)| {
+            w.map(|w| {
+                // Temperatures and frequencies relative to themselves; dB and degrees in units
+                // of at least one.
+                let scale = if i < 2 { w.abs() } else { w.abs().max(1.0) };
+                (i, w, scale)
+            })
+        })
+        .collect();
+    let x0 = DVector::from_iterator(unknowns.len(), unknowns.iter().map(|n| start.get(*n).ln()));
+    let problem = Problem {
+        base: start.values(),
+        unknowns: unknowns.to_vec(),
+        targets: targets_ix.clone(),
+        x: x0.clone(),
+        x0,
+    };
+    let (problem, report) = LevenbergMarquardt::new()
+        .with_patience(200)
+        .minimize(problem);
+    let fitted_params = problem
+        .params_at(&problem.x)
+        .ok_or_else(|| AnalysisError::ill("the fit left the valid parameters"))?;
+    let got = figures(&fitted_params)?;
+
+    // Identifiability from the Jacobian at the solution.
+    let jac = problem
+        .jacobian()
+        .ok_or_else(|| AnalysisError::ill("the Jacobian could not be evaluated at the fit"))?;
+    let jac = jac.rows(0, targets_ix.len()).into_owned();
+    let (rank, singular, direction) = rank_of(&jac, unknowns);
+    let identifiable = rank == unknowns.len();
+
+    let targets_out: Vec<TargetFit> = targets_ix
+        .iter()
+        .map(|&(i, want, scale)| {
+            let achieved = got[i];
+            let residual = achieved.map(|a| a - want);
+            TargetFit {
+                target: TARGETS[i].0.to_string(),
+                wanted: want,
+                achieved,
+                residual,
+                met: residual.is_some_and(|r| r.abs() <= tolerance::FIT_RESIDUAL_REL * scale),
+            }
+        })
+        .collect();
+    let converged = targets_out.iter().all(|t| t.met);
+    let message = message(
+        converged,
+        identifiable,
+        unknowns,
+        targets_ix.len(),
+        &direction,
+    );
+    Ok(Fit {
+        fitted: unknowns
+            .iter()
+            .map(|n| Fitted {
+                param: *n,
+                start: start.get(*n),
+                value: fitted_params.get(*n),
+            })
+            .collect(),
+        params: fitted_params.values(),
+        targets: targets_out,
+        converged,
+        identifiable,
+        rank,
+        singular_values: singular,
+        unidentified_direction: direction,
+        termination: format!("{:?}", report.termination),
+        evaluations: report.number_of_evaluations,
+        message,
+    })
+}
+
+/// Numerical rank of the Jacobian (columns: unknowns), its singular values, and the weakest
+/// direction when the rank is short.
+fn rank_of(jac: &DMatrix<f64>, unknowns: &[ParamName]) -> (usize, Vec<f64>, Vec<(ParamName, f64)>) {
+    let n = unknowns.len();
+    // JᵀJ is n×n whatever the number of targets: its eigenvectors are J's right singular vectors.
+    let jtj = jac.transpose() * jac;
+    let eig = jtj.symmetric_eigen();
+    let mut pairs: Vec<(f64, usize)> = eig
+        .eigenvalues
+        .iter()
+        .enumerate()
+        .map(|(k, l)| (l.max(0.0).sqrt(), k))
+        .collect();
+    pairs.sort_by(|a, b| b.0.total_cmp(&a.0));
+    let top = pairs.first().map_or(0.0, |p| p.0);
+    let rank = pairs
+        .iter()
+        .filter(|(s, _)| *s > tolerance::FIT_RANK_REL * top && *s > 0.0)
+        .count()
+        .min(jac.nrows());
+    let direction = if rank < n {
+        let k = pairs.last().expect("one unknown at least").1;
+        let v = eig.eigenvectors.column(k);
+        let sign = if v
+            .iter()
+            .fold(0.0_f64, |m, x| if x.abs() > m.abs() { *x } else { m })
+            < 0.0
+        {
+            -1.0
+        } else {
+            1.0
+        };
+        unknowns
+            .iter()
+            .zip(v.iter())
+            .map(|(n, x)| (*n, sign * x))
+            .collect()
+    } else {
+        Vec::new()
+    };
+    (rank, pairs.into_iter().map(|p| p.0).collect(), direction)
+}
+
+fn message(
+    converged: bool,
+    identifiable: bool,
+    unknowns: &[ParamName],
+    n_targets: usize,
+    direction: &[(ParamName, f64)],
+) -> String {
+    let names: Vec<&str> = unknowns.iter().map(|n| n.as_str()).collect();
+    let mut m = if converged {
+        "Every target is met.".to_string()
+    } else {
+        "Not every target could be met: see each residual.".to_string()
+    };
+    if !identifiable {
+        let together: Vec<String> = direction
+            .iter()
+            .filter(|(_, x)| x.abs() > 0.1)
+            .map(|(n, x)| format!("{n} {}", if *x > 0.0 { "up" } else { "down" }))
+            .collect();
+        m.push_str(&format!(
+            " The targets cannot identify all of {} ({} unknowns, {} targets): moving {} together \
+             leaves the targets unchanged, so the fitted values are one solution of many. Fix one of \
+             them or add a target.",
+            names.join(", "),
+            unknowns.len(),
+            n_targets,
+            together.join(", "),
+        ));
+    }
+    m
+}

@@ -1,0 +1,406 @@
+//! Root locus over any parameter: the closed-loop poles along a sweep, ordered into continuous
+//! branches, refined where they move fast, with every imaginary-axis crossing located.
+//!
+//! Branch order between consecutive steps is an optimal assignment (least total squared
+//! displacement over all pairings), not a greedy nearest neighbour, so branches never swap
+//! where two poles pass close to each other.
+
+use serde::{Deserialize, Serialize};
+use std::f64::consts::PI;
+use utoipa::ToSchema;
+
+use super::error::AnalysisError;
+use super::poles::Tracker;
+use crate::impl_finite;
+use crate::model::{ParamName, Params, Spacing, ranges};
+use crate::numeric::C64;
+use crate::numeric::{roots, tolerance};
+
+/// Which parameter to sweep, over what range, with how many points: a root locus, or one axis of
+/// a design map.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct Sweep {
+    pub param: ParamName,
+    pub from: f64,
+    pub to: f64,
+    pub points: usize,
+    #[serde(default)]
+    pub spacing: Spacing,
+}
+
+/// Most points a root locus may ask for.
+pub const MAX_POINTS: usize = 5000;
+/// Points of a root locus when none are asked for.
+pub const DEFAULT_POINTS: usize = 400;
+
+impl Sweep {
+    pub fn new(param: ParamName, from: f64, to: f64, points: usize) -> Self {
+        Sweep {
+            param,
+            from,
+            to,
+            points,
+            spacing: Spacing::Linear,
+        }
+    }
+
+    /// `param` over its shown range (`model::ranges::shown`), with that range's spacing.
+    pub fn shown(p: &Params, param: ParamName, points: usize) -> Self {
+        let r = ranges::shown(p, param);
+        Sweep {
+            param,
+            from: r.from,
+            to: r.to,
+            points,
+            spacing: r.spacing,
+        }
+    }
+
+    /// Every problem of the sweep, given the parameters it sweeps, each named `<prefix>.<field>`;
+    /// at most `max_points` points.
+    pub fn check(&self, p: &Params, prefix: &str, max_points: usize) -> Result<(), AnalysisError> {
+        let mut fields = Vec::new();
+        let mut bad = |field: &str, value: f64, reason: String| {
+            fields.push(crate::model::FieldError::new(
+                format!("{prefix}.{field}"),
+                value,
+                reason,
+            ))
+        };
+        for (field, v) in [("from", self.from), ("to", self.to)] {
+            if !v.is_finite() {
+                bad(field, v, "must be a finite number".into());
+            } else if let Err(e) = p.with(self.param, v) {
+                let reason = e.0.iter().find(|f| f.field == self.param.as_str());
+                if let Some(r) = reason {
+                    bad(field, v, format!("{} {}", self.param, r.reason));
+                }
+            } else if self.spacing == Spacing::Log && v <= 0.0 {
+                bad(field, v, "must be greater than 0 for log spacing".into());
+            }
+        }
+        if self.from.is_finite() && self.from == self.to {
+            bad("to", self.to, "must differ from `from`".into());
+        }
+        if !(2..=max_points).contains(&self.points) {
+            bad(
+                "points",
+                self.points as f64,
+                format!("must be between 2 and {max_points}"),
+            );
+        }
+        AnalysisError::unless_any(fields)
+    }
+
+    /// The swept value at fraction `t` of the range (0 = from, 1 = to), by the spacing.
+    pub fn value(&self, t: f64) -> f64 {
+        match self.spacing {
+            Spacing::Linear => self.from + (self.to - self.from) * t,
+            Spacing::Log => self.from * (self.to / self.from).powf(t),
+        }
+    }
+
+    /// The requested grid: `points` values from `from` to `to`.
+    pub fn values(&self) -> Vec<f64> {
+        let n = self.points;
+        (0..n)
+            .map(|i| {
+                if i + 1 == n {
+                    self.to
+                } else {
+                    self.value(i as f64 / (n - 1) as f64)
+                }
+            })
+            .collect()
+    }
+}
+
+/// A branch of the locus: one pole's path, aligned with `Locus::values`.
+#[derive(Debug, Clone, PartialEq, Serialize, ToSchema)]
+pub struct Branch {
+    #[serde(serialize_with = "crate::numeric::finite::plot_samples")]
+    pub re: Vec<f64>,
+    #[serde(serialize_with = "crate::numeric::finite::plot_samples")]
+    pub im: Vec<f64>,
+}
+impl_finite!(Branch { re, im });
+
+/// Where a branch crosses the imaginary axis.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, ToSchema)]
+pub struct AxisCrossing {
+    /// The swept parameter's value at the crossing.
+    pub value: f64,
+    pub w_rad_s: f64,
+    pub frequency_hz: f64,
+    /// True when the pole moves into the right half-plane as the parameter increases.
+    pub into_rhp: bool,
+}
+impl_finite!(AxisCrossing {
+    value,
+    w_rad_s,
+    frequency_hz
+});
+
+#[derive(Debug, Clone, PartialEq, Serialize, ToSchema)]
+pub struct Locus {
+    pub param: ParamName,
+    pub spacing: Spacing,
+    /// Parameter values of the samples: the requested grid plus refinements, in sweep order.
+    #[serde(serialize_with = "crate::numeric::finite::plot_samples")]
+    pub values: Vec<f64>,
+    pub branches: Vec<Branch>,
+    /// Each crossing once (the upper member of a conjugate pair), in sweep order.
+    pub crossings: Vec<AxisCrossing>,
+}
+impl_finite!(Locus {
+    values,
+    branches,
+    crossings
+});
+
+type Sample = (f64, [C64; 4]);
+
+/// The root locus of `p` as `req.param` sweeps `req.from..req.to`.
+pub fn locus(p: &Params, req: &Sweep) -> Result<Locus, AnalysisError> {
+    req.check(p, "locus", MAX_POINTS)?;
+    let mut tracker = Tracker::new(p, req.param);
+    let n = req.points;
+    let budget = tolerance::LOCUS_REFINE_BUDGET * n;
+    let mut samples: Vec<Sample> = Vec::with_capacity(n + budget / 4);
+    let first = tracker.poles(req.from)?;
+    samples.push((req.from, first));
+    let mut extra = 0usize;
+    for i in 1..n {
+        let t1 = i as f64 / (n - 1) as f64;
+        let v1 = if i == n - 1 { req.to } else { req.value(t1) };
+        let raw = tracker.poles(v1)?;
+        let t0 = (i - 1) as f64 / (n - 1) as f64;
+        extend(
+            &mut samples,
+            req,
+            (t0, t1),
+            v1,
+            raw,
+            0,
+            &mut extra,
+            budget,
+            &mut tracker,
+        )?;
+    }
+
+    let values: Vec<f64> = samples.iter().map(|s| s.0).collect();
+    let branches = (0..4)
+        .map(|k| Branch {
+            re: samples.iter().map(|s| s.1[k].re).collect(),
+            im: samples.iter().map(|s| s.1[k].im).collect(),
+        })
+        .collect();
+    let crossings = crossings(&samples, &mut tracker);
+    Ok(Locus {
+        param: req.param,
+        spacing: req.spacing,
+        values,
+        branches,
+        crossings,
+    })
+}
+
+/// Appends the sample at `v1` (poles `raw`, in any order) after the last one, bisecting the step
+/// while some pole would jump too far.
+#[allow(clippy::too_many_arguments)]
+fn extend(
+    samples: &mut Vec<Sample>,
+    req: &Sweep,
+    (t0, t1): (f64, f64),
+    v1: f64,
+    raw: [C64; 4],
+    depth: u32,
+    extra: &mut usize,
+    budget: usize,
+    tracker: &mut Tracker,
+) -> Result<(), AnalysisError> {
+    let prev = samples.last().expect("the first sample is pushed before").1;
+    let next = assign(&prev, &raw);
+    let scale_sq = prev
+        .iter()
+        .chain(next.iter())
+        .fold(0.0_f64, |m, z| m.max(z.norm_sqr()));
+    let jump_sq = prev
+        .iter()
+        .zip(next.iter())
+        .map(|(a, b)| (a - b).norm_sqr())
+        .fold(0.0, f64::max);
+    let limit = tolerance::LOCUS_MAX_STEP_REL;
+    if jump_sq > limit * limit * scale_sq && depth < 12 && *extra < budget {
+        *extra += 1;
+        let tm = 0.5 * (t0 + t1);
+        let vm = req.value(tm);
+        let mid = tracker.poles(vm)?;
+        extend(
+            samples,
+            req,
+            (t0, tm),
+            vm,
+            mid,
+            depth + 1,
+            extra,
+            budget,
+            tracker,
+        )?;
+        extend(
+            samples,
+            req,
+            (tm, t1),
+            v1,
+            raw,
+            depth + 1,
+            extra,
+            budget,
+            tracker,
+        )?;
+    } else {
+        samples.push((v1, next));
+    }
+    Ok(())
+}
+
+/// `next` reordered so that `next[k]` continues branch `k` of `prev`: the permutation of least total
+/// squared displacement (all 24 pairings of four poles are compared: exact, and cheap).
+pub fn assign(prev: &[C64; 4], next: &[C64; 4]) -> [C64; 4] {
+    let mut cost = [[0.0; 4]; 4];
+    for (i, row) in cost.iter_mut().enumerate() {
+        for (j, c) in row.iter_mut().enumerate() {
+            *c = (prev[i] - next[j]).norm_sqr();
+        }
+    }
+    let mut best = (f64::INFINITY, 0);
+    for (k, p) in PERMUTATIONS.iter().enumerate() {
+        let c = cost[0][p[0]] + cost[1][p[1]] + cost[2][p[2]] + cost[3][p[3]];
+        if c < best.0 {
+            best = (c, k);
+        }
+    }
+    let p = PERMUTATIONS[best.1];
+    [next[p[0]], next[p[1]], next[p[2]], next[p[3]]]
+}
+
+/// The 24 permutations of four, identity first (so ties keep the order).
+const PERMUTATIONS: [[usize; 4]; 24] = {
+    let mut out = [[0; 4]; 24];
+    let mut n = 0;
+    let mut a = 0;
+    while a < 4 {
+        let mut b = 0;
+        while b < 4 {
+            let mut c = 0;
+            while c < 4 {
+                if a != b && a != c && b != c {
+                    out[n] = [a, b, c, 6 - a - b - c];
+                    n += 1;
+                }
+                c += 1;
+            }
+            b += 1;
+        }
+        a += 1;
+    }
+    out
+};
+
+/// Sign changes of each branch's real part, refined by Brent's method on the real part of the pole
+/// nearest the branch.
+fn crossings(samples: &[Sample], tracker: &mut Tracker) -> Vec<AxisCrossing> {
+    let mut out = Vec::new();
+    for k in 0..4 {
+        for w in samples.windows(2) {
+            let (v0, z0) = (w[0].0, w[0].1[k]);
+            let (v1, z1) = (w[1].0, w[1].1[k]);
+            if (z0.re > 0.0) == (z1.re > 0.0) {
+                continue;
+            }
+            // Report a conjugate pair once, by its upper member.
+            if z0.im < 0.0 && z1.im < 0.0 {
+                continue;
+            }
+            // The pole nearest the branch's straight-line interpolation at v.
+            let mut near = |v: f64| -> Option<C64> {
+                let t = if v1 != v0 { (v - v0) / (v1 - v0) } else { 0.0 };
+                let guess = z0 + (z1 - z0) * t;
+                let poles = tracker.poles(v).ok()?;
+                poles
+                    .into_iter()
+                    .min_by(|a, b| (a - guess).norm().total_cmp(&(b - guess).norm()))
+            };
+            let found = roots::brent(
+                |v| near(v).map_or(f64::NAN, |z| z.re),
+                v0,
+                v1,
+                v0.abs().max(v1.abs()),
+            );
+            let Some(v) = found else { continue };
+            let Some(z) = near(v) else { continue };
+            let w_rad_s = z.im.abs();
+            out.push(AxisCrossing {
+                value: v,
+                w_rad_s,
+                frequency_hz: w_rad_s / (2.0 * PI),
+                into_rhp: (z1.re > 0.0) == (v1 > v0),
+            });
+        }
+    }
+    out.sort_by(|a, b| a.value.total_cmp(&b.value));
+    if samples.first().map(|s| s.0) > samples.last().map(|s| s.0) {
+        out.reverse();
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::presets;
+
+    #[test]
+    fn assignment_is_optimal_where_greedy_would_swap() {
+        // Greedy from prev[0] grabs next[1] (distance 0.9) and leaves prev[1] a long jump.
+        let prev = [
+            C64::new(0.0, 0.0),
+            C64::new(1.0, 0.0),
+            C64::new(10.0, 0.0),
+            C64::new(20.0, 0.0),
+        ];
+        let next = [
+            C64::new(1.9, 0.0),
+            C64::new(0.9, 0.0),
+            C64::new(10.0, 0.0),
+            C64::new(20.0, 0.0),
+        ];
+        let got = assign(&prev, &next);
+        // Total squared cost: 0→0.9, 1→1.9 = 0.81 + 0.81 beats 0→1.9, 1→0.9 = 3.61 + 0.01.
+        assert_eq!(got[0], C64::new(0.9, 0.0));
+        assert_eq!(got[1], C64::new(1.9, 0.0));
+    }
+
+    #[test]
+    fn t_h_locus_crosses_into_the_rhp_at_the_onset_temperature() {
+        let p = presets::b10b().params;
+        let l = locus(&p, &Sweep::new(ParamName::TH, 290.0, 1500.0, 400)).unwrap();
+        assert_eq!(l.crossings.len(), 1);
+        let c = l.crossings[0];
+        assert!((c.value - 360.0).abs() < 0.01, "{c:?}");
+        assert!(c.into_rhp);
+    }
+
+    #[test]
+    fn bad_requests_name_every_field() {
+        let p = presets::b10b().params;
+        let mut r = Sweep::new(ParamName::MD, -1.0, f64::NAN, 1);
+        r.spacing = Spacing::Log;
+        let AnalysisError::Invalid { fields } = locus(&p, &r).unwrap_err() else {
+            panic!()
+        };
+        let names: Vec<&str> = fields.iter().map(|f| f.field.as_str()).collect();
+        assert_eq!(names, ["locus.from", "locus.to", "locus.points"]);
+    }
+}

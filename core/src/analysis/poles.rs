@@ -1,0 +1,197 @@
+//! Closed-loop poles of eqs. (5), (6), (12) and what each says: running (right half-plane) or
+//! decaying, its frequency, damping ratio and natural frequency.
+
+use serde::Serialize;
+use std::f64::consts::PI;
+use utoipa::ToSchema;
+
+use super::error::AnalysisError;
+use crate::impl_finite;
+use crate::numeric::tolerance;
+use nalgebra::Matrix4;
+
+use crate::model::linear::{characteristic, state_matrix};
+use crate::model::{Linear, ParamName, Params};
+use crate::numeric::C64;
+use crate::numeric::poly::{aberth, aberth_pairs};
+
+/// One closed-loop pole.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, ToSchema)]
+pub struct Pole {
+    pub re: f64,
+    pub im: f64,
+    /// ζ = −Re/|s|: negative for a growing (running) mode.
+    pub damping_ratio: f64,
+    /// |s|, rad/s.
+    pub natural_frequency_rad_s: f64,
+    /// |Im s| / 2π, Hz.
+    pub frequency_hz: f64,
+}
+impl_finite!(Pole {
+    re,
+    im,
+    damping_ratio,
+    natural_frequency_rad_s,
+    frequency_hz
+});
+
+impl Pole {
+    pub fn new(z: C64) -> Self {
+        let wn = z.norm();
+        Pole {
+            re: z.re,
+            im: z.im,
+            damping_ratio: if wn > 0.0 { -z.re / wn } else { 1.0 },
+            natural_frequency_rad_s: wn,
+            frequency_hz: z.im.abs() / (2.0 * PI),
+        }
+    }
+}
+
+/// A model whose coefficients are finite and of a size double precision resolves.
+pub fn linear(p: &Params) -> Result<Linear, AnalysisError> {
+    check_state(&state_matrix(p))?;
+    Ok(Linear::new(p))
+}
+
+fn check_state(state: &Matrix4<f64>) -> Result<(), AnalysisError> {
+    let worst = state.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+    if !worst.is_finite() || worst > tolerance::ILL_CONDITIONED {
+        return Err(AnalysisError::ill(format!(
+            "a state-matrix entry reaches {worst:e}; rescale the parameters"
+        )));
+    }
+    let tiny = state
+        .iter()
+        .filter(|v| **v != 0.0)
+        .fold(f64::INFINITY, |m, v| m.min(v.abs()));
+    if tiny < 1.0 / tolerance::ILL_CONDITIONED {
+        return Err(AnalysisError::ill(format!(
+            "a state-matrix entry is as small as {tiny:e}; rescale the parameters"
+        )));
+    }
+    Ok(())
+}
+
+/// Closed-loop poles along a sweep of one parameter, each step started from the last step's
+/// poles (Aberth–Ehrlich on the characteristic polynomial, a few hundred nanoseconds), falling
+/// back to the state matrix's eigenvalues at the first step or when the iteration does not
+/// converge. The order of the poles returned is arbitrary.
+pub struct Tracker<'a> {
+    base: &'a Params,
+    name: ParamName,
+    last: Option<[C64; 4]>,
+}
+
+impl<'a> Tracker<'a> {
+    pub fn new(base: &'a Params, name: ParamName) -> Self {
+        Tracker {
+            base,
+            name,
+            last: None,
+        }
+    }
+
+    pub fn poles(&mut self, v: f64) -> Result<[C64; 4], AnalysisError> {
+        let p = self.base.with(self.name, v)?;
+        check_state(&state_matrix(&p))?;
+        if let Some(mut z) = self.last {
+            let c = characteristic(&p);
+            // Two conjugate pairs (the usual case): iterate only the upper members.
+            if let Some(mut u) = upper_pairs(&z)
+                && aberth_pairs(&c, &mut u)
+            {
+                let z = [u[0], u[0].conj(), u[1], u[1].conj()];
+                self.last = Some(z);
+                return Ok(z);
+            }
+            if aberth(&c, &mut z) {
+                self.last = Some(z);
+                return Ok(z);
+            }
+        }
+        let z = closed_loop(&Linear::new(&p))?;
+        self.last = Some(z);
+        Ok(z)
+    }
+}
+
+/// The closed-loop poles sorted dominant first (largest real part; positive imaginary part first
+/// within a conjugate pair).
+pub fn closed_loop(lin: &Linear) -> Result<[C64; 4], AnalysisError> {
+    let mut poles = lin
+        .poles()
+        .ok_or_else(|| AnalysisError::ill("the eigenvalue iteration did not converge"))?;
+    poles.sort_by(|a, b| b.re.total_cmp(&a.re).then(b.im.total_cmp(&a.im)));
+    Ok(poles)
+}
+
+/// Poles in the right half-plane (beyond the axis tolerance).
+pub fn rhp_count(poles: &[C64]) -> usize {
+    poles
+        .iter()
+        .filter(|z| z.re > tolerance::AXIS_REL * z.norm())
+        .count()
+}
+
+/// Whether some pole sits on the imaginary axis to within the axis tolerance.
+pub fn marginal(poles: &[C64]) -> bool {
+    poles
+        .iter()
+        .any(|z| z.re.abs() <= tolerance::AXIS_REL * z.norm())
+}
+
+/// The dominant pole: the largest real part, the upper one of a conjugate pair.
+pub fn dominant(poles: &[C64; 4]) -> C64 {
+    let top = poles[0];
+    // Sorted by real part then imaginary part, so a pair's upper member comes first.
+    C64::new(top.re, top.im.abs())
+}
+
+/// The upper members of two conjugate pairs, if the four roots are two such pairs.
+fn upper_pairs(z: &[C64; 4]) -> Option<[C64; 2]> {
+    let mut up: Vec<C64> = z.iter().copied().filter(|r| r.im > 0.0).collect();
+    if up.len() != 2 {
+        return None;
+    }
+    // Each upper root must have its mirror among the lower ones.
+    for u in &up {
+        let mirrored = z
+            .iter()
+            .any(|r| r.im < 0.0 && (r.conj() - u).norm_sqr() <= 1e-12 * u.norm_sqr());
+        if !mirrored {
+            return None;
+        }
+    }
+    up.sort_by(|a, b| a.re.total_cmp(&b.re));
+    Some([up[0], up[1]])
+}
+
+/// Whether the engine runs, from the Routh array of its characteristic polynomial: exact for a
+/// clear case at a few dozen flops, no roots needed. `None` when a first-column entry is zero to
+/// within rounding (a pole on or near the axis): ask the poles instead.
+pub fn running_by_routh(p: &Params) -> Result<Option<bool>, AnalysisError> {
+    check_state(&state_matrix(p))?;
+    let [a0, a1, a2, a3, a4] = characteristic(p);
+    let near_zero = |v: f64, scale: f64| v.abs() <= tolerance::ROUTH_REL * scale;
+    if near_zero(a3, a4.abs() + a2.abs()) || near_zero(a0, a1.abs() + a2.abs()) {
+        return Ok(None);
+    }
+    let b1 = (a3 * a2 - a4 * a1) / a3;
+    if near_zero(b1, a2.abs() + (a4 * a1 / a3).abs()) {
+        return Ok(None);
+    }
+    let c1 = (b1 * a1 - a3 * a0) / b1;
+    if near_zero(c1, a1.abs() + (a3 * a0 / b1).abs()) {
+        return Ok(None);
+    }
+    let col = [a4, a3, b1, c1, a0];
+    if col.iter().any(|v| !v.is_finite()) {
+        return Ok(None);
+    }
+    let changes = col
+        .windows(2)
+        .filter(|w| (w[0] > 0.0) != (w[1] > 0.0))
+        .count();
+    Ok(Some(changes > 0))
+}

@@ -1,0 +1,282 @@
+//! The linear analysis over the API: the redraw bundle, a root locus, the design map.
+
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+use utoipa::ToSchema;
+
+use super::engine::{self, Overrides, PresetRef};
+use super::error::{ApiError, Problem};
+use super::{Context, Resolved};
+use crate::analysis::design_map::{DEFAULT_SIDE, DesignMap, MAX_SIDE, design_map};
+use crate::analysis::locus::{DEFAULT_POINTS, Locus, MAX_POINTS, Sweep};
+use crate::analysis::poles::{closed_loop, linear};
+use crate::analysis::{AnalysisError, Bode, Pole, Summary, summarize};
+use crate::model::{ParamName, ParamValues, Params, PresetId, Range, Spacing, ranges};
+use crate::numeric::tolerance;
+
+/// The parameter a root locus sweeps when none is named.
+pub const DEFAULT_LOCUS_PARAM: ParamName = ParamName::TH;
+/// A design map's axes when none are named: the onset temperature for each piston friction.
+pub const DEFAULT_MAP_AXES: (ParamName, ParamName) = (ParamName::TH, ParamName::BP);
+
+/// `POST /api/analysis` and `POST /api/locus` (a GET writes the same in its query string).
+#[derive(Debug, Clone, Default, Deserialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct AnalysisRequest {
+    /// Preset to start from (default b10b).
+    #[serde(default)]
+    pub preset: Option<PresetId>,
+    #[serde(default)]
+    pub params: Overrides,
+    /// The root locus (default: T_h over its shown range).
+    #[serde(default)]
+    pub locus: LocusOptions,
+}
+
+/// A root locus: every field may be left out (T_h, over the parameter's shown range with its
+/// spacing, 400 points).
+#[derive(Debug, Clone, Copy, Default, Deserialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct LocusOptions {
+    /// The parameter swept (default t_h).
+    pub param: Option<ParamName>,
+    /// Start of the sweep, SI units.
+    pub from: Option<f64>,
+    /// End of the sweep, SI units.
+    pub to: Option<f64>,
+    /// Points of the sweep (default 400).
+    #[schema(minimum = 2, maximum = 5000)]
+    pub points: Option<usize>,
+    pub spacing: Option<Spacing>,
+}
+
+/// One axis of a design map: every field may be left out (the parameter's shown range with its
+/// spacing, 200 cells).
+#[derive(Debug, Clone, Copy, Default, Deserialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct AxisOptions {
+    /// The parameter along the axis (default t_h along x, b_p along y).
+    pub param: Option<ParamName>,
+    pub from: Option<f64>,
+    pub to: Option<f64>,
+    /// Cells along the axis (default 200).
+    #[schema(minimum = 2, maximum = 400)]
+    pub points: Option<usize>,
+    pub spacing: Option<Spacing>,
+}
+
+/// `POST /api/design-map` (a GET writes the same in its query string: `x_param=t_h&y_points=100`).
+#[derive(Debug, Clone, Default, Deserialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct DesignMapRequest {
+    #[serde(default)]
+    pub preset: Option<PresetId>,
+    #[serde(default)]
+    pub params: Overrides,
+    #[serde(default)]
+    pub x: AxisOptions,
+    #[serde(default)]
+    pub y: AxisOptions,
+}
+
+/// The sweep that options ask for, over `param`'s shown range where they leave its ends out.
+#[allow(clippy::too_many_arguments)]
+fn sweep(
+    p: &Params,
+    prefix: &str,
+    max_points: usize,
+    param: ParamName,
+    from: Option<f64>,
+    to: Option<f64>,
+    points: usize,
+    spacing: Option<Spacing>,
+) -> Result<Sweep, AnalysisError> {
+    let shown = Sweep::shown(p, param, points);
+    let s = Sweep {
+        from: from.unwrap_or(shown.from),
+        to: to.unwrap_or(shown.to),
+        spacing: spacing.unwrap_or(shown.spacing),
+        ..shown
+    };
+    s.check(p, prefix, max_points)?;
+    Ok(s)
+}
+
+impl LocusOptions {
+    pub fn resolve(&self, p: &Params) -> Result<Sweep, AnalysisError> {
+        sweep(
+            p,
+            "locus",
+            MAX_POINTS,
+            self.param.unwrap_or(DEFAULT_LOCUS_PARAM),
+            self.from,
+            self.to,
+            self.points.unwrap_or(DEFAULT_POINTS),
+            self.spacing,
+        )
+    }
+}
+
+impl AxisOptions {
+    pub fn resolve(
+        &self,
+        p: &Params,
+        name: &str,
+        default: ParamName,
+    ) -> Result<Sweep, AnalysisError> {
+        sweep(
+            p,
+            name,
+            MAX_SIDE,
+            self.param.unwrap_or(default),
+            self.from,
+            self.to,
+            self.points.unwrap_or(DEFAULT_SIDE),
+            self.spacing,
+        )
+    }
+}
+
+/// Where the swept parameter's current value sits on the locus, and the poles there.
+#[derive(Debug, Clone, Serialize, ToSchema)]
+pub struct Operating {
+    pub value: f64,
+    pub poles: Vec<Pole>,
+}
+
+/// A root locus with the operating point marked.
+#[derive(Debug, Clone, Serialize, ToSchema)]
+pub struct LocusResponse {
+    #[serde(flatten)]
+    pub locus: Locus,
+    pub operating: Operating,
+}
+
+/// Everything one redraw of the dashboard needs.
+#[derive(Debug, Clone, Serialize, ToSchema)]
+pub struct AnalysisResponse {
+    #[serde(flatten)]
+    pub summary: Summary,
+    pub params: ParamValues,
+    pub preset: PresetRef,
+    pub bode: Bode,
+    pub locus: LocusResponse,
+    /// Each parameter's shown range for this engine: the page's sliders and the default sweeps.
+    pub ranges: BTreeMap<ParamName, Range>,
+}
+
+pub fn resolve_analysis(
+    req: AnalysisRequest,
+    problems: &mut Vec<Problem>,
+) -> Option<Resolved<Sweep>> {
+    let (preset, params) = engine::resolve(req.preset, &req.params, problems);
+    let locus = engine::check(params.as_ref(), preset, problems, |p| req.locus.resolve(p));
+    Some(Resolved {
+        preset,
+        params: params?,
+        part: locus?,
+    })
+}
+
+pub fn analysis(r: Resolved<Sweep>, cx: &Context) -> Result<AnalysisResponse, ApiError> {
+    let (summary, bode) = summarize(&r.params, tolerance::BODE_POINTS)?;
+    let locus = cx.loci.locus(&r.params, &r.part)?;
+    let operating = Operating {
+        value: r.params.get(r.part.param),
+        poles: summary.poles.clone(),
+    };
+    Ok(AnalysisResponse {
+        summary,
+        params: r.params.values(),
+        preset: r.preset.into(),
+        bode,
+        locus: LocusResponse { locus, operating },
+        ranges: ranges::all_shown(&r.params),
+    })
+}
+
+pub fn locus(r: Resolved<Sweep>, cx: &Context) -> Result<LocusResponse, ApiError> {
+    let l = cx.loci.locus(&r.params, &r.part)?;
+    let poles = closed_loop(&linear(&r.params)?)?;
+    Ok(LocusResponse {
+        locus: l,
+        operating: Operating {
+            value: r.params.get(r.part.param),
+            poles: poles.iter().map(|&z| Pole::new(z)).collect(),
+        },
+    })
+}
+
+pub fn resolve_design_map(
+    req: DesignMapRequest,
+    problems: &mut Vec<Problem>,
+) -> Option<Resolved<(Sweep, Sweep)>> {
+    let (preset, params) = engine::resolve(req.preset, &req.params, problems);
+    let x = engine::check(params.as_ref(), preset, problems, |p| {
+        req.x.resolve(p, "x", DEFAULT_MAP_AXES.0)
+    });
+    let y = engine::check(params.as_ref(), preset, problems, |p| {
+        req.y.resolve(p, "y", DEFAULT_MAP_AXES.1)
+    });
+    Some(Resolved {
+        preset,
+        params: params?,
+        part: (x?, y?),
+    })
+}
+
+pub fn map(r: Resolved<(Sweep, Sweep)>) -> Result<DesignMap, ApiError> {
+    let (x, y) = r.part;
+    Ok(design_map(&r.params, &x, &y)?)
+}
+
+/// A locus memo for the redraw path. A locus over parameter q does not depend on q's own value,
+/// so while a user drags the slider of the swept parameter (the default view: T_h swept, T_h
+/// dragged), every redraw asks for the same locus: it is computed once and served from here.
+#[derive(Default)]
+pub struct LocusCache {
+    map: std::sync::Mutex<std::collections::HashMap<LocusKey, Locus>>,
+}
+
+/// Entries kept before the memo is emptied and starts again (a locus is ~30 KB).
+const LOCUS_CACHE_CAPACITY: usize = 256;
+
+#[derive(Clone, PartialEq, Eq, Hash)]
+struct LocusKey {
+    /// Every parameter's bits, the swept one zeroed.
+    params: [u64; 14],
+    param: ParamName,
+    from: u64,
+    to: u64,
+    points: usize,
+    log: bool,
+}
+
+impl LocusCache {
+    pub fn locus(&self, p: &Params, req: &Sweep) -> Result<Locus, AnalysisError> {
+        let mut params = [0u64; 14];
+        for (slot, name) in params.iter_mut().zip(ParamName::ALL) {
+            if name != req.param {
+                *slot = p.get(name).to_bits();
+            }
+        }
+        let key = LocusKey {
+            params,
+            param: req.param,
+            from: req.from.to_bits(),
+            to: req.to.to_bits(),
+            points: req.points,
+            log: req.spacing == Spacing::Log,
+        };
+        if let Some(hit) = self.map.lock().unwrap_or_else(|e| e.into_inner()).get(&key) {
+            return Ok(hit.clone());
+        }
+        let l = crate::analysis::locus::locus(p, req)?;
+        let mut map = self.map.lock().unwrap_or_else(|e| e.into_inner());
+        if map.len() >= LOCUS_CACHE_CAPACITY {
+            map.clear();
+        }
+        map.insert(key, l.clone());
+        Ok(l)
+    }
+}

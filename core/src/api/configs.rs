@@ -1,0 +1,166 @@
+//! A saved configuration as the API takes it: the engine, a name and note, and the page's view —
+//! checked in full before anything is stored, every problem named at once.
+
+use serde::{Deserialize, Serialize};
+use serde_json::Value;
+use utoipa::ToSchema;
+
+use super::engine::{self, Overrides};
+use super::error::{ApiError, Problem};
+use crate::analysis::fit::Targets;
+use crate::model::{ParamName, ParamValues, PresetId};
+use crate::nonlinear::SimOptions;
+
+/// Longest name, in characters.
+pub const NAME_MAX_CHARS: usize = 120;
+/// Longest note, in characters.
+pub const NOTE_MAX_CHARS: usize = 2000;
+
+/// `POST /api/configs` and `POST /api/configs/check` (an exported file).
+#[derive(Debug, Clone, Default, Deserialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct SaveRequest {
+    /// 1 to 120 characters, not only spaces.
+    #[schema(required = true, min_length = 1, max_length = 120)]
+    #[serde(default)]
+    pub name: Option<String>,
+    /// At most 2,000 characters.
+    #[schema(max_length = 2000)]
+    #[serde(default)]
+    pub note: Option<String>,
+    /// Preset the parameters start from (default b10b).
+    #[serde(default)]
+    pub preset: Option<PresetId>,
+    /// Parameters in SI units, validated as an analysis validates them.
+    #[schema(required = true)]
+    #[serde(default)]
+    pub params: Option<Overrides>,
+    #[serde(default)]
+    pub view: Option<View>,
+}
+
+/// The page's view: which plots show what. Every field may be left out.
+#[derive(Debug, Clone, Default, Deserialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct View {
+    /// The parameter the root locus sweeps.
+    pub locus: Option<ParamName>,
+    pub nyquist: Option<NyquistView>,
+    /// The design map's axes.
+    pub map_x: Option<ParamName>,
+    pub map_y: Option<ParamName>,
+    pub map_color: Option<MapColor>,
+    /// The piston stroke the linear power figure is given for, m.
+    #[schema(exclusive_minimum = 0)]
+    pub lin_y_m: Option<f64>,
+    /// The time domain's simulation options.
+    pub sim: Option<SimOptions>,
+    /// The fit form as filled in.
+    pub fit: Option<FitView>,
+}
+
+/// How the Nyquist plot is framed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, ToSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum NyquistView {
+    /// Around −1, where the encirclements are read.
+    Near,
+    /// The whole curve.
+    Full,
+}
+
+/// What colours the design map.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, ToSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum MapColor {
+    /// The dominant pole's real part, 1/s: orange where it runs, blue where it stalls.
+    Growth,
+    /// The dominant pole pair's frequency, Hz.
+    Frequency,
+}
+
+/// The fit form as the page keeps it: the unknowns ticked and the targets typed (either may be
+/// empty while the user is still filling it in).
+#[derive(Debug, Clone, Default, Deserialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct FitView {
+    #[serde(default)]
+    pub unknowns: Vec<ParamName>,
+    #[serde(default)]
+    pub targets: Targets,
+}
+
+/// A configuration checked and normalized (every parameter filled in from the preset).
+#[derive(Debug, Clone, Serialize, ToSchema)]
+pub struct CheckedConfig {
+    pub name: String,
+    pub note: Option<String>,
+    pub preset: PresetId,
+    pub params: ParamValues,
+    /// The view as sent.
+    #[schema(value_type = Option<Object>)]
+    pub view: Option<Value>,
+}
+
+/// The body of a save (or an exported file), checked field by field: every problem at once.
+pub fn check(body: Value) -> Result<CheckedConfig, ApiError> {
+    let view_sent = body.get("view").filter(|v| !v.is_null()).cloned();
+    let (req, mut problems) = super::decode::read::<SaveRequest>(body);
+    let Some(req) = req else {
+        return Err(ApiError::Invalid(problems));
+    };
+    let name = match req.name {
+        Some(s) if !s.trim().is_empty() && s.chars().count() <= NAME_MAX_CHARS => Some(s),
+        Some(s) => {
+            problems.push(Problem::new(
+                "name",
+                Value::String(s),
+                format!("must be 1 to {NAME_MAX_CHARS} characters, not only spaces"),
+            ));
+            None
+        }
+        None if problems.iter().any(|p| p.field == "name") => None,
+        None => {
+            problems.push(Problem::new("name", Value::Null, "is required"));
+            None
+        }
+    };
+    let note = match req.note {
+        Some(s) if s.chars().count() > NOTE_MAX_CHARS => {
+            problems.push(Problem::new(
+                "note",
+                Value::from(format!("({} characters)", s.chars().count())),
+                format!("must be at most {NOTE_MAX_CHARS} characters"),
+            ));
+            None
+        }
+        Some(s) => (!s.is_empty()).then_some(s),
+        None => None,
+    };
+    if req.params.is_none() && !problems.iter().any(|p| p.field == "params") {
+        problems.push(Problem::new("params", Value::Null, "is required"));
+    }
+    let overrides = req.params.unwrap_or_default();
+    let (preset, params) = engine::resolve(req.preset, &overrides, &mut problems);
+    if let Some(view) = &req.view {
+        engine::positive("view.lin_y_m", view.lin_y_m, "metres", &mut problems);
+        // The view's simulation options against the engine saved with it (stops scale with it).
+        if let Some(sim) = &view.sim {
+            let before = problems.len();
+            engine::check(params.as_ref(), preset, &mut problems, |p| sim.resolve(p));
+            for f in &mut problems[before..] {
+                f.field = format!("view.{}", f.field);
+            }
+        }
+    }
+    match (name, params) {
+        (Some(name), Some(params)) if problems.is_empty() => Ok(CheckedConfig {
+            name,
+            note,
+            preset: preset.id,
+            params: params.values(),
+            view: view_sent,
+        }),
+        _ => Err(ApiError::Invalid(problems)),
+    }
+}

@@ -1,0 +1,116 @@
+//! The engine a request is about: a preset and parameter overrides, shared by every request.
+
+use serde::{Deserialize, Serialize};
+use serde_json::Value;
+use std::collections::BTreeMap;
+use utoipa::ToSchema;
+use utoipa::openapi::RefOr;
+use utoipa::openapi::schema::{AdditionalProperties, ObjectBuilder, Schema, Type};
+
+use super::error::Problem;
+use crate::model::params::Constraint;
+use crate::model::{ParamName, Params, Preset, PresetId};
+
+/// Parameter overrides in SI units by parameter name; any left out comes from the preset.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(transparent)]
+pub struct Overrides(pub BTreeMap<ParamName, f64>);
+
+/// Every parameter with its unit and bound, from the parameter table.
+impl utoipa::PartialSchema for Overrides {
+    fn schema() -> RefOr<Schema> {
+        let mut o = ObjectBuilder::new()
+            .schema_type(Type::Object)
+            .description(Some(
+                "Parameter overrides in SI units; any parameter left out comes from the preset. \
+                 The rod area a_r must stay below the displacer area a.",
+            ))
+            .additional_properties(Some(AdditionalProperties::<Schema>::FreeForm(false)));
+        for name in ParamName::ALL {
+            let desc = format!("{}, {}", name.label(), name.unit());
+            let prop = ObjectBuilder::new()
+                .schema_type(Type::Number)
+                .description(Some(desc));
+            let prop = match name.constraint() {
+                Constraint::Positive => prop.exclusive_minimum(Some(0.0)),
+                Constraint::NonNegative => prop.minimum(Some(0.0)),
+            };
+            o = o.property(name.as_str(), prop);
+        }
+        o.into()
+    }
+}
+
+impl ToSchema for Overrides {}
+
+/// The preset a request started from, as a response names it.
+#[derive(Debug, Clone, Serialize, ToSchema)]
+pub struct PresetRef {
+    pub id: PresetId,
+    pub name: String,
+    pub provenance: String,
+    /// Measured on the real engine, where known (12.82 Hz for the B-10B).
+    pub measured_frequency_hz: Option<f64>,
+}
+
+impl From<&Preset> for PresetRef {
+    fn from(p: &Preset) -> Self {
+        PresetRef {
+            id: p.id,
+            name: p.name.clone(),
+            provenance: p.provenance.to_string(),
+            measured_frequency_hz: p.measured_frequency_hz,
+        }
+    }
+}
+
+/// The preset (default b10b) with the overrides applied and validated; every problem goes to
+/// `problems`, and the parameters are `None` when there is one.
+pub fn resolve(
+    preset: Option<PresetId>,
+    overrides: &Overrides,
+    problems: &mut Vec<Problem>,
+) -> (&'static Preset, Option<Params>) {
+    let preset = preset.unwrap_or_default().preset();
+    let mut values = preset.params.values();
+    for (&name, &v) in &overrides.0 {
+        values.set(name, v);
+    }
+    match Params::new(values) {
+        Ok(p) => (preset, Some(p)),
+        Err(e) => {
+            problems.extend(e.0.into_iter().map(Problem::from));
+            (preset, None)
+        }
+    }
+}
+
+/// A check of something that depends on the engine (defaults scale with it), run against the
+/// parameters or, where those are bad, the preset's, so that every problem is named at once.
+pub fn check<T>(
+    params: Option<&Params>,
+    preset: &Preset,
+    problems: &mut Vec<Problem>,
+    f: impl FnOnce(&Params) -> Result<T, crate::analysis::AnalysisError>,
+) -> Option<T> {
+    match f(params.unwrap_or(&preset.params)) {
+        Ok(t) => Some(t),
+        Err(e) => {
+            problems.extend(super::error::problems_of(e, "params"));
+            None
+        }
+    }
+}
+
+/// A problem for a value of `field` that is not a positive number.
+pub fn positive(field: &str, v: Option<f64>, unit: &str, problems: &mut Vec<Problem>) {
+    if let Some(y) = v
+        && !(y.is_finite() && y > 0.0)
+    {
+        problems.push(Problem::new(
+            field,
+            Value::from(y),
+            format!("must be a positive number of {unit}"),
+        ));
+    }
+}

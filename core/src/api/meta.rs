@@ -1,0 +1,181 @@
+//! What the page needs to know about the model to show it: every parameter's symbol, label and
+//! units, the choices each view offers, the simulation's fields, the fit's targets and the limits
+//! the checks enforce. Served to the page by both hosts; the page keeps no copy of its own.
+
+use serde::Serialize;
+use utoipa::ToSchema;
+
+use super::analysis::{DEFAULT_LOCUS_PARAM, DEFAULT_MAP_AXES};
+use super::configs::{MapColor, NAME_MAX_CHARS, NOTE_MAX_CHARS, NyquistView};
+use crate::analysis::design_map::MAX_SIDE;
+use crate::analysis::fit::{MAX_UNKNOWNS, TARGETS};
+use crate::analysis::locus::MAX_POINTS;
+use crate::model::ParamName;
+use crate::model::params::Constraint;
+use crate::nonlinear::engine::{ALTERNATOR_FIELDS, MAX_DURATION_S, MAX_SAMPLES, SIM_FIELDS};
+use crate::nonlinear::power::MAX_SWEEP_POINTS;
+
+/// One parameter.
+#[derive(Debug, Clone, Serialize, ToSchema)]
+pub struct ParamInfo {
+    pub name: ParamName,
+    /// As the paper writes it: T_h, A_r, P_0.
+    pub symbol: &'static str,
+    /// "Hot-side temperature T_h".
+    pub label: String,
+    /// SI unit, as the API takes it.
+    pub unit: &'static str,
+    /// The unit the page shows, and the factor from SI to it.
+    pub display_unit: &'static str,
+    pub display_scale: f64,
+    pub constraint: Constraint,
+}
+
+/// A field of the simulation's options, the alternator's or a fit's targets.
+#[derive(Debug, Clone, Serialize, ToSchema)]
+pub struct FieldInfo {
+    pub name: &'static str,
+    pub label: &'static str,
+    pub unit: &'static str,
+    pub display_unit: &'static str,
+    pub display_scale: f64,
+}
+
+/// One value of a choice, with its label.
+#[derive(Debug, Clone, Serialize, ToSchema)]
+pub struct Choice<T> {
+    pub id: T,
+    pub label: &'static str,
+}
+
+/// The limits the checks enforce, for the page's inputs.
+#[derive(Debug, Clone, Serialize, ToSchema)]
+pub struct Limits {
+    pub locus_points_max: usize,
+    pub map_side_max: usize,
+    pub sweep_points_max: usize,
+    pub sim_samples_max: usize,
+    pub sim_duration_max_s: f64,
+    pub fit_unknowns_max: usize,
+    pub name_max_chars: usize,
+    pub note_max_chars: usize,
+}
+
+/// The view a page opens with when nothing else is asked for.
+#[derive(Debug, Clone, Serialize, ToSchema)]
+pub struct DefaultView {
+    pub locus: ParamName,
+    pub nyquist: NyquistView,
+    pub map_x: ParamName,
+    pub map_y: ParamName,
+    pub map_color: MapColor,
+}
+
+/// `GET /api/meta`.
+#[derive(Debug, Clone, Serialize, ToSchema)]
+pub struct Meta {
+    pub version: &'static str,
+    pub params: Vec<ParamInfo>,
+    /// The parameters with a slider of their own, in order; the root locus offers them first.
+    pub main_params: Vec<ParamName>,
+    pub sim_fields: Vec<FieldInfo>,
+    pub alternator_fields: Vec<FieldInfo>,
+    pub fit_targets: Vec<FieldInfo>,
+    #[schema(value_type = Vec<Object>)]
+    pub map_colors: Vec<Choice<MapColor>>,
+    #[schema(value_type = Vec<Object>)]
+    pub nyquist_views: Vec<Choice<NyquistView>>,
+    pub default_view: DefaultView,
+    pub limits: Limits,
+}
+
+/// The parameters with a slider: the paper's three design levers.
+pub const MAIN_PARAMS: [ParamName; 3] = [ParamName::TH, ParamName::B, ParamName::BP];
+
+fn fields(
+    table: &[(&'static str, &'static str, &'static str, &'static str, f64)],
+) -> Vec<FieldInfo> {
+    table
+        .iter()
+        .map(
+            |&(name, label, unit, display_unit, display_scale)| FieldInfo {
+                name,
+                label,
+                unit,
+                display_unit,
+                display_scale,
+            },
+        )
+        .collect()
+}
+
+pub fn meta() -> Meta {
+    Meta {
+        version: env!("CARGO_PKG_VERSION"),
+        params: ParamName::ALL
+            .iter()
+            .map(|&name| {
+                let (display_unit, display_scale) = name.display();
+                ParamInfo {
+                    name,
+                    symbol: name.symbol(),
+                    label: name.label(),
+                    unit: name.unit(),
+                    display_unit,
+                    display_scale,
+                    constraint: name.constraint(),
+                }
+            })
+            .collect(),
+        main_params: MAIN_PARAMS.to_vec(),
+        sim_fields: fields(&SIM_FIELDS),
+        alternator_fields: fields(&ALTERNATOR_FIELDS),
+        fit_targets: TARGETS
+            .iter()
+            .map(|&(name, label, unit)| FieldInfo {
+                name,
+                label,
+                unit,
+                display_unit: unit,
+                display_scale: 1.0,
+            })
+            .collect(),
+        map_colors: vec![
+            Choice {
+                id: MapColor::Growth,
+                label: "growth rate, 1/s",
+            },
+            Choice {
+                id: MapColor::Frequency,
+                label: "frequency, Hz",
+            },
+        ],
+        nyquist_views: vec![
+            Choice {
+                id: NyquistView::Near,
+                label: "around −1",
+            },
+            Choice {
+                id: NyquistView::Full,
+                label: "full",
+            },
+        ],
+        default_view: DefaultView {
+            locus: DEFAULT_LOCUS_PARAM,
+            nyquist: NyquistView::Near,
+            map_x: DEFAULT_MAP_AXES.0,
+            map_y: DEFAULT_MAP_AXES.1,
+            map_color: MapColor::Growth,
+        },
+        limits: Limits {
+            locus_points_max: MAX_POINTS,
+            map_side_max: MAX_SIDE,
+            sweep_points_max: MAX_SWEEP_POINTS,
+            sim_samples_max: MAX_SAMPLES,
+            sim_duration_max_s: MAX_DURATION_S,
+            fit_unknowns_max: MAX_UNKNOWNS,
+            name_max_chars: NAME_MAX_CHARS,
+            note_max_chars: NOTE_MAX_CHARS,
+        },
+    }
+}

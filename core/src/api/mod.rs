@@ -1,0 +1,228 @@
+//! The request/response contract both hosts serve. A request is read by serde into its typed
+//! form (`decode`), resolved against the engine it names — defaults filled in, every problem
+//! named at once — and run; the response is the library's own type, written as JSON. The server
+//! answers `/api/{op}` with [`call`] or [`call_query`], the WebAssembly module in the page calls
+//! the same functions: the same request gives the same bytes on both.
+
+pub mod analysis;
+pub mod configs;
+pub mod decode;
+pub mod engine;
+pub mod error;
+pub mod meta;
+pub mod nonlinear;
+pub mod query;
+
+use serde::Serialize;
+use serde::de::DeserializeOwned;
+use serde_json::Value;
+
+pub use analysis::LocusCache;
+pub use error::{ApiError, ErrorBody, Problem};
+pub use query::{Part, Shape};
+
+use crate::model::{Params, Preset, presets};
+
+/// A request read and checked: its engine and what else it asks for.
+pub struct Resolved<T> {
+    pub preset: &'static Preset,
+    pub params: Params,
+    pub part: T,
+}
+
+/// What a host lends the work it runs.
+#[derive(Default)]
+pub struct Context {
+    /// Loci computed before (the redraw path asks for the same one again and again).
+    pub loci: LocusCache,
+}
+
+/// Every operation, by the name it has in `/api/{name}` and in the module's exports.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Op {
+    Meta,
+    Presets,
+    Analysis,
+    Locus,
+    DesignMap,
+    Simulate,
+    LoadSweep,
+    Fit,
+    CheckConfig,
+}
+
+impl Op {
+    pub const ALL: [Op; 9] = [
+        Op::Meta,
+        Op::Presets,
+        Op::Analysis,
+        Op::Locus,
+        Op::DesignMap,
+        Op::Simulate,
+        Op::LoadSweep,
+        Op::Fit,
+        Op::CheckConfig,
+    ];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Op::Meta => "meta",
+            Op::Presets => "presets",
+            Op::Analysis => "analysis",
+            Op::Locus => "locus",
+            Op::DesignMap => "design-map",
+            Op::Simulate => "simulate",
+            Op::LoadSweep => "load-sweep",
+            Op::Fit => "fit",
+            Op::CheckConfig => "configs/check",
+        }
+    }
+
+    pub fn from_name(name: &str) -> Option<Op> {
+        Op::ALL.into_iter().find(|op| op.name() == name)
+    }
+
+    /// Whether it takes a request at all (meta and presets do not).
+    pub fn takes_request(self) -> bool {
+        !matches!(self, Op::Meta | Op::Presets)
+    }
+
+    /// How its GET query string maps onto its body.
+    pub fn shape(self) -> &'static Shape {
+        const SWEEP: &[&str] = &["param", "from", "to", "points", "spacing"];
+        static NONE: Shape = Shape { parts: &[] };
+        static ANALYSIS: Shape = Shape {
+            parts: &[Part {
+                prefix: "locus_",
+                key: "locus",
+                fields: SWEEP,
+            }],
+        };
+        static LOCUS: Shape = Shape {
+            parts: &[Part {
+                prefix: "",
+                key: "locus",
+                fields: SWEEP,
+            }],
+        };
+        static MAP: Shape = Shape {
+            parts: &[
+                Part {
+                    prefix: "x_",
+                    key: "x",
+                    fields: SWEEP,
+                },
+                Part {
+                    prefix: "y_",
+                    key: "y",
+                    fields: SWEEP,
+                },
+            ],
+        };
+        match self {
+            Op::Analysis => &ANALYSIS,
+            Op::Locus => &LOCUS,
+            Op::DesignMap => &MAP,
+            _ => &NONE,
+        }
+    }
+}
+
+/// An answer: the HTTP status and the JSON body.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Reply {
+    pub status: u16,
+    pub body: Vec<u8>,
+}
+
+impl Reply {
+    fn of(r: Result<Vec<u8>, ApiError>) -> Reply {
+        match r {
+            Ok(body) => Reply { status: 200, body },
+            Err(e) => Reply {
+                status: e.status(),
+                body: json(&e.body()),
+            },
+        }
+    }
+}
+
+fn json<T: Serialize>(v: &T) -> Vec<u8> {
+    serde_json::to_vec(v).expect("the API's types serialize")
+}
+
+/// `op` on a JSON body.
+pub fn call(op: Op, body: &[u8], cx: &Context) -> Reply {
+    let value = if op.takes_request() {
+        match decode::json_object(body) {
+            Ok(v) => v,
+            Err(e) => return Reply::of(Err(e)),
+        }
+    } else {
+        Value::Null
+    };
+    Reply::of(run(op, value, Vec::new(), cx))
+}
+
+/// The operation named `name` on a JSON body (404 for a name no operation has).
+pub fn call_named(name: &str, body: &[u8], cx: &Context) -> Reply {
+    match Op::from_name(name) {
+        Some(op) => call(op, body, cx),
+        None => Reply::of(Err(ApiError::NotFound(format!("no operation '{name}'")))),
+    }
+}
+
+/// `op` on a GET query string; problems are named by the query keys.
+pub fn call_query(op: Op, query: &str, cx: &Context) -> Reply {
+    let shape = op.shape();
+    let (value, problems) = query::to_json(query, shape);
+    Reply::of(run(op, value, problems, cx).map_err(|e| match e {
+        ApiError::Invalid(p) => ApiError::Invalid(query::rename(p, shape)),
+        e => e,
+    }))
+}
+
+/// Reads `value` as `Req`, resolves it and runs it; every problem of reading and of resolving
+/// (and `problems` found before) is reported at once.
+fn serve<Req: DeserializeOwned, R, Out: Serialize>(
+    value: Value,
+    mut problems: Vec<Problem>,
+    resolve: impl FnOnce(Req, &mut Vec<Problem>) -> Option<R>,
+    run: impl FnOnce(R) -> Result<Out, ApiError>,
+) -> Result<Vec<u8>, ApiError> {
+    let (req, found) = decode::read::<Req>(value);
+    problems.extend(found);
+    let resolved = req.and_then(|req| resolve(req, &mut problems));
+    match resolved {
+        Some(r) if problems.is_empty() => Ok(json(&run(r)?)),
+        _ => Err(invalid(problems)),
+    }
+}
+
+/// The problems, sorted by field and without repeats.
+fn invalid(mut problems: Vec<Problem>) -> ApiError {
+    problems.sort_by(|a, b| a.field.cmp(&b.field));
+    problems.dedup_by(|a, b| a.field == b.field && a.reason == b.reason);
+    ApiError::Invalid(problems)
+}
+
+fn run(op: Op, value: Value, problems: Vec<Problem>, cx: &Context) -> Result<Vec<u8>, ApiError> {
+    use self::analysis as a;
+    use self::nonlinear as n;
+    match op {
+        Op::Meta => Ok(json(&meta::meta())),
+        Op::Presets => Ok(json(&presets::all())),
+        Op::Analysis => serve(value, problems, a::resolve_analysis, |r| a::analysis(r, cx)),
+        Op::Locus => serve(value, problems, a::resolve_analysis, |r| a::locus(r, cx)),
+        Op::DesignMap => serve(value, problems, a::resolve_design_map, a::map),
+        Op::Simulate => serve(value, problems, n::resolve_simulate, n::simulate_run),
+        Op::LoadSweep => serve(value, problems, n::resolve_load_sweep, n::load_sweep_run),
+        Op::Fit => serve(value, problems, n::resolve_fit, n::fit_run),
+        Op::CheckConfig => configs::check(value)
+            .map(|c| json(&c))
+            .map_err(|e| match e {
+                ApiError::Invalid(p) => invalid(p),
+                e => e,
+            }),
+    }
+}

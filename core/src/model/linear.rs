@@ -1,0 +1,268 @@
+//! The linearized engine of eqs. (12)-(17): the pressure constants C1, C2, the 4×4 state matrix of
+//! eqs. (5), (6), (12), and the transfer functions of the block diagram (Fig. 3) as ratios of
+//! polynomials in s.
+
+use nalgebra::{Matrix4, linalg::Schur};
+use serde::Serialize;
+use utoipa::ToSchema;
+
+use super::params::Params;
+use crate::numeric::poly::{C64, Poly, Rational, aberth_cold};
+use crate::numeric::tolerance;
+
+/// The linear model of one parameter set.
+#[derive(Debug, Clone)]
+pub struct Linear {
+    /// C1 of eq. (13) with T_1 = T_h, Pa/m³.
+    pub c1: f64,
+    /// C2 of eq. (13) with T_2 = T_k, Pa/m³.
+    pub c2: f64,
+    /// Eq. (12): P − P0 = dp_dx · x + dp_dy · y, Pa/m.
+    pub dp_dx: f64,
+    pub dp_dy: f64,
+    /// State matrix for the state (x, ẋ, y, ẏ), eqs. (5), (6), (12).
+    pub state: Matrix4<f64>,
+    /// G1 = Y / (−ΔP).
+    pub g1: Rational,
+    /// G2 = ΔP / Y.
+    pub g2: Rational,
+    /// X = −ΔP·H1 + Y·H2.
+    pub h1: Rational,
+    pub h2: Rational,
+    /// The open loop L = G1·G2 (eq. (17): 1 + L = 0 is the characteristic equation).
+    pub open_loop: Rational,
+    /// The displacer's own dynamics D_d = m_d s² + (b + b_d) s + k_d (eq. (14)), which multiplies
+    /// the 4th-order characteristic polynomial in the numerator of 1 + L.
+    pub d_d: Poly,
+    /// det(sI − A)·m_d·m_p: the closed-loop characteristic polynomial of eqs. (14)-(16).
+    pub characteristic: Poly,
+}
+
+/// The linearized pressure of eqs. (12), (13).
+#[derive(Debug, Clone, Copy)]
+struct Pressure {
+    c1: f64,
+    c2: f64,
+    dp_dx: f64,
+    dp_dy: f64,
+}
+
+impl Pressure {
+    fn new(p: &Params) -> Self {
+        // Eq. (8) at equilibrium fixes the gas inventory: mR = P0 (V_h0/T_h + V_k0/T_k).
+        // Eq. (13) then gives C_i = mR / S² / T_i = P0 / (S T_i).
+        let s = p.v_h0 / p.t_h + p.v_k0 / p.t_k;
+        let c1 = p.p0 / (s * p.t_h);
+        let c2 = p.p0 / (s * p.t_k);
+        Pressure {
+            c1,
+            c2,
+            dp_dx: c1 * p.a - c2 * p.a + c2 * p.a_r, // eq. (12)
+            dp_dy: c2 * (p.a - p.a_r),
+        }
+    }
+}
+
+/// The state matrix for the state (x, ẋ, y, ẏ), eqs. (5), (6), (12).
+pub fn state_matrix(p: &Params) -> Matrix4<f64> {
+    let Pressure { dp_dx, dp_dy, .. } = Pressure::new(p);
+    let a_p = p.a - p.a_r;
+    let (m_d, m_p, b) = (p.m_d, p.m_p, p.b);
+    #[rustfmt::skip]
+    let state = Matrix4::new(
+        0.0, 1.0, 0.0, 0.0,
+        -(dp_dx * p.a_r + p.k_d) / m_d, -(b + p.b_d) / m_d, -dp_dy * p.a_r / m_d, b / m_d,
+        0.0, 0.0, 0.0, 1.0,
+        -dp_dx * a_p / m_p, b / m_p, -(dp_dy * a_p + p.k_p) / m_p, -(b + p.b_p) / m_p,
+    );
+    state
+}
+
+/// The closed-loop characteristic polynomial, ascending coefficients: the determinant of
+/// eqs. (14)-(16) with ΔP substituted,
+/// | D_d + A_r·dp_dx        −b s + A_r·dp_dy       |
+/// | −b s + (A−A_r)·dp_dx   D_p + (A−A_r)·dp_dy    |,
+/// expanded by hand: this is the hot path of every sweep.
+pub fn characteristic(p: &Params) -> [f64; 5] {
+    let pr = Pressure::new(p);
+    let a_p = p.a - p.a_r;
+    let (p2, p1, p0) = (p.m_d, p.b + p.b_d, p.k_d + p.a_r * pr.dp_dx);
+    let (q2, q1, q0) = (p.m_p, p.b + p.b_p, p.k_p + a_p * pr.dp_dy);
+    let (r1, r0) = (-p.b, p.a_r * pr.dp_dy);
+    let (t1, t0) = (-p.b, a_p * pr.dp_dx);
+    [
+        p0 * q0 - r0 * t0,
+        p1 * q0 + p0 * q1 - (r0 * t1 + r1 * t0),
+        p2 * q0 + p1 * q1 + p0 * q2 - r1 * t1,
+        p2 * q1 + p1 * q2,
+        p2 * q2,
+    ]
+}
+
+/// The constants of eqs. (12), (13), for the serialized model.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, ToSchema)]
+pub struct Coefficients {
+    pub c1_pa_per_m3: f64,
+    pub c2_pa_per_m3: f64,
+    pub dp_dx_pa_per_m: f64,
+    pub dp_dy_pa_per_m: f64,
+}
+
+impl Linear {
+    pub fn new(p: &Params) -> Self {
+        let Pressure {
+            c1,
+            c2,
+            dp_dx,
+            dp_dy,
+        } = Pressure::new(p);
+        let a_p = p.a - p.a_r;
+        let (m_d, b) = (p.m_d, p.b);
+        let state = state_matrix(p);
+
+        // Eqs. (14), (15): D_d X = A_r (−ΔP) + b s Y, D_p Y = (A − A_r)(−ΔP) + b s X.
+        let d_d = Poly::quadratic(m_d, b + p.b_d, p.k_d);
+        let d_p = Poly::quadratic(p.m_p, b + p.b_p, p.k_p);
+        let bs = Poly::new(vec![0.0, b]);
+        let bs_sq = &bs * &bs;
+        let g1 = Rational::new(&d_d.scale(a_p) + &bs.scale(p.a_r), &(&d_p * &d_d) - &bs_sq);
+        // Eq. (16) with X eliminated through eq. (14).
+        let g2 = Rational::new(
+            &bs.scale(dp_dx) + &d_d.scale(dp_dy),
+            &d_d + &Poly::constant(dp_dx * p.a_r),
+        );
+        let h1 = Rational::new(Poly::constant(p.a_r), d_d.clone());
+        let h2 = Rational::new(bs.clone(), d_d.clone());
+        let open_loop = &g1 * &g2;
+
+        let characteristic = Poly::new(characteristic(p).to_vec());
+
+        Linear {
+            c1,
+            c2,
+            dp_dx,
+            dp_dy,
+            state,
+            g1,
+            g2,
+            h1,
+            h2,
+            open_loop,
+            d_d,
+            characteristic,
+        }
+    }
+
+    pub fn coefficients(&self) -> Coefficients {
+        Coefficients {
+            c1_pa_per_m3: self.c1,
+            c2_pa_per_m3: self.c2,
+            dp_dx_pa_per_m: self.dp_dx,
+            dp_dy_pa_per_m: self.dp_dy,
+        }
+    }
+
+    /// The closed-loop poles: eigenvalues of the state matrix, or where the QR iteration stalls,
+    /// the roots of the characteristic polynomial by Aberth–Ehrlich. `None` when neither converges
+    /// or the matrix is not finite.
+    pub fn poles(&self) -> Option<[C64; 4]> {
+        state_eigenvalues(&self.state).or_else(|| {
+            let z = aberth_cold(&self.characteristic)?;
+            z.try_into().ok()
+        })
+    }
+
+    /// L(jw).
+    pub fn loop_at(&self, w: f64) -> C64 {
+        self.open_loop.eval_jw(w)
+    }
+}
+
+/// Eigenvalues of a 4×4 real matrix, balanced first so that rows and columns of very different
+/// scale (N/m against kg) do not cost accuracy.
+pub fn state_eigenvalues(m: &Matrix4<f64>) -> Option<[C64; 4]> {
+    if m.iter().any(|v| !v.is_finite()) {
+        return None;
+    }
+    let mut b = *m;
+    balance(&mut b);
+    let schur = Schur::try_new(b, f64::EPSILON, tolerance::EIGEN_MAX_ITER)?;
+    let e = schur.complex_eigenvalues();
+    let out = [e[0], e[1], e[2], e[3]];
+    if out.iter().any(|z| !z.re.is_finite() || !z.im.is_finite()) {
+        return None;
+    }
+    Some(out)
+}
+
+/// Diagonal similarity scaling by powers of two (Parlett–Reinsch), which leaves the eigenvalues
+/// exactly unchanged.
+fn balance(m: &mut Matrix4<f64>) {
+    for _ in 0..20 {
+        let mut done = true;
+        for i in 0..4 {
+            let (mut c, mut r) = (0.0, 0.0);
+            for j in 0..4 {
+                if j != i {
+                    c += m[(j, i)].abs();
+                    r += m[(i, j)].abs();
+                }
+            }
+            if c == 0.0 || r == 0.0 {
+                continue;
+            }
+            let mut f = 1.0;
+            let s = c + r;
+            let (mut cc, mut rr) = (c, r);
+            while cc < rr / 2.0 {
+                cc *= 2.0;
+                rr /= 2.0;
+                f *= 2.0;
+            }
+            while cc > rr * 2.0 {
+                cc /= 2.0;
+                rr *= 2.0;
+                f /= 2.0;
+            }
+            if (cc + rr) < 0.95 * s {
+                done = false;
+                for j in 0..4 {
+                    m[(i, j)] /= f;
+                    m[(j, i)] *= f;
+                }
+            }
+        }
+        if done {
+            break;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::presets;
+
+    #[test]
+    fn one_plus_loop_numerator_is_displacer_dynamics_times_characteristic_polynomial() {
+        let lin = Linear::new(&presets::b10b().params);
+        let lhs = &(&lin.open_loop.den + &lin.open_loop.num);
+        let rhs = &lin.d_d * &lin.characteristic;
+        assert_eq!(lhs.degree(), 6);
+        for (l, r) in lhs.coef().iter().zip(rhs.coef()) {
+            assert!((l - r).abs() <= 1e-10 * r.abs().max(1e-30), "{l} vs {r}");
+        }
+    }
+
+    #[test]
+    fn characteristic_polynomial_is_the_state_matrix_determinant() {
+        let p = presets::b10b().params;
+        let lin = Linear::new(&p);
+        let poles = lin.poles().unwrap();
+        for z in poles {
+            let v = lin.characteristic.eval(z);
+            let scale = lin.characteristic.leading() * z.norm().powi(4);
+            assert!(v.norm() < 1e-9 * scale, "residual {v} at {z}");
+        }
+    }
+}

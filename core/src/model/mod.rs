@@ -1,0 +1,11 @@
+//! The engine: parameters, presets and the linear model of the paper.
+
+pub mod linear;
+pub mod params;
+pub mod presets;
+pub mod ranges;
+
+pub use linear::Linear;
+pub use params::{FieldError, InvalidParams, ParamName, ParamValues, Params};
+pub use presets::{Preset, PresetId};
+pub use ranges::{Range, Spacing};

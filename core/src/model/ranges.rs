@@ -1,0 +1,120 @@
+//! The range each parameter is shown over when none is given — a slider's track, a root locus's
+//! sweep, a design map's axis — and the wider range a critical value is searched in. One rule per
+//! parameter, here only: the page, the API's defaults and the searches all read it.
+
+use serde::{Deserialize, Serialize};
+use utoipa::ToSchema;
+
+use super::params::{ParamName, Params};
+
+/// How the points of a sweep are spaced between its ends.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, ToSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum Spacing {
+    #[default]
+    Linear,
+    Log,
+}
+
+/// A parameter's default range, SI units.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, ToSchema)]
+pub struct Range {
+    pub from: f64,
+    pub to: f64,
+    pub spacing: Spacing,
+    /// A slider's step over this range (a power of ten, about a thousandth of the span); values
+    /// picked on a plot are rounded to it.
+    pub step: f64,
+}
+
+/// The hottest T_h shown by default, K (the paper's figures stay below it).
+pub const T_H_SHOWN_MAX_K: f64 = 1500.0;
+/// The rod–piston damping b shown by default, N·s/m (the engine stalls near 280).
+pub const B_SHOWN_MAX: f64 = 300.0;
+/// The piston–wall damping b_p shown by default, N·s/m (the critical value is 6.70).
+pub const B_P_SHOWN_MAX: f64 = 20.0;
+
+/// The range `name` is shown over for the engine `p`: T_h from a kelvin above T_k to 1500 K, b to
+/// 300 and b_p to 20 N·s/m (the onset and both critical frictions of the B-10B inside), the other
+/// dampings and stiffnesses from zero to three times their value, everything else from a third to
+/// three times its value on a log scale (the rod area kept below the displacer's).
+pub fn shown(p: &Params, name: ParamName) -> Range {
+    let v = p.get(name);
+    let (from, to, spacing) = match name {
+        ParamName::TH => (
+            (p.t_k + 1.0).ceil(),
+            T_H_SHOWN_MAX_K.max((2.0 * p.t_k).ceil()),
+            Spacing::Linear,
+        ),
+        ParamName::B => (0.0, B_SHOWN_MAX, Spacing::Linear),
+        ParamName::BP => (0.0, B_P_SHOWN_MAX, Spacing::Linear),
+        ParamName::AR => (
+            p.a_r / 3.0,
+            p.a_r.max(p.a * 0.9).min(3.0 * p.a_r),
+            Spacing::Log,
+        ),
+        _ if name.may_be_zero() => (0.0, (3.0 * v).max(1.0), Spacing::Linear),
+        _ => (v / 3.0, 3.0 * v, Spacing::Log),
+    };
+    Range {
+        from,
+        to,
+        spacing,
+        step: step(to - from),
+    }
+}
+
+/// A power of ten near a thousandth of `span`.
+fn step(span: f64) -> f64 {
+    10f64.powi((span / 1000.0).log10().floor() as i32)
+}
+
+/// Where a critical value of `name` is searched: temperatures from T_k up to twenty times T_k (or
+/// ten times T_h), dampings and stiffnesses from zero, other parameters three decades either side
+/// of their value. Wider than `shown`, so a critical value off the slider's track is still found.
+pub fn searched(p: &Params, name: ParamName) -> (f64, f64) {
+    let v = p.get(name);
+    match name {
+        ParamName::TH => (p.t_k * (1.0 + 1e-9), (20.0 * p.t_k).max(10.0 * p.t_h)),
+        _ if name.may_be_zero() => (0.0, (v * 1e4).max(1e4)),
+        _ => (v * 1e-3, v * 1e3),
+    }
+}
+
+/// Every parameter's shown range for `p`.
+pub fn all_shown(p: &Params) -> std::collections::BTreeMap<ParamName, Range> {
+    ParamName::ALL.iter().map(|&n| (n, shown(p, n))).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::presets;
+
+    #[test]
+    fn the_b10b_tracks_hold_the_onset_and_both_critical_frictions() {
+        let p = presets::b10b().params;
+        let t = shown(&p, ParamName::TH);
+        assert_eq!((t.from, t.to, t.step), (290.0, 1500.0, 1.0));
+        assert!(t.from < 360.0 && 360.0 < t.to);
+        let b = shown(&p, ParamName::B);
+        assert_eq!((b.from, b.to, b.step), (0.0, 300.0, 0.1));
+        let bp = shown(&p, ParamName::BP);
+        assert_eq!((bp.from, bp.to, bp.step), (0.0, 20.0, 0.01));
+        assert!(bp.to > 6.70);
+    }
+
+    #[test]
+    fn every_shown_range_is_a_valid_engine_at_both_ends() {
+        let p = presets::b10b().params;
+        for name in ParamName::ALL {
+            let r = shown(&p, name);
+            assert!(r.from < r.to, "{name}");
+            for v in [r.from, r.to] {
+                assert!(p.with(name, v).is_ok(), "{name} = {v}");
+            }
+            let (lo, hi) = searched(&p, name);
+            assert!(lo <= r.from && hi >= r.to, "{name}: searched {lo}..{hi}");
+        }
+    }
+}

@@ -1,0 +1,378 @@
+//! The nonlinear model against the linear paper and against itself (energy), the load sweep, and
+//! the linear model's load figures.
+
+use stirling_lab::analysis::poles::{closed_loop, linear};
+use stirling_lab::model::{ParamName, Params, presets};
+use stirling_lab::nonlinear::simulate::{integrate, linearize};
+use stirling_lab::nonlinear::{
+    Alternator, Engine, Outcome, SimConfig, SimOptions, linear_load, load_sweep, simulate,
+};
+use stirling_lab::numeric::tolerance;
+
+fn b10b() -> Params {
+    presets::b10b().params
+}
+
+fn engine(p: &Params, o: SimOptions) -> Engine {
+    Engine::new(p, o.resolve(p).expect("valid options"))
+}
+
+#[test]
+fn linearization_is_the_papers_linear_model() {
+    let p = b10b();
+    let sim = simulate(&engine(&p, SimOptions::default())).unwrap();
+    let mut paper = closed_loop(&linear(&p).unwrap()).unwrap().to_vec();
+    paper.sort_by(|a, b| b.re.total_cmp(&a.re).then(b.im.total_cmp(&a.im)));
+    for (n, l) in sim.linearized.poles.iter().zip(&paper) {
+        let d = ((n.re - l.re).powi(2) + (n.im - l.im).powi(2)).sqrt();
+        assert!(d <= 1e-7 * l.norm(), "{n:?} vs {l}");
+    }
+}
+
+#[test]
+fn start_up_grows_at_the_linear_rate_and_frequency() {
+    let p = b10b();
+    let sim = simulate(&engine(&p, SimOptions::default())).unwrap();
+    let s = sim.startup.expect("a start-up window");
+    eprintln!("{s:?} outcome {:?} steps {:?}", sim.outcome, sim.steps);
+    assert!(s.growth_error_rel < 0.02, "{s:?}");
+    assert!(s.frequency_error_rel < 0.01, "{s:?}");
+    assert!((s.linear_growth_rate_per_s - 5.481451).abs() < 1e-5);
+    assert!((s.linear_frequency_hz - 12.870004).abs() < 1e-5);
+    assert!(s.half_cycles >= 10, "{s:?}");
+}
+
+#[test]
+fn b10b_settles_on_a_limit_cycle_that_balances_its_energy() {
+    let p = b10b();
+    let sim = simulate(&engine(
+        &p,
+        SimOptions {
+            b_load: 2.0,
+            duration_s: Some(4.0),
+            ..Default::default()
+        },
+    ))
+    .unwrap();
+    let c = sim.cycle.expect("a cycle");
+    eprintln!(
+        "{:?} {:?}",
+        sim.outcome,
+        (
+            c.frequency_hz,
+            c.x_amplitude_m,
+            c.y_amplitude_m,
+            c.indicated_power_w,
+            c.load_power_w,
+            c.loss_power_w,
+            c.energy_balance_rel,
+            c.change_rel,
+            c.phase_lead_deg
+        )
+    );
+    assert_eq!(sim.outcome, Outcome::LimitCycle);
+    assert!(
+        c.energy_balance_rel.abs() < tolerance::ENERGY_BALANCE_REL,
+        "{c:?}"
+    );
+    assert!(c.indicated_power_w > 0.0 && c.load_power_w > 0.0);
+}
+
+#[test]
+fn stalled_engine_decays() {
+    let p = presets::find("b10b-cold").unwrap().params;
+    let sim = simulate(&engine(&p, SimOptions::default())).unwrap();
+    eprintln!("{:?} {:?}", sim.outcome, sim.startup);
+    assert!(!sim.linearized.running);
+    assert!(matches!(sim.outcome, Outcome::Decaying | Outcome::Stopped));
+    let first = sim.x_m[..100].iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+    let last = sim.x_m[sim.x_m.len() - 100..]
+        .iter()
+        .fold(0.0_f64, |m, v| m.max(v.abs()));
+    assert!(last < 0.1 * first, "{first} -> {last}");
+}
+
+#[test]
+fn load_sweep_finds_an_interior_maximum() {
+    let p = b10b();
+    let c = SimOptions::default().resolve(&p).unwrap();
+    let t = std::time::Instant::now();
+    let sweep = load_sweep(&p, &c, 0.0, Some(8.0), 17).unwrap();
+    eprintln!("{:?}", t.elapsed());
+    for pt in &sweep.points {
+        eprintln!(
+            "{:.2} {:?} {:.4} W y {:.4}",
+            pt.b_load, pt.outcome, pt.load_power_w, pt.y_amplitude_m
+        );
+    }
+    eprintln!("best {:?}\nlinear {:?}", sweep.best, sweep.linear);
+    let best = sweep.best.unwrap();
+    assert!(best.b_load > 0.0 && best.b_load < 8.0);
+}
+
+mod fitting {
+    use super::*;
+    use stirling_lab::analysis::fit::{Targets, figures, fit};
+
+    fn paper_targets() -> Targets {
+        Targets {
+            onset_t_h_k: Some(360.0),
+            frequency_hz: Some(12.87),
+            gain_margin_db: Some(-15.88),
+            phase_margin_deg: Some(-17.0),
+        }
+    }
+
+    #[test]
+    fn recovers_the_paper_from_a_perturbed_b10b() {
+        let p = b10b();
+        let unknowns = [ParamName::KD, ParamName::KP, ParamName::BD, ParamName::VH0];
+        let mut v = p.values();
+        for (n, f) in unknowns.iter().zip([1.1, 0.92, 1.15, 0.9]) {
+            v.set(*n, v.get(*n) * f);
+        }
+        let start = Params::new(v).unwrap();
+        let t = std::time::Instant::now();
+        let f = fit(&start, &unknowns, &paper_targets()).unwrap();
+        eprintln!("{:?} {f:#?}", t.elapsed());
+        assert!(f.converged && f.identifiable, "{f:#?}");
+        let got = figures(&Params::new(f.params).unwrap()).unwrap();
+        for (g, w) in got.iter().zip([360.0, 12.87, -15.88, -17.0]) {
+            assert!((g.unwrap() - w).abs() <= 1e-6 * w.abs(), "{got:?}");
+        }
+        for x in &f.fitted {
+            let truth = p.get(x.param);
+            assert!((x.value - truth).abs() <= 1e-3 * truth, "{x:?} vs {truth}");
+        }
+    }
+
+    #[test]
+    fn says_when_targets_cannot_identify_the_unknowns() {
+        let p = b10b();
+        let targets = Targets {
+            frequency_hz: Some(12.5),
+            ..Default::default()
+        };
+        let f = fit(&p, &[ParamName::KD, ParamName::KP], &targets).unwrap();
+        eprintln!("{f:#?}");
+        assert!(!f.identifiable && f.rank == 1, "{f:#?}");
+        assert!(f.message.contains("cannot identify"), "{}", f.message);
+        // p0 and the volumes enter only as p0/V: a fit of both is rank-deficient however many targets.
+        let f = fit(
+            &p,
+            &[ParamName::P0, ParamName::VH0, ParamName::VK0],
+            &paper_targets(),
+        )
+        .unwrap();
+        eprintln!("{f:#?}");
+        assert!(!f.identifiable, "{f:#?}");
+    }
+}
+
+#[test]
+fn an_alternator_without_inductance_is_a_damper_of_k2_over_r() {
+    let p = b10b();
+    let alt = Alternator {
+        motor_constant_n_per_a: 2.0,
+        resistance_ohm: 2.0,
+        inductance_h: 0.0,
+    };
+    let opts = |b_load, alternator| SimOptions {
+        b_load,
+        alternator,
+        duration_s: Some(4.0),
+        ..Default::default()
+    };
+    let damper = simulate(&engine(&p, opts(2.0, None)))
+        .unwrap()
+        .cycle
+        .unwrap();
+    let coil = simulate(&engine(&p, opts(0.0, Some(alt))))
+        .unwrap()
+        .cycle
+        .unwrap();
+    assert!((damper.load_power_w - coil.load_power_w).abs() < 1e-9 * damper.load_power_w);
+    // A coil's inductance is a fifth state; the start-up still follows the linearization.
+    let with_l = Alternator {
+        inductance_h: 0.05,
+        ..alt
+    };
+    let sim = simulate(&engine(&p, opts(0.0, Some(with_l)))).unwrap();
+    assert_eq!(sim.linearized.poles.len(), 5);
+    let s = sim.startup.unwrap();
+    assert!(
+        s.growth_error_rel < 0.02 && s.frequency_error_rel < 0.01,
+        "{s:?}"
+    );
+    let c = sim.cycle.unwrap();
+    assert!(
+        c.energy_balance_rel.abs() < tolerance::ENERGY_BALANCE_REL,
+        "{c:?}"
+    );
+}
+
+#[test]
+fn dead_volumes_of_eq_7_weaken_the_engine_and_the_start_up_follows_its_linearization() {
+    let p = b10b();
+    let plain = simulate(&engine(&p, SimOptions::default())).unwrap();
+    let dead = SimOptions {
+        v_c: 2e-6,
+        v_r: 4e-6,
+        v_e: 2e-6,
+        duration_s: Some(3.0),
+        ..Default::default()
+    };
+    let sim = simulate(&engine(&p, dead)).unwrap();
+    assert!(sim.linearized.growth_rate_per_s < plain.linearized.growth_rate_per_s);
+    let s = sim.startup.unwrap();
+    assert!(
+        s.growth_error_rel < 0.02 && s.frequency_error_rel < 0.01,
+        "{s:?}"
+    );
+}
+
+#[test]
+fn linear_model_carries_up_to_the_critical_b_p() {
+    let p = b10b();
+    let c = SimOptions::default().resolve(&p).unwrap();
+    let l = linear_load(&p, &c, 0.008).unwrap();
+    let b_max = l.b_load_max.unwrap();
+    assert!((b_max - (6.704252 - 0.1)).abs() < 1e-5, "{l:?}");
+    let w = 2.0 * std::f64::consts::PI * l.frequency_hz_at_max.unwrap();
+    assert!((l.power_at_max_w.unwrap() - 0.5 * b_max * w * w * 0.008f64.powi(2)).abs() < 1e-12);
+    // Past it the engine stalls.
+    let c = SimOptions {
+        b_load: b_max * 1.01,
+        ..Default::default()
+    }
+    .resolve(&p)
+    .unwrap();
+    assert!(!linear_load(&p, &c, 0.008).unwrap().running_with_load);
+    let stalled = p.with(ParamName::TH, 340.0).unwrap();
+    assert_eq!(
+        linear_load(
+            &stalled,
+            &SimOptions::default().resolve(&stalled).unwrap(),
+            0.008
+        )
+        .unwrap()
+        .b_load_max,
+        Some(0.0)
+    );
+}
+
+#[test]
+fn bad_options_are_named() {
+    let p = b10b();
+    let o = SimOptions {
+        v_c: -1.0,
+        b_load: f64::NAN,
+        x_stop_m: Some(0.05),
+        duration_s: Some(100.0),
+        samples: Some(1),
+        alternator: Some(Alternator {
+            motor_constant_n_per_a: 0.0,
+            resistance_ohm: 1.0,
+            inductance_h: -1.0,
+        }),
+        ..Default::default()
+    };
+    let stirling_lab::analysis::AnalysisError::Invalid { fields } = o.resolve(&p).unwrap_err()
+    else {
+        panic!("invalid expected")
+    };
+    let names: Vec<&str> = fields.iter().map(|f| f.field.as_str()).collect();
+    for want in [
+        "sim.v_c",
+        "sim.b_load",
+        "sim.x_stop_m",
+        "sim.duration_s",
+        "sim.samples",
+        "sim.alternator.motor_constant_n_per_a",
+        "sim.alternator.inductance_h",
+    ] {
+        assert!(names.contains(&want), "{want} missing from {names:?}");
+    }
+}
+
+#[test]
+fn soft_stops_that_let_a_gas_space_close_are_an_error_not_a_panic() {
+    let p = b10b();
+    let o = SimOptions {
+        stop_stiffness_n_per_m: Some(1.0),
+        duration_s: Some(4.0),
+        ..Default::default()
+    };
+    let err = simulate(&engine(&p, o)).unwrap_err();
+    assert!(
+        err.to_string().contains("sim.stop_stiffness_n_per_m"),
+        "{err}"
+    );
+}
+
+/// ode_solvers extrapolates an "endpoint" sample when the sample grid lands on the end time; with
+/// stiff stops that sample was wild and read as a closed gas space. The run now ends half a sample
+/// past the end and drops it.
+#[test]
+fn stiff_stops_and_a_grid_that_lands_on_the_end_time_are_fine() {
+    let p = b10b();
+    let c = SimOptions {
+        stop_stiffness_n_per_m: Some(1e7),
+        duration_s: Some(2.0),
+        ..Default::default()
+    }
+    .resolve(&p)
+    .unwrap();
+    // Mid-cycle, in contact with a stop: where the 100-point sweep with these stops used to fail.
+    let s0 = [
+        -0.000859100381549056,
+        0.8120899991518513,
+        -0.0027215030412402414,
+        0.7016514262814469,
+        0.0,
+        91.93232195285802,
+        2.4227552622073127,
+        108.12506959947201,
+    ];
+    let e = Engine::new(
+        &p,
+        SimConfig {
+            b_load: 8.0 * 3.0 / 99.0,
+            ..c
+        },
+    );
+    let f = linearize(&e).unwrap().frequency_hz;
+    let run = integrate(&e, s0, 0.0, 20.0 / f, 1.0 / (64.0 * f)).unwrap();
+    assert_eq!(run.t.len(), 1281);
+    let sim = simulate(&Engine::new(&p, c)).unwrap();
+    assert_eq!(sim.t_s.len(), 2000);
+    assert!(
+        (sim.t_s.last().unwrap() - 2.0).abs() < 1e-9,
+        "{:?}",
+        sim.t_s.last()
+    );
+}
+
+#[test]
+fn the_default_run_is_long_enough_to_settle() {
+    let p = b10b();
+    for b_load in [0.0, 2.0, 4.0] {
+        let o = SimOptions {
+            b_load,
+            ..Default::default()
+        };
+        let sim = simulate(&engine(&p, o)).unwrap();
+        assert_eq!(
+            sim.outcome,
+            Outcome::LimitCycle,
+            "b_load {b_load}: {:?}",
+            sim.config.duration_s
+        );
+    }
+    let cold = presets::find("b10b-cold").unwrap().params;
+    let c = SimOptions::default().resolve(&cold).unwrap();
+    assert_eq!(
+        c.duration_s,
+        stirling_lab::nonlinear::engine::DEFAULT_DURATION_S
+    );
+}

@@ -1,0 +1,151 @@
+//! The paper's published figures, reproduced by the reconstructed B-10B (preset `b10b`).
+
+use stirling_lab::analysis::locus::{Sweep, locus};
+use stirling_lab::analysis::{analyze, critical, redraw, summary::default_loci};
+use stirling_lab::model::{ParamName, presets};
+
+fn b10b() -> stirling_lab::analysis::Summary {
+    analyze(&presets::b10b().params).unwrap()
+}
+
+#[test]
+fn b10b_runs_at_12_870_hz_as_the_paper_reports() {
+    let s = b10b();
+    assert!(s.running);
+    assert_eq!(s.rhp_poles, 2);
+    assert!(
+        (s.frequency_hz - 12.870).abs() < 0.001,
+        "{}",
+        s.frequency_hz
+    );
+    assert!(s.growth_rate_per_s > 0.0);
+}
+
+#[test]
+fn the_measured_frequency_is_attached_to_the_preset() {
+    let p = presets::b10b();
+    assert_eq!(p.measured_frequency_hz, Some(12.82));
+    assert_eq!(p.provenance, "reconstructed");
+    assert_eq!(p.notes.len(), 2);
+}
+
+#[test]
+fn engine_starts_running_above_360_k() {
+    let s = b10b();
+    let onset = s.onset_t_h_k.unwrap();
+    assert!((onset - 360.0).abs() < 0.01, "{onset}");
+    let c = &s.critical.details[0];
+    assert_eq!(c.runs_above, Some(true));
+}
+
+#[test]
+fn gain_margin_is_the_negative_crossing_not_the_one_nearest_0_db() {
+    let m = b10b().margins;
+    let gm = m.gain_margin_db.unwrap();
+    assert!((gm + 15.88).abs() < 0.005, "{gm}");
+    assert_eq!(m.phase_crossovers.len(), 2);
+    let second = m.phase_crossovers[1].gain_margin_db;
+    assert!((second - 9.15).abs() < 0.005, "{second}");
+    assert!(m.phase_crossovers.iter().all(|c| c.stabilizing));
+    let r = m.running_gain_interval_db.unwrap();
+    assert!((r.lower_db.unwrap() + 15.88).abs() < 0.005);
+    assert!((r.upper_db.unwrap() - 9.15).abs() < 0.005);
+}
+
+#[test]
+fn phase_margin_is_minus_17_degrees() {
+    let pm = b10b().margins.phase_margin_deg.unwrap();
+    assert!((pm + 17.0).abs() < 0.01, "{pm}");
+}
+
+#[test]
+fn nyquist_encircles_minus_one_twice_clockwise_with_no_open_loop_rhp_poles() {
+    let n = b10b().nyquist;
+    assert_eq!(n.encirclements_cw, 2);
+    assert_eq!(n.open_loop_rhp_poles, 0);
+    assert_eq!(n.closed_loop_rhp_poles, 2);
+    assert!(n.consistent, "{:?}", n.note);
+}
+
+#[test]
+fn piston_friction_above_6_704_stalls_the_engine() {
+    let s = b10b();
+    let b_p = s.critical.b_p.unwrap();
+    assert!((b_p - 6.704).abs() < 0.001, "{b_p}");
+    assert_eq!(s.critical.details[2].runs_above, Some(false));
+}
+
+#[test]
+fn the_teaching_presets_are_stalled() {
+    for id in ["b10b-cold", "b10b-friction"] {
+        let s = analyze(&presets::find(id).unwrap().params).unwrap();
+        assert!(!s.running, "{id}");
+        assert_eq!(s.rhp_poles, 0);
+        assert_eq!(s.nyquist.encirclements_cw, 0, "{id}");
+        // A stalled engine's headline gain margin is the increase that would start it.
+        assert!(s.margins.running_gain_interval_db.is_none());
+    }
+}
+
+#[test]
+fn both_paper_loci_share_the_600_k_operating_point() {
+    let p = presets::b10b().params;
+    let th = locus(&p, &Sweep::new(ParamName::TH, 600.0, 1500.0, 10)).unwrap();
+    let bp = locus(&p, &Sweep::new(ParamName::BP, 0.1, 20.0, 10)).unwrap();
+    for k in 0..4 {
+        assert_eq!(th.branches[k].re[0], bp.branches[k].re[0]);
+        assert_eq!(th.branches[k].im[0], bp.branches[k].im[0]);
+    }
+}
+
+#[test]
+fn b_p_locus_crosses_the_axis_at_the_critical_friction() {
+    let p = presets::b10b().params;
+    let l = locus(&p, &Sweep::new(ParamName::BP, 0.0, 20.0, 400)).unwrap();
+    assert_eq!(l.crossings.len(), 1);
+    let c = l.crossings[0];
+    let direct = critical::critical_value(&p, ParamName::BP, None).unwrap();
+    let rel = (c.value - direct.value.unwrap()).abs() / c.value;
+    assert!(
+        rel < stirling_lab::numeric::tolerance::CROSSING_PARAM_REL,
+        "{rel}"
+    );
+    assert!(!c.into_rhp);
+    assert!((c.frequency_hz - 12.87).abs() < 1.5);
+}
+
+#[test]
+fn any_parameter_can_be_swept_and_its_critical_value_found() {
+    let p = presets::b10b().params;
+    for name in ParamName::ALL {
+        let c = critical::critical_value(&p, name, None).unwrap();
+        assert!(c.value.is_some() || c.reason.is_some(), "{name}");
+    }
+    // The displacer spring: too stiff or too soft and the engine stalls.
+    let k_d = critical::critical_value(&p, ParamName::KD, None).unwrap();
+    assert!(k_d.value.is_some());
+}
+
+#[test]
+fn no_change_in_range_gives_none_with_a_reason() {
+    let p = presets::b10b().params;
+    let c = critical::critical_value(&p, ParamName::BP, Some((0.0, 1.0))).unwrap();
+    assert_eq!(c.value, None);
+    assert!(c.reason.unwrap().contains("runs for every b_p"));
+}
+
+#[test]
+fn the_redraw_bundle_has_three_loci_and_a_1000_point_bode() {
+    let p = presets::b10b().params;
+    let a = redraw(&p, &default_loci(&p, 400), 1000).unwrap();
+    assert_eq!(a.loci.len(), 3);
+    assert_eq!(a.bode.w_rad_s.len(), 1000);
+    assert!(a.loci.iter().all(|l| l.values.len() >= 400));
+    // The T_h locus starts with every pole in the left half-plane (the paper's Fig. 4).
+    let th = &a.loci[0];
+    assert!(th.branches.iter().all(|b| b.re[0] < 0.0));
+    // Phase starts in (−180, 180] and is continuous.
+    let ph = &a.bode.phase_deg;
+    assert!(ph[0] > -180.0 && ph[0] <= 180.0);
+    assert!(ph.windows(2).all(|w| (w[1] - w[0]).abs() < 90.0));
+}

@@ -1,0 +1,273 @@
+//! Invariants over random parameter sets: what must hold for every engine, not just the paper's.
+
+use proptest::prelude::*;
+use stirling_lab::analysis::locus::{Sweep, assign, locus};
+use stirling_lab::analysis::poles::{closed_loop, linear};
+use stirling_lab::analysis::{AnalysisError, analyze, redraw, summary::default_loci};
+use stirling_lab::model::{Linear, ParamName, ParamValues, Params, presets};
+use stirling_lab::numeric::finite::Finite;
+use stirling_lab::numeric::{C64, tolerance};
+
+/// A valid engine near the B-10B: every parameter within half a decade of the preset's, rod area a
+/// fraction of the displacer's, T_h from below T_k to five times it, dampings sometimes zero.
+fn engine() -> impl Strategy<Value = Params> {
+    let base = presets::b10b().params.values();
+    (
+        prop::collection::vec(-0.5f64..0.5, 14),
+        0.02f64..0.9,
+        0.6f64..5.0,
+        prop::collection::vec(prop::bool::weighted(0.1), 3),
+    )
+        .prop_map(move |(decades, rod, th, zero)| {
+            let mut v = base;
+            for (name, d) in ParamName::ALL.iter().zip(decades) {
+                v.set(*name, base.get(*name) * 10f64.powf(d));
+            }
+            v.a_r = v.a * rod;
+            v.t_h = v.t_k * th;
+            for (name, z) in [ParamName::B, ParamName::BD, ParamName::BP]
+                .iter()
+                .zip(zero)
+            {
+                if z {
+                    v.set(*name, 0.0);
+                }
+            }
+            // b = b_d = 0 puts an open-loop pole on the axis; keep one of them.
+            if v.b == 0.0 && v.b_d == 0.0 {
+                v.b_d = base.b_d;
+            }
+            Params::new(v).expect("generated engines are valid")
+        })
+}
+
+/// `cases` per property, or `PROPTEST_CASES` when set (for long soak runs).
+fn config(cases: u32) -> ProptestConfig {
+    let cases = std::env::var("PROPTEST_CASES")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(cases);
+    ProptestConfig {
+        cases,
+        failure_persistence: None,
+        ..ProptestConfig::default()
+    }
+}
+
+fn has_conjugate(z: C64, all: &[C64]) -> bool {
+    all.iter()
+        .any(|w| (w.conj() - z).norm() <= 1e-9 * z.norm().max(1.0))
+}
+
+proptest! {
+    #![proptest_config(config(96))]
+
+    #[test]
+    fn poles_come_in_conjugate_pairs(p in engine()) {
+        let poles = closed_loop(&linear(&p).unwrap()).unwrap();
+        for z in poles {
+            prop_assert!(has_conjugate(z, &poles), "{z} has no conjugate in {poles:?}");
+        }
+    }
+
+    #[test]
+    fn state_space_poles_are_the_roots_of_one_plus_loop_with_the_displacer_factor_divided_out(p in engine()) {
+        let lin = Linear::new(&p);
+        let eig = lin.poles().unwrap();
+        let numerator = &lin.open_loop.den + &lin.open_loop.num;
+        let mut roots = numerator.roots().unwrap();
+        // Divide out D_d: drop the roots nearest its two roots.
+        for d in lin.d_d.roots().unwrap() {
+            let (i, _) = roots.iter().enumerate()
+                .min_by(|a, b| (a.1 - d).norm().total_cmp(&(b.1 - d).norm())).unwrap();
+            roots.remove(i);
+        }
+        let roots: [C64; 4] = roots.try_into().unwrap();
+        let matched = assign(&eig, &roots);
+        let scale = eig.iter().fold(0.0_f64, |m, z| m.max(z.norm()));
+        for (a, b) in eig.iter().zip(matched.iter()) {
+            prop_assert!((a - b).norm() <= 1e-5 * scale, "{a} vs {b}");
+        }
+    }
+
+    #[test]
+    fn nyquist_count_agrees_with_the_eigenvalues(p in engine()) {
+        let s = analyze(&p).unwrap();
+        let n = &s.nyquist;
+        prop_assert!(n.consistent || n.note.is_some());
+        if n.note.is_none() {
+            prop_assert_eq!(n.encirclements_cw + n.open_loop_rhp_poles as i64, s.rhp_poles as i64);
+        }
+    }
+
+    #[test]
+    fn every_reported_crossover_is_a_crossover(p in engine()) {
+        let s = analyze(&p).unwrap();
+        let lin = Linear::new(&p);
+        for c in &s.margins.phase_crossovers {
+            let l = lin.loop_at(c.w_rad_s);
+            prop_assert!(l.im.abs() / l.norm() <= tolerance::CROSSOVER_RESIDUAL, "Im L / |L| = {} at {}", l.im / l.norm(), c.w_rad_s);
+            prop_assert!(l.re < 0.0);
+        }
+        for c in &s.margins.gain_crossovers {
+            let m = lin.loop_at(c.w_rad_s).norm();
+            prop_assert!((m - 1.0).abs() <= tolerance::CROSSOVER_RESIDUAL, "|L| - 1 = {} at {}", m - 1.0, c.w_rad_s);
+        }
+    }
+
+    #[test]
+    fn locus_branches_are_continuous(p in engine()) {
+        let req = Sweep::new(ParamName::TH, p.t_k * 1.001, 1500.0, 200);
+        let l = locus(&p, &req).unwrap();
+        for w in 1..l.values.len() {
+            let prev: [C64; 4] = std::array::from_fn(|k| C64::new(l.branches[k].re[w - 1], l.branches[k].im[w - 1]));
+            let next: [C64; 4] = std::array::from_fn(|k| C64::new(l.branches[k].re[w], l.branches[k].im[w]));
+            // Each step continues every branch by the optimal pairing.
+            prop_assert_eq!(assign(&prev, &next), next);
+        }
+    }
+}
+
+/// Values that break naive code: NaN, infinities, zero, negatives, huge and tiny.
+fn nasty() -> impl Strategy<Value = f64> {
+    prop_oneof![
+        Just(f64::NAN),
+        Just(f64::INFINITY),
+        Just(f64::NEG_INFINITY),
+        Just(0.0),
+        Just(-1.0),
+        Just(1e300),
+        Just(1e-300),
+        Just(f64::MIN_POSITIVE),
+        Just(f64::MAX),
+        (-12.0f64..12.0).prop_map(|e| 10f64.powf(e)),
+    ]
+}
+
+proptest! {
+    #![proptest_config(config(200))]
+
+    #[test]
+    fn no_input_panics_or_yields_a_non_finite_number(
+        overrides in prop::collection::vec((0usize..14, nasty()), 1..5)
+    ) {
+        let mut v: ParamValues = presets::b10b().params.values();
+        for (i, x) in overrides {
+            v.set(ParamName::ALL[i], x);
+        }
+        let Ok(p) = Params::new(v) else { return Ok(()) };
+        match redraw(&p, &default_loci(&p, 40), 100) {
+            Ok(a) => {
+                prop_assert!(a.summary.is_finite());
+                prop_assert!(a.bode.is_finite() && a.loci.is_finite());
+                // serde_json would write NaN as null: none may be hiding there.
+                let json = serde_json::to_string(&a).unwrap();
+                prop_assert!(!json.contains("NaN") && !json.contains("inf"));
+            }
+            Err(AnalysisError::IllConditioned { reason }) => prop_assert!(!reason.is_empty()),
+            Err(AnalysisError::Invalid { fields }) => prop_assert!(!fields.is_empty()),
+        }
+    }
+}
+
+#[test]
+fn a_scale_of_1e300_is_refused_as_ill_conditioned() {
+    let p = presets::b10b().params.with(ParamName::KD, 1e300).unwrap();
+    let err = analyze(&p).unwrap_err();
+    assert!(
+        matches!(err, AnalysisError::IllConditioned { .. }),
+        "{err:?}"
+    );
+    assert!(err.to_string().contains("ill-conditioned"));
+}
+
+proptest! {
+    #![proptest_config(config(64))]
+
+    /// The Bode phase, summed step by step with anchors, equals the exact factor-by-factor phase
+    /// everywhere, even for resonances far sharper than the grid (dampings down to 1e-6 of b10b's).
+    #[test]
+    fn bode_phase_is_the_exact_continuous_phase(p in engine(), sharp in -6.0f64..0.0) {
+        let mut v = p.values();
+        v.b_d *= 10f64.powf(sharp);
+        v.b_p *= 10f64.powf(sharp);
+        v.b *= 10f64.powf(sharp);
+        if v.b == 0.0 && v.b_d == 0.0 { v.b_d = 1e-9; }
+        let p = Params::new(v).unwrap();
+        let lin = Linear::new(&p);
+        let roots = stirling_lab::analysis::frequency::LoopRoots::new(&lin).unwrap();
+        let b = stirling_lab::analysis::frequency::bode(&lin, &roots, 300);
+        let offset = b.phase_deg[0] - roots.phase(b.w_rad_s[0]).to_degrees();
+        for (w, ph) in b.w_rad_s.iter().zip(&b.phase_deg) {
+            let exact = roots.phase(*w).to_degrees() + offset;
+            prop_assert!((ph - exact).abs() < 1e-4, "at w = {}: {} vs {}", w, ph, exact);
+        }
+    }
+}
+
+proptest! {
+    #![proptest_config(config(64))]
+
+    /// Every parameter scaled by its own factor from 1e-9 to 1e9: a finite analysis or a clear
+    /// "numerically ill-conditioned" error, never a NaN and never a panic.
+    #[test]
+    fn extreme_but_valid_scales_give_finite_results_or_a_clear_error(
+        exps in prop::collection::vec(-9.0f64..9.0, 14)
+    ) {
+        let base = presets::b10b().params.values();
+        let mut v = base;
+        for (name, e) in ParamName::ALL.iter().zip(exps) {
+            v.set(*name, base.get(*name) * 10f64.powf(e));
+        }
+        v.a_r = v.a * 0.158; // keep a_r < a
+        let Ok(p) = Params::new(v) else { return Ok(()) };
+        match redraw(&p, &default_loci(&p, 30), 50) {
+            Ok(a) => {
+                prop_assert!(a.summary.is_finite() && a.bode.is_finite() && a.loci.is_finite());
+            }
+            Err(AnalysisError::IllConditioned { reason }) => prop_assert!(!reason.is_empty()),
+            Err(e) => prop_assert!(false, "unexpected error {e}"),
+        }
+    }
+}
+
+proptest! {
+    #![proptest_config(config(24))]
+
+    /// The nonlinear simulation over random engines, loads, stops and dead volumes: a finite
+    /// result or a named error, never a panic; where it settles, its energy balance closes.
+    #[test]
+    fn simulation_is_finite_or_a_named_error(
+        p in engine(),
+        b_load in 0.0f64..20.0,
+        stiffness_decades in 2.0f64..6.0,
+        zeta in 0.0f64..2.0,
+        dead in prop::collection::vec(0.0f64..0.5, 3),
+        coil in prop::option::of((0.5f64..5.0, 0.5f64..5.0, 0.0f64..0.05)),
+    ) {
+        use stirling_lab::nonlinear::{Alternator, Engine, SimOptions, simulate};
+        let opts = SimOptions {
+            v_c: dead[0] * p.v_k0,
+            v_r: dead[1] * p.v_k0,
+            v_e: dead[2] * p.v_h0,
+            b_load,
+            alternator: coil.map(|(k, r, l)| Alternator { motor_constant_n_per_a: k, resistance_ohm: r, inductance_h: l }),
+            stop_stiffness_n_per_m: Some(p.k_p.max(1.0) * 10f64.powf(stiffness_decades)),
+            stop_damping_ratio: Some(zeta),
+            duration_s: Some(0.3),
+            samples: Some(300),
+            ..Default::default()
+        };
+        let c = opts.resolve(&p).expect("options within range");
+        match simulate(&Engine::new(&p, c)) {
+            Ok(sim) => {
+                let json = serde_json::to_string(&sim).unwrap();
+                prop_assert!(!json.contains("NaN") && !json.contains("inf"));
+                if let Some(cy) = sim.cycle {
+                    prop_assert!(cy.energy_balance_rel.abs() < stirling_lab::numeric::tolerance::ENERGY_BALANCE_REL, "{cy:?}");
+                }
+            }
+            Err(e) => prop_assert!(!e.to_string().is_empty()),
+        }
+    }
+}
