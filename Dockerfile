@@ -1,10 +1,13 @@
 # stirling-lab: multi-stage release build; the runtime image holds the binary, the page's static
 # files and a data volume, and runs as a non-root user.
 FROM rust:1-bookworm AS build
+# The core's WebAssembly module, which build.rs builds and the binary embeds.
+RUN rustup target add wasm32-unknown-unknown
 WORKDIR /src
-COPY Cargo.toml Cargo.lock ./
+COPY Cargo.toml Cargo.lock build.rs ./
+COPY core core
+COPY wasm wasm
 COPY src src
-COPY benches benches
 COPY templates templates
 COPY static static
 RUN cargo build --release --locked --bin stirling-lab

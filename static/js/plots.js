@@ -652,6 +652,7 @@ export function createDesignMap(el, tooltip, onPick, getColorBy = () => "growth"
       m = map;
       hide(tooltip);
       el.dataset.ready = "true";
+      el.dataset.axes = `${m.x_param}×${m.y_param}`;
       u.axes[0].label = label(m.x_param);
       u.axes[1].label = label(m.y_param);
       u.setData([[m.x[0], m.x[m.x.length - 1]], [null, null]], false);

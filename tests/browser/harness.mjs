@@ -2,15 +2,33 @@
 // port and Debian's Chromium driven by playwright-core.
 import { spawn } from "node:child_process";
 import { once } from "node:events";
+import { mkdtempSync, rmSync } from "node:fs";
+import { tmpdir } from "node:os";
+import { join } from "node:path";
 import { createInterface } from "node:readline";
 import { after, before } from "node:test";
 import { chromium } from "playwright-core";
 
 export const CHROMIUM = process.env.CHROMIUM ?? "/usr/bin/chromium";
 
-/** Starts the server binary on 127.0.0.1:0 and resolves with its URL and a stop function. */
+/** Where the page computes: in the browser (the core's WebAssembly module) or on the server. */
+export const MODES = ["local", "server"];
+
+/** `url` opened in `mode`: the server path is chosen in the address (`compute=server`). */
+export function inMode(url, mode) {
+  if (mode !== "server") return url;
+  const u = new URL(url);
+  u.searchParams.set("compute", "server");
+  return u.href;
+}
+
+/**
+ * Starts the server binary on 127.0.0.1:0 with a fresh SQLite file in a temporary folder, and
+ * resolves with its URL and a stop function (which removes the folder).
+ */
 export async function startServer(bin = process.env.STIRLING_BIN ?? "target/debug/stirling-lab") {
-  const child = spawn(bin, ["serve", "--addr", "127.0.0.1:0"], {
+  const dir = mkdtempSync(join(tmpdir(), "stirling-browser-"));
+  const child = spawn(bin, ["serve", "--addr", "127.0.0.1:0", "--db", join(dir, "browser.db")], {
     stdio: ["ignore", "pipe", "inherit"],
     env: { ...process.env, RUST_LOG: "warn" },
   });
@@ -26,6 +44,7 @@ export async function startServer(bin = process.env.STIRLING_BIN ?? "target/debu
     async stop() {
       child.kill("SIGTERM");
       await once(child, "exit");
+      rmSync(dir, { recursive: true, force: true });
     },
   };
 }
@@ -85,14 +104,21 @@ export function suite() {
     get base() {
       return server.url;
     },
-    async open(path, viewport = { width: 1440, height: 1000 }) {
+    /** The page at `path` in `mode` (see MODES), after its first redraw. */
+    async open(path, viewport = { width: 1440, height: 1000 }, mode = "local") {
       const page = await browser.newPage({ viewport });
       const errors = [];
       page.on("pageerror", (e) => errors.push(e.message));
       page.on("console", (m) => m.type() === "error" && errors.push(m.text()));
-      await page.goto(url(path));
+      await page.goto(inMode(url(path), mode));
       await redraws(page);
+      const computed = await page.locator("#compute-mode").getAttribute("data-mode");
+      if (computed !== mode) throw new Error(`the page computes ${computed}, not ${mode}`);
       return { page, errors };
+    },
+    /** The browser, for tests that need their own context. */
+    get browser() {
+      return browser;
     },
   };
 }
