@@ -1,38 +1,67 @@
-// Slider input to painted plots in Chromium while dragging: drags the T_h slider across its
-// track and back several times and reports the median and p95 of the time from each input event
-// to the animation frame after the redraw it caused (performance marks in static/app.js).
-// Usage: cargo build --release && node scripts/bench-browser.mjs [sweeps]
-import { dragSlider, launch, redraws, startServer } from "../tests/browser/harness.mjs";
+// The core's WebAssembly module inside Chromium, on the same requests as `cargo bench --bench api`
+// (native): the redraw while T_h is dragged (the T_h locus from the memo) and while b_p is dragged
+// (everything computed), on the page's main thread as the page runs it; and in a Web Worker as
+// the page runs them, the 200 × 200 design map and 2 s of the nonlinear engine (each timed from
+// postMessage to the answer's arrival, the worker's round trip included).
+// Usage: cargo build --release && node scripts/bench-browser.mjs [rounds]
+import { launch, redraws, startServer } from "../tests/browser/harness.mjs";
 
-const sweeps = Number(process.argv[2] ?? 6);
+const rounds = Number(process.argv[2] ?? 200);
 const server = await startServer(process.env.STIRLING_BIN ?? "target/release/stirling-lab");
 const browser = await launch();
 try {
-  const page = await browser.newPage({ viewport: { width: 1440, height: 1000 } });
+  const page = await browser.newPage({ viewport: { width: 1440, height: 900 } });
   await page.goto(server.url + "/");
   await redraws(page);
-  await page.evaluate(() => {
-    const p = window.__stirlingPerf;
-    p.marks.length = 0;
-    p.fetch = [];
-    p.render = [];
-  });
-  for (let i = 0; i < sweeps; i++) {
-    await dragSlider(page, "#s-t_h", i % 2 === 0 ? 0.95 : 0.05, 60);
-  }
-  await page.waitForTimeout(200);
-  const perf = await page.evaluate(() => window.__stirlingPerf);
-  const q = (xs, p) => {
-    const s = xs.slice().sort((a, b) => a - b);
-    return +s[Math.min(s.length - 1, Math.floor(p * s.length))].toFixed(2);
-  };
-  console.log(JSON.stringify({
-    samples: perf.marks.length,
-    input_to_paint_median_ms: q(perf.marks, 0.5),
-    input_to_paint_p95_ms: q(perf.marks, 0.95),
-    fetch_median_ms: q(perf.fetch, 0.5),
-    render_median_ms: q(perf.render, 0.5),
-  }));
+  const out = await page.evaluate(async (rounds) => {
+    const { instantiate } = await import("/static/js/core.js");
+    const url = document.getElementById("boot").dataset.core;
+    const module = await WebAssembly.compileStreaming(fetch(url));
+    const core = await instantiate(module);
+    const q = (xs, p) => {
+      const s = xs.slice().sort((a, b) => a - b);
+      return +s[Math.min(s.length - 1, Math.floor(p * s.length))].toFixed(3);
+    };
+    const drag = (name, lo, span) => {
+      const ms = [];
+      for (let i = 0; i < rounds; i++) {
+        const v = lo + (span * (i % 997)) / 997;
+        const body = JSON.stringify({ preset: "b10b", params: { [name]: v }, locus: { param: "t_h" } });
+        const t = performance.now();
+        core.raw("analysis", body);
+        ms.push(performance.now() - t);
+      }
+      return ms.slice(10);
+    };
+    drag("t_h", 400, 800); // warm-up: tier-up of the module's code
+    const th = drag("t_h", 400, 800), bp = drag("b_p", 0.05, 5);
+    const worker = new Worker("/static/js/worker.js", { type: "module" });
+    const reply = () => new Promise((r) => { worker.onmessage = (e) => r(e.data); });
+    worker.postMessage({ module });
+    await reply();
+    const inWorker = async (op, body, n) => {
+      const ms = [];
+      for (let i = 0; i < n; i++) {
+        const t = performance.now();
+        worker.postMessage({ id: i, op, body: JSON.stringify(body) });
+        const r = await reply();
+        if (r.status !== 200) throw new Error(`${op}: ${r.status}`);
+        ms.push(performance.now() - t);
+      }
+      return ms.slice(1);
+    };
+    const map = await inWorker("design-map", { x: { param: "t_h", points: 200 }, y: { param: "b_p", points: 200 } }, 11);
+    const sim = await inWorker("simulate", { sim: { duration_s: 2 } }, 21);
+    worker.terminate();
+    return {
+      analysis_t_h_drag_median_ms: q(th, 0.5), analysis_t_h_drag_p95_ms: q(th, 0.95),
+      analysis_b_p_drag_median_ms: q(bp, 0.5), analysis_b_p_drag_p95_ms: q(bp, 0.95),
+      design_map_200x200_worker_median_ms: q(map, 0.5),
+      simulate_2s_worker_median_ms: q(sim, 0.5),
+      module_bytes: (await (await fetch(url)).arrayBuffer()).byteLength,
+    };
+  }, rounds);
+  console.log(JSON.stringify(out));
 } finally {
   await browser.close();
   await server.stop();

@@ -47,26 +47,46 @@ fn respond(r: Reply) -> Response {
     (status, [(header::CONTENT_TYPE, "application/json")], r.body).into_response()
 }
 
-/// Runs the core's CPU-bound work on the blocking pool, off the threads that serve connections; a
-/// panic there is re-raised here, where the catch-panic layer answers it like any other.
+/// Runs the core's CPU-bound work for `op` in its lane (`work.rs`), on the blocking pool; a panic
+/// there is re-raised here, where the catch-panic layer answers it like any other.
 async fn blocking(
     state: &AppState,
+    op: Op,
     work: impl FnOnce(&api::Context) -> Reply + Send + 'static,
 ) -> Response {
+    let Some(turn) = state.work.for_op(op).enter().await else {
+        return busy();
+    };
     let cx = state.core.clone();
-    match tokio::task::spawn_blocking(move || work(&cx)).await {
+    let run = move || {
+        let reply = work(&cx);
+        drop(turn);
+        reply
+    };
+    match tokio::task::spawn_blocking(run).await {
         Ok(r) => respond(r),
         Err(e) => std::panic::resume_unwind(e.into_panic()),
     }
 }
 
+/// More heavy work waits than the server takes on: try again in a second.
+fn busy() -> Response {
+    let mut r = super::error::error_response(
+        StatusCode::SERVICE_UNAVAILABLE,
+        "the server is busy with other computations; try again in a moment",
+    );
+    r.headers_mut()
+        .insert(header::RETRY_AFTER, header::HeaderValue::from_static("1"));
+    r
+}
+
 async fn post(state: &AppState, op: Op, body: Bytes) -> Response {
-    blocking(state, move |cx| api::call(op, &body, cx)).await
+    blocking(state, op, move |cx| api::call(op, &body, cx)).await
 }
 
 async fn get(state: &AppState, op: Op, query: Option<String>) -> Response {
     let q = query.unwrap_or_default();
-    blocking(state, move |cx| api::call_query(op, &q, cx)).await
+    blocking(state, op, move |cx| api::call_query(op, &q, cx)).await
 }
 
 #[utoipa::path(get, path = "/api/meta", tag = "model",

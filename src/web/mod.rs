@@ -5,6 +5,7 @@ pub mod configs;
 pub mod error;
 pub mod openapi;
 pub mod pages;
+pub mod work;
 
 use axum::Router;
 use axum::extract::{DefaultBodyLimit, OriginalUri};
@@ -43,6 +44,8 @@ pub struct AppState {
     pub store: Store,
     /// What the core keeps between calls (the locus memo of the redraw path).
     pub core: std::sync::Arc<stirling_lab::api::Context>,
+    /// How much of the core's work runs at once.
+    pub work: std::sync::Arc<work::Lanes>,
 }
 
 impl AppState {
@@ -51,6 +54,7 @@ impl AppState {
             static_dir,
             store,
             core: Default::default(),
+            work: Default::default(),
         }
     }
 }

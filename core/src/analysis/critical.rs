@@ -10,7 +10,7 @@ use super::error::AnalysisError;
 use super::poles::{Tracker, running_by_routh};
 use crate::impl_finite;
 use crate::model::{ParamName, Params, ranges};
-use crate::numeric::{roots, tolerance};
+use crate::numeric::{C64, LogScale, roots, tolerance};
 
 /// The outcome of a search for one parameter's critical value.
 #[derive(Debug, Clone, PartialEq, Serialize, ToSchema)]
@@ -66,9 +66,7 @@ fn grid(lo: f64, hi: f64, current: f64) -> Vec<f64> {
         g.push(0.0);
         (hi * 1e-8).max(f64::MIN_POSITIVE)
     };
-    for i in 0..n {
-        g.push(start * (hi / start).powf(i as f64 / (n - 1) as f64));
-    }
+    g.extend(LogScale::new(start, hi).grid(n));
     if current > lo && current < hi {
         g.push(current);
     }
@@ -87,16 +85,19 @@ pub fn critical_value(
     let (lo, hi) = range.unwrap_or_else(|| ranges::searched(p, name));
     let current = p.get(name);
     let mut tracker = Tracker::new(p, name);
-    // The spectral abscissa, snapped to exactly 0 when the leading pole is on the axis to within
-    // rounding (a lossless engine), so that marginal points neither run nor stall.
-    let mut sigma = |v: f64| -> Result<f64, AnalysisError> {
+    // The spectral abscissa: the largest real part of the poles.
+    let mut abscissa = |v: f64| -> Result<C64, AnalysisError> {
         let z = tracker.poles(v)?;
-        let lead = z.iter().fold(z[0], |m, z| if z.re > m.re { *z } else { m });
-        Ok(if lead.re.abs() <= tolerance::AXIS_REL * lead.norm() {
+        Ok(z.iter().fold(z[0], |m, z| if z.re > m.re { *z } else { m }))
+    };
+    // For the running/stalled test it is snapped to exactly 0 when the leading pole is on the
+    // axis to within rounding (a lossless engine), so that marginal points neither run nor stall.
+    let snapped = |lead: C64| {
+        if lead.re.abs() <= tolerance::AXIS_REL * lead.norm() {
             0.0
         } else {
             lead.re
-        })
+        }
     };
     // Only values that make a valid engine (a above a_r, a_r below a) are searched.
     let mut g = grid(lo, hi, current);
@@ -114,7 +115,7 @@ pub fn critical_value(
         s.push(match running_by_routh(&p.with(name, v)?)? {
             Some(true) => 1.0,
             Some(false) => -1.0,
-            None => sigma(v)?,
+            None => snapped(abscissa(v)?),
         });
     }
     let mut best: Option<(usize, f64)> = None;
@@ -145,12 +146,18 @@ pub fn critical_value(
         });
     };
     let (a, b) = (g[i], g[i + 1]);
-    let mut f = |v: f64| sigma(v).unwrap_or(f64::NAN);
-    // Brent needs a strict sign change; where an end is marginal, bisect on running/stalled.
-    let value = roots::brent(&mut f, a, b, b).unwrap_or_else(|| {
-        let running_at_a = s[i] > 0.0;
-        roots::bisect(|v| (f(v) > 0.0) == running_at_a, a, b)
-    });
+    // Refined on the abscissa itself, not snapped: a snapped zero would stop Brent's method as
+    // soon as the growth rate is below the axis tolerance, short of the root.
+    let value =
+        roots::brent(|v| abscissa(v).map_or(f64::NAN, |z| z.re), a, b, b).unwrap_or_else(|| {
+            // Brent needs a strict sign change; where an end is marginal, bisect on running/stalled.
+            let running_at_a = s[i] > 0.0;
+            roots::bisect(
+                |v| abscissa(v).is_ok_and(|z| (snapped(z) > 0.0) == running_at_a),
+                a,
+                b,
+            )
+        });
     Ok(CriticalValue {
         param: name,
         value: Some(value),

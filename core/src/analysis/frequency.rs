@@ -9,8 +9,8 @@ use super::error::AnalysisError;
 use super::poles::rhp_count;
 use crate::impl_finite;
 use crate::model::Linear;
-use crate::numeric::C64;
 use crate::numeric::tolerance;
+use crate::numeric::{C64, LogScale};
 
 /// Poles and zeros of the open loop, from its factors G1 = N1/D1 and G2 = N2/D2 (each of low
 /// degree, so their roots are accurate).
@@ -83,10 +83,7 @@ impl LoopRoots {
 
 /// A log-spaced frequency grid of `n` points across `band`.
 pub fn log_grid((lo, hi): (f64, f64), n: usize) -> Vec<f64> {
-    let n = n.max(2);
-    (0..n)
-        .map(|i| lo * (hi / lo).powf(i as f64 / (n - 1) as f64))
-        .collect()
+    LogScale::new(lo, hi).grid(n)
 }
 
 /// Bode data of the open loop.

@@ -13,7 +13,7 @@ use super::error::AnalysisError;
 use super::poles::Tracker;
 use crate::impl_finite;
 use crate::model::{ParamName, Params, Spacing, ranges};
-use crate::numeric::C64;
+use crate::numeric::{C64, LogScale};
 use crate::numeric::{roots, tolerance};
 
 /// Which parameter to sweep, over what range, with how many points: a root locus, or one axis of
@@ -97,7 +97,7 @@ impl Sweep {
     pub fn value(&self, t: f64) -> f64 {
         match self.spacing {
             Spacing::Linear => self.from + (self.to - self.from) * t,
-            Spacing::Log => self.from * (self.to / self.from).powf(t),
+            Spacing::Log => LogScale::new(self.from, self.to).at(t),
         }
     }
 

@@ -2,6 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
+use std::sync::Arc;
 use utoipa::ToSchema;
 
 use super::engine::{self, Overrides, PresetRef};
@@ -147,8 +148,9 @@ pub struct Operating {
 /// A root locus with the operating point marked.
 #[derive(Debug, Clone, Serialize, ToSchema)]
 pub struct LocusResponse {
+    /// Shared with the memo: a drag of the swept parameter sends the same locus each time.
     #[serde(flatten)]
-    pub locus: Locus,
+    pub locus: Arc<Locus>,
     pub operating: Operating,
 }
 
@@ -235,7 +237,7 @@ pub fn map(r: Resolved<(Sweep, Sweep)>) -> Result<DesignMap, ApiError> {
 /// dragged), every redraw asks for the same locus: it is computed once and served from here.
 #[derive(Default)]
 pub struct LocusCache {
-    map: std::sync::Mutex<std::collections::HashMap<LocusKey, Locus>>,
+    map: std::sync::Mutex<std::collections::HashMap<LocusKey, Arc<Locus>>>,
 }
 
 /// Entries kept before the memo is emptied and starts again (a locus is ~30 KB).
@@ -253,7 +255,7 @@ struct LocusKey {
 }
 
 impl LocusCache {
-    pub fn locus(&self, p: &Params, req: &Sweep) -> Result<Locus, AnalysisError> {
+    pub fn locus(&self, p: &Params, req: &Sweep) -> Result<Arc<Locus>, AnalysisError> {
         let mut params = [0u64; 14];
         for (slot, name) in params.iter_mut().zip(ParamName::ALL) {
             if name != req.param {
@@ -271,7 +273,7 @@ impl LocusCache {
         if let Some(hit) = self.map.lock().unwrap_or_else(|e| e.into_inner()).get(&key) {
             return Ok(hit.clone());
         }
-        let l = crate::analysis::locus::locus(p, req)?;
+        let l = Arc::new(crate::analysis::locus::locus(p, req)?);
         let mut map = self.map.lock().unwrap_or_else(|e| e.into_inner());
         if map.len() >= LOCUS_CACHE_CAPACITY {
             map.clear();

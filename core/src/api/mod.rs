@@ -147,8 +147,14 @@ impl Reply {
     }
 }
 
+/// Room for the largest common answer (an analysis is about 100 KB), so the buffer is not grown
+/// and copied on the way.
+const REPLY_CAPACITY: usize = 120 * 1024;
+
 fn json<T: Serialize>(v: &T) -> Vec<u8> {
-    serde_json::to_vec(v).expect("the API's types serialize")
+    let mut out = Vec::with_capacity(REPLY_CAPACITY);
+    serde_json::to_writer(&mut out, v).expect("the API's types serialize");
+    out
 }
 
 /// `op` on a JSON body.

@@ -369,34 +369,44 @@ impl ParamValues {
 
     /// Every problem at once, each naming the field, its value and the reason.
     pub fn problems(&self) -> Vec<FieldError> {
-        let mut out = Vec::new();
-        for name in ParamName::ALL {
-            let v = self.get(name);
-            let reason = if !v.is_finite() {
-                Some("must be a finite number".to_string())
-            } else {
-                match name.constraint() {
-                    Constraint::Positive if v <= 0.0 => Some("must be greater than 0".to_string()),
-                    Constraint::NonNegative if v < 0.0 => Some("must not be negative".to_string()),
-                    _ => None,
-                }
-            };
-            if let Some(reason) = reason {
-                out.push(FieldError::new(name.as_str(), v, reason));
-            }
-        }
-        if self.a.is_finite() && self.a_r.is_finite() && self.a_r >= self.a && self.a_r > 0.0 {
-            out.push(FieldError::new(
-                "a_r",
-                self.a_r,
-                format!(
-                    "the rod area must be smaller than the displacer area a = {}",
-                    self.a
-                ),
-            ));
-        }
+        let mut out: Vec<FieldError> = ParamName::ALL
+            .into_iter()
+            .filter_map(|name| self.problem(name))
+            .collect();
+        out.extend(self.rod_problem());
         out.sort_by_key(|e| e.field.parse::<ParamName>().ok());
         out
+    }
+
+    /// What is wrong with `name`'s value on its own, if anything.
+    fn problem(&self, name: ParamName) -> Option<FieldError> {
+        let v = self.get(name);
+        let reason = if !v.is_finite() {
+            "must be a finite number"
+        } else {
+            match name.constraint() {
+                Constraint::Positive if v <= 0.0 => "must be greater than 0",
+                Constraint::NonNegative if v < 0.0 => "must not be negative",
+                _ => return None,
+            }
+        };
+        Some(FieldError::new(name.as_str(), v, reason))
+    }
+
+    /// The rod area against the displacer's: the one check across two fields.
+    fn rod_problem(&self) -> Option<FieldError> {
+        (self.a.is_finite() && self.a_r.is_finite() && self.a_r >= self.a && self.a_r > 0.0).then(
+            || {
+                FieldError::new(
+                    "a_r",
+                    self.a_r,
+                    format!(
+                        "the rod area must be smaller than the displacer area a = {}",
+                        self.a
+                    ),
+                )
+            },
+        )
     }
 }
 
@@ -462,11 +472,23 @@ impl Params {
         }
     }
 
-    /// The same parameters with one changed, validated again.
+    /// The same parameters with one changed, validated again: the others were valid, so only the
+    /// changed field, and the rod area against the displacer's, can be wrong (sweeps call this at
+    /// every point).
     pub fn with(&self, name: ParamName, value: f64) -> Result<Self, InvalidParams> {
         let mut v = self.0;
         v.set(name, value);
-        Params::new(v)
+        let mut problems: Vec<FieldError> = v.problem(name).into_iter().collect();
+        if matches!(name, ParamName::A | ParamName::AR) {
+            problems.extend(v.rod_problem());
+        }
+        problems.sort_by_key(|e| e.field.parse::<ParamName>().ok());
+        problems.dedup_by(|a, b| a.field == b.field && a.reason == b.reason);
+        if problems.is_empty() {
+            Ok(Params(v))
+        } else {
+            Err(InvalidParams(problems))
+        }
     }
 
     pub fn values(&self) -> ParamValues {

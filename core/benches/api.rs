@@ -1,0 +1,50 @@
+//! The core's answers as both hosts give them (request JSON in, response JSON out), for the same
+//! requests `scripts/bench-browser.mjs` sends to the WebAssembly module in Chromium: the redraw
+//! while T_h is dragged (the T_h locus from the memo) and while b_p is dragged (everything
+//! computed), the 200 × 200 design map (on both cores), and 2 s of the nonlinear engine.
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use std::hint::black_box;
+use stirling_lab::api::{Context, Op, call};
+
+// As the server binary runs: the elementary functions from the libm crate.
+stirling_lab::one_libm!();
+
+fn bench(c: &mut Criterion) {
+    let cx = Context::default();
+    let mut i = 0u32;
+    let mut next = |name: &str, lo: f64, span: f64| {
+        i = (i + 1) % 997;
+        let v = lo + span * f64::from(i) / 997.0;
+        format!(r#"{{"preset":"b10b","params":{{"{name}":{v}}},"locus":{{"param":"t_h"}}}}"#)
+    };
+    c.bench_function("api_analysis_t_h_drag", |b| {
+        b.iter(|| {
+            call(
+                Op::Analysis,
+                next("t_h", 400.0, 800.0).as_bytes(),
+                black_box(&cx),
+            )
+        })
+    });
+    c.bench_function("api_analysis_b_p_drag", |b| {
+        b.iter(|| {
+            call(
+                Op::Analysis,
+                next("b_p", 0.05, 5.0).as_bytes(),
+                black_box(&cx),
+            )
+        })
+    });
+    let map = br#"{"x":{"param":"t_h","points":200},"y":{"param":"b_p","points":200}}"#;
+    c.bench_function("api_design_map_200x200", |b| {
+        b.iter(|| call(Op::DesignMap, black_box(map), &cx))
+    });
+    let sim = br#"{"sim":{"duration_s":2}}"#;
+    c.bench_function("api_simulate_2s", |b| {
+        b.iter(|| call(Op::Simulate, black_box(sim), &cx))
+    });
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);
