@@ -2,7 +2,7 @@
 //! module and serves it to the page. The module is built by a nested cargo in its own target
 //! folder (`target/wasm`), for wasm32-unknown-unknown with the `wasm` profile. Without that
 //! target the server is built with no module, says so in one line, and the page computes on the
-//! server.
+//! server. The module is also written gzipped (best level), as the server sends it.
 
 use std::env;
 use std::fs;
@@ -35,7 +35,19 @@ fn main() {
         (h ^ u64::from(b)).wrapping_mul(0x100_0000_01b3)
     });
     println!("cargo:rustc-env=STIRLING_WASM_TAG={tag:016x}");
-    fs::write(&out, bytes).expect("OUT_DIR is writable");
+    fs::write(&out, &bytes).expect("OUT_DIR is writable");
+    fs::write(out.with_extension("wasm.gz"), gzip(&bytes)).expect("OUT_DIR is writable");
+}
+
+/// `bytes` gzipped at the best level (empty stays empty).
+fn gzip(bytes: &[u8]) -> Vec<u8> {
+    use std::io::Write;
+    if bytes.is_empty() {
+        return Vec::new();
+    }
+    let mut z = flate2::write::GzEncoder::new(Vec::new(), flate2::Compression::best());
+    z.write_all(bytes).expect("writing to memory");
+    z.finish().expect("writing to memory")
 }
 
 /// The module's bytes, or `None` (with a warning saying why) when it cannot be built here.

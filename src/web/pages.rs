@@ -2,7 +2,7 @@
 
 use askama::Template;
 use axum::extract::{Path, State};
-use axum::http::{StatusCode, header};
+use axum::http::{HeaderMap, StatusCode, header};
 use axum::response::{Html, IntoResponse, Response};
 
 use stirling_lab::api::meta::{MAIN_PARAMS, meta};
@@ -10,8 +10,9 @@ use stirling_lab::model::{ParamName, presets};
 
 use super::AppState;
 
-/// The core built for wasm32 by build.rs (empty when it could not be built here).
+/// The core built for wasm32 by build.rs (empty when it could not be built here), and gzipped.
 static CORE_WASM: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/core.wasm"));
+static CORE_WASM_GZ: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/core.wasm.gz"));
 
 /// Where the page loads the module from: a name that changes with its bytes, so it is cached for
 /// good. `None` without a module.
@@ -124,17 +125,27 @@ fn dashboard(saved: Option<SavedView>) -> Index {
     }
 }
 
-/// The core's module, under the name `core_url` gives it (any other name is not found).
-pub async fn core_module(Path(file): Path<String>) -> Response {
+/// The core's module, under the name `core_url` gives it (any other name is not found): gzipped
+/// when the client takes gzip, cached for good.
+pub async fn core_module(Path(file): Path<String>, headers: HeaderMap) -> Response {
     match core_url() {
-        Some(url) if url.ends_with(&format!("/{file}")) => (
-            [
+        Some(url) if url.ends_with(&format!("/{file}")) => {
+            let gzip = headers
+                .get_all(header::ACCEPT_ENCODING)
+                .iter()
+                .filter_map(|v| v.to_str().ok())
+                .any(|v| v.split(',').any(|e| e.trim().starts_with("gzip")));
+            let common = [
                 (header::CONTENT_TYPE, "application/wasm"),
                 (header::CACHE_CONTROL, "public, max-age=31536000, immutable"),
-            ],
-            CORE_WASM,
-        )
-            .into_response(),
+                (header::VARY, "accept-encoding"),
+            ];
+            if gzip {
+                (common, [(header::CONTENT_ENCODING, "gzip")], CORE_WASM_GZ).into_response()
+            } else {
+                (common, CORE_WASM).into_response()
+            }
+        }
         _ => not_found().await,
     }
 }
