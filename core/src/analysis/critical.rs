@@ -64,7 +64,7 @@ fn grid(lo: f64, hi: f64, current: f64) -> Vec<f64> {
         lo
     } else {
         g.push(0.0);
-        (hi * 1e-8).max(f64::MIN_POSITIVE)
+        (hi * tolerance::CRITICAL_GRID_FLOOR_REL).max(f64::MIN_POSITIVE)
     };
     g.extend(LogScale::new(start, hi).grid(n));
     if current > lo && current < hi {

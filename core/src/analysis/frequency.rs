@@ -52,7 +52,7 @@ impl LoopRoots {
             (lo.min(m), hi.max(m))
         });
         if !lo.is_finite() || hi <= 0.0 {
-            return (1e-2, 1e2);
+            return tolerance::DEFAULT_BAND_RAD_S;
         }
         let margin = 10f64.powf(tolerance::BODE_DECADES_MARGIN);
         (lo / margin, hi * margin)
@@ -140,7 +140,7 @@ fn continuous_phase(lin: &Linear, roots: &LoopRoots, w: &[f64]) -> Vec<f64> {
         prev = l;
         if i % tolerance::PHASE_ANCHOR_EVERY == 0 || i == w.len() - 1 {
             let exact = roots.phase(w[i]);
-            if (out[i] - exact).abs() > 1e-6 {
+            if (out[i] - exact).abs() > tolerance::PHASE_ANCHOR_TOL_RAD {
                 for (k, wk) in w.iter().enumerate().take(i + 1).skip(anchor + 1) {
                     out[k] = roots.phase(*wk);
                 }
@@ -209,7 +209,9 @@ pub fn nyquist(
     grid.extend(log_grid((lo, hi), points));
     // Beyond the band L decays like 1/w² (two more poles than zeros): extend until it is negligible.
     let mut top = hi;
-    while lin.loop_at(top).norm() > 1e-9 && top < hi * 1e12 {
+    while lin.loop_at(top).norm() > tolerance::NYQUIST_TAIL_MAG
+        && top < hi * 10f64.powi(tolerance::NYQUIST_TAIL_DECADES)
+    {
         top *= 10.0;
         grid.push(top);
     }

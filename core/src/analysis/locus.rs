@@ -232,7 +232,7 @@ fn extend(
         .map(|(a, b)| (a - b).norm_sqr())
         .fold(0.0, f64::max);
     let limit = tolerance::LOCUS_MAX_STEP_REL;
-    if jump_sq > limit * limit * scale_sq && depth < 12 && *extra < budget {
+    if jump_sq > limit * limit * scale_sq && depth < tolerance::LOCUS_MAX_DEPTH && *extra < budget {
         *extra += 1;
         let tm = 0.5 * (t0 + t1);
         let vm = req.value(tm);

@@ -141,14 +141,14 @@ pub fn margins(lin: &Linear, roots: &LoopRoots, running: bool) -> Result<Margins
     };
     for v in [&mut pc_w, &mut gc_w] {
         v.sort_by(f64::total_cmp);
-        v.dedup_by(|a, b| (*a - *b).abs() <= 1e-9 * b.abs().max(1e-300));
+        v.dedup_by(|a, b| (*a - *b).abs() <= tolerance::CROSSOVER_DEDUP_REL * b.abs().max(1e-300));
     }
 
     // The loop-gain scalings K at which a closed-loop pole pair sits on the axis, and the
     // right-half-plane count of D + K·N between them.
     let mut ks: Vec<f64> = pc_w.iter().map(|&w| 1.0 / lin.loop_at(w).norm()).collect();
     ks.sort_by(f64::total_cmp);
-    ks.dedup_by(|a, b| (*a - *b).abs() <= 1e-12 * b.abs());
+    ks.dedup_by(|a, b| (*a - *b).abs() <= tolerance::GAIN_DEDUP_REL * b.abs());
     let count = |k: f64| -> Result<usize, AnalysisError> {
         (&l.den + &l.num.scale(k))
             .rescaled(w0)
@@ -199,13 +199,15 @@ pub fn margins(lin: &Linear, roots: &LoopRoots, running: bool) -> Result<Margins
             let gm = -20.0 * lin.loop_at(w).norm().log10();
             // The interval on the far side of this crossover from K = 1.
             let far = if k >= 1.0 {
-                intervals
-                    .iter()
-                    .find(|g| g.lower_db.is_some_and(|l| (l - db(k)).abs() < 1e-9))
+                intervals.iter().find(|g| {
+                    g.lower_db
+                        .is_some_and(|l| (l - db(k)).abs() < tolerance::INTERVAL_MATCH_DB)
+                })
             } else {
-                intervals
-                    .iter()
-                    .find(|g| g.upper_db.is_some_and(|u| (u - db(k)).abs() < 1e-9))
+                intervals.iter().find(|g| {
+                    g.upper_db
+                        .is_some_and(|u| (u - db(k)).abs() < tolerance::INTERVAL_MATCH_DB)
+                })
             };
             PhaseCrossover {
                 w_rad_s: w,
@@ -263,7 +265,7 @@ fn positive_roots_in_w2(p: &Poly, parity: usize) -> Result<Vec<f64>, AnalysisErr
 
 /// Brent's method on f in a narrow bracket around a root estimate, when f changes sign there.
 fn polish(f: &dyn Fn(f64) -> f64, w: f64) -> f64 {
-    for rel in [1e-8, 1e-6, 1e-4] {
+    for rel in tolerance::POLISH_BRACKETS_REL {
         let (a, b) = (w * (1.0 - rel), w * (1.0 + rel));
         if f(a) * f(b) < 0.0
             && let Some(r) = roots::brent(f, a, b, w)
@@ -291,7 +293,7 @@ fn headline_phase(gc: &[GainCrossover], running: bool) -> Option<f64> {
 /// its neighbours (in log w).
 fn vector_margin(lin: &Linear, band: (f64, f64)) -> (f64, f64) {
     let dist = |w: f64| (C64::new(1.0, 0.0) + lin.loop_at(w)).norm();
-    let grid = log_grid(band, 400);
+    let grid = log_grid(band, tolerance::VECTOR_MARGIN_GRID);
     let (i, _) = grid
         .iter()
         .map(|&w| dist(w))
@@ -303,7 +305,7 @@ fn vector_margin(lin: &Linear, band: (f64, f64)) -> (f64, f64) {
         grid[(i + 1).min(grid.len() - 1)].ln(),
     );
     let g = (5f64.sqrt() - 1.0) / 2.0;
-    for _ in 0..80 {
+    for _ in 0..tolerance::VECTOR_MARGIN_ITER {
         let c = b - g * (b - a);
         let d = a + g * (b - a);
         if dist(c.exp()) < dist(d.exp()) {

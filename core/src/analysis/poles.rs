@@ -156,9 +156,11 @@ fn upper_pairs(z: &[C64; 4]) -> Option<[C64; 2]> {
     }
     // Each upper root must have its mirror among the lower ones.
     for u in &up {
-        let mirrored = z
-            .iter()
-            .any(|r| r.im < 0.0 && (r.conj() - u).norm_sqr() <= 1e-12 * u.norm_sqr());
+        let mirrored = z.iter().any(|r| {
+            r.im < 0.0
+                && (r.conj() - u).norm_sqr()
+                    <= tolerance::CONJUGATE_REL * tolerance::CONJUGATE_REL * u.norm_sqr()
+        });
         if !mirrored {
             return None;
         }

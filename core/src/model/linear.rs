@@ -198,7 +198,7 @@ pub fn state_eigenvalues(m: &Matrix4<f64>) -> Option<[C64; 4]> {
 /// Diagonal similarity scaling by powers of two (Parlett–Reinsch), which leaves the eigenvalues
 /// exactly unchanged.
 fn balance(m: &mut Matrix4<f64>) {
-    for _ in 0..20 {
+    for _ in 0..tolerance::BALANCE_MAX_ITER {
         let mut done = true;
         for i in 0..4 {
             let (mut c, mut r) = (0.0, 0.0);

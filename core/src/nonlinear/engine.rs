@@ -9,6 +9,7 @@ use crate::analysis::AnalysisError;
 use crate::analysis::poles::{closed_loop, dominant, linear};
 use crate::impl_finite;
 use crate::model::{FieldError, Params};
+use crate::numeric::tolerance;
 
 /// Default stop position as a fraction of the travel that would close a gas space.
 const STOP_FRACTION: f64 = 0.45;
@@ -329,7 +330,11 @@ impl Engine {
     pub fn new(p: &Params, c: SimConfig) -> Self {
         // ln(T_h/T_k)/(T_h − T_k) = ln(1+u)/(u T_k), u = (T_h − T_k)/T_k, which is 1/T_k at u = 0.
         let u = (p.t_h - p.t_k) / p.t_k;
-        let log_mean = if u.abs() < 1e-12 { 1.0 } else { u.ln_1p() / u };
+        let log_mean = if u.abs() < tolerance::LOG_MEAN_LIMIT_BELOW {
+            1.0
+        } else {
+            u.ln_1p() / u
+        };
         let regen = c.v_r * log_mean / p.t_k;
         let s0 = (c.v_c + p.v_k0) / p.t_k + regen + (p.v_h0 + c.v_e) / p.t_h;
         let k = c.stop_stiffness_n_per_m;
@@ -351,7 +356,8 @@ impl Engine {
         let v_h = p.v_h0 - p.a * x;
         let v_k = p.v_k0 + (p.a - p.a_r) * (x - y);
         let open = v_h > 0.0 && v_k > 0.0;
-        let (v_h, v_k) = (v_h.max(1e-6 * p.v_h0), v_k.max(1e-6 * p.v_k0));
+        let floor = tolerance::CLOSED_VOLUME_FLOOR;
+        let (v_h, v_k) = (v_h.max(floor * p.v_h0), v_k.max(floor * p.v_k0));
         let s = (self.c.v_c + v_k) / p.t_k + self.regen + (v_h + self.c.v_e) / p.t_h;
         Point {
             pressure_pa: self.mr / s,

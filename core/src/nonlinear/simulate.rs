@@ -303,7 +303,7 @@ pub fn startup(e: &Engine, run: &Trajectory, lin: &Linearized) -> Option<Startup
         .poles
         .iter()
         .map(|p| dominant - p.re)
-        .filter(|g| *g > 1e-9 * dominant.abs().max(1.0))
+        .filter(|g| *g > tolerance::MODE_GAP_REL * dominant.abs().max(1.0))
         .fold(f64::INFINITY, f64::min);
     let settle = if gap.is_finite() {
         tolerance::STARTUP_SETTLE_EFOLDS / gap
@@ -432,7 +432,8 @@ fn state_at(e: &Engine, run: &Trajectory, t: f64) -> State {
     }
     if let Ok(short) = integrate(e, s0, t0, h, h)
         && let Some(end) = short.s.last()
-        && (short.t.last().copied().unwrap_or(t0) - t).abs() <= 1e-9 * h.max(t.abs() * 1e-6)
+        && (short.t.last().copied().unwrap_or(t0) - t).abs()
+            <= tolerance::CYCLE_END_REL * h.max(t.abs() * 1e-6)
     {
         return *end;
     }

@@ -1,4 +1,5 @@
-//! Every numerical tolerance and resolution of the model and the analysis, named, in one place.
+//! Every numerical tolerance and resolution of the core — model, analysis, simulation — named, in
+//! one place.
 //!
 //! Tests assert against these same constants, so tightening one tightens its check.
 
@@ -15,6 +16,51 @@ pub const CROSSING_PARAM_REL: f64 = 1e-9;
 
 /// Iteration cap for any bracketing root finder (Brent halves at worst: 200 steps is far past f64).
 pub const ROOT_MAX_ITER: usize = 200;
+
+/// Two crossover frequencies closer than this fraction of the larger are one crossover.
+pub const CROSSOVER_DEDUP_REL: f64 = 1e-9;
+
+/// Two loop-gain scalings K of phase crossovers closer than this fraction are one.
+pub const GAIN_DEDUP_REL: f64 = 1e-12;
+
+/// A gain interval's end belongs to a phase crossover when their dB differ by less than this.
+pub const INTERVAL_MATCH_DB: f64 = 1e-9;
+
+/// A crossover estimate is polished by Brent's method in the first of these brackets (relative
+/// half-widths around it) across which the residual changes sign.
+pub const POLISH_BRACKETS_REL: [f64; 3] = [1e-8, 1e-6, 1e-4];
+
+/// Golden-section steps refining the vector margin between two grid samples (each keeps 0.618 of
+/// the bracket: 80 steps are past double precision).
+pub const VECTOR_MARGIN_ITER: usize = 80;
+
+/// Samples of the grid the vector margin starts from.
+pub const VECTOR_MARGIN_GRID: usize = 400;
+
+/// The frequency band, rad/s, of an open loop with no pole or zero off the origin to set one.
+pub const DEFAULT_BAND_RAD_S: (f64, f64) = (1e-2, 1e2);
+
+/// The Bode phase from the sample-to-sample steps is replaced by the exact one when they differ by
+/// more than this at an anchor, rad.
+pub const PHASE_ANCHOR_TOL_RAD: f64 = 1e-6;
+
+/// The Nyquist grid is extended by decades beyond the band until |L| is below this …
+pub const NYQUIST_TAIL_MAG: f64 = 1e-9;
+
+/// … or this many decades past the band.
+pub const NYQUIST_TAIL_DECADES: i32 = 12;
+
+/// Two poles are a conjugate pair when one is the other's mirror to this fraction of its size.
+pub const CONJUGATE_REL: f64 = 1e-6;
+
+/// Diagonal balancing (Parlett–Reinsch) of the state matrix before its eigenvalues: sweeps at most.
+pub const BALANCE_MAX_ITER: usize = 20;
+
+/// Root locus refinement: a step is bisected at most this deep.
+pub const LOCUS_MAX_DEPTH: u32 = 12;
+
+/// A critical-value search from zero starts its log grid at this fraction of the range's end.
+pub const CRITICAL_GRID_FLOOR_REL: f64 = 1e-8;
 
 /// Iteration cap for the QR iteration behind every eigenvalue computation.
 pub const EIGEN_MAX_ITER: usize = 10_000;
@@ -115,6 +161,22 @@ pub const LIMIT_CYCLE_REL: f64 = 1e-3;
 /// stored energy) must close to this fraction of the largest of those terms (b10b: about 1e-9;
 /// 5,000 random engines, loads, stops, coils and dead volumes: at most about 1.2e-6).
 pub const ENERGY_BALANCE_REL: f64 = 1e-5;
+
+/// Modes whose growth rates differ by less than this fraction (of the dominant one, or of 1 1/s)
+/// are the same mode: the start-up waits out only the others.
+pub const MODE_GAP_REL: f64 = 1e-9;
+
+/// A short integration to a cycle's end must stop within this fraction of its step of the time
+/// asked (else the end is interpolated).
+pub const CYCLE_END_REL: f64 = 1e-9;
+
+/// The regenerator's log-mean temperature term takes its limit 1/T_k when (T_h − T_k)/T_k is
+/// below this.
+pub const LOG_MEAN_LIMIT_BELOW: f64 = 1e-12;
+
+/// A gas space that a trial step closes is held at this fraction of its equilibrium volume, so
+/// the step stays finite and the run can report it.
+pub const CLOSED_VOLUME_FLOOR: f64 = 1e-6;
 
 /// Step of the central differences that linearize the nonlinear model, in scaled units.
 pub const JACOBIAN_STEP: f64 = 1e-6;
