@@ -135,12 +135,10 @@ function syncControls() {
   $("locus-param").value = state.locus;
   $("map-x").value = state.map_x;
   $("map-y").value = state.map_y;
-  $("map-growth").setAttribute("aria-pressed", String(state.map_color === "growth"));
-  $("map-frequency").setAttribute("aria-pressed", String(state.map_color === "frequency"));
+  for (const b of document.querySelectorAll("[data-color]")) b.setAttribute("aria-pressed", String(state.map_color === b.dataset.color));
   simPanel.sync();
   fitPanel.sync();
-  $("nyq-near").setAttribute("aria-pressed", String(state.nyquist === "near"));
-  $("nyq-full").setAttribute("aria-pressed", String(state.nyquist === "full"));
+  for (const b of document.querySelectorAll("[data-view]")) b.setAttribute("aria-pressed", String(state.nyquist === b.dataset.view));
   const p = presets.find((x) => x.id === state.preset);
   const prov = $("provenance");
   prov.replaceChildren();
@@ -411,9 +409,9 @@ $("locus-param").addEventListener("change", () => {
   state.locus = $("locus-param").value;
   update();
 });
-for (const [id, view] of [["nyq-near", "near"], ["nyq-full", "full"]]) {
-  $(id).addEventListener("click", () => {
-    state.nyquist = view;
+for (const b of document.querySelectorAll("[data-view]")) {
+  b.addEventListener("click", () => {
+    state.nyquist = b.dataset.view;
     writeUrl();
     syncControls();
     plots.nyquist.redraw();
@@ -499,9 +497,9 @@ for (const id of ["map-x", "map-y"]) {
   });
 }
 
-for (const [id, color] of [["map-growth", "growth"], ["map-frequency", "frequency"]]) {
-  $(id).addEventListener("click", () => {
-    state.map_color = color;
+for (const b of document.querySelectorAll("[data-color]")) {
+  b.addEventListener("click", () => {
+    state.map_color = b.dataset.color;
     writeUrl();
     syncControls();
     plots.map.redraw();

@@ -5,7 +5,7 @@ use axum::extract::{Path, State};
 use axum::http::{HeaderMap, StatusCode, header};
 use axum::response::{Html, IntoResponse, Response};
 
-use stirling_lab::api::meta::{MAIN_PARAMS, meta};
+use stirling_lab::api::meta::{Choice, MAIN_PARAMS, meta};
 use stirling_lab::model::{ParamName, presets};
 
 use super::AppState;
@@ -40,12 +40,33 @@ pub struct Index {
     /// Every parameter, the three with sliders first (the root locus offers them first).
     pub locus_params: Vec<ParamOption>,
     pub params: Vec<ParamOption>,
+    /// The Nyquist plot's framings and the design map's colourings, as buttons.
+    pub nyquist_views: Vec<ChoiceButton>,
+    pub map_colors: Vec<ChoiceButton>,
     /// What the page needs to know, as the core says it: `/api/meta` and `/api/presets`.
     pub meta_json: String,
     pub presets_json: String,
     pub core_url: String,
     /// A saved configuration to open with, as JSON (escaped by the template into an attribute).
     pub saved: Option<SavedView>,
+}
+
+/// One value of a choice as a button: the id the page and the URL use, its label and meaning.
+pub struct ChoiceButton {
+    pub id: String,
+    pub label: &'static str,
+    pub description: &'static str,
+}
+
+impl<T: serde::Serialize> From<&Choice<T>> for ChoiceButton {
+    fn from(c: &Choice<T>) -> Self {
+        let id = serde_json::to_value(&c.id).expect("a choice's id serializes");
+        ChoiceButton {
+            id: id.as_str().unwrap_or_default().to_string(),
+            label: c.label,
+            description: c.description,
+        }
+    }
 }
 
 pub struct SavedView {
@@ -113,12 +134,15 @@ fn dashboard(saved: Option<SavedView>) -> Index {
     let rest = ParamName::ALL
         .into_iter()
         .filter(|p| !MAIN_PARAMS.contains(p));
+    let m = meta();
     Index {
         version: env!("CARGO_PKG_VERSION"),
         presets,
         locus_params: MAIN_PARAMS.into_iter().chain(rest).map(option).collect(),
         params: ParamName::ALL.into_iter().map(option).collect(),
-        meta_json: serde_json::to_string(&meta()).expect("meta serializes"),
+        nyquist_views: m.nyquist_views.iter().map(ChoiceButton::from).collect(),
+        map_colors: m.map_colors.iter().map(ChoiceButton::from).collect(),
+        meta_json: serde_json::to_string(&m).expect("meta serializes"),
         presets_json: serde_json::to_string(presets::all()).expect("presets serialize"),
         core_url: core_url().unwrap_or_default(),
         saved,

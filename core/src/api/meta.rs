@@ -41,11 +41,12 @@ pub struct FieldInfo {
     pub display_scale: f64,
 }
 
-/// One value of a choice, with its label.
+/// One value of a choice: its label on a button, and what it means.
 #[derive(Debug, Clone, Serialize, ToSchema)]
 pub struct Choice<T> {
     pub id: T,
     pub label: &'static str,
+    pub description: &'static str,
 }
 
 /// The limits the checks enforce, for the page's inputs.
@@ -143,21 +144,25 @@ pub fn meta() -> Meta {
         map_colors: vec![
             Choice {
                 id: MapColor::Growth,
-                label: "growth rate, 1/s",
+                label: "growth",
+                description: "the dominant pole's real part, 1/s: orange where the engine runs, blue where it stalls",
             },
             Choice {
                 id: MapColor::Frequency,
-                label: "frequency, Hz",
+                label: "frequency",
+                description: "the dominant pole pair's frequency, Hz",
             },
         ],
         nyquist_views: vec![
             Choice {
                 id: NyquistView::Near,
                 label: "around −1",
+                description: "the curve near −1, where the encirclements are read",
             },
             Choice {
                 id: NyquistView::Full,
                 label: "full",
+                description: "the whole curve",
             },
         ],
         default_view: DefaultView {
