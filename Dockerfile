@@ -24,6 +24,7 @@ ENV STIRLING_ADDR=0.0.0.0:3000 \
 VOLUME /data
 EXPOSE 3000
 USER stirling
+# Readiness (/api/ready: the store takes a write); `healthcheck --live` asks only /api/health.
 HEALTHCHECK --interval=15s --timeout=5s --start-period=5s --retries=3 \
   CMD ["stirling-lab", "healthcheck", "--addr", "127.0.0.1:3000"]
 CMD ["stirling-lab", "serve"]

@@ -31,10 +31,14 @@ enum Command {
     Serve(ServeArgs),
     /// Print the operating summary of a parameter set.
     Analyze(cli::AnalyzeArgs),
-    /// Exit 0 when a running server answers /api/health (for container health checks).
+    /// Exit 0 when a running server is ready (/api/ready: its store takes a write), for container
+    /// health checks and load balancers; with --live, when it answers at all (/api/health).
     Healthcheck {
         #[arg(long, default_value = "127.0.0.1:3000")]
         addr: SocketAddr,
+        /// Ask only whether the process answers, not whether its store does.
+        #[arg(long)]
+        live: bool,
     },
 }
 
@@ -70,7 +74,7 @@ fn main() -> ExitCode {
     match cli.command {
         Some(Command::Analyze(args)) => cli::analyze(args),
         Some(Command::Serve(args)) => serve(args),
-        Some(Command::Healthcheck { addr }) => healthcheck(addr),
+        Some(Command::Healthcheck { addr, live }) => healthcheck(addr, live),
         None => serve(ServeArgs::from_env()),
     }
 }
@@ -114,7 +118,10 @@ fn serve(args: ServeArgs) -> ExitCode {
         }
     };
     tracing::info!(backend = store.kind(), "store open");
-    let state = web::AppState::new(args.static_dir.unwrap_or_else(default_static_dir), store);
+    let state = web::AppState::new(
+        args.static_dir.unwrap_or_else(default_static_dir),
+        store.clone(),
+    );
     let secs = args.header_timeout_secs;
     if !(secs.is_finite() && (0.1..=3600.0).contains(&secs)) {
         eprintln!("error: --header-timeout-secs must be between 0.1 and 3600, not {secs}");
@@ -124,7 +131,10 @@ fn serve(args: ServeArgs) -> ExitCode {
         header_read_timeout: std::time::Duration::from_secs_f64(secs),
         ..Default::default()
     };
-    match runtime.block_on(web::serve(args.addr, state, opts)) {
+    let served = runtime.block_on(web::serve(args.addr, state, opts));
+    // Every connection closed: SQLite checkpoints and removes its -wal and -shm files.
+    runtime.block_on(store.close());
+    match served {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("error: cannot serve on {}: {e}", args.addr);
@@ -133,8 +143,14 @@ fn serve(args: ServeArgs) -> ExitCode {
     }
 }
 
-/// A bare HTTP/1.1 GET of /api/health: no client library, no curl in the container.
-fn healthcheck(addr: SocketAddr) -> ExitCode {
+/// A bare HTTP/1.1 GET of /api/ready (or /api/health): no client library, no curl in the
+/// container.
+fn healthcheck(addr: SocketAddr, live: bool) -> ExitCode {
+    let (path, want) = if live {
+        ("/api/health", "\"status\":\"ok\"")
+    } else {
+        ("/api/ready", "\"status\":\"ready\"")
+    };
     use std::io::{Read, Write};
     let timeout = std::time::Duration::from_secs(3);
     let answer = (|| -> std::io::Result<String> {
@@ -142,16 +158,14 @@ fn healthcheck(addr: SocketAddr) -> ExitCode {
         s.set_read_timeout(Some(timeout))?;
         write!(
             s,
-            "GET /api/health HTTP/1.1\r\nHost: {addr}\r\nConnection: close\r\n\r\n"
+            "GET {path} HTTP/1.1\r\nHost: {addr}\r\nConnection: close\r\n\r\n"
         )?;
         let mut out = String::new();
         s.read_to_string(&mut out)?;
         Ok(out)
     })();
     match answer {
-        Ok(a) if a.starts_with("HTTP/1.1 200") && a.contains("\"status\":\"ok\"") => {
-            ExitCode::SUCCESS
-        }
+        Ok(a) if a.starts_with("HTTP/1.1 200") && a.contains(want) => ExitCode::SUCCESS,
         Ok(a) => {
             eprintln!("unhealthy: {}", a.lines().next().unwrap_or(""));
             ExitCode::from(1)

@@ -265,19 +265,32 @@ fn openapi_describes_every_endpoint() {
 }
 
 #[test]
-fn the_healthcheck_command_answers_for_a_running_server() {
+fn the_healthcheck_command_answers_for_a_running_server_and_not_for_a_missing_one() {
     let s = Server::start();
     let addr = s.url.trim_start_matches("http://");
-    let status = std::process::Command::new(env!("CARGO_BIN_EXE_stirling-lab"))
-        .args(["healthcheck", "--addr", addr])
-        .status()
-        .unwrap();
-    assert!(status.success());
-    let status = std::process::Command::new(env!("CARGO_BIN_EXE_stirling-lab"))
-        .args(["healthcheck", "--addr", "127.0.0.1:9"])
-        .status()
-        .unwrap();
-    assert!(!status.success());
+    let check = |args: &[&str]| {
+        std::process::Command::new(env!("CARGO_BIN_EXE_stirling-lab"))
+            .arg("healthcheck")
+            .args(args)
+            .output()
+            .unwrap()
+    };
+    // Readiness by default (the store takes a write), liveness with --live.
+    assert!(check(&["--addr", addr]).status.success());
+    assert!(check(&["--addr", addr, "--live"]).status.success());
+    let none = check(&["--addr", "127.0.0.1:9"]);
+    assert!(!none.status.success());
+    let said = String::from_utf8_lossy(&none.stderr);
+    assert!(said.starts_with("unhealthy: "), "{said}");
+}
+
+#[test]
+fn liveness_and_readiness_are_two_answers() {
+    let s = Server::start();
+    let (status, v) = s.get_json("/api/ready");
+    assert_eq!(status, 200);
+    assert_eq!(v, json!({"status": "ready", "store": "sqlite"}));
+    assert_eq!(s.get_json("/api/health").1["status"], "ok");
 }
 
 #[test]

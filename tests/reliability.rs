@@ -10,6 +10,29 @@ use std::net::TcpStream;
 use std::time::{Duration, Instant};
 
 #[test]
+fn a_stopped_server_closes_its_sqlite_file_cleanly() {
+    let db = common::temp_db();
+    let mut s = Server::start_with(&db);
+    let (status, _) = s.post_json("/api/configs", &json!({"name": "kept", "params": {}}));
+    assert_eq!(status, 201);
+    let wal = format!("{db}-wal");
+    assert!(
+        std::path::Path::new(&wal).exists(),
+        "a live server has its write-ahead log"
+    );
+    s.terminate();
+    assert!(s.wait_exit(10).is_some_and(|e| e.success()));
+    for leftover in [wal, format!("{db}-shm")] {
+        assert!(
+            !std::path::Path::new(&leftover).exists(),
+            "{leftover} left behind"
+        );
+    }
+    let again = Server::start_with(&db);
+    assert_eq!(again.get_json("/api/ready").0, 200);
+}
+
+#[test]
 fn a_client_that_never_finishes_its_headers_is_disconnected() {
     let s = Server::start_args(&common::temp_db(), &["--header-timeout-secs", "1"]);
     let addr = s.url.trim_start_matches("http://");

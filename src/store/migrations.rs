@@ -6,18 +6,25 @@ use sqlx::{PgPool, SqlitePool};
 use super::StoreError;
 
 /// (version, SQL). The same SQL serves both backends: TEXT columns only.
-const MIGRATIONS: &[(i64, &str)] = &[(
-    1,
-    "CREATE TABLE configs (
-        id TEXT PRIMARY KEY,
-        name TEXT NOT NULL,
-        note TEXT,
-        preset TEXT NOT NULL,
-        params TEXT NOT NULL,
-        view TEXT,
-        created_at TEXT NOT NULL
-    )",
-)];
+const MIGRATIONS: &[(i64, &str)] = &[
+    (
+        1,
+        "CREATE TABLE configs (
+            id TEXT PRIMARY KEY,
+            name TEXT NOT NULL,
+            note TEXT,
+            preset TEXT NOT NULL,
+            params TEXT NOT NULL,
+            view TEXT,
+            created_at TEXT NOT NULL
+        )",
+    ),
+    // One row the readiness check writes: a store that cannot take a write (disk full) is not ready.
+    (
+        2,
+        "CREATE TABLE readiness (id BIGINT PRIMARY KEY, checked_at TEXT NOT NULL)",
+    ),
+];
 
 const LEDGER: &str = "CREATE TABLE IF NOT EXISTS schema_migrations (version BIGINT PRIMARY KEY, applied_at TEXT NOT NULL)";
 

@@ -95,6 +95,10 @@ pub struct Store {
     backend: Backend,
 }
 
+/// How long a request waits for the store (a connection, or a locked SQLite file) before the
+/// answer is a 503: well inside the request's own time limit, so the 503 is what the client gets.
+pub const STORE_WAIT: Duration = Duration::from_secs(2);
+
 impl Store {
     /// Opens `url`: `postgres://…` for PostgreSQL; `sqlite://PATH` or a plain path for SQLite (the
     /// file and its folder are created). Runs the migrations.
@@ -105,7 +109,7 @@ impl Store {
                 .disable_statement_logging();
             let pool = PgPoolOptions::new()
                 .max_connections(16)
-                .acquire_timeout(Duration::from_secs(10))
+                .acquire_timeout(STORE_WAIT)
                 .connect_with(opts)
                 .await
                 .map_err(|e| StoreError::Open(format!("{url}: {e}")))?;
@@ -125,10 +129,11 @@ impl Store {
                 .create_if_missing(true)
                 .journal_mode(SqliteJournalMode::Wal)
                 .synchronous(SqliteSynchronous::Full)
-                .busy_timeout(Duration::from_secs(10))
+                .busy_timeout(STORE_WAIT)
                 .disable_statement_logging();
             let pool = SqlitePoolOptions::new()
                 .max_connections(4)
+                .acquire_timeout(STORE_WAIT)
                 .connect_with(opts)
                 .await
                 .map_err(|e| StoreError::Open(format!("{path}: {e}")))?;
@@ -152,6 +157,25 @@ impl Store {
             Backend::Sqlite(pool) => migrations::run_sqlite(pool).await,
             Backend::Postgres(pool) => migrations::run_postgres(pool).await,
         }
+    }
+
+    /// Whether the store takes a write now (a reachable server, a disk with room): it writes its
+    /// one readiness row.
+    pub async fn ready(&self) -> Result<(), StoreError> {
+        on_pool!(self, |pool| sqlx::query(
+            "INSERT INTO readiness (id, checked_at) VALUES (1, $1) \
+             ON CONFLICT (id) DO UPDATE SET checked_at = excluded.checked_at",
+        )
+        .bind(id::now_rfc3339())
+        .execute(pool)
+        .await
+        .map(drop)?);
+        Ok(())
+    }
+
+    /// Closes every connection (SQLite then checkpoints its write-ahead log and removes it).
+    pub async fn close(&self) {
+        on_pool!(self, |pool| pool.close().await)
     }
 
     /// Saves a new, immutable record under a fresh random id.

@@ -33,12 +33,45 @@ pub struct Health {
 }
 
 #[utoipa::path(get, path = "/api/health", tag = "service",
-    responses((status = 200, description = "The server is up", body = Health)))]
+    responses((status = 200, description = "Liveness: the process serves requests (it never asks the store)", body = Health)))]
 pub async fn health() -> Json<Health> {
     Json(Health {
         status: "ok",
         version: env!("CARGO_PKG_VERSION"),
     })
+}
+
+/// `GET /api/ready`
+#[derive(Serialize, ToSchema)]
+pub struct Ready {
+    status: &'static str,
+    /// sqlite or postgres.
+    store: &'static str,
+}
+
+#[utoipa::path(get, path = "/api/ready", tag = "service",
+    responses(
+        (status = 200, description = "Readiness: the store takes a write now", body = Ready),
+        (status = 503, description = "Not ready: the store cannot answer (down, unreachable, or its disk full); named in the error", body = ErrorBody),
+    ))]
+pub async fn ready(State(state): State<AppState>) -> Response {
+    let store = state.store.kind();
+    let check = tokio::time::timeout(crate::store::STORE_WAIT, state.store.ready()).await;
+    let reason = match check {
+        Ok(Ok(())) => {
+            return Json(Ready {
+                status: "ready",
+                store,
+            })
+            .into_response();
+        }
+        Ok(Err(e)) => e.to_string(),
+        Err(_) => format!("no answer within {} s", crate::store::STORE_WAIT.as_secs()),
+    };
+    tracing::warn!(store, %reason, "not ready");
+    super::error::unavailable(format!(
+        "not ready: the store ({store}) cannot take a write: {reason}"
+    ))
 }
 
 /// The core's answer as an HTTP response.
@@ -71,13 +104,7 @@ async fn blocking(
 
 /// More heavy work waits than the server takes on: try again in a second.
 fn busy() -> Response {
-    let mut r = super::error::error_response(
-        StatusCode::SERVICE_UNAVAILABLE,
-        "the server is busy with other computations; try again in a moment",
-    );
-    r.headers_mut()
-        .insert(header::RETRY_AFTER, header::HeaderValue::from_static("1"));
-    r
+    super::error::unavailable("the server is busy with other computations; try again in a moment")
 }
 
 async fn post(state: &AppState, op: Op, body: Bytes) -> Response {

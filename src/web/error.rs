@@ -42,6 +42,19 @@ pub fn error_response(status: StatusCode, error: impl Into<String>) -> Response 
         .into_response()
 }
 
+/// A JSON 503 with `Retry-After`: the server cannot do it now, but may in a moment.
+pub fn unavailable(error: impl Into<String>) -> Response {
+    let mut r = error_response(StatusCode::SERVICE_UNAVAILABLE, error);
+    r.headers_mut().insert(
+        axum::http::header::RETRY_AFTER,
+        axum::http::HeaderValue::from_static(RETRY_AFTER_SECS),
+    );
+    r
+}
+
+/// What a 503 asks the client to wait, seconds.
+pub const RETRY_AFTER_SECS: &str = "1";
+
 impl IntoResponse for HttpError {
     fn into_response(self) -> Response {
         match self {
@@ -50,10 +63,9 @@ impl IntoResponse for HttpError {
                 (status, Json(e.body())).into_response()
             }
             HttpError::NotFound(what) => error_response(StatusCode::NOT_FOUND, what),
-            HttpError::Unavailable => error_response(
-                StatusCode::SERVICE_UNAVAILABLE,
-                "saved configurations are unavailable right now; try again",
-            ),
+            HttpError::Unavailable => {
+                unavailable("saved configurations are unavailable right now; try again")
+            }
         }
     }
 }

@@ -62,6 +62,7 @@ impl AppState {
 pub fn app(state: AppState) -> Router {
     let api = Router::new()
         .route("/health", get(api::health))
+        .route("/ready", get(api::ready))
         .route("/meta", get(api::meta))
         .route("/presets", get(api::presets))
         .route("/analysis", get(api::get_analysis).post(api::post_analysis))

@@ -24,6 +24,7 @@ use stirling_lab::model::PresetId;
     ),
     paths(
         api::health,
+        api::ready,
         api::meta,
         api::presets,
         api::get_analysis,

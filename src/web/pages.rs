@@ -111,7 +111,14 @@ pub async fn saved(State(state): State<AppState>, Path(id): Path<String>) -> Res
             },
             StatusCode::NOT_FOUND,
         ),
-        Err(e) => e.into_response(),
+        Err(_) => render(
+            NotFound {
+                message: "Saved configurations cannot be read right now. Try the link again in a \
+                          moment; the dashboard itself works at /."
+                    .into(),
+            },
+            StatusCode::SERVICE_UNAVAILABLE,
+        ),
     }
 }
 
