@@ -57,6 +57,9 @@ struct ServeArgs {
     /// Seconds a client has to send its request headers before the connection is closed.
     #[arg(long, env = "STIRLING_HEADER_TIMEOUT_SECS", default_value_t = 10.0)]
     header_timeout_secs: f64,
+    /// Seconds a request may take before it is answered 408 and its work stopped.
+    #[arg(long, env = "STIRLING_REQUEST_TIMEOUT_SECS", default_value_t = 10.0)]
+    request_timeout_secs: f64,
 }
 
 /// `static/` of the source tree when it is there (cargo run, tests), else `./static`.
@@ -118,17 +121,22 @@ fn serve(args: ServeArgs) -> ExitCode {
         }
     };
     tracing::info!(backend = store.kind(), "store open");
-    let state = web::AppState::new(
+    let mut state = web::AppState::new(
         args.static_dir.unwrap_or_else(default_static_dir),
         store.clone(),
     );
-    let secs = args.header_timeout_secs;
-    if !(secs.is_finite() && (0.1..=3600.0).contains(&secs)) {
-        eprintln!("error: --header-timeout-secs must be between 0.1 and 3600, not {secs}");
-        return ExitCode::from(2);
+    for (flag, secs) in [
+        ("--header-timeout-secs", args.header_timeout_secs),
+        ("--request-timeout-secs", args.request_timeout_secs),
+    ] {
+        if !(secs.is_finite() && (0.1..=3600.0).contains(&secs)) {
+            eprintln!("error: {flag} must be between 0.1 and 3600, not {secs}");
+            return ExitCode::from(2);
+        }
     }
+    state.request_timeout = std::time::Duration::from_secs_f64(args.request_timeout_secs);
     let opts = web::ServeOptions {
-        header_read_timeout: std::time::Duration::from_secs_f64(secs),
+        header_read_timeout: std::time::Duration::from_secs_f64(args.header_timeout_secs),
         ..Default::default()
     };
     let served = runtime.block_on(web::serve(args.addr, state, opts));

@@ -312,3 +312,112 @@ fn the_design_map_shows_where_the_engine_runs() {
     f.sort();
     assert_eq!(f, ["x_points", "x_spacing", "y_from"]);
 }
+
+/// A raw HTTP exchange on a fresh connection: status, headers (lower case) and the body as JSON.
+fn raw(s: &Server, request: &[u8]) -> (u16, String, serde_json::Value) {
+    use std::io::{Read, Write};
+    let mut c = std::net::TcpStream::connect(s.url.trim_start_matches("http://")).unwrap();
+    c.set_read_timeout(Some(std::time::Duration::from_secs(10)))
+        .unwrap();
+    c.write_all(request).unwrap();
+    let mut out = Vec::new();
+    let _ = c.read_to_end(&mut out);
+    let text = String::from_utf8_lossy(&out).to_string();
+    let (head, body) = text.split_once("\r\n\r\n").expect("a whole answer");
+    let status = head[9..12].parse().unwrap();
+    let body = serde_json::from_str(body).unwrap_or_else(|_| panic!("not JSON: {text:.300}"));
+    (status, head.to_ascii_lowercase(), body)
+}
+
+#[test]
+fn every_error_the_server_sends_has_the_json_error_shape() {
+    let s = Server::start();
+    let long = format!(
+        "GET /api/analysis?t_h={} HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n",
+        "1".repeat(100_000)
+    );
+    let big = format!("{{\"preset\":\"{}\"}}", "x".repeat(70_000));
+    let too_big = format!(
+        "POST /api/analysis HTTP/1.1\r\nHost: x\r\nConnection: close\r\nContent-Type: application/json\r\nContent-Length: {}\r\n\r\n{big}",
+        big.len()
+    );
+    let cases: [(&str, Vec<u8>, u16); 5] = [
+        ("an address over 64 KiB", long.into_bytes(), 414),
+        ("a body over 64 KiB", too_big.into_bytes(), 413),
+        (
+            "a method the route does not take",
+            b"PUT /api/analysis HTTP/1.1\r\nHost: x\r\nConnection: close\r\nContent-Type: application/json\r\nContent-Length: 2\r\n\r\n{}".to_vec(),
+            405,
+        ),
+        (
+            "an id that is not UTF-8",
+            b"GET /api/configs/%FF HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n".to_vec(),
+            400,
+        ),
+        (
+            "a request that is not HTTP",
+            b"NOT A REQUEST\r\n\r\n".to_vec(),
+            400,
+        ),
+    ];
+    for (what, request, want) in cases {
+        let (status, head, body) = raw(&s, &request);
+        assert_eq!(status, want, "{what}: {body}");
+        assert!(
+            head.contains("content-type: application/json"),
+            "{what}: {head}"
+        );
+        assert!(
+            body["error"].as_str().is_some_and(|e| e.len() > 10),
+            "{what}: {body}"
+        );
+        assert_eq!(body["fields"], json!([]), "{what}");
+    }
+}
+
+#[test]
+fn http_1_1_without_a_host_is_refused() {
+    let s = Server::start();
+    let (status, _, body) = raw(&s, b"GET /api/health HTTP/1.1\r\nConnection: close\r\n\r\n");
+    assert_eq!(status, 400);
+    assert!(body["error"].as_str().unwrap().contains("Host"));
+    // HTTP/1.0 has no Host to require.
+    let (status, _, _) = raw(&s, b"GET /api/health HTTP/1.0\r\n\r\n");
+    assert_eq!(status, 200);
+}
+
+#[test]
+fn json_endpoints_refuse_other_content_types_so_no_cross_site_form_can_save() {
+    let s = Server::start();
+    let body = r#"{"name": "from a form on another site", "params": {}}"#;
+    for kind in [
+        "text/plain",
+        "application/x-www-form-urlencoded",
+        "multipart/form-data; boundary=x",
+    ] {
+        for path in ["/api/configs", "/api/analysis", "/api/simulate"] {
+            let mut res = s
+                .agent()
+                .post(&format!("{}{path}", s.url))
+                .header("content-type", kind)
+                .header("origin", "https://elsewhere.example")
+                .send(body)
+                .unwrap();
+            assert_eq!(res.status().as_u16(), 415, "{path} as {kind}");
+            let v: Value = serde_json::from_str(&res.body_mut().read_to_string().unwrap()).unwrap();
+            assert!(
+                v["error"].as_str().unwrap().contains("application/json"),
+                "{v}"
+            );
+        }
+    }
+    // With a charset it is still JSON.
+    let mut res = s
+        .agent()
+        .post(&format!("{}/api/configs", s.url))
+        .header("content-type", "application/json; charset=utf-8")
+        .send(body)
+        .unwrap();
+    assert_eq!(res.status().as_u16(), 201);
+    let _ = res.body_mut().read_to_string();
+}

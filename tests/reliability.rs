@@ -145,3 +145,96 @@ fn the_server_runs_as_an_unprivileged_user() {
     let (status, _) = s.post_json("/api/configs", &json!({"name": "as nobody", "params": {}}));
     assert_eq!(status, 201);
 }
+
+/// `n` clients POSTing `body` to `path` at once; each answer's status and Retry-After.
+fn burst(s: &Server, n: usize, path: &'static str, body: serde_json::Value) -> Vec<(u16, bool)> {
+    let handles: Vec<_> = (0..n)
+        .map(|_| {
+            let (agent, url, body) = (s.agent(), s.url.clone(), body.to_string());
+            std::thread::spawn(move || {
+                let mut res = agent
+                    .post(&format!("{url}{path}"))
+                    .header("content-type", "application/json")
+                    .send(body)
+                    .expect("an answer");
+                let retry = res.headers().contains_key("retry-after");
+                let status = res.status().as_u16();
+                let text = res.body_mut().read_to_string().unwrap_or_default();
+                let v: serde_json::Value = serde_json::from_str(&text).expect("a JSON body");
+                if status >= 400 {
+                    assert!(v["error"].is_string(), "{status}: {v}");
+                }
+                (status, retry)
+            })
+        })
+        .collect();
+    handles.into_iter().map(|h| h.join().unwrap()).collect()
+}
+
+#[test]
+fn work_whose_request_timed_out_stops_instead_of_running_on() {
+    let s = Server::start_args(&common::temp_db(), &["--request-timeout-secs", "1"]);
+    // Load sweeps on stiff stops: seconds of work each.
+    let heavy = json!({"sweep": {"points": 100}, "sim": {"stop_stiffness_n_per_m": 1e7}});
+    let answers = burst(&s, 4, "/api/load-sweep", heavy);
+    assert!(answers.iter().all(|(st, _)| *st == 408), "{answers:?}");
+    // The work was given up: within half a second the server is idle.
+    std::thread::sleep(Duration::from_millis(500));
+    let before = s.cpu_time();
+    std::thread::sleep(Duration::from_secs(2));
+    let used = s.cpu_time() - before;
+    assert!(
+        used < Duration::from_millis(300),
+        "{used:?} of CPU after the answers"
+    );
+}
+
+#[test]
+fn heavy_work_does_not_starve_the_server_and_beyond_its_bound_is_a_503() {
+    let s = Server::start();
+    let stop = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+    let load: Vec<_> = (0..40)
+        .map(|i| {
+            let (agent, url, stop) = (s.agent(), s.url.clone(), stop.clone());
+            std::thread::spawn(move || {
+                let mut seen = Vec::new();
+                while !stop.load(std::sync::atomic::Ordering::Relaxed) {
+                    let res = if i % 2 == 0 {
+                        agent
+                            .get(&format!("{url}/api/design-map?x_param=t_h&y_param=b_p&x_points=400&y_points=400"))
+                            .call()
+                    } else {
+                        agent
+                            .post(&format!("{url}/api/load-sweep"))
+                            .header("content-type", "application/json")
+                            .send(r#"{"sweep": {"points": 100}}"#)
+                    };
+                    let Ok(res) = res else { continue };
+                    seen.push((res.status().as_u16(), res.headers().contains_key("retry-after")));
+                }
+                seen
+            })
+        })
+        .collect();
+    std::thread::sleep(Duration::from_millis(500));
+    let mut health = Vec::new();
+    let t = Instant::now();
+    while t.elapsed() < Duration::from_secs(6) {
+        let t0 = Instant::now();
+        assert_eq!(s.get_json("/api/health").0, 200);
+        health.push(t0.elapsed());
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    stop.store(true, std::sync::atomic::Ordering::Relaxed);
+    let answers: Vec<(u16, bool)> = load.into_iter().flat_map(|h| h.join().unwrap()).collect();
+    health.sort();
+    let p95 = health[health.len() * 95 / 100];
+    assert!(p95 <= Duration::from_millis(50), "health p95 {p95:?}");
+    for (status, retry) in &answers {
+        assert!(*status < 500 || (*status == 503 && *retry), "{status}");
+    }
+    assert!(
+        answers.iter().any(|a| a.0 == 200),
+        "some of the work was done"
+    );
+}

@@ -5,7 +5,11 @@
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
-use stirling_lab::api::{Context, Op, call};
+use stirling_lab::api::{Context, Op, Stop};
+
+fn call(op: Op, body: &[u8], cx: &Context) -> stirling_lab::api::Reply {
+    stirling_lab::api::call(op, body, cx, &Stop::never())
+}
 
 // As the server binary runs: the elementary functions from the libm crate.
 stirling_lab::one_libm!();

@@ -166,6 +166,7 @@ proptest! {
             }
             Err(AnalysisError::IllConditioned { reason }) => prop_assert!(!reason.is_empty()),
             Err(AnalysisError::Invalid { fields }) => prop_assert!(!fields.is_empty()),
+            Err(AnalysisError::Stopped) => prop_assert!(false, "nothing asked it to stop"),
         }
     }
 }

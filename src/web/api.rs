@@ -19,7 +19,7 @@ use stirling_lab::api::meta::Meta;
 use stirling_lab::api::nonlinear::{
     FitRequest, LoadSweepRequest, SimulateRequest, SimulateResponse,
 };
-use stirling_lab::api::{self, ErrorBody, Op, Reply};
+use stirling_lab::api::{self, ErrorBody, Op, Reply, Stop};
 use stirling_lab::model::Preset;
 use stirling_lab::nonlinear::LoadSweep;
 
@@ -85,14 +85,17 @@ fn respond(r: Reply) -> Response {
 async fn blocking(
     state: &AppState,
     op: Op,
-    work: impl FnOnce(&api::Context) -> Reply + Send + 'static,
+    work: impl FnOnce(&api::Context, &Stop) -> Reply + Send + 'static,
 ) -> Response {
+    // Dropped with this future when the request's time runs out: the work then gives up.
+    let stop = StopOnDrop(Stop::armed());
     let Some(turn) = state.work.for_op(op).enter().await else {
         return busy();
     };
     let cx = state.core.clone();
+    let flag = stop.0.clone();
     let run = move || {
-        let reply = work(&cx);
+        let reply = work(&cx, &flag);
         drop(turn);
         reply
     };
@@ -107,25 +110,34 @@ fn busy() -> Response {
     super::error::unavailable("the server is busy with other computations; try again in a moment")
 }
 
+/// Requests the stop when dropped.
+struct StopOnDrop(Stop);
+
+impl Drop for StopOnDrop {
+    fn drop(&mut self) {
+        self.0.request();
+    }
+}
+
 async fn post(state: &AppState, op: Op, body: Bytes) -> Response {
-    blocking(state, op, move |cx| api::call(op, &body, cx)).await
+    blocking(state, op, move |cx, stop| api::call(op, &body, cx, stop)).await
 }
 
 async fn get(state: &AppState, op: Op, query: Option<String>) -> Response {
     let q = query.unwrap_or_default();
-    blocking(state, op, move |cx| api::call_query(op, &q, cx)).await
+    blocking(state, op, move |cx, stop| api::call_query(op, &q, cx, stop)).await
 }
 
 #[utoipa::path(get, path = "/api/meta", tag = "model",
     responses((status = 200, description = "What the page shows of the model: parameters with their symbols, labels and units, the choices of each view, the simulation's fields, the fit's targets, the limits", body = Meta)))]
 pub async fn meta(State(state): State<AppState>) -> Response {
-    respond(api::call(Op::Meta, b"", &state.core))
+    respond(api::call(Op::Meta, b"", &state.core, &Stop::never()))
 }
 
 #[utoipa::path(get, path = "/api/presets", tag = "model",
     responses((status = 200, description = "Every preset with its parameters and provenance", body = [Preset])))]
 pub async fn presets(State(state): State<AppState>) -> Response {
-    respond(api::call(Op::Presets, b"", &state.core))
+    respond(api::call(Op::Presets, b"", &state.core, &Stop::never()))
 }
 
 #[utoipa::path(get, path = "/api/analysis", tag = "analysis",

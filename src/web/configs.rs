@@ -58,7 +58,7 @@ pub async fn save(State(state): State<AppState>, body: Bytes) -> Result<Response
         (status = 422, description = "Unknown or invalid fields, each named", body = ErrorBody),
     ))]
 pub async fn check(State(state): State<AppState>, body: Bytes) -> Response {
-    let r = api::call(Op::CheckConfig, &body, &state.core);
+    let r = api::call(Op::CheckConfig, &body, &state.core, &api::Stop::never());
     let status = StatusCode::from_u16(r.status).unwrap_or(StatusCode::INTERNAL_SERVER_ERROR);
     (status, [(header::CONTENT_TYPE, "application/json")], r.body).into_response()
 }

@@ -3,6 +3,7 @@
 pub mod api;
 pub mod configs;
 pub mod error;
+pub mod guard;
 pub mod openapi;
 pub mod pages;
 pub mod work;
@@ -29,7 +30,8 @@ use error::HttpError;
 
 /// Largest request body accepted, bytes.
 pub const BODY_LIMIT: usize = 64 * 1024;
-/// A request taking longer than this is answered 408.
+/// A request taking longer than this is answered 408 (and its work stops), unless
+/// `--request-timeout-secs` says otherwise.
 pub const REQUEST_TIMEOUT: Duration = Duration::from_secs(10);
 /// Responses smaller than this are sent uncompressed: gzip on small JSON costs more than it saves.
 pub const COMPRESS_ABOVE_BYTES: u64 = 1024;
@@ -46,6 +48,8 @@ pub struct AppState {
     pub core: std::sync::Arc<stirling_lab::api::Context>,
     /// How much of the core's work runs at once.
     pub work: std::sync::Arc<work::Lanes>,
+    /// A request taking longer is answered 408, and its work is asked to stop.
+    pub request_timeout: Duration,
 }
 
 impl AppState {
@@ -55,6 +59,7 @@ impl AppState {
             store,
             core: Default::default(),
             work: Default::default(),
+            request_timeout: REQUEST_TIMEOUT,
         }
     }
 }
@@ -108,12 +113,17 @@ pub fn app(state: AppState) -> Router {
         )
         .layer(TimeoutLayer::with_status_code(
             StatusCode::REQUEST_TIMEOUT,
-            REQUEST_TIMEOUT,
+            state.request_timeout,
         ))
         .layer(CatchPanicLayer::custom(|_| {
             tracing::error!("a handler panicked");
-            (StatusCode::INTERNAL_SERVER_ERROR, "internal error").into_response()
-        }));
+            error::error_response(StatusCode::INTERNAL_SERVER_ERROR, "internal error")
+        }))
+        .layer(axum::middleware::from_fn_with_state(
+            state.request_timeout,
+            error::json_errors,
+        ))
+        .layer(axum::middleware::from_fn(guard::check));
     for (name, value) in headers {
         router = router.layer(SetResponseHeaderLayer::if_not_present(
             name,
@@ -184,7 +194,8 @@ pub async fn serve(addr: SocketAddr, state: AppState, opts: ServeOptions) -> std
                     tracing::warn!(error = %e, "cannot set TCP_NODELAY");
                 }
                 let service = TowerToHyperService::new(router.clone());
-                let conn = http.serve_connection(TokioIo::new(stream), service);
+                let io = TokioIo::new(error::JsonParseErrors::new(stream));
+                let conn = http.serve_connection(io, service);
                 let conn = graceful.watch(conn);
                 tokio::spawn(async move {
                     if let Err(e) = conn.await {

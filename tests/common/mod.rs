@@ -118,6 +118,24 @@ impl Server {
         let _ = self.child.wait();
     }
 
+    /// The server's process id.
+    pub fn pid(&self) -> u32 {
+        self.child.id()
+    }
+
+    /// CPU time the server has used so far (user and system), from /proc.
+    pub fn cpu_time(&self) -> Duration {
+        let stat = std::fs::read_to_string(format!("/proc/{}/stat", self.pid())).expect("/proc");
+        // Fields after the command name (which is in parentheses): utime and stime are 12 and 13.
+        let rest = &stat[stat.rfind(')').expect("a stat line") + 2..];
+        let f: Vec<u64> = rest
+            .split_whitespace()
+            .map(|x| x.parse().unwrap_or(0))
+            .collect();
+        let ticks = f[11] + f[12];
+        Duration::from_millis(ticks * 10) // USER_HZ = 100 on Linux
+    }
+
     /// SIGTERM, as an orchestrator stops a container.
     pub fn terminate(&self) {
         let status = Command::new("kill")

@@ -57,7 +57,8 @@ pub unsafe extern "C" fn call(
         )
     };
     let name = String::from_utf8_lossy(name);
-    let reply = CONTEXT.with(|cx| api::call_named(&name, body, cx));
+    // A worker that is no longer wanted is terminated by the page: nothing to stop from here.
+    let reply = CONTEXT.with(|cx| api::call_named(&name, body, cx, &api::Stop::never()));
     let status = u32::from(reply.status);
     OUT.with(|o| *o.borrow_mut() = reply.body);
     status

@@ -11,6 +11,7 @@ use super::locus::Sweep;
 use super::poles::Tracker;
 use crate::impl_finite;
 use crate::model::{ParamName, Params};
+use crate::numeric::Stop;
 
 /// Largest grid side.
 pub const MAX_SIDE: usize = 400;
@@ -42,6 +43,16 @@ impl_finite!(DesignMap {
 
 /// The map of `p` over `x` × `y` (the two parameters must differ).
 pub fn design_map(p: &Params, x: &Sweep, y: &Sweep) -> Result<DesignMap, AnalysisError> {
+    design_map_until(p, x, y, &Stop::never())
+}
+
+/// `design_map`, given up between rows once `stop` is requested.
+pub fn design_map_until(
+    p: &Params,
+    x: &Sweep,
+    y: &Sweep,
+    stop: &Stop,
+) -> Result<DesignMap, AnalysisError> {
     let mut problems = Vec::new();
     for (name, axis) in [("x", x), ("y", y)] {
         if let Err(AnalysisError::Invalid { fields }) = axis.check(p, name, MAX_SIDE) {
@@ -58,6 +69,7 @@ pub fn design_map(p: &Params, x: &Sweep, y: &Sweep) -> Result<DesignMap, Analysi
     AnalysisError::unless_any(problems)?;
     let (xs, ys) = (x.values(), y.values());
     let row = |yv: f64| -> Result<Vec<(f64, f64)>, AnalysisError> {
+        AnalysisError::unless_stopped(stop)?;
         let base = p.with(y.param, yv)?;
         let mut tracker = Tracker::new(&base, x.param);
         xs.iter()

@@ -13,6 +13,8 @@ pub enum AnalysisError {
     /// The input is valid but beyond what double precision resolves: the model's coefficients
     /// span too many orders of magnitude, or the eigenvalue iteration did not converge.
     IllConditioned { reason: String },
+    /// The host asked the work to stop before it finished (`numeric::Stop`).
+    Stopped,
 }
 
 impl AnalysisError {
@@ -28,6 +30,15 @@ impl AnalysisError {
             Ok(())
         } else {
             Err(AnalysisError::Invalid { fields })
+        }
+    }
+
+    /// `Err(Stopped)` once the host has asked to stop.
+    pub fn unless_stopped(stop: &crate::numeric::Stop) -> Result<(), Self> {
+        if stop.requested() {
+            Err(AnalysisError::Stopped)
+        } else {
+            Ok(())
         }
     }
 
@@ -54,6 +65,7 @@ impl fmt::Display for AnalysisError {
             AnalysisError::IllConditioned { reason } => {
                 write!(f, "numerically ill-conditioned: {reason}")
             }
+            AnalysisError::Stopped => f.write_str("stopped before it finished"),
         }
     }
 }

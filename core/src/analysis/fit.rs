@@ -16,7 +16,7 @@ use super::margins::margins;
 use super::poles::{closed_loop, dominant, linear, rhp_count};
 use crate::impl_finite;
 use crate::model::{FieldError, ParamName, ParamValues, Params};
-use crate::numeric::tolerance;
+use crate::numeric::{Stop, tolerance};
 
 /// What was measured. At least one target; each left out is not fitted.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize, ToSchema)]
@@ -138,6 +138,8 @@ impl crate::numeric::finite::Finite for (ParamName, f64) {
 const MISSING: f64 = 1e3;
 
 struct Problem {
+    /// The host's request to stop: an evaluation then fails, and the optimizer ends.
+    stop: Stop,
     base: ParamValues,
     unknowns: Vec<ParamName>,
     /// (index into the four figures, wanted value, scale).
@@ -158,6 +160,9 @@ impl Problem {
     }
 
     fn residuals_at(&self, x: &DVector<f64>) -> Option<DVector<f64>> {
+        if self.stop.requested() {
+            return None;
+        }
         let f = self.params_at(x).and_then(|p| figures(&p).ok());
         let r = self.targets.iter().map(|&(i, want, scale)| {
             f.and_then(|f| f[i])
@@ -263,6 +268,16 @@ pub fn fit(
     unknowns: &[ParamName],
     targets: &Targets,
 ) -> Result<Fit, AnalysisError> {
+    fit_until(start, unknowns, targets, &Stop::never())
+}
+
+/// `fit`, given up once `stop` is requested.
+pub fn fit_until(
+    start: &Params,
+    unknowns: &[ParamName],
+    targets: &Targets,
+    stop: &Stop,
+) -> Result<Fit, AnalysisError> {
     check(start, unknowns, targets)?;
     let wanted = targets.wanted();
     let targets_ix: Vec<(usize, f64, f64)> = wanted
@@ -279,6 +294,7 @@ pub fn fit(
         .collect();
     let x0 = DVector::from_iterator(unknowns.len(), unknowns.iter().map(|n| start.get(*n).ln()));
     let problem = Problem {
+        stop: stop.clone(),
         base: start.values(),
         unknowns: unknowns.to_vec(),
         targets: targets_ix.clone(),
@@ -288,6 +304,7 @@ pub fn fit(
     let (problem, report) = LevenbergMarquardt::new()
         .with_patience(200)
         .minimize(problem);
+    AnalysisError::unless_stopped(stop)?;
     let fitted_params = problem
         .params_at(&problem.x)
         .ok_or_else(|| AnalysisError::ill("the fit left the valid parameters"))?;

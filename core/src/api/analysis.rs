@@ -8,12 +8,12 @@ use utoipa::ToSchema;
 use super::engine::{self, Overrides, PresetRef};
 use super::error::{ApiError, Problem};
 use super::{Context, Resolved};
-use crate::analysis::design_map::{DEFAULT_SIDE, DesignMap, MAX_SIDE, design_map};
+use crate::analysis::design_map::{DEFAULT_SIDE, DesignMap, MAX_SIDE, design_map_until};
 use crate::analysis::locus::{DEFAULT_POINTS, Locus, MAX_POINTS, Sweep};
 use crate::analysis::poles::{closed_loop, linear};
 use crate::analysis::{AnalysisError, Bode, Pole, Summary, summarize};
 use crate::model::{ParamName, ParamValues, Params, PresetId, Range, Spacing, ranges};
-use crate::numeric::tolerance;
+use crate::numeric::{Stop, tolerance};
 
 /// The parameter a root locus sweeps when none is named.
 pub const DEFAULT_LOCUS_PARAM: ParamName = ParamName::TH;
@@ -227,9 +227,9 @@ pub fn resolve_design_map(
     })
 }
 
-pub fn map(r: Resolved<(Sweep, Sweep)>) -> Result<DesignMap, ApiError> {
+pub fn map(r: Resolved<(Sweep, Sweep)>, stop: &Stop) -> Result<DesignMap, ApiError> {
     let (x, y) = r.part;
-    Ok(design_map(&r.params, &x, &y)?)
+    Ok(design_map_until(&r.params, &x, &y, stop)?)
 }
 
 /// A locus memo for the redraw path. A locus over parameter q does not depend on q's own value,

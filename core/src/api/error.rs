@@ -121,6 +121,7 @@ impl From<AnalysisError> for ApiError {
                 ApiError::Invalid(fields.into_iter().map(Into::into).collect())
             }
             AnalysisError::IllConditioned { reason } => ApiError::IllConditioned(reason),
+            AnalysisError::Stopped => ApiError::Stopped,
         }
     }
 }
@@ -137,5 +138,10 @@ pub fn problems_of(e: AnalysisError, field: &str) -> Vec<Problem> {
     match e {
         AnalysisError::Invalid { fields } => fields.into_iter().map(Into::into).collect(),
         AnalysisError::IllConditioned { reason } => vec![Problem::new(field, Value::Null, reason)],
+        AnalysisError::Stopped => vec![Problem::new(
+            field,
+            Value::Null,
+            "stopped before it finished",
+        )],
     }
 }

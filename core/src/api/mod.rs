@@ -22,6 +22,7 @@ pub use error::{ApiError, ErrorBody, Problem};
 pub use query::{Part, Shape};
 
 use crate::model::{Params, Preset, presets};
+pub use crate::numeric::Stop;
 
 /// A request read and checked: its engine and what else it asks for.
 pub struct Resolved<T> {
@@ -157,8 +158,8 @@ fn json<T: Serialize>(v: &T) -> Vec<u8> {
     out
 }
 
-/// `op` on a JSON body.
-pub fn call(op: Op, body: &[u8], cx: &Context) -> Reply {
+/// `op` on a JSON body; long work gives up once `stop` is requested.
+pub fn call(op: Op, body: &[u8], cx: &Context, stop: &Stop) -> Reply {
     let value = if op.takes_request() {
         match decode::json_object(body) {
             Ok(v) => v,
@@ -167,22 +168,22 @@ pub fn call(op: Op, body: &[u8], cx: &Context) -> Reply {
     } else {
         Value::Null
     };
-    Reply::of(run(op, value, Vec::new(), cx))
+    Reply::of(run(op, value, Vec::new(), cx, stop))
 }
 
 /// The operation named `name` on a JSON body (404 for a name no operation has).
-pub fn call_named(name: &str, body: &[u8], cx: &Context) -> Reply {
+pub fn call_named(name: &str, body: &[u8], cx: &Context, stop: &Stop) -> Reply {
     match Op::from_name(name) {
-        Some(op) => call(op, body, cx),
+        Some(op) => call(op, body, cx, stop),
         None => Reply::of(Err(ApiError::NotFound(format!("no operation '{name}'")))),
     }
 }
 
 /// `op` on a GET query string; problems are named by the query keys.
-pub fn call_query(op: Op, query: &str, cx: &Context) -> Reply {
+pub fn call_query(op: Op, query: &str, cx: &Context, stop: &Stop) -> Reply {
     let shape = op.shape();
     let (value, problems) = query::to_json(query, shape);
-    Reply::of(run(op, value, problems, cx).map_err(|e| match e {
+    Reply::of(run(op, value, problems, cx, stop).map_err(|e| match e {
         ApiError::Invalid(p) => ApiError::Invalid(query::rename(p, shape)),
         e => e,
     }))
@@ -212,7 +213,13 @@ fn invalid(mut problems: Vec<Problem>) -> ApiError {
     ApiError::Invalid(problems)
 }
 
-fn run(op: Op, value: Value, problems: Vec<Problem>, cx: &Context) -> Result<Vec<u8>, ApiError> {
+fn run(
+    op: Op,
+    value: Value,
+    problems: Vec<Problem>,
+    cx: &Context,
+    stop: &Stop,
+) -> Result<Vec<u8>, ApiError> {
     use self::analysis as a;
     use self::nonlinear as n;
     match op {
@@ -220,10 +227,14 @@ fn run(op: Op, value: Value, problems: Vec<Problem>, cx: &Context) -> Result<Vec
         Op::Presets => Ok(json(&presets::all())),
         Op::Analysis => serve(value, problems, a::resolve_analysis, |r| a::analysis(r, cx)),
         Op::Locus => serve(value, problems, a::resolve_analysis, |r| a::locus(r, cx)),
-        Op::DesignMap => serve(value, problems, a::resolve_design_map, a::map),
-        Op::Simulate => serve(value, problems, n::resolve_simulate, n::simulate_run),
-        Op::LoadSweep => serve(value, problems, n::resolve_load_sweep, n::load_sweep_run),
-        Op::Fit => serve(value, problems, n::resolve_fit, n::fit_run),
+        Op::DesignMap => serve(value, problems, a::resolve_design_map, |r| a::map(r, stop)),
+        Op::Simulate => serve(value, problems, n::resolve_simulate, |r| {
+            n::simulate_run(r, stop)
+        }),
+        Op::LoadSweep => serve(value, problems, n::resolve_load_sweep, |r| {
+            n::load_sweep_run(r, stop)
+        }),
+        Op::Fit => serve(value, problems, n::resolve_fit, |r| n::fit_run(r, stop)),
         Op::CheckConfig => configs::check(value)
             .map(|c| json(&c))
             .map_err(|e| match e {

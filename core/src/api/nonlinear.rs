@@ -6,12 +6,13 @@ use utoipa::ToSchema;
 use super::Resolved;
 use super::engine::{self, Overrides, PresetRef};
 use super::error::{ApiError, Problem};
-use crate::analysis::fit::{Fit, Targets, fit};
+use crate::analysis::fit::{Fit, Targets, fit_until};
 use crate::model::{ParamName, ParamValues, PresetId};
+use crate::nonlinear::power::load_sweep_until;
 use crate::nonlinear::{
-    Engine, LinearLoad, LoadSweep, SimConfig, SimOptions, Simulation, linear_load, load_sweep,
-    simulate,
+    Engine, LinearLoad, LoadSweep, SimConfig, SimOptions, Simulation, linear_load, simulate,
 };
+use crate::numeric::Stop;
 
 /// What the linear model's power figures are given for.
 #[derive(Debug, Clone, Copy, Default, Deserialize, ToSchema)]
@@ -63,9 +64,12 @@ pub fn resolve_simulate(
     })
 }
 
-pub fn simulate_run(r: Resolved<(SimConfig, Option<f64>)>) -> Result<SimulateResponse, ApiError> {
+pub fn simulate_run(
+    r: Resolved<(SimConfig, Option<f64>)>,
+    stop: &Stop,
+) -> Result<SimulateResponse, ApiError> {
     let (config, chosen) = r.part;
-    let sim = simulate(&Engine::new(&r.params, config))?;
+    let sim = simulate(&Engine::new(&r.params, config).until(stop))?;
     let from_run = sim
         .cycle
         .as_ref()
@@ -125,14 +129,18 @@ pub fn resolve_load_sweep(
     })
 }
 
-pub fn load_sweep_run(r: Resolved<(SimConfig, SweepRange)>) -> Result<LoadSweep, ApiError> {
+pub fn load_sweep_run(
+    r: Resolved<(SimConfig, SweepRange)>,
+    stop: &Stop,
+) -> Result<LoadSweep, ApiError> {
     let (config, range) = r.part;
-    Ok(load_sweep(
+    Ok(load_sweep_until(
         &r.params,
         &config,
         range.from.unwrap_or(0.0),
         range.to,
         range.points.unwrap_or(DEFAULT_SWEEP_POINTS),
+        stop,
     )?)
 }
 
@@ -166,6 +174,11 @@ pub fn resolve_fit(req: FitRequest, problems: &mut Vec<Problem>) -> Option<Resol
     })
 }
 
-pub fn fit_run(r: Resolved<FitFields>) -> Result<Fit, ApiError> {
-    Ok(fit(&r.params, &r.part.unknowns, &r.part.targets)?)
+pub fn fit_run(r: Resolved<FitFields>, stop: &Stop) -> Result<Fit, ApiError> {
+    Ok(fit_until(
+        &r.params,
+        &r.part.unknowns,
+        &r.part.targets,
+        stop,
+    )?)
 }

@@ -9,7 +9,7 @@ use crate::analysis::AnalysisError;
 use crate::analysis::poles::{closed_loop, dominant, linear};
 use crate::impl_finite;
 use crate::model::{FieldError, Params};
-use crate::numeric::tolerance;
+use crate::numeric::{Stop, tolerance};
 
 /// Default stop position as a fraction of the travel that would close a gas space.
 const STOP_FRACTION: f64 = 0.45;
@@ -324,6 +324,8 @@ pub struct Engine {
     regen: f64,
     c_stop_x: f64,
     c_stop_y: f64,
+    /// The host's request to stop: the integrator checks it at every sample.
+    pub stop: Stop,
 }
 
 impl Engine {
@@ -346,7 +348,14 @@ impl Engine {
             regen,
             c_stop_x: 2.0 * z * (k * p.m_d).sqrt(),
             c_stop_y: 2.0 * z * (k * p.m_p).sqrt(),
+            stop: Stop::never(),
         }
+    }
+
+    /// The same engine, its runs given up once `stop` is requested.
+    pub fn until(mut self, stop: &Stop) -> Self {
+        self.stop = stop.clone();
+        self
     }
 
     /// Eq. (7) with eqs. (10), (11). A closed gas space is floored at a millionth of its

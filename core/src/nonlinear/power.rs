@@ -13,6 +13,7 @@ use crate::analysis::critical::critical_value;
 use crate::analysis::poles::{closed_loop, dominant, linear};
 use crate::impl_finite;
 use crate::model::{FieldError, ParamName, Params};
+use crate::numeric::Stop;
 use crate::numeric::tolerance;
 
 pub const MAX_SWEEP_POINTS: usize = 100;
@@ -155,8 +156,9 @@ fn settle(
     b_load: f64,
     s0: State,
     steps: &mut u64,
+    stop: &Stop,
 ) -> Result<(LoadPoint, State), AnalysisError> {
-    let e = Engine::new(p, SimConfig { b_load, ..*c });
+    let e = Engine::new(p, SimConfig { b_load, ..*c }).until(stop);
     let lin = linearize(&e)?;
     let f = lin.frequency_hz.max(reference_w(&e) / (2.0 * PI * 10.0));
     let (chunk, dx) = (CHUNK_PERIODS / f, 1.0 / (64.0 * f));
@@ -205,6 +207,18 @@ pub fn load_sweep(
     to: Option<f64>,
     points: usize,
 ) -> Result<LoadSweep, AnalysisError> {
+    load_sweep_until(p, c, from, to, points, &Stop::never())
+}
+
+/// `load_sweep`, given up once `stop` is requested.
+pub fn load_sweep_until(
+    p: &Params,
+    c: &SimConfig,
+    from: f64,
+    to: Option<f64>,
+    points: usize,
+    stop: &Stop,
+) -> Result<LoadSweep, AnalysisError> {
     let linear = linear_load(p, c, c.y_stop_m)?;
     let to = to.unwrap_or_else(|| linear.default_sweep_to());
     let mut bad = Vec::new();
@@ -238,7 +252,7 @@ pub fn load_sweep(
     for k in 0..points {
         let b = from + (to - from) * k as f64 / (points - 1) as f64;
         // A stalled load leaves nothing to continue from: restart from the small displacement.
-        let (pt, end) = settle(p, c, b, s, &mut steps)?;
+        let (pt, end) = settle(p, c, b, s, &mut steps, stop)?;
         s = if pt.outcome == Outcome::Stopped {
             start
         } else {
@@ -247,7 +261,7 @@ pub fn load_sweep(
         out.push(pt);
         ends.push(end);
     }
-    let best = best_load(p, c, &out, &ends, &mut steps)?;
+    let best = best_load(p, c, &out, &ends, &mut steps, stop)?;
     let linear = match &best {
         Some(b) => linear.at_amplitude(b.y_amplitude_m),
         None => linear,
@@ -266,6 +280,7 @@ fn best_load(
     pts: &[LoadPoint],
     ends: &[State],
     steps: &mut u64,
+    stop: &Stop,
 ) -> Result<Option<LoadPoint>, AnalysisError> {
     let k = (0..pts.len())
         .max_by(|&i, &j| pts[i].load_power_w.total_cmp(&pts[j].load_power_w))
@@ -289,7 +304,7 @@ fn best_load(
     if !(a < 0.0 && vertex > x0 && vertex < x2) {
         return Ok(Some(pts[k].clone()));
     }
-    let (refined, _) = settle(p, c, vertex, ends[k], steps)?;
+    let (refined, _) = settle(p, c, vertex, ends[k], steps, stop)?;
     Ok(Some(if refined.load_power_w >= pts[k].load_power_w {
         refined
     } else {

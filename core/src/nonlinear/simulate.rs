@@ -75,6 +75,9 @@ impl System<f64, SVector<f64, N>> for Scaled<'_> {
     }
 
     fn solout(&mut self, t: f64, u: &SVector<f64, N>, _du: &SVector<f64, N>) -> bool {
+        if self.e.stop.requested() {
+            return true;
+        }
         let pt = self
             .e
             .point(u[ix::X] * self.d[ix::X], u[ix::Y] * self.d[ix::Y]);
@@ -141,6 +144,7 @@ pub fn integrate(
             AnalysisError::ill(format!("the model became stiff at t = {x:.6} s"))
         }
     })?;
+    AnalysisError::unless_stopped(&e.stop)?;
     if let Some(t) = closed_at.get() {
         return Err(AnalysisError::Invalid {
             fields: vec![FieldError::new(

@@ -10,6 +10,36 @@ pub mod tolerance;
 
 pub use poly::{C64, Poly, Rational};
 
+/// A request from the host that long work stop early (its deadline passed, the client went away).
+/// The loops that can run long — a design map's rows, a simulation's steps, a load sweep's
+/// points, a fit's evaluations — check it; everything else is short enough to finish.
+#[derive(Debug, Clone, Default)]
+pub struct Stop(Option<std::sync::Arc<std::sync::atomic::AtomicBool>>);
+
+impl Stop {
+    /// Never requested: the work runs to its end.
+    pub fn never() -> Self {
+        Stop(None)
+    }
+
+    /// A stop the host may request later, through any clone of it.
+    pub fn armed() -> Self {
+        Stop(Some(Default::default()))
+    }
+
+    pub fn request(&self) {
+        if let Some(flag) = &self.0 {
+            flag.store(true, std::sync::atomic::Ordering::Relaxed);
+        }
+    }
+
+    pub fn requested(&self) -> bool {
+        self.0
+            .as_ref()
+            .is_some_and(|f| f.load(std::sync::atomic::Ordering::Relaxed))
+    }
+}
+
 /// Points spaced evenly on a log scale between two positive ends.
 #[derive(Debug, Clone, Copy)]
 pub struct LogScale {
