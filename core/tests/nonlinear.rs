@@ -3,7 +3,8 @@
 
 use stirling_lab::analysis::poles::{closed_loop, linear};
 use stirling_lab::model::{ParamName, Params, presets};
-use stirling_lab::nonlinear::simulate::{integrate, linearize};
+use stirling_lab::nonlinear::linearize;
+use stirling_lab::nonlinear::simulate::integrate;
 use stirling_lab::nonlinear::{
     Alternator, Engine, Outcome, SimConfig, SimOptions, linear_load, load_sweep, simulate,
 };
@@ -369,10 +370,66 @@ fn the_default_run_is_long_enough_to_settle() {
             sim.config.duration_s
         );
     }
+    // Issue 11: dead volumes weaken the engine (growth 2.9 1/s against 4.5 with the load alone);
+    // the run was sized from the linear paper's model and ended still growing at 3.1 s.
+    let o = SimOptions {
+        b_load: 2.0,
+        v_c: 2e-6,
+        v_r: 4e-6,
+        v_e: 1e-6,
+        ..Default::default()
+    };
+    let sim = simulate(&engine(&p, o)).unwrap();
+    assert_eq!(
+        sim.outcome,
+        Outcome::LimitCycle,
+        "{:?}",
+        sim.config.duration_s
+    );
+    assert!(sim.linearized.growth_rate_per_s < 3.0);
     let cold = presets::find("b10b-cold").unwrap().params;
     let c = SimOptions::default().resolve(&cold).unwrap();
     assert_eq!(
         c.duration_s,
         stirling_lab::nonlinear::engine::DEFAULT_DURATION_S
     );
+}
+
+/// Issue 11: strokes were the extreme samples of the cycle, 0.14 % short for /api/simulate and up
+/// to 0.7 % for the load sweep (the displacer turns around on its stop in about 2.5 ms). They are
+/// now the turning points: the same run sampled 64 and 4096 times a period gives the same stroke.
+#[test]
+fn a_cycles_stroke_is_its_turning_points_not_its_samples() {
+    use stirling_lab::nonlinear::simulate::last_cycle;
+    for (b_load, what) in [(0.0, "on the stops"), (2.0, "loaded")] {
+        let p = b10b();
+        let e = engine(
+            &p,
+            SimOptions {
+                b_load,
+                duration_s: Some(4.0),
+                ..Default::default()
+            },
+        );
+        let f = 16.7;
+        let settled = integrate(&e, e.initial_state(), 0.0, 3.5, 1.0 / (64.0 * f)).unwrap();
+        let s0 = *settled.s.last().unwrap();
+        let cycles = 6.0 / f;
+        let coarse = integrate(&e, s0, 3.5, cycles, 1.0 / (64.0 * f)).unwrap();
+        let fine = integrate(&e, s0, 3.5, cycles, 1.0 / (4096.0 * f)).unwrap();
+        let (_, a) = last_cycle(&e, &coarse);
+        let (_, b) = last_cycle(&e, &fine);
+        let (a, b) = (a.unwrap(), b.unwrap());
+        // The fine run's extreme samples are within (2π/4096)²/2 ≈ 1.2e-6 of its turning points.
+        for (name, x, y) in [
+            ("x", a.x_amplitude_m, b.x_amplitude_m),
+            ("y", a.y_amplitude_m, b.y_amplitude_m),
+        ] {
+            let rel = (x - y).abs() / y;
+            assert!(
+                rel < 2e-5,
+                "{what}: the {name} stroke {x} m against {y} m ({rel:e})"
+            );
+        }
+    }
 }

@@ -272,3 +272,49 @@ proptest! {
         }
     }
 }
+
+/// The Hurwitz determinant Δ3 = a1·a2·a3 − a0·a3² − a4·a1² of the characteristic quartic: zero
+/// exactly where a pole pair sits on the imaginary axis (the Routh array's last pivot).
+fn hurwitz(p: &Params) -> f64 {
+    let [a0, a1, a2, a3, a4] = stirling_lab::model::linear::characteristic(p);
+    a1 * a2 * a3 - a0 * a3 * a3 - a4 * a1 * a1
+}
+
+proptest! {
+    #![proptest_config(config(200))]
+
+    /// Issue 11: the onset was refined only until the growth rate fell below the axis tolerance
+    /// (1–3e-6 K off). Here it is checked against the root of Δ3 found by bisection to the last
+    /// bit, written independently of the library's pole tracking.
+    #[test]
+    fn the_onset_is_the_root_of_the_hurwitz_determinant_to_a_nanokelvin(p in engine()) {
+        let c = stirling_lab::analysis::critical::critical_value(&p, ParamName::TH, None).unwrap();
+        let Some(onset) = c.value else { return Ok(()) };
+        let at = |t: f64| hurwitz(&p.with(ParamName::TH, t).unwrap());
+        let (mut lo, mut hi) = (onset - 1e-4, onset + 1e-4);
+        if lo <= p.t_k || at(lo).signum() == at(hi).signum() {
+            return Ok(()); // no single crossing of Δ3 in the bracket (a double root, an edge)
+        }
+        let below = at(lo) > 0.0;
+        for _ in 0..200 {
+            let mid = 0.5 * (lo + hi);
+            if mid <= lo || mid >= hi {
+                break;
+            }
+            if (at(mid) > 0.0) == below { lo = mid } else { hi = mid }
+        }
+        let exact = 0.5 * (lo + hi);
+        // Where double precision itself blurs the root: the rounding of Δ3's three terms over
+        // its slope in T_h.
+        let q = p.with(ParamName::TH, exact).unwrap();
+        let [a0, a1, a2, a3, a4] = stirling_lab::model::linear::characteristic(&q);
+        let terms = (a1 * a2 * a3).abs() + (a0 * a3 * a3).abs() + (a4 * a1 * a1).abs();
+        let h = 1e-6 * exact;
+        let slope = ((at(exact + h) - at(exact - h)) / (2.0 * h)).abs();
+        let blur = 8.0 * f64::EPSILON * terms / slope;
+        prop_assert!(
+            (onset - exact).abs() <= tolerance::CRITICAL_ABS_K.max(blur),
+            "onset {onset} K, Δ3 = 0 at {exact} K (double precision blurs it by {blur:e} K)"
+        );
+    }
+}

@@ -7,7 +7,7 @@ use serde::Serialize;
 use utoipa::ToSchema;
 
 use super::error::AnalysisError;
-use super::poles::{Tracker, running_by_routh};
+use super::poles::{Tracker, hurwitz, running_by_routh};
 use crate::impl_finite;
 use crate::model::{ParamName, Params, ranges};
 use crate::numeric::{C64, LogScale, roots, tolerance};
@@ -158,6 +158,7 @@ pub fn critical_value(
                 b,
             )
         });
+    let value = polish(p, name, value, (a, b)).unwrap_or(value);
     Ok(CriticalValue {
         param: name,
         value: Some(value),
@@ -165,6 +166,30 @@ pub fn critical_value(
         reason: None,
         range: (lo, hi),
     })
+}
+
+/// The critical value `v` found on the poles, polished on the exact condition for a pole pair on
+/// the imaginary axis (the Hurwitz determinant Δ3 of the characteristic quartic, zero there): the
+/// growth rate near zero is known to rounding times the poles' size, Δ3 to rounding of its five
+/// coefficients, so the crossing is located to `tolerance::CRITICAL_ABS_K` in T_h and
+/// `tolerance::ROOT_REL` elsewhere. `None` where Δ3 does not change sign next to `v` (a real
+/// pole crossing through zero, a double root): `v` stands.
+fn polish(p: &Params, name: ParamName, v: f64, (a, b): (f64, f64)) -> Option<f64> {
+    let delta = |x: f64| p.with(name, x).ok().map(|q| hurwitz(&q));
+    let mut half = (v.abs() * tolerance::ROOT_REL).max(f64::MIN_POSITIVE);
+    while half < (b - a) {
+        let (lo, hi) = ((v - half).max(a), (v + half).min(b));
+        let (f_lo, f_hi) = (delta(lo)?, delta(hi)?);
+        if f_lo == 0.0 {
+            return Some(lo);
+        }
+        if f_lo.signum() != f_hi.signum() {
+            // Brent to the bracket's own scale: as far as double precision goes.
+            return roots::brent(|x| delta(x).unwrap_or(f64::NAN), lo, hi, hi - lo);
+        }
+        half *= 10.0;
+    }
+    None
 }
 
 /// Onset T_h, critical b and critical b_p.

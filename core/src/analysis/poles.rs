@@ -169,6 +169,14 @@ fn upper_pairs(z: &[C64; 4]) -> Option<[C64; 2]> {
     Some([up[0], up[1]])
 }
 
+/// The Hurwitz determinant Δ3 = a1·a2·a3 − a0·a3² − a4·a1² of the characteristic quartic: zero
+/// exactly where a pole pair sits on the imaginary axis (the Routh array's last pivot times its
+/// nonzero predecessors).
+pub fn hurwitz(p: &Params) -> f64 {
+    let [a0, a1, a2, a3, a4] = characteristic(p);
+    a1 * a2 * a3 - a0 * a3 * a3 - a4 * a1 * a1
+}
+
 /// Whether the engine runs, from the Routh array of its characteristic polynomial: exact for a
 /// clear case at a few dozen flops, no roots needed. `None` when a first-column entry is zero to
 /// within rounding (a pole on or near the axis): ask the poles instead.

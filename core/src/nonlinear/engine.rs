@@ -5,11 +5,13 @@
 use serde::{Deserialize, Serialize};
 use utoipa::ToSchema;
 
-use crate::analysis::AnalysisError;
-use crate::analysis::poles::{closed_loop, dominant, linear};
+use nalgebra::DMatrix;
+use std::f64::consts::PI;
+
+use crate::analysis::{AnalysisError, Pole};
 use crate::impl_finite;
 use crate::model::{FieldError, Params};
-use crate::numeric::{Stop, tolerance};
+use crate::numeric::{C64, Stop, tolerance};
 
 /// Default stop position as a fraction of the travel that would close a gas space.
 const STOP_FRACTION: f64 = 0.45;
@@ -228,9 +230,8 @@ impl SimOptions {
             x0 != 0.0 && x0.abs() <= x_stop,
             "must be non-zero and within the displacer's stop",
         );
-        let duration = self
-            .duration_s
-            .unwrap_or_else(|| default_duration(p, self, x_stop, x0));
+        // Given, or sized once everything else is known (below): a placeholder to check.
+        let duration = self.duration_s.unwrap_or(DEFAULT_DURATION_S);
         check(
             "duration_s",
             duration,
@@ -246,7 +247,7 @@ impl SimOptions {
             ));
         }
         AnalysisError::unless_any(bad)?;
-        Ok(SimConfig {
+        let mut config = SimConfig {
             v_c: self.v_c,
             v_r: self.v_r,
             v_e: self.v_e,
@@ -259,28 +260,26 @@ impl SimOptions {
             x0_m: x0,
             duration_s: duration,
             samples,
-        })
+        };
+        if self.duration_s.is_none() {
+            config.duration_s = default_duration(&Engine::new(p, config));
+        }
+        Ok(config)
     }
 }
 
-/// How long a run needs by default: the linear model's time to grow from `x0` to the stop, plus
+/// How long a run needs by default: the time for the engine's own linearization (dead volumes,
+/// load and alternator included: the model that is simulated) to grow from `x0` to the stop, plus
 /// `SETTLE_CYCLES` cycles or `SETTLE_EFOLDS` growth times, within [DEFAULT_DURATION_S,
-/// DEFAULT_DURATION_MAX_S]. The load enters as
-/// piston damping (an alternator as K²/R); a stalled or unresolvable engine gets the minimum.
-fn default_duration(p: &Params, o: &SimOptions, x_stop: f64, x0: f64) -> f64 {
-    let alt = o
-        .alternator
-        .map_or(0.0, |a| a.motor_constant_n_per_a.powi(2) / a.resistance_ohm);
-    let load = o.b_load + alt;
-    let estimate = (|| {
-        let loaded = p.with(crate::model::ParamName::BP, p.b_p + load).ok()?;
-        let poles = closed_loop(&linear(&loaded).ok()?).ok()?;
-        let top = dominant(&poles);
-        let f = top.im / (2.0 * std::f64::consts::PI);
-        (top.re > 0.0 && f > 0.0 && x0 != 0.0).then(|| {
-            (x_stop / x0.abs()).ln() / top.re + (SETTLE_CYCLES / f).max(SETTLE_EFOLDS / top.re)
+/// DEFAULT_DURATION_MAX_S]; a stalled or unresolvable engine gets the minimum.
+fn default_duration(e: &Engine) -> f64 {
+    let c = &e.c;
+    let estimate = linearize(e).ok().and_then(|lin| {
+        let (g, f) = (lin.growth_rate_per_s, lin.frequency_hz);
+        (g > 0.0 && f > 0.0 && c.x0_m != 0.0).then(|| {
+            (c.x_stop_m / c.x0_m.abs()).ln() / g + (SETTLE_CYCLES / f).max(SETTLE_EFOLDS / g)
         })
-    })();
+    });
     estimate
         .filter(|t| t.is_finite())
         .unwrap_or(DEFAULT_DURATION_S)
@@ -442,6 +441,88 @@ impl Engine {
     pub fn has_coil(&self) -> bool {
         self.c.alternator.is_some_and(|a| a.inductance_h > 0.0)
     }
+}
+
+/// Scales that make every integrated quantity of order one (positions in stop widths).
+pub fn scales(e: &Engine, w0: f64) -> State {
+    let l = e.c.x_stop_m;
+    let v = l * w0;
+    let i =
+        e.c.alternator
+            .map_or(1.0, |a| a.motor_constant_n_per_a * v / a.resistance_ohm);
+    let en = e.p.m_p * v * v;
+    [l, v, l, v, i, en, en, en]
+}
+
+/// A reference angular frequency: the fastest of the springs' and dampers' own rates.
+pub fn reference_w(e: &Engine) -> f64 {
+    let p = &e.p;
+    [
+        (p.k_d / p.m_d).sqrt(),
+        (p.k_p / p.m_p).sqrt(),
+        (p.b + p.b_d) / p.m_d,
+        (p.b + p.b_p + e.c.b_load) / p.m_p,
+        1.0,
+    ]
+    .into_iter()
+    .fold(0.0, f64::max)
+}
+
+/// The linearization of the nonlinear model at rest: its poles.
+#[derive(Debug, Clone, PartialEq, Serialize, ToSchema)]
+pub struct Linearized {
+    pub running: bool,
+    pub growth_rate_per_s: f64,
+    pub frequency_hz: f64,
+    /// Dominant first.
+    pub poles: Vec<Pole>,
+}
+impl_finite!(Linearized {
+    growth_rate_per_s,
+    frequency_hz,
+    poles
+});
+
+/// Poles of the Jacobian at x = y = 0 (central differences in scaled units; exact to rounding for
+/// the parts that are linear, to the step squared for the pressure).
+pub fn linearize(e: &Engine) -> Result<Linearized, AnalysisError> {
+    let d = scales(e, reference_w(e));
+    let states: Vec<usize> = if e.has_coil() {
+        vec![ix::X, ix::VX, ix::Y, ix::VY, ix::I]
+    } else {
+        vec![ix::X, ix::VX, ix::Y, ix::VY]
+    };
+    let n = states.len();
+    let h = tolerance::JACOBIAN_STEP;
+    let mut jac = DMatrix::<f64>::zeros(n, n);
+    for (col, &j) in states.iter().enumerate() {
+        let mut plus = [0.0; N];
+        let mut minus = [0.0; N];
+        plus[j] = h * d[j];
+        minus[j] = -h * d[j];
+        let (fp, fm) = (e.rhs(&plus), e.rhs(&minus));
+        for (row, &i) in states.iter().enumerate() {
+            jac[(row, col)] = (fp[i] - fm[i]) / (2.0 * h * d[i]);
+        }
+    }
+    if jac.iter().any(|v| !v.is_finite()) {
+        return Err(AnalysisError::ill("the linearization is not finite"));
+    }
+    let eig = jac
+        .clone()
+        .try_schur(f64::EPSILON, tolerance::EIGEN_MAX_ITER)
+        .ok_or_else(|| AnalysisError::ill("the linearization's eigenvalues did not converge"))?
+        .complex_eigenvalues();
+    // The scaled Jacobian is D⁻¹ J D: the same eigenvalues, in 1/s.
+    let mut z: Vec<C64> = eig.iter().copied().collect();
+    z.sort_by(|a, b| b.re.total_cmp(&a.re).then(b.im.total_cmp(&a.im)));
+    let top = z[0];
+    Ok(Linearized {
+        running: top.re > 0.0,
+        growth_rate_per_s: top.re,
+        frequency_hz: top.im.abs() / (2.0 * PI),
+        poles: z.into_iter().map(Pole::new).collect(),
+    })
 }
 
 /// A stop that pushes back only while touched: spring plus damper, never pulling.

@@ -6,5 +6,6 @@ pub mod power;
 pub mod simulate;
 
 pub use engine::{Alternator, Engine, SimConfig, SimOptions};
+pub use engine::{Linearized, linearize};
 pub use power::{LinearLoad, LoadPoint, LoadSweep, linear_load, load_sweep};
-pub use simulate::{Cycle, Linearized, Outcome, Simulation, Startup, simulate};
+pub use simulate::{Cycle, Outcome, Simulation, Startup, simulate};

@@ -7,7 +7,8 @@ use std::f64::consts::PI;
 use utoipa::ToSchema;
 
 use super::engine::{Engine, SimConfig, State};
-use super::simulate::{Cycle, Outcome, integrate, last_cycle, linearize, reference_w};
+use super::engine::{linearize, reference_w};
+use super::simulate::{Cycle, Outcome, integrate, last_cycle};
 use crate::analysis::AnalysisError;
 use crate::analysis::critical::critical_value;
 use crate::analysis::poles::{closed_loop, dominant, linear};

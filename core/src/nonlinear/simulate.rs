@@ -2,7 +2,7 @@
 //! control, from `ode_solvers`), and reading the run: the start-up growth against the
 //! linearization, and the limit cycle with its energies.
 
-use nalgebra::{DMatrix, SVector};
+use nalgebra::SVector;
 use ode_solvers::Dopri5;
 use ode_solvers::dop_shared::{IntegrationError, OutputType, System};
 use serde::Serialize;
@@ -10,8 +10,9 @@ use std::cell::Cell;
 use std::f64::consts::PI;
 use utoipa::ToSchema;
 
-use super::engine::{Engine, N, SimConfig, State, ix};
-use crate::analysis::{AnalysisError, Pole};
+pub use super::engine::reference_w;
+use super::engine::{Engine, Linearized, N, SimConfig, State, ix, linearize, scales};
+use crate::analysis::AnalysisError;
 use crate::impl_finite;
 use crate::model::FieldError;
 use crate::numeric::C64;
@@ -32,31 +33,6 @@ pub struct Steps {
     pub evaluations: u64,
 }
 impl_finite!(Steps {});
-
-/// Scales that make every integrated quantity of order one (positions in stop widths).
-fn scales(e: &Engine, w0: f64) -> State {
-    let l = e.c.x_stop_m;
-    let v = l * w0;
-    let i =
-        e.c.alternator
-            .map_or(1.0, |a| a.motor_constant_n_per_a * v / a.resistance_ohm);
-    let en = e.p.m_p * v * v;
-    [l, v, l, v, i, en, en, en]
-}
-
-/// A reference angular frequency: the fastest of the springs' and dampers' own rates.
-pub fn reference_w(e: &Engine) -> f64 {
-    let p = &e.p;
-    [
-        (p.k_d / p.m_d).sqrt(),
-        (p.k_p / p.m_p).sqrt(),
-        (p.b + p.b_d) / p.m_d,
-        (p.b + p.b_p + e.c.b_load) / p.m_p,
-        1.0,
-    ]
-    .into_iter()
-    .fold(0.0, f64::max)
-}
 
 struct Scaled<'a> {
     e: &'a Engine,
@@ -175,63 +151,6 @@ pub fn integrate(
             rejected: stats.rejected_steps as u64,
             evaluations: stats.num_eval as u64,
         },
-    })
-}
-
-/// The linearization of the nonlinear model at rest: its poles.
-#[derive(Debug, Clone, PartialEq, Serialize, ToSchema)]
-pub struct Linearized {
-    pub running: bool,
-    pub growth_rate_per_s: f64,
-    pub frequency_hz: f64,
-    /// Dominant first.
-    pub poles: Vec<Pole>,
-}
-impl_finite!(Linearized {
-    growth_rate_per_s,
-    frequency_hz,
-    poles
-});
-
-/// Poles of the Jacobian at x = y = 0 (central differences in scaled units; exact to rounding for
-/// the parts that are linear, to the step squared for the pressure).
-pub fn linearize(e: &Engine) -> Result<Linearized, AnalysisError> {
-    let d = scales(e, reference_w(e));
-    let states: Vec<usize> = if e.has_coil() {
-        vec![ix::X, ix::VX, ix::Y, ix::VY, ix::I]
-    } else {
-        vec![ix::X, ix::VX, ix::Y, ix::VY]
-    };
-    let n = states.len();
-    let h = tolerance::JACOBIAN_STEP;
-    let mut jac = DMatrix::<f64>::zeros(n, n);
-    for (col, &j) in states.iter().enumerate() {
-        let mut plus = [0.0; N];
-        let mut minus = [0.0; N];
-        plus[j] = h * d[j];
-        minus[j] = -h * d[j];
-        let (fp, fm) = (e.rhs(&plus), e.rhs(&minus));
-        for (row, &i) in states.iter().enumerate() {
-            jac[(row, col)] = (fp[i] - fm[i]) / (2.0 * h * d[i]);
-        }
-    }
-    if jac.iter().any(|v| !v.is_finite()) {
-        return Err(AnalysisError::ill("the linearization is not finite"));
-    }
-    let eig = jac
-        .clone()
-        .try_schur(f64::EPSILON, tolerance::EIGEN_MAX_ITER)
-        .ok_or_else(|| AnalysisError::ill("the linearization's eigenvalues did not converge"))?
-        .complex_eigenvalues();
-    // The scaled Jacobian is D⁻¹ J D: the same eigenvalues, in 1/s.
-    let mut z: Vec<C64> = eig.iter().copied().collect();
-    z.sort_by(|a, b| b.re.total_cmp(&a.re).then(b.im.total_cmp(&a.im)));
-    let top = z[0];
-    Ok(Linearized {
-        running: top.re > 0.0,
-        growth_rate_per_s: top.re,
-        frequency_hz: top.im.abs() / (2.0 * PI),
-        poles: z.into_iter().map(Pole::new).collect(),
     })
 }
 
@@ -454,6 +373,54 @@ fn state_at(e: &Engine, run: &Trajectory, t: f64) -> State {
     std::array::from_fn(|i| h00 * s0[i] + h10 * dt * f0[i] + h01 * s1[i] + h11 * dt * f1[i])
 }
 
+/// The position `pos` where its velocity `vel` changes sign next to sample `k` of a cycle (the
+/// extreme sample `k`): the crossing of the velocity between the samples, by the secant method on
+/// states integrated from the sample before (each an exact state of the run). The sample itself
+/// where the velocity does not change sign beside it (an end of the cycle).
+fn turning_point(
+    e: &Engine,
+    ts: &[f64],
+    states: &[State],
+    k: usize,
+    pos: usize,
+    vel: usize,
+) -> f64 {
+    let side = [k.checked_sub(1), Some(k + 1).filter(|&j| j < states.len())]
+        .into_iter()
+        .flatten()
+        .find(|&j| (states[j][vel] > 0.0) != (states[k][vel] > 0.0));
+    let Some(j) = side else {
+        return states[k][pos];
+    };
+    let (from, to) = if j < k { (j, k) } else { (k, j) };
+    let (t0, s0) = (ts[from], states[from]);
+    let state = |t: f64| -> Option<State> {
+        if t <= t0 {
+            return Some(s0);
+        }
+        integrate(e, s0, t0, t - t0, t - t0).ok()?.s.last().copied()
+    };
+    let (mut a, mut b) = ((ts[from], states[from][vel]), (ts[to], states[to][vel]));
+    let mut best = states[k];
+    for _ in 0..tolerance::TURNING_POINT_ITER {
+        if a.1 == b.1 {
+            break;
+        }
+        let t = a.0 - a.1 * (b.0 - a.0) / (b.1 - a.1);
+        let Some(s) = state(t.clamp(ts[from], ts[to])) else {
+            break;
+        };
+        best = s;
+        // Keep the bracket around the sign change (regula falsi).
+        if (s[vel] > 0.0) == (a.1 > 0.0) {
+            a = (t, s[vel]);
+        } else {
+            b = (t, s[vel]);
+        }
+    }
+    best[pos]
+}
+
 /// Piston maxima with their cycle's peak-to-peak amplitude.
 fn piston_peaks(run: &Trajectory) -> Vec<(f64, f64)> {
     let y: Vec<f64> = run.s.iter().map(|s| s[ix::Y]).collect();
@@ -515,13 +482,25 @@ fn cycle(e: &Engine, run: &Trajectory, t0: f64, t1: f64, change: f64) -> Cycle {
         .chain(std::iter::once(t1))
         .collect();
     let period = t1 - t0;
-    let span = |k: usize| {
-        let (lo, hi) = inside
-            .iter()
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), s| {
-                (lo.min(s[k]), hi.max(s[k]))
-            });
-        0.5 * (hi - lo)
+    // Half the distance between the turning points, located on the integrator (not read off the
+    // samples, which miss a turn-around on a stop by up to 0.7 % of the stroke).
+    let span = |pos: usize, vel: usize| {
+        let at = |k: usize| turning_point(e, &ts, &inside, k, pos, vel);
+        let (lo, hi) = (0..inside.len()).fold((0, 0), |(lo, hi), k| {
+            (
+                if inside[k][pos] < inside[lo][pos] {
+                    k
+                } else {
+                    lo
+                },
+                if inside[k][pos] > inside[hi][pos] {
+                    k
+                } else {
+                    hi
+                },
+            )
+        });
+        0.5 * (at(hi) - at(lo))
     };
     let points: Vec<_> = inside.iter().map(|s| e.point(s[ix::X], s[ix::Y])).collect();
     let (p_lo, p_hi) = points
@@ -557,8 +536,8 @@ fn cycle(e: &Engine, run: &Trajectory, t0: f64, t1: f64, change: f64) -> Cycle {
         span_s: (t0, t1),
         period_s: period,
         frequency_hz: 1.0 / period,
-        x_amplitude_m: span(ix::X),
-        y_amplitude_m: span(ix::Y),
+        x_amplitude_m: span(ix::X, ix::VX),
+        y_amplitude_m: span(ix::Y, ix::VY),
         phase_lead_deg: lead,
         pressure_amplitude_pa: 0.5 * (p_hi - p_lo),
         indicated_work_j: work,

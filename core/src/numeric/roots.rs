@@ -21,11 +21,16 @@ impl roots::Convergency<f64> for RelConvergence {
     }
 }
 
-/// The root of `f` between `a` and `b` to `tolerance::ROOT_REL` of `scale`, or `None` when `f` does
-/// not change sign strictly between them (or the iteration fails).
+/// The root of `f` between `a` and `b` to `tolerance::ROOT_REL` of `scale` — or to a few units in
+/// the last place of the ends, where that is coarser (a bracket cannot shrink below them, and
+/// asking for less would only run out of iterations) — or `None` when `f` does not change sign
+/// strictly between them (or the iteration fails).
 pub fn brent(f: impl FnMut(f64) -> f64, a: f64, b: f64, scale: f64) -> Option<f64> {
+    let ulps = 4.0 * f64::EPSILON * a.abs().max(b.abs());
     let mut conv = RelConvergence {
-        abs: (tolerance::ROOT_REL * scale.abs()).max(f64::MIN_POSITIVE),
+        abs: (tolerance::ROOT_REL * scale.abs())
+            .max(ulps)
+            .max(f64::MIN_POSITIVE),
     };
     roots::find_root_brent(a, b, f, &mut conv).ok()
 }

@@ -7,6 +7,11 @@
 /// (imaginary-axis crossings, critical values, margins' crossover frequencies).
 pub const ROOT_REL: f64 = 1e-12;
 
+/// Onset temperatures are located to this, K (other critical values to `ROOT_REL`): found on the
+/// poles, then polished on the Hurwitz determinant (200 random engines against an independent
+/// bisection: within it).
+pub const CRITICAL_ABS_K: f64 = 1e-9;
+
 /// What a reported crossover must satisfy: `| |L(jw)| - 1 |` or `|Im L(jw)| / |L(jw)|` below this.
 pub const CROSSOVER_RESIDUAL: f64 = 1e-9;
 
@@ -169,6 +174,10 @@ pub const MODE_GAP_REL: f64 = 1e-9;
 /// A short integration to a cycle's end must stop within this fraction of its step of the time
 /// asked (else the end is interpolated).
 pub const CYCLE_END_REL: f64 = 1e-9;
+
+/// A cycle's turning points (velocity zero) are located by this many secant steps, each an exact
+/// state integrated from the sample before: the stroke to far below the limit-cycle tolerance.
+pub const TURNING_POINT_ITER: usize = 4;
 
 /// The regenerator's log-mean temperature term takes its limit 1/T_k when (T_h − T_k)/T_k is
 /// below this.
