@@ -24,6 +24,7 @@ use stirling_lab::model::Preset;
 use stirling_lab::nonlinear::LoadSweep;
 
 use super::AppState;
+use super::guard::JsonBody;
 
 /// `GET /api/health`
 #[derive(Serialize, ToSchema)]
@@ -157,7 +158,7 @@ pub async fn get_analysis(State(state): State<AppState>, RawQuery(q): RawQuery) 
         (status = 400, description = "Malformed JSON", body = ErrorBody),
         (status = 422, description = "Unknown or invalid fields, each named", body = ErrorBody),
     ))]
-pub async fn post_analysis(State(state): State<AppState>, body: Bytes) -> Response {
+pub async fn post_analysis(State(state): State<AppState>, JsonBody(body): JsonBody) -> Response {
     post(&state, Op::Analysis, body).await
 }
 
@@ -177,7 +178,7 @@ pub async fn get_locus(State(state): State<AppState>, RawQuery(q): RawQuery) -> 
         (status = 400, description = "Malformed JSON", body = ErrorBody),
         (status = 422, description = "Unknown or invalid fields, each named", body = ErrorBody),
     ))]
-pub async fn post_locus(State(state): State<AppState>, body: Bytes) -> Response {
+pub async fn post_locus(State(state): State<AppState>, JsonBody(body): JsonBody) -> Response {
     post(&state, Op::Locus, body).await
 }
 
@@ -197,7 +198,7 @@ pub async fn get_design_map(State(state): State<AppState>, RawQuery(q): RawQuery
         (status = 400, description = "Malformed JSON", body = ErrorBody),
         (status = 422, description = "Unknown or invalid fields, each named", body = ErrorBody),
     ))]
-pub async fn post_design_map(State(state): State<AppState>, body: Bytes) -> Response {
+pub async fn post_design_map(State(state): State<AppState>, JsonBody(body): JsonBody) -> Response {
     post(&state, Op::DesignMap, body).await
 }
 
@@ -208,7 +209,7 @@ pub async fn post_design_map(State(state): State<AppState>, body: Bytes) -> Resp
         (status = 400, description = "Malformed JSON", body = ErrorBody),
         (status = 422, description = "Unknown or invalid fields, each named; or a run the integrator cannot finish", body = ErrorBody),
     ))]
-pub async fn post_simulate(State(state): State<AppState>, body: Bytes) -> Response {
+pub async fn post_simulate(State(state): State<AppState>, JsonBody(body): JsonBody) -> Response {
     post(&state, Op::Simulate, body).await
 }
 
@@ -219,7 +220,7 @@ pub async fn post_simulate(State(state): State<AppState>, body: Bytes) -> Respon
         (status = 400, description = "Malformed JSON", body = ErrorBody),
         (status = 422, description = "Unknown or invalid fields, each named; or a run the integrator cannot finish", body = ErrorBody),
     ))]
-pub async fn post_load_sweep(State(state): State<AppState>, body: Bytes) -> Response {
+pub async fn post_load_sweep(State(state): State<AppState>, JsonBody(body): JsonBody) -> Response {
     post(&state, Op::LoadSweep, body).await
 }
 
@@ -230,6 +231,6 @@ pub async fn post_load_sweep(State(state): State<AppState>, body: Bytes) -> Resp
         (status = 400, description = "Malformed JSON", body = ErrorBody),
         (status = 422, description = "Unknown or invalid fields, each named", body = ErrorBody),
     ))]
-pub async fn post_fit(State(state): State<AppState>, body: Bytes) -> Response {
+pub async fn post_fit(State(state): State<AppState>, JsonBody(body): JsonBody) -> Response {
     post(&state, Op::Fit, body).await
 }

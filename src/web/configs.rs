@@ -3,7 +3,6 @@
 //! configuration may hold is the core's to check (`api::configs`).
 
 use axum::Json;
-use axum::body::Bytes;
 use axum::extract::{Path, State};
 use axum::http::{StatusCode, header};
 use axum::response::{IntoResponse, Response};
@@ -12,6 +11,7 @@ use utoipa::ToSchema;
 
 use super::AppState;
 use super::error::HttpError;
+use super::guard::JsonBody;
 use crate::store::{Config, NewConfig};
 use stirling_lab::api::configs::{CheckedConfig, SaveRequest};
 use stirling_lab::api::{self, ErrorBody, Op};
@@ -31,7 +31,10 @@ pub struct Saved {
         (status = 422, description = "Unknown or invalid fields, each named", body = ErrorBody),
         (status = 503, description = "The store cannot answer now", body = ErrorBody),
     ))]
-pub async fn save(State(state): State<AppState>, body: Bytes) -> Result<Response, HttpError> {
+pub async fn save(
+    State(state): State<AppState>,
+    JsonBody(body): JsonBody,
+) -> Result<Response, HttpError> {
     let c = api::configs::check(api::decode::json_object(&body)?)?;
     let config = NewConfig {
         name: c.name,
@@ -57,7 +60,7 @@ pub async fn save(State(state): State<AppState>, body: Bytes) -> Result<Response
         (status = 400, description = "Malformed JSON", body = ErrorBody),
         (status = 422, description = "Unknown or invalid fields, each named", body = ErrorBody),
     ))]
-pub async fn check(State(state): State<AppState>, body: Bytes) -> Response {
+pub async fn check(State(state): State<AppState>, JsonBody(body): JsonBody) -> Response {
     let r = api::call(Op::CheckConfig, &body, &state.core, &api::Stop::never());
     let status = StatusCode::from_u16(r.status).unwrap_or(StatusCode::INTERNAL_SERVER_ERROR);
     (status, [(header::CONTENT_TYPE, "application/json")], r.body).into_response()

@@ -1,11 +1,13 @@
-//! What a request must be before any handler sees it: HTTP/1.1 names its host, and a body sent to
-//! the API is JSON. A plain cross-site form (text/plain, form-urlencoded, multipart) can then
-//! neither save a configuration nor run a computation for a page the visitor happens to open.
+//! What a request must be before a handler sees it: HTTP/1.1 names its host, and a body sent to
+//! the API is JSON (the `JsonBody` extractor, so a method a route does not take is still a 405).
+//! A plain cross-site form (text/plain, form-urlencoded, multipart) can then neither save a
+//! configuration nor run a computation for a page the visitor happens to open.
 
-use axum::extract::Request;
-use axum::http::{Method, StatusCode, Version, header};
+use axum::body::Bytes;
+use axum::extract::{FromRequest, Request};
+use axum::http::{StatusCode, Version, header};
 use axum::middleware::Next;
-use axum::response::Response;
+use axum::response::{IntoResponse, Response};
 
 use super::error::error_response;
 
@@ -16,26 +18,36 @@ pub async fn check(req: Request, next: Next) -> Response {
             "an HTTP/1.1 request must name its host (the Host header)",
         );
     }
-    let sends_body = matches!(*req.method(), Method::POST | Method::PUT | Method::PATCH);
-    if sends_body && req.uri().path().starts_with("/api/") && !is_json(&req) {
+    next.run(req).await
+}
+
+/// A request body sent as `application/json` (with parameters or without), as bytes for the
+/// core to read; any other content type is a 415.
+pub struct JsonBody(pub Bytes);
+
+impl<S: Send + Sync> FromRequest<S> for JsonBody {
+    type Rejection = Response;
+
+    async fn from_request(req: Request, state: &S) -> Result<Self, Response> {
         let given = req
             .headers()
             .get(header::CONTENT_TYPE)
             .and_then(|v| v.to_str().ok())
-            .unwrap_or("none");
-        return error_response(
-            StatusCode::UNSUPPORTED_MEDIA_TYPE,
-            format!("the body must be sent as Content-Type: application/json (not {given})"),
-        );
+            .unwrap_or("none")
+            .to_string();
+        let json = given
+            .split(';')
+            .next()
+            .is_some_and(|t| t.trim().eq_ignore_ascii_case("application/json"));
+        if !json {
+            return Err(error_response(
+                StatusCode::UNSUPPORTED_MEDIA_TYPE,
+                format!("the body must be sent as Content-Type: application/json (not {given})"),
+            ));
+        }
+        Bytes::from_request(req, state)
+            .await
+            .map(JsonBody)
+            .map_err(IntoResponse::into_response)
     }
-    next.run(req).await
-}
-
-/// `application/json`, with parameters (`; charset=utf-8`) or without.
-fn is_json(req: &Request) -> bool {
-    req.headers()
-        .get(header::CONTENT_TYPE)
-        .and_then(|v| v.to_str().ok())
-        .and_then(|v| v.split(';').next())
-        .is_some_and(|t| t.trim().eq_ignore_ascii_case("application/json"))
 }

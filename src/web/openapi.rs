@@ -42,7 +42,7 @@ use stirling_lab::model::PresetId;
         spec
     ),
     components(schemas(ErrorBody, Problem, PresetId)),
-    modifiers(&QueryParameters)
+    modifiers(&QueryParameters, &CommonAnswers)
 )]
 pub struct ApiDoc;
 
@@ -78,6 +78,58 @@ impl Modify for QueryParameters {
                 params.push(query(&name, "Overrides the preset's parameter", s));
             }
             get.parameters = Some(params.into_iter().map(RefOr::T).collect());
+        }
+    }
+}
+
+/// The answers any operation may give besides its own: those of the server around it (a request
+/// it cannot read, over its time, a body over its limit or not JSON, more work than it takes on),
+/// each in the one error shape.
+struct CommonAnswers;
+
+impl Modify for CommonAnswers {
+    fn modify(&self, doc: &mut utoipa::openapi::OpenApi) {
+        use utoipa::openapi::{ContentBuilder, Ref, ResponseBuilder};
+        let error = |what: &str| {
+            ResponseBuilder::new()
+                .description(what)
+                .content(
+                    "application/json",
+                    ContentBuilder::new()
+                        .schema(Some(Ref::from_schema_name("ErrorBody")))
+                        .build(),
+                )
+                .build()
+        };
+        for item in doc.paths.paths.values_mut() {
+            for (method, op) in [("get", item.get.as_mut()), ("post", item.post.as_mut())] {
+                let Some(op) = op else { continue };
+                let mut common = vec![
+                    (
+                        "400",
+                        "A request the server cannot read (not valid HTTP, no Host, a path that is not UTF-8)",
+                    ),
+                    (
+                        "408",
+                        "The request took longer than the server's time limit; its work was stopped",
+                    ),
+                    ("414", "An address longer than 64 KiB"),
+                    (
+                        "503",
+                        "The server cannot do it now (busy with other work, or its store is down): try again after Retry-After",
+                    ),
+                ];
+                if method == "post" {
+                    common.push(("413", "A body larger than 64 KiB"));
+                    common.push(("415", "A body that is not sent as application/json"));
+                }
+                for (status, what) in common {
+                    op.responses
+                        .responses
+                        .entry(status.to_string())
+                        .or_insert_with(|| RefOr::T(error(what)));
+                }
+            }
         }
     }
 }
