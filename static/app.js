@@ -1,33 +1,49 @@
 // The dashboard: sliders and boxes change the one state object; every change asks the core for a
-// new analysis (latest wins) — in this browser by its WebAssembly module, or on the server — and
-// redraws readouts and plots from it.
+// new analysis — in this browser by its WebAssembly module, or on the server — and redraws the
+// readouts and plots from it. A value the core refuses is marked where it was typed, and every
+// figure that no longer matches the inputs says so until they are valid again.
 
 import { createRequester, describeError } from "./js/api.js";
-import { CORE_URL, MAIN_PARAMS, PARAMS, PARAM_NAMES, PRESETS } from "./js/boot.js";
+import { CORE_URL, MAIN_PARAMS, META, PARAMS, PARAM_NAMES, PRESETS } from "./js/boot.js";
 import { createCompute } from "./js/compute.js";
 import { numberField } from "./js/dom.js";
-import { downloadCsv, downloadJson, downloadPng } from "./js/export.js";
-import { createBode, createDesignMap, createLocus, createNyquist } from "./js/plots.js";
+import { downloadCsv, downloadJson, pngBlob, save } from "./js/export.js";
+import { createFitPanel } from "./js/fitpanel.js";
+import { createHistory } from "./js/history.js";
+import { atScale, hide } from "./js/plot/kit.js";
+import { createBode, describeBode } from "./js/plot/bode.js";
+import { createLocus, describeLocus } from "./js/plot/locus.js";
+import { createDesignMap, describeMap } from "./js/plot/map.js";
+import { createNyquist, describeNyquist } from "./js/plot/nyquist.js";
+import { qrSvg } from "./js/qr.js";
+import { createSimPanel } from "./js/simpanel.js";
 import {
-  analysisBody, applyView, createState, currentParams, engineOf,
+  PLOTS, analysisBody, applyView, createState, currentParams, engineOf,
   fromQuery, setParam, simOptions, toQuery, viewOf,
 } from "./js/state.js";
-import { createFitPanel } from "./js/fitpanel.js";
-import { createSimPanel } from "./js/simpanel.js";
 import { createLoadCurve, createPV, createTraces } from "./js/timeplots.js";
+import { num, paramText, shown, shownUnit, toStep, units } from "./js/units.js";
 
 const $ = (id) => document.getElementById(id);
 const state = createState();
 const presets = PRESETS;
 let plots = null;
-let last = null; // the last analysis drawn
+let last = null; // the last analysis drawn (of the last valid inputs)
+let pinned = null; // A's analysis, when a configuration is pinned
 let redraws = 0;
 let compute = null; // compute.js: where the numbers come from
 let ranges = null; // each parameter's shown range, from the last analysis
+/** Values typed that the page or the core refused: name -> {raw, reason}. */
+const invalid = {};
+let failure = null; // why the last analysis did not arrive (a failed request), or null
+let gesture = null; // the slider being dragged, if any
+let lastChanged = null; // the parameter changed last: the one a refusal without a field is about
 
 // A saved configuration the page was opened with (/c/{id}), or null.
 const savedEl = document.getElementById("saved-config");
 const saved = savedEl ? JSON.parse(savedEl.dataset.json) : null;
+
+const f = () => units(state.freq_unit);
 
 // ------------------------------------------------------------------ theme
 
@@ -42,13 +58,46 @@ applyTheme(savedTheme ?? (matchMedia("(prefers-color-scheme: dark)").matches ? "
 // ------------------------------------------------------------------ controls
 
 const fmtInput = (v) => String(Number(v.toPrecision(6)));
+/** Every parameter, the ones with sliders first. */
+const ORDER = [...MAIN_PARAMS, ...PARAM_NAMES.filter((n) => !MAIN_PARAMS.includes(n))];
+
+/** The box where a field is typed, by the name the core gives its problems. */
+function boxFor(field) {
+  if (PARAMS[field]) return MAIN_PARAMS.includes(field) ? $(`n-${field}`) : $(`p-${field}`);
+  if (field.startsWith("sim.alternator.")) return $(`alt-${field.slice(15)}`);
+  if (field.startsWith("sim.")) return $(`sim-${field.slice(4)}`);
+  if (field === "linear.y_amplitude_m") return $("lin-y");
+  return null;
+}
+
+/** Marks a box refused, with the reason beside it (tied to it for assistive technology). */
+function markInvalid(box, reason) {
+  if (!box) return;
+  box.setAttribute("aria-invalid", "true");
+  let msg = document.getElementById(`${box.id}-error`);
+  if (!msg) {
+    msg = document.createElement("span");
+    msg.id = `${box.id}-error`;
+    msg.className = "field-error";
+    box.closest(".num")?.after(msg);
+  }
+  msg.textContent = reason;
+  box.setAttribute("aria-describedby", msg.id);
+}
+
+function clearInvalid(box) {
+  if (!box) return;
+  box.removeAttribute("aria-invalid");
+  box.removeAttribute("aria-describedby");
+  document.getElementById(`${box.id}-error`)?.remove();
+}
 
 function buildControls() {
   const sliders = $("sliders");
   sliders.replaceChildren();
   const others = $("other-params");
   others.replaceChildren();
-  for (const name of [...MAIN_PARAMS, ...PARAM_NAMES.filter((n) => !MAIN_PARAMS.includes(n))]) {
+  for (const name of ORDER) {
     const meta = PARAMS[name];
     if (MAIN_PARAMS.includes(name)) {
       const wrap = document.createElement("div");
@@ -57,7 +106,7 @@ function buildControls() {
         <label for="s-${name}"><span class="name"></span><span class="hint"></span></label>
         <div class="row">
           <input type="range" id="s-${name}" disabled>
-          <span class="num"><input type="number" id="n-${name}" step="any" inputmode="decimal"><span class="unit"></span></span>
+          <span class="num"><input type="text" id="n-${name}" inputmode="decimal" autocomplete="off"><span class="unit"></span></span>
         </div>
         <div class="marks"><span class="lo"></span><span class="hi"></span></div>`;
       wrap.querySelector(".name").textContent = meta.label;
@@ -66,23 +115,31 @@ function buildControls() {
       sliders.append(wrap);
       const range = wrap.querySelector(`#s-${name}`);
       const box = wrap.querySelector(`#n-${name}`);
-      range.addEventListener("input", () => {
-        box.value = range.value;
-        change(name, Number(range.value) / meta.display_scale, `drag:${name}`);
-      });
+      range.addEventListener("input", () => slide(name, Number(range.value)));
       range.addEventListener("change", () => settle());
-      box.addEventListener("change", () => commitBox(name, box, meta.display_scale));
+      box.addEventListener("change", () => commitBox(name, box));
     } else {
-      const { label, num, box } = numberField(`p-${name}`, name, meta.display_unit);
+      const { label, num: field, box } = numberField(`p-${name}`, name, meta.display_unit);
+      box.type = "text";
       const small = document.createElement("small");
       small.textContent = meta.label;
       label.append(small);
-      box.addEventListener("change", () => commitBox(name, box, meta.display_scale));
-      others.append(label, num);
+      box.addEventListener("change", () => commitBox(name, box));
+      others.append(label, field);
     }
   }
+  buildDock();
   applyRanges();
   syncControls();
+}
+
+/** A slider moved (the main one or the dock's): one step of a drag. */
+function slide(name, shownValue) {
+  if (gesture !== `drag:${name}`) {
+    gesture = `drag:${name}`;
+    holdViews();
+  }
+  change(name, shownValue / PARAMS[name].display_scale, gesture);
 }
 
 /** The sliders' tracks: each main parameter's shown range, as the core gives it for this engine. */
@@ -100,19 +157,25 @@ function applyRanges() {
       marks.querySelector(".hi").textContent = `${max} ${PARAMS[name].display_unit}`;
     }
     range.disabled = false;
+    // A track set after the value clamps it: the thumb goes back to the value now.
     if (document.activeElement !== range) range.value = String(currentParams(state)[name] * scale);
   }
+  syncDock();
 }
 
-/** A number box: empty or invalid input is marked and not sent; the server names bad values. */
-function commitBox(name, box, scale) {
-  const v = Number(box.value);
-  if (box.value.trim() === "" || !Number.isFinite(v)) {
-    box.setAttribute("aria-invalid", "true");
+/** A number box: what cannot be read as a number is refused here; the core checks the rest. */
+function commitBox(name, box) {
+  const raw = box.value.trim();
+  const v = Number(raw);
+  if (raw === "" || !Number.isFinite(v)) {
+    invalid[name] = { raw: box.value, reason: raw === "" ? "enter a number" : "must be a number" };
+    markInvalid(box, invalid[name].reason);
+    showStale();
     return;
   }
-  box.removeAttribute("aria-invalid");
-  change(name, v / scale);
+  delete invalid[name];
+  clearInvalid(box);
+  change(name, v / PARAMS[name].display_scale);
 }
 
 function syncControls() {
@@ -120,25 +183,34 @@ function syncControls() {
   for (const name of PARAM_NAMES) {
     const meta = PARAMS[name];
     const v = params[name] * meta.display_scale;
+    const box = MAIN_PARAMS.includes(name) ? $(`n-${name}`) : $(`p-${name}`);
+    // A refused value stays in its box, as typed, until it is corrected.
+    if (box && document.activeElement !== box && !(name in invalid)) box.value = fmtInput(v);
     if (MAIN_PARAMS.includes(name)) {
-      const range = $(`s-${name}`), box = $(`n-${name}`);
+      const range = $(`s-${name}`);
       if (document.activeElement !== range && ranges) range.value = String(v);
-      if (document.activeElement !== box) box.value = fmtInput(v);
-      const hint = range.closest(".slider").querySelector(".hint");
-      hint.textContent = name in state.overrides ? "changed" : "";
-    } else {
-      const box = $(`p-${name}`);
-      if (document.activeElement !== box) box.value = fmtInput(v);
+      range.closest(".slider").querySelector(".hint").textContent = name in state.overrides ? "changed" : "";
     }
   }
+  // The handout's list of every parameter (shown only in print, where the boxes are not).
+  $("print-params").replaceChildren(...ORDER.map((n) => Object.assign(document.createElement("li"), {
+    textContent: paramText(n, params[n]) + (n in state.overrides ? " (changed)" : ""),
+  })));
   $("preset").value = state.preset;
   $("locus-param").value = state.locus;
   $("map-x").value = state.map_x;
   $("map-y").value = state.map_y;
-  for (const b of document.querySelectorAll("[data-color]")) b.setAttribute("aria-pressed", String(state.map_color === b.dataset.color));
+  const pressed = (sel, v) => { for (const b of document.querySelectorAll(sel)) b.setAttribute("aria-pressed", String(b.dataset[Object.keys(b.dataset)[0]] === v)); };
+  pressed("button[data-color]", state.map_color);
+  pressed("button[data-view]", state.nyquist);
+  pressed("button[data-unit]", state.freq_unit);
+  $("pin").setAttribute("aria-pressed", String(state.compare !== null));
+  $("pin").textContent = state.compare ? "Pin again as A" : "Pin as A";
+  $("undo").disabled = !undoHistory.canUndo;
+  $("redo").disabled = !undoHistory.canRedo;
   simPanel.sync();
   fitPanel.sync();
-  for (const b of document.querySelectorAll("[data-view]")) b.setAttribute("aria-pressed", String(state.nyquist === b.dataset.view));
+  syncDock();
   const p = presets.find((x) => x.id === state.preset);
   const prov = $("provenance");
   prov.replaceChildren();
@@ -154,32 +226,96 @@ function syncControls() {
   }
 }
 
-function change(name, value, gesture = null) {
-  setParam(state, name, value);
-  update(gesture);
+// ------------------------------------------------------------------ the phone's dock
+
+/** On a phone: the status and the slider in use, pinned above whatever plot is on screen. */
+function buildDock() {
+  const sel = $("dock-param");
+  sel.replaceChildren(...MAIN_PARAMS.map((n) => new Option(PARAMS[n].symbol, n)));
+  sel.value = MAIN_PARAMS[0];
+  sel.onchange = () => syncDock();
+  const range = $("dock-range");
+  range.oninput = () => slide(sel.value, Number(range.value));
+  range.onchange = () => settle();
 }
 
-function update(gesture = null) {
+function syncDock() {
+  const name = $("dock-param").value;
+  const main = $(`s-${name}`), range = $("dock-range");
+  if (!main || !name) return;
+  Object.assign(range, { min: main.min, max: main.max, step: main.step, disabled: main.disabled });
+  if (document.activeElement !== range) range.value = main.value;
+  $("dock-value").textContent = `${num(Number(main.value))} ${PARAMS[name].display_unit}`;
+}
+
+// ------------------------------------------------------------------ changes and history
+
+const undoHistory = createHistory(
+  () => ({ preset: state.preset, presetParams: state.presetParams, overrides: { ...state.overrides } }),
+  (s) => {
+    state.preset = s.preset;
+    state.presetParams = s.presetParams;
+    state.overrides = { ...s.overrides };
+    for (const n of Object.keys(invalid)) delete invalid[n];
+    showPresetSummary();
+    buildControls();
+    update();
+  },
+);
+
+function change(name, value, g = null) {
+  lastChanged = name;
+  undoHistory.before(g);
+  setParam(state, name, value);
+  if (MAIN_PARAMS.includes(name) && !g) $("dock-param").value = name;
+  update(g);
+}
+
+function update(g = null) {
   writeUrl();
   syncControls();
   showSavedBanner();
-  requestAnalysis(gesture);
-  requestSimulation(gesture);
-  refreshMap(gesture);
+  requestAnalysis(g);
+  requestSimulation(g);
+  refreshMap(g);
   markSweepStale();
 }
 
+/** A drag ended: views follow the data again, the map is computed in full, history steps on. */
+function settle() {
+  gesture = null;
+  undoHistory.end();
+  releaseViews();
+  refreshMap(null);
+  requestSimulation(null);
+}
+
+function holdViews() {
+  plots?.locus.view.hold();
+  plots?.nyquist.view.hold();
+  plots?.bode.hold();
+}
+
+function releaseViews() {
+  plots?.locus.view.release();
+  plots?.nyquist.view.release();
+  plots?.bode.release();
+}
+addEventListener("pointerup", () => gesture && settle());
+
 /** The analysis of the state now: computed here and drawn at once, or asked of the server. */
-function requestAnalysis(gesture) {
+function requestAnalysis(g) {
   if (!compute) return;
   if (compute.now) {
     const r = compute.now("analysis", analysisBody(state));
     if (r.ok) showAnalysis(r.body);
     else showError(r.body);
   } else {
-    analyzer.request(analysisBody(state), gesture);
+    analyzer.request(analysisBody(state), g);
   }
 }
+
+// ------------------------------------------------------------------ visibility
 
 /** Runs `onShow` whenever `el` comes near the screen; `near(el)` says whether it is now. */
 const nearScreen = new Map();
@@ -191,28 +327,25 @@ function watchNear(el, onShow) {
 }
 const near = (el) => nearScreen.get(el) === true;
 
+// ------------------------------------------------------------------ the simulation
+
 // The simulation runs only while its panel is on (or near) the screen, and follows a drag once it
 // pauses (SIM_SETTLE_MS without input), so that each redraw of the analysis gets the machine
 // first while the thumb moves. Off screen, it is run when the panel comes into view.
 const SIM_SETTLE_MS = 120;
 let simTimer = null;
 let simStale = true;
-const simPanelEl = document.querySelector("section.sim");
-function requestSimulation(gesture) {
+const simPanelEl = $("panel-sim");
+function requestSimulation(g) {
   clearTimeout(simTimer);
   simStale = true;
-  if (!simulator || !near(simPanelEl)) return;
+  if (!simulator || !near(simPanelEl) || Object.keys(invalid).length) return;
   const run = () => {
     simStale = false;
     simulator.request(simBody());
   };
-  if (gesture) simTimer = setTimeout(run, SIM_SETTLE_MS);
+  if (g) simTimer = setTimeout(run, SIM_SETTLE_MS);
   else run();
-}
-
-/** A drag ended: the design map at full resolution, the simulation now. */
-function settle() {
-  refreshMap(null);
 }
 
 /** The load sweep's body: the engine and the simulation options. */
@@ -223,7 +356,8 @@ const simBody = () => ({
   ...(state.lin_y != null ? { linear: { y_amplitude_m: state.lin_y } } : {}),
 });
 
-/** The address bar holds the view: on /c/{id} only what differs from the saved record. */
+// ------------------------------------------------------------------ URL and banner
+
 /** The saved record's view, the base its unsaved variants are written against (read once). */
 let savedBaseState = null;
 function savedBase() {
@@ -235,10 +369,11 @@ function savedBase() {
   return savedBaseState;
 }
 
+/** The address bar holds the view: on /c/{id} only what differs from the saved record. */
 function writeUrl() {
   let q = saved ? toQuery(state, savedBase()) : toQuery(state);
   if (compute && !compute.local && compute.forced) q += `${q ? "&" : ""}compute=server`;
-  history.replaceState(null, "", q ? `${location.pathname}?${q}` : location.pathname);
+  window.history.replaceState(null, "", q ? `${location.pathname}?${q}` : location.pathname);
 }
 
 function showSavedBanner() {
@@ -266,10 +401,54 @@ function showSavedBanner() {
 
 // ------------------------------------------------------------------ readouts
 
-const num = (v, d, unit) => (v == null ? "—" : `${v.toFixed(d)} ${unit}`);
+/** Why the engine runs or stalls, in words and numbers: which of the paper's levers says so. */
+function reasons(a) {
+  const [th, b, bp] = a.critical.details;
+  const p = a.params;
+  const out = { against: [], for: [] };
+  const judge = (d, name) => {
+    if (d.value == null || d.runs_above == null) return;
+    const v = p[name], c = d.value;
+    const runsHere = d.runs_above ? v > c : v < c;
+    const word = v > c ? "above" : "below";
+    const what = name === "t_h" ? "the onset" : "the critical";
+    const crit = `${num(shown(name, c), 4)}${name === "t_h" ? ` ${shownUnit(name)}` : ""}`;
+    (runsHere ? out.for : out.against).push(`${paramText(name, v)} is ${word} ${what} ${crit}`);
+  };
+  judge(th, "t_h");
+  judge(bp, "b_p");
+  judge(b, "b");
+  return out;
+}
 
+const dash = (why) => ({ text: "—", why });
+
+function setReadout(id, value) {
+  const el = $(id);
+  el.replaceChildren();
+  if (typeof value === "string") {
+    el.textContent = value;
+    el.removeAttribute("title");
+    return;
+  }
+  el.append(value.text);
+  const small = document.createElement("small");
+  small.className = "why";
+  small.textContent = value.why;
+  el.append(small);
+}
+
+let lastRunning = null;
 function showAnalysis(a) {
   last = a;
+  failure = null;
+  // The inputs the core took are valid again: clear what it had refused.
+  for (const name of Object.keys(invalid)) {
+    if (a.params[name] === currentParams(state)[name] && invalid[name].fromCore) {
+      delete invalid[name];
+      clearInvalid(boxFor(name));
+    }
+  }
   if (JSON.stringify(a.ranges) !== JSON.stringify(ranges)) {
     ranges = a.ranges;
     applyRanges();
@@ -277,52 +456,186 @@ function showAnalysis(a) {
   $("error").hidden = true;
   const status = $("status");
   status.dataset.state = a.running ? "running" : "stalled";
-  status.innerHTML = "";
-  status.append(a.running ? "RUNNING" : "STALLED");
-  const small = document.createElement("small");
-  small.textContent = a.running
-    ? `${a.rhp_poles} poles in the right half-plane`
-    : a.marginal ? "on the edge: a pole pair is on the axis" : "every pole decays";
-  status.append(small);
-  $("r-frequency").textContent = `${a.frequency_hz.toFixed(2)} Hz`;
-  $("r-measured").textContent = a.preset.measured_frequency_hz != null && a.preset.id === state.preset
-    ? `${a.preset.measured_frequency_hz.toFixed(2)} Hz` : "—";
+  const r = reasons(a);
+  status.querySelector(".word").textContent = a.marginal ? "ON THE EDGE" : a.running ? "RUNNING" : "STALLED";
+  // Running: the paper's two levers that say so (T_h over the onset, b_p under its critical value).
+  const why = a.running
+    ? (r.for.length ? r.for.slice(0, 2).join("; ") : `${a.rhp_poles} poles in the right half-plane`)
+    : (r.against.length ? r.against.join("; ") : a.marginal ? "a pole pair is on the imaginary axis" : "every pole decays");
+  status.querySelector(".why").textContent = why;
+  const dock = $("dock-status");
+  dock.dataset.state = status.dataset.state;
+  dock.textContent = `${status.querySelector(".word").textContent}: ${why}`;
+  if (lastRunning !== null && lastRunning !== a.running) {
+    $("announce").textContent = `The engine ${a.running ? "now runs" : "stalls"}: ${why}.`;
+  }
+  lastRunning = a.running;
+  const fr = f();
+  setReadout("r-frequency", fr.freqText(a.w_rad_s));
+  setReadout("r-measured", a.preset.measured_frequency_hz != null && a.preset.id === state.preset
+    ? fr.hzText(a.preset.measured_frequency_hz)
+    : dash("not measured for this engine"));
   $("r-measured").title = "measured on the real Sunpower B-10B (the paper)";
-  $("r-growth").textContent = `${a.growth_rate_per_s >= 0 ? "+" : ""}${a.growth_rate_per_s.toFixed(2)} 1/s`;
+  setReadout("r-growth", `${a.growth_rate_per_s >= 0 ? "+" : ""}${a.growth_rate_per_s.toFixed(2)} 1/s`);
   const m = a.margins;
-  $("r-gm").textContent = m.gain_margin_db == null ? "none" : num(m.gain_margin_db, 2, "dB");
-  $("r-gm").title = m.gain_margin_db == null ? "no loop-gain scaling changes whether it runs" : "";
-  $("r-interval").title = "loop-gain scalings (dB) over which the engine keeps running";
-  $("r-pm").textContent = num(m.phase_margin_deg, 2, "°");
+  setReadout("r-gm", m.gain_margin_db == null ? dash("no loop-gain scaling changes whether it runs") : `${m.gain_margin_db.toFixed(2)} dB`);
+  setReadout("r-pm", m.phase_margin_deg == null ? dash("|L| never crosses 0 dB") : `${m.phase_margin_deg.toFixed(2)} °`);
   const iv = m.running_gain_interval_db;
-  $("r-interval").textContent = iv
+  setReadout("r-interval", iv
     ? `${iv.lower_db == null ? "−∞" : iv.lower_db.toFixed(2)} … ${iv.upper_db == null ? "+∞" : `+${iv.upper_db.toFixed(2)}`}`
-    : "stalled at 0 dB";
-  $("r-onset").textContent = num(a.onset_t_h_k, 1, "K");
-  $("r-bp").textContent = num(a.critical.b_p, 3, "N·s/m");
-  $("r-b").textContent = num(a.critical.b, 1, "N·s/m");
+    : dash("stalled at 0 dB"));
+  const [th, b, bp] = a.critical.details;
+  setReadout("r-onset", a.onset_t_h_k == null ? dash(th.reason ?? "no onset in the range searched") : `${shown("t_h", a.onset_t_h_k).toFixed(1)} ${shownUnit("t_h")}`);
+  setReadout("r-bp", a.critical.b_p == null ? dash(bp.reason ?? "no critical value") : `${a.critical.b_p.toFixed(3)} ${shownUnit("b_p")}`);
+  setReadout("r-b", a.critical.b == null ? dash(b.reason ?? "no critical value") : `${a.critical.b.toFixed(1)} ${shownUnit("b")}`);
   const n = a.nyquist;
-  $("r-nyquist").textContent = `N=${n.encirclements_cw} P=${n.open_loop_rhp_poles} Z=${n.predicted_rhp_poles}${n.consistent ? " ✓" : " ≠ eig"}`;
+  setReadout("r-nyquist", `N=${n.encirclements_cw} P=${n.open_loop_rhp_poles} Z=${n.predicted_rhp_poles}${n.consistent ? " ✓" : " ≠ eig"}`);
   $("r-nyquist").title = n.note ?? "Z = N + P agrees with the eigenvalues";
-  $("nyq-count").textContent = `${n.encirclements_cw} clockwise encirclement${n.encirclements_cw === 1 ? "" : "s"} of −1, ${n.open_loop_rhp_poles} open-loop RHP poles: Z = N + P = ${n.predicted_rhp_poles} growing closed-loop poles${n.consistent ? " (the eigenvalues agree)" : ` — ${n.note ?? "mismatch with the eigenvalues"}`}.`;
-  plots.locus.update(a);
-  plots.bode.update(a);
-  plots.nyquist.update(a);
-  plots.map.mark(a.params);
+  drawAnalysis();
   fitPanel.hint(a);
+  showCompare();
+  showStale();
   redraws += 1;
   document.body.dataset.redraws = String(redraws);
 }
 
-function showError(err) {
-  const e = $("error");
-  e.textContent = describeError(err);
-  e.hidden = false;
+function drawAnalysis() {
+  if (!last || !plots) return;
+  const a = last;
+  plots.locus.update(a, pinned);
+  plots.bode.update(a, pinned);
+  plots.nyquist.update(a, pinned);
+  plots.map.mark(a.params);
+  $("locus-summary").textContent = describeLocus(a, state.freq_unit);
+  $("bode-summary").textContent = describeBode(a, state.freq_unit);
+  $("nyq-count").textContent = describeNyquist(a);
 }
 
-let analyzer = null;
+/** A request that failed, or values the core refused: named where they were typed. */
+function showError(err) {
+  let fields = err.fields ?? [];
+  // "Numerically ill-conditioned" names no field: it is about the value just typed.
+  if (!fields.length && lastChanged && /ill-conditioned/.test(err.error ?? "")) {
+    fields = [{ field: lastChanged, reason: err.error }];
+  }
+  const unplaced = [];
+  for (const p of fields) {
+    const box = boxFor(p.field);
+    if (box && PARAMS[p.field]) {
+      invalid[p.field] = { raw: box.value, reason: p.reason, fromCore: true };
+      markInvalid(box, p.reason);
+    } else {
+      unplaced.push(p);
+    }
+  }
+  if (!fields.length) failure = err.error;
+  // The state goes back to the last values the core took; the boxes keep what was typed.
+  if (last) {
+    for (const p of fields) {
+      if (PARAMS[p.field]) setParam(state, p.field, last.params[p.field]);
+    }
+    writeUrl();
+    syncControls();
+  }
+  const e = $("error");
+  e.hidden = unplaced.length === 0 && fields.length > 0;
+  e.textContent = unplaced.length ? describeError({ ...err, fields: unplaced }) : err.error;
+  showStale();
+}
+
+/** Marks every figure that no longer matches the inputs, and says what it shows instead. */
+function showStale() {
+  const refused = Object.keys(invalid);
+  const stale = refused.length > 0 || failure !== null;
+  document.body.classList.toggle("stale", stale);
+  const note = $("stale");
+  note.hidden = !stale;
+  if (!stale) return;
+  if (!last) {
+    note.textContent = failure ? `No figures yet: ${failure}` : "No figures yet: correct the marked values.";
+    return;
+  }
+  const shownValues = refused.map((n) => paramText(n, last.params[n])).join(", ");
+  note.textContent = failure
+    ? `Not current: ${failure} Showing the last values computed.`
+    : `Not current: showing the last valid values (${shownValues}) until the marked ${refused.length === 1 ? "value is" : "values are"} corrected.`;
+}
+
+// ------------------------------------------------------------------ compare A and B
+
+const COMPARE_ROWS = [
+  ["Frequency", (a) => f().freq(a.w_rad_s), () => f().unit, 3],
+  ["Growth rate", (a) => a.growth_rate_per_s, () => "1/s", 3],
+  ["Gain margin", (a) => a.margins.gain_margin_db, () => "dB", 2],
+  ["Phase margin", (a) => a.margins.phase_margin_deg, () => "°", 2],
+  ["Onset T_h", (a) => a.onset_t_h_k, () => "K", 2],
+  ["Critical b_p", (a) => a.critical.b_p, () => "N·s/m", 3],
+  ["Critical b", (a) => a.critical.b, () => "N·s/m", 2],
+];
+
+/** A's analysis, with the same locus sweep as B's. */
+function computePinned() {
+  if (!state.compare || !compute) {
+    pinned = null;
+    return Promise.resolve();
+  }
+  const body = { preset: state.compare.preset, params: state.compare.params, locus: { param: state.locus } };
+  const done = (r) => {
+    pinned = r.ok ? r.body : null;
+    drawAnalysis();
+    showCompare();
+  };
+  if (compute.now) {
+    done(compute.now("analysis", body));
+    return Promise.resolve();
+  }
+  return compute.call("analysis", body).then(done, () => done({ ok: false }));
+}
+
+function showCompare() {
+  const box = $("compare");
+  box.hidden = !(state.compare && pinned && last);
+  if (box.hidden) return;
+  const rows = COMPARE_ROWS.map(([label, get, unit, d]) => {
+    const [va, vb] = [get(pinned), get(last)];
+    const cell = (v) => (v == null ? "—" : `${v.toFixed(d)} ${unit()}`);
+    const diff = va == null || vb == null ? "—" : `${vb - va >= 0 ? "+" : "−"}${Math.abs(vb - va).toFixed(d)} ${unit()}`;
+    const tr = document.createElement("tr");
+    const th = document.createElement("th");
+    th.scope = "row";
+    th.textContent = label;
+    tr.append(th, ...[cell(va), cell(vb), diff].map((s) => Object.assign(document.createElement("td"), { textContent: s })));
+    return tr;
+  });
+  const state_ = (a) => (a.running ? "runs" : "stalls");
+  const tr = document.createElement("tr");
+  const th = Object.assign(document.createElement("th"), { scope: "row", textContent: "Engine" });
+  tr.append(th, ...[state_(pinned), state_(last), pinned.running === last.running ? "same" : "changed"].map((s) => Object.assign(document.createElement("td"), { textContent: s })));
+  $("compare-rows").replaceChildren(tr, ...rows);
+}
+
+$("pin").addEventListener("click", () => {
+  state.compare = { preset: state.preset, params: currentParams(state) };
+  computePinned();
+  writeUrl();
+  syncControls();
+});
+$("unpin").addEventListener("click", () => {
+  state.compare = null;
+  pinned = null;
+  drawAnalysis();
+  showCompare();
+  writeUrl();
+  syncControls();
+});
 
 // ------------------------------------------------------------------ wiring
+
+const analyzer = { request: () => {} };
+function showPresetSummary() {
+  const p = presets.find((x) => x.id === state.preset);
+  $("preset-summary").textContent = p ? p.summary : "";
+}
 
 $("preset").addEventListener("change", () => {
   if (saved) {
@@ -330,6 +643,7 @@ $("preset").addEventListener("change", () => {
     location.href = `/?preset=${encodeURIComponent($("preset").value)}`;
     return;
   }
+  undoHistory.before();
   state.preset = $("preset").value;
   state.presetParams = presets.find((p) => p.id === state.preset).params;
   state.overrides = {};
@@ -338,11 +652,72 @@ $("preset").addEventListener("change", () => {
   update();
 });
 
-/** The chosen preset's one-line reason beside the selector. */
-function showPresetSummary() {
-  const p = presets.find((x) => x.id === state.preset);
-  $("preset-summary").textContent = p ? p.summary : "";
+$("undo").addEventListener("click", () => undoHistory.undo());
+$("redo").addEventListener("click", () => undoHistory.redo());
+addEventListener("keydown", (e) => {
+  const typing = e.target instanceof HTMLElement && e.target.matches("input[type=text], input[type=number], textarea");
+  if (typing || !(e.ctrlKey || e.metaKey) || e.key.toLowerCase() !== "z" && e.key.toLowerCase() !== "y") return;
+  e.preventDefault();
+  if (e.key.toLowerCase() === "y" || e.shiftKey) undoHistory.redo();
+  else undoHistory.undo();
+});
+
+$("reset").addEventListener("click", () => {
+  const changes = Object.keys(state.overrides);
+  if (!changes.length) return;
+  $("reset-what").textContent = `You changed ${changes.map((n) => paramText(n, state.overrides[n])).join(", ")}. Reset goes back to ${saved ? "the saved configuration" : "the preset"} (Undo brings them back).`;
+  $("reset-dialog").showModal();
+});
+$("reset-dialog").addEventListener("close", () => {
+  if ($("reset-dialog").returnValue !== "reset") return;
+  undoHistory.before();
+  state.overrides = {};
+  for (const n of Object.keys(invalid)) {
+    delete invalid[n];
+    clearInvalid(boxFor(n));
+  }
+  update();
+});
+
+$("locus-param").addEventListener("change", () => {
+  state.locus = $("locus-param").value;
+  computePinned();
+  update();
+});
+$("locus-fit").addEventListener("click", () => plots.locus.fitDominant());
+$("locus-grid").addEventListener("click", () => {
+  const on = $("locus-grid").getAttribute("aria-pressed") !== "true";
+  $("locus-grid").setAttribute("aria-pressed", String(on));
+  plots.locus.redraw();
+});
+/** The buttons of a choice (`data-{attr}` = the value): a press sets `state[key]`, then `after`. */
+function onChoice(attr, key, after) {
+  for (const b of document.querySelectorAll(`button[data-${attr}]`)) {
+    b.addEventListener("click", () => {
+      state[key] = b.dataset[attr];
+      writeUrl();
+      syncControls();
+      after();
+    });
+  }
 }
+onChoice("view", "nyquist", () => {
+  plots.nyquist.view.release();
+  plots.nyquist.redraw();
+});
+onChoice("unit", "freq_unit", () => {
+  if (last) showAnalysis(last);
+  if (lastSim) showSim(lastSim);
+  plots.map.redraw();
+  markSweepStale();
+});
+$("theme").addEventListener("click", () => {
+  const next = document.documentElement.dataset.theme === "dark" ? "light" : "dark";
+  localStorage.setItem("stirling-theme", next);
+  applyTheme(next);
+  makePlots();
+});
+
 // ------------------------------------------------------------------ save & share
 
 const dialog = $("save-dialog");
@@ -373,12 +748,16 @@ $("save-form").addEventListener("submit", async (e) => {
     });
     const body = await res.json();
     if (!res.ok) {
-      const fields = (body.fields ?? []).map((f) => `${f.field}: ${f.reason}`).join("; ");
-      $("save-error").textContent = fields || body.error;
+      const fields = (body.fields ?? []).map((x) => `${x.field}: ${x.reason}`).join("; ");
+      $("save-error").textContent = res.status === 503
+        ? "Saving is unavailable right now (the server's store does not answer). Nothing is lost: the address bar still holds this view; try again in a moment."
+        : fields || body.error;
       $("save-error").hidden = false;
       return;
     }
-    $("share-url").value = new URL(body.url, location.origin).href;
+    const link = new URL(body.url, location.origin).href;
+    $("share-url").value = link;
+    $("share-qr").replaceChildren(qrSvg(link, 300));
     $("save-form").hidden = true;
     $("save-done").hidden = false;
     $("share-copied").hidden = true;
@@ -401,36 +780,13 @@ $("share-copy").addEventListener("click", async () => {
   $("share-copied").hidden = false;
 });
 
-$("reset").addEventListener("click", () => {
-  state.overrides = {};
-  update();
-});
-$("locus-param").addEventListener("change", () => {
-  state.locus = $("locus-param").value;
-  update();
-});
-for (const b of document.querySelectorAll("[data-view]")) {
-  b.addEventListener("click", () => {
-    state.nyquist = b.dataset.view;
-    writeUrl();
-    syncControls();
-    plots.nyquist.redraw();
-  });
-}
-$("theme").addEventListener("click", () => {
-  const next = document.documentElement.dataset.theme === "dark" ? "light" : "dark";
-  localStorage.setItem("stirling-theme", next);
-  applyTheme(next);
-  makePlots();
-  if (last) showAnalysis(last);
-});
-
 // ------------------------------------------------------------------ time domain, load, fit
 
 let lastSim = null;
 let lastSweep = null;
-const simPanel = createSimPanel(state, () => update());
+const simPanel = createSimPanel(state, () => update(), { freqUnit: () => state.freq_unit, markInvalid, clearInvalid, boxFor });
 const fitPanel = createFitPanel(state, () => writeUrl(), (values) => {
+  undoHistory.before();
   for (const [k, v] of Object.entries(values)) setParam(state, k, v);
   buildControls();
   update();
@@ -442,26 +798,29 @@ function showSim(r) {
   plots.traces.update(r);
   plots.pv.update(r);
   plots.load.mark(r.simulation.config.b_load);
+  $("traces-summary").textContent = simPanel.describe(r);
   document.body.dataset.sims = String(Number(document.body.dataset.sims ?? 0) + 1);
 }
 let simulator = null;
 
-let sweepFor = null; // the request the shown sweep answers
+/** What the shown sweep was for: the engine and options, but not b_load (the sweep sets it). */
+const sweepKey = (body) => JSON.stringify({ ...body, sim: { ...body.sim, b_load: undefined } });
+let sweepFor = null;
 function markSweepStale() {
   const note = $("sweep-note");
   if (!lastSweep) {
-    note.textContent = "Simulates the limit cycle at each load (about 0.1 s of server time).";
+    note.textContent = "Simulates the limit cycle at each load (a few seconds of engine time each).";
     return;
   }
-  const stale = JSON.stringify(sweepBody()) !== sweepFor;
+  const stale = sweepKey(sweepBody()) !== sweepFor;
   const best = lastSweep.best;
   note.textContent = (best
-    ? `Most power into the load: ${best.load_power_w.toFixed(3)} W at b_load = ${best.b_load.toFixed(3)} N·s/m (${(best.y_amplitude_m * 1e3).toFixed(2)} mm piston stroke, ${best.frequency_hz.toFixed(2)} Hz).`
+    ? `Most power into the load: ${best.load_power_w.toFixed(3)} W at b_load = ${best.b_load.toFixed(3)} N·s/m (${(best.y_amplitude_m * 1e3).toFixed(2)} mm piston stroke, ${f().hzText(best.frequency_hz)}).`
     : "No load of the sweep keeps the engine running.") + (stale ? " The engine has changed since: sweep again." : "");
   note.dataset.stale = String(stale);
 }
 
-$("sweep-run").addEventListener("click", async () => {
+async function runSweep() {
   const btn = $("sweep-run");
   btn.disabled = true;
   btn.textContent = "Sweeping…";
@@ -470,18 +829,28 @@ $("sweep-run").addEventListener("click", async () => {
     const { ok, body: res } = await compute.call("load-sweep", body, "jobs");
     if (!ok) {
       $("sweep-note").textContent = describeError(res);
-      return;
+      return null;
     }
     lastSweep = res;
-    sweepFor = JSON.stringify(body);
+    sweepFor = sweepKey(body);
     plots.load.update(res);
     markSweepStale();
+    return res;
   } catch (err) {
     $("sweep-note").textContent = `The server did not answer (${err.message}).`;
+    return null;
   } finally {
     btn.disabled = false;
     btn.textContent = "Sweep load";
   }
+}
+$("sweep-run").addEventListener("click", runSweep);
+$("best-load").addEventListener("click", async () => {
+  const fresh = lastSweep && sweepKey(sweepBody()) === sweepFor;
+  const sweep = fresh ? lastSweep : await runSweep();
+  if (!sweep?.best) return;
+  state.sim.b_load = toStep("b_p", sweep.best.b_load, ranges);
+  update();
 });
 
 for (const id of ["map-x", "map-y"]) {
@@ -496,36 +865,69 @@ for (const id of ["map-x", "map-y"]) {
     update();
   });
 }
-
-for (const b of document.querySelectorAll("[data-color]")) {
-  b.addEventListener("click", () => {
-    state.map_color = b.dataset.color;
-    writeUrl();
-    syncControls();
-    plots.map.redraw();
-  });
-}
+onChoice("color", "map_color", () => plots.map.redraw());
 
 // ------------------------------------------------------------------ export and import
 
 const TITLES = {
-  locus: () => `Root locus over ${state.locus}`,
+  locus: () => `Root locus over ${PARAMS[state.locus].symbol}`,
   bode: () => "Bode plot of L(jω)",
   nyquist: () => "Nyquist plot of L(jω)",
-  map: () => `Design map ${state.map_x} × ${state.map_y}`,
+  map: () => `Design map ${PARAMS[state.map_x].symbol} × ${PARAMS[state.map_y].symbol}`,
   traces: () => "x(t) and y(t), nonlinear",
   pv: () => "PV diagram of the last cycle",
   load: () => "Power against load",
 };
+
+/** The parameters a figure is drawn for, in one line under it. */
+function caption() {
+  const p = currentParams(state);
+  const changed = MAIN_PARAMS.map((n) => paramText(n, p[n]));
+  const others = Object.keys(state.overrides).filter((n) => !MAIN_PARAMS.includes(n)).map((n) => paramText(n, p[n]));
+  const preset = presets.find((x) => x.id === state.preset);
+  const base = saved ? `the saved configuration “${saved.name}”` : `the preset ${preset?.short_name ?? state.preset}`;
+  return `${[...changed, ...others].join(", ")}; every other parameter as ${base} — stirling-lab ${META.version}, ${new Date().toISOString().slice(0, 10)}`;
+}
+
+/** The plot `key` drawn again `scale` times larger, off screen, as a PNG. */
+async function renderPng(key, scale) {
+  const els = CHARTS[key].map((id) => $(id));
+  const box = document.createElement("div");
+  box.className = "render-box";
+  const copies = els.map((el) => {
+    const c = document.createElement("div");
+    c.style.width = `${el.clientWidth * scale}px`;
+    c.style.height = `${el.clientHeight * scale}px`;
+    box.append(c);
+    return c;
+  });
+  document.body.append(box);
+  let uplots = [];
+  try {
+    uplots = atScale(scale, () => {
+      const plot = FACTORIES[key](copies);
+      fill(key, plot);
+      const us = plot.uplots();
+      for (const u of us) u.batch(() => {});
+      return us;
+    });
+    return await pngBlob(TITLES[key](), caption(), uplots, scale);
+  } finally {
+    for (const u of uplots) u.destroy();
+    box.remove();
+  }
+}
+
 for (const group of document.querySelectorAll(".exports")) {
   const key = group.dataset.plot;
   for (const btn of group.querySelectorAll("button")) {
-    btn.addEventListener("click", () => {
-      const plot = plots[key];
+    btn.addEventListener("click", async () => {
       const file = `stirling-lab-${key}`;
-      const title = `${TITLES[key]()} — stirling-lab, ${state.preset}`;
-      if (btn.dataset.kind === "png") return downloadPng(`${file}.png`, title, plot.uplots());
-      const rows = plot.csv();
+      if (btn.dataset.kind === "png") {
+        save(`${file}.png`, await renderPng(key, Number($("png-scale").value)));
+        return;
+      }
+      const rows = plots[key].csv();
       if (rows) downloadCsv(`${file}.csv`, rows);
     });
   }
@@ -540,7 +942,7 @@ $("export-config").addEventListener("click", () => {
     view: viewOf(state),
   });
 });
-
+$("import").addEventListener("click", () => $("import-config").click());
 $("import-config").addEventListener("change", async () => {
   const file = $("import-config").files[0];
   $("import-config").value = "";
@@ -551,16 +953,22 @@ $("import-config").addEventListener("change", async () => {
   } catch (err) {
     return showError({ error: `${file.name} is not JSON (${err.message}).`, fields: [] });
   }
-  // Checked by the server like any input: the same rules as saving.
+  // Checked by the core like any input: the same rules as saving.
   const { ok, body: checked } = await compute.call("configs/check", body, "jobs");
-  if (!ok) return showError({ ...checked, error: `${file.name} cannot be imported: ${checked.error}` });
+  if (!ok) {
+    const e = $("error");
+    e.textContent = `${file.name} cannot be imported: ${describeError(checked)}`;
+    e.hidden = false;
+    return;
+  }
   if (saved) {
     // An imported file leaves the saved record behind, like another preset does.
     location.href = `/?${toQuery(importedState(checked))}`;
     return;
   }
-  const s = importedState(checked);
-  Object.assign(state, s);
+  undoHistory.before();
+  Object.assign(state, importedState(checked));
+  computePinned();
   buildControls();
   update();
 });
@@ -574,6 +982,8 @@ function importedState(c) {
   return s;
 }
 
+// ------------------------------------------------------------------ the design map
+
 // The design map over two parameters does not depend on their values: it is computed again only
 // when another parameter or an axis changes, one request at a time (latest wins). During a drag it
 // is coarse, so it keeps up; when the drag ends, full.
@@ -581,54 +991,168 @@ const MAP_FULL = [160, 120];
 const MAP_COARSE = [64, 48];
 let mapKey = null;
 let mapper = null;
+let lastMap = null;
 function mapBody(coarse) {
   const [x, y] = coarse ? MAP_COARSE : MAP_FULL;
   return { ...engineOf(state), x: { param: state.map_x, points: x }, y: { param: state.map_y, points: y } };
 }
-const mapPanelEl = document.getElementById("plot-map").closest("section");
-function refreshMap(gesture) {
-  if (!mapper || !near(mapPanelEl)) return;
+const mapPanelEl = $("panel-map");
+function refreshMap(g) {
+  if (!mapper || !near(mapPanelEl) || Object.keys(invalid).length) return;
   const rest = { ...currentParams(state) };
   delete rest[state.map_x];
   delete rest[state.map_y];
-  const coarse = gesture !== null;
+  const coarse = g !== null;
   const key = JSON.stringify([state.map_x, state.map_y, rest, coarse ? "coarse" : "full"]);
   const fullKey = JSON.stringify([state.map_x, state.map_y, rest, "full"]);
   // What is drawn is already right (a coarse map is not asked for over a full one).
   if (key === mapKey || fullKey === mapKey) return;
   mapKey = key;
-  mapper.request(mapBody(coarse), gesture);
+  mapper.request(mapBody(coarse), g);
 }
 function showMap(map) {
+  lastMap = map;
   plots.map.update(map);
   plots.map.mark(currentParams(state));
+  $("map-summary").textContent = describeMap(map);
+}
+
+// ------------------------------------------------------------------ plots
+
+/** The chart elements of each plot. */
+const CHARTS = {
+  locus: ["plot-locus"], bode: ["plot-mag", "plot-phase"], nyquist: ["plot-nyquist"], map: ["plot-map"],
+  traces: ["plot-traces"], pv: ["plot-pv"], load: ["plot-load"],
+};
+const tip = $("tooltip");
+const freqUnit = () => state.freq_unit;
+/** How each plot is made on its chart elements. */
+const FACTORIES = {
+  locus: ([el]) => createLocus(el, {
+    tooltip: tip,
+    legend: el === $("plot-locus") ? $("locus-legend") : null,
+    freqUnit,
+    grid: () => $("locus-grid").getAttribute("aria-pressed") === "true",
+    onPick: (name, value) => change(name, toStep(name, value, ranges)),
+  }),
+  // Bode and Nyquist are linked: a frequency hovered on one is marked on the other.
+  bode: ([mag, phase]) => createBode(mag, phase, { tooltip: tip, freqUnit, onHover: (w) => plots?.nyquist.highlight(w) }),
+  nyquist: ([el]) => createNyquist(el, { tooltip: tip, freqUnit, view: () => state.nyquist, onHover: (w) => plots?.bode.highlight(w) }),
+  map: ([el]) => createDesignMap(el, {
+    tooltip: tip,
+    freqUnit,
+    colorBy: () => state.map_color,
+    ranges: () => ranges,
+    onPick: (xName, x, yName, y) => {
+      undoHistory.before();
+      setParam(state, xName, x);
+      change(yName, y);
+    },
+  }),
+  traces: ([el]) => createTraces(el, tip),
+  pv: ([el]) => createPV(el, tip),
+  load: ([el]) => createLoadCurve(el, tip, (b) => {
+    state.sim.b_load = toStep("b_p", b, ranges);
+    update();
+  }, freqUnit),
+};
+
+/** Gives plot `key` what it shows now. */
+function fill(key, plot) {
+  if (["locus", "bode", "nyquist"].includes(key) && last) plot.update(last, pinned);
+  if (key === "map" && lastMap) {
+    plot.update(lastMap);
+    plot.mark(currentParams(state));
+  }
+  if ((key === "traces" || key === "pv") && lastSim) plot.update(lastSim);
+  if (key === "load") {
+    if (lastSweep) plot.update(lastSweep);
+    if (lastSim) plot.mark(lastSim.simulation.config.b_load);
+  }
 }
 
 function makePlots() {
-  mapKey = null;
-  const redrawMap = mapper !== null;
-  for (const id of ["plot-locus", "plot-mag", "plot-phase", "plot-nyquist", "plot-map", "plot-traces", "plot-pv", "plot-load"]) $(id).replaceChildren();
-  const tip = $("tooltip");
-  plots = {
-    locus: createLocus($("plot-locus"), tip, (name, value) => change(name, Number(value.toPrecision(6)))),
-    // Bode and Nyquist are linked: a frequency hovered on one is marked on the other.
-    bode: createBode($("plot-mag"), $("plot-phase"), tip, (w) => plots.nyquist.highlight(w)),
-    nyquist: createNyquist($("plot-nyquist"), tip, () => state.nyquist, (w) => plots.bode.highlight(w)),
-    map: createDesignMap($("plot-map"), tip, (xName, x, yName, y) => {
-      setParam(state, xName, x);
-      change(yName, y);
-    }, () => state.map_color),
-    traces: createTraces($("plot-traces"), tip),
-    pv: createPV($("plot-pv"), tip),
-    load: createLoadCurve($("plot-load"), tip, (b) => {
-      state.sim.b_load = Number(b.toPrecision(4));
-      update();
-    }),
-  };
-  if (lastSim) showSim(lastSim);
-  if (lastSweep) plots.load.update(lastSweep);
-  if (redrawMap) refreshMap(null);
+  // The plots drawn before (another theme, presentation mode) stop watching their elements.
+  for (const p of Object.values(plots ?? {})) for (const u of p.uplots()) u.destroy();
+  for (const ids of Object.values(CHARTS)) for (const id of ids) $(id).replaceChildren();
+  hide(tip);
+  plots = Object.fromEntries(Object.entries(FACTORIES).map(([key, make]) => [key, make(CHARTS[key].map((id) => $(id)))]));
+  for (const key of Object.keys(plots)) fill(key, plots[key]);
+  if (lastMap) $("map-summary").textContent = describeMap(lastMap);
 }
+
+// ------------------------------------------------------------------ presentation and print
+
+const PLOT_TITLES = { locus: "Root locus", bode: "Bode", nyquist: "Nyquist", map: "Design map", traces: "Time domain", pv: "PV diagram", load: "Power against load" };
+const PANEL_OF = { locus: "panel-locus", bode: "panel-bode", nyquist: "panel-nyquist", map: "panel-map", traces: "panel-sim", pv: "panel-sim", load: "panel-load" };
+
+function buildPresentPicker() {
+  $("present-plots").replaceChildren(...PLOTS.filter((k) => k !== "pv").map((k) => {
+    const label = document.createElement("label");
+    label.className = "check";
+    const box = Object.assign(document.createElement("input"), { type: "checkbox", id: `present-${k}`, value: k });
+    box.addEventListener("change", () => {
+      const set = state.present.filter((x) => x !== k);
+      if (box.checked) set.push(k);
+      // One plot at least: the last one stays (Leave presentation ends it).
+      if (!set.length) {
+        box.checked = true;
+        return;
+      }
+      state.present = set.slice(-2);
+      applyPresent();
+    });
+    label.append(box, ` ${PLOT_TITLES[k]}`);
+    return label;
+  }));
+}
+
+function applyPresent() {
+  const on = state.present.length > 0;
+  document.body.classList.toggle("presenting", on);
+  $("present-bar").hidden = !on;
+  for (const [k, id] of Object.entries(PANEL_OF)) {
+    if (k === "pv") continue;
+    const at = state.present.indexOf(k);
+    $(id).classList.toggle("shown", at >= 0);
+    // Its place in the presentation's grid (style.css): first or second.
+    $(id).style.gridArea = at >= 0 ? `p${at + 1}` : "";
+  }
+  for (const k of PLOTS) {
+    const box = $(`present-${k}`);
+    if (box) box.checked = state.present.includes(k);
+  }
+  document.body.dataset.presentCount = String(state.present.length);
+  writeUrl();
+  // The plots' text follows the mode: rebuilt at the new size.
+  makePlots();
+  if (on && state.present.some((k) => PANEL_OF[k] === "panel-map")) refreshMap(null);
+  if (on && state.present.some((k) => PANEL_OF[k] === "panel-sim")) requestSimulation(null);
+}
+
+$("present").addEventListener("click", async () => {
+  if (!state.present.length) state.present = ["locus", "nyquist"];
+  applyPresent();
+  try {
+    await document.documentElement.requestFullscreen?.();
+  } catch {
+    // Full screen refused (a test, an iframe): the layout is the presentation all the same.
+  }
+});
+$("present-exit").addEventListener("click", () => {
+  state.present = [];
+  applyPresent();
+  if (document.fullscreenElement) document.exitFullscreen();
+});
+addEventListener("fullscreenchange", () => {
+  if (!document.fullscreenElement && state.present.length) {
+    state.present = [];
+    applyPresent();
+  }
+});
+$("print").addEventListener("click", () => print());
+
+// ------------------------------------------------------------------ start
 
 /** Says where the numbers come from, and why when it is the server. */
 function showComputeMode() {
@@ -653,18 +1177,23 @@ async function start() {
   showPresetSummary();
   simPanel.build();
   fitPanel.build();
-  makePlots();
+  buildPresentPicker();
   buildControls();
+  if (state.present.length) applyPresent();
+  else makePlots();
   const forceServer = new URLSearchParams(location.search).get("compute") === "server";
   compute = await createCompute(CORE_URL, forceServer);
   showComputeMode();
-  analyzer = createRequester((b) => compute.call("analysis", b), showAnalysis, showError);
-  simulator = createRequester((b) => compute.call("simulate", b, "sim"), showSim, (err) => simPanel.showError(err, describeError(err)));
+  if (!compute.now) {
+    Object.assign(analyzer, createRequester((b) => compute.call("analysis", b), showAnalysis, showError));
+  }
+  simulator = createRequester((b) => compute.call("simulate", b, "sim"), showSim, (err) => simPanel.showError(err));
   mapper = createRequester((b) => compute.call("design-map", b, "map"), showMap, () => {
     // A map that cannot be drawn leaves the last one; the readouts say what is wrong.
   });
   watchNear(simPanelEl, () => simStale && requestSimulation(null));
   watchNear(mapPanelEl, () => refreshMap(null));
+  await computePinned();
   update();
 }
 

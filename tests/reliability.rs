@@ -7,7 +7,15 @@ use common::Server;
 use serde_json::json;
 use std::io::{Read, Write};
 use std::net::TcpStream;
+use std::sync::{Mutex, MutexGuard};
 use std::time::{Duration, Instant};
+
+/// The tests that load the machine or time it run one at a time: each one's figures (a health
+/// check's p95, the CPU a server uses) are about its own server, not about a neighbour's load.
+static MACHINE: Mutex<()> = Mutex::new(());
+fn alone() -> MutexGuard<'static, ()> {
+    MACHINE.lock().unwrap_or_else(|e| e.into_inner())
+}
 
 #[test]
 fn a_stopped_server_closes_its_sqlite_file_cleanly() {
@@ -63,6 +71,7 @@ fn a_client_that_never_finishes_its_headers_is_disconnected() {
 
 #[test]
 fn sigterm_under_load_drains_and_loses_no_acknowledged_save() {
+    let _alone = alone();
     let db = common::temp_db();
     let mut s = Server::start_with(&db);
     // 8 clients saving and analysing without pause; SIGTERM after 200 saves.
@@ -173,6 +182,7 @@ fn burst(s: &Server, n: usize, path: &'static str, body: serde_json::Value) -> V
 
 #[test]
 fn work_whose_request_timed_out_stops_instead_of_running_on() {
+    let _alone = alone();
     let s = Server::start_args(&common::temp_db(), &["--request-timeout-secs", "1"]);
     // Load sweeps on stiff stops: seconds of work each.
     let heavy = json!({"sweep": {"points": 100}, "sim": {"stop_stiffness_n_per_m": 1e7}});
@@ -191,6 +201,7 @@ fn work_whose_request_timed_out_stops_instead_of_running_on() {
 
 #[test]
 fn heavy_work_does_not_starve_the_server_and_beyond_its_bound_is_a_503() {
+    let _alone = alone();
     let s = Server::start();
     let stop = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
     let load: Vec<_> = (0..40)

@@ -40,7 +40,9 @@ pub struct Index {
     /// Every parameter, the three with sliders first (the root locus offers them first).
     pub locus_params: Vec<ParamOption>,
     pub params: Vec<ParamOption>,
-    /// The Nyquist plot's framings and the design map's colourings, as buttons.
+    /// The frequency units, the Nyquist plot's framings and the design map's colourings, as
+    /// buttons.
+    pub freq_units: Vec<ChoiceButton>,
     pub nyquist_views: Vec<ChoiceButton>,
     pub map_colors: Vec<ChoiceButton>,
     /// What the page needs to know, as the core says it: `/api/meta` and `/api/presets`.
@@ -147,6 +149,7 @@ fn dashboard(saved: Option<SavedView>) -> Index {
         presets,
         locus_params: MAIN_PARAMS.into_iter().chain(rest).map(option).collect(),
         params: ParamName::ALL.into_iter().map(option).collect(),
+        freq_units: m.freq_units.iter().map(ChoiceButton::from).collect(),
         nyquist_views: m.nyquist_views.iter().map(ChoiceButton::from).collect(),
         map_colors: m.map_colors.iter().map(ChoiceButton::from).collect(),
         meta_json: serde_json::to_string(&m).expect("meta serializes"),

@@ -3,9 +3,14 @@
 // (so it is in the URL and in saved views).
 
 import { describeError } from "./api.js";
-import { PARAM_NAMES } from "./boot.js";
+import { PARAMS, PARAM_NAMES } from "./boot.js";
 import { numberField } from "./dom.js";
 import { FIT_TARGETS, engineOf } from "./state.js";
+import { num, shown, shownUnit, units } from "./units.js";
+
+/** A target as the form shows it: frequencies in the page's unit, the rest as the API has them. */
+const toForm = (k, v, f) => (k === "frequency_hz" ? f.fromHz(v) : v);
+const fromForm = (k, v, f) => (k === "frequency_hz" ? (f.hz ? v : v / (2 * Math.PI)) : v);
 
 const $ = (id) => document.getElementById(id);
 const fmt = (v) => (v == null ? "—" : String(Number(v.toPrecision(6))));
@@ -34,22 +39,24 @@ export function createFitPanel(state, onFormChange, onApply, compute) {
         state.fit.unknowns = PARAM_NAMES.filter((n) => set.has(n));
         onFormChange();
       });
-      label.append(box, ` ${name}`);
+      label.append(box, ` ${PARAMS[name].symbol}`);
+      label.title = PARAMS[name].label;
       boxes.append(label);
     }
     const targets = $("fit-targets");
     targets.replaceChildren();
     for (const [k, meta] of Object.entries(FIT_TARGETS)) {
-      const { label, num, box } = numberField(`fit-t-${k}`, meta.label, meta.display_unit);
+      const unit = k === "frequency_hz" ? units(state.freq_unit).unit : meta.display_unit;
+      const { label, num: field, box } = numberField(`fit-t-${k}`, meta.label, unit);
       box.addEventListener("change", () => {
         const v = Number(box.value);
         if (box.value.trim() === "") delete state.fit.targets[k];
-        else if (Number.isFinite(v)) state.fit.targets[k] = v;
+        else if (Number.isFinite(v)) state.fit.targets[k] = fromForm(k, v, units(state.freq_unit));
         else return box.setAttribute("aria-invalid", "true");
         box.removeAttribute("aria-invalid");
         onFormChange();
       });
-      targets.append(label, num);
+      targets.append(label, field);
     }
     $("fit-form").addEventListener("submit", (e) => {
       e.preventDefault();
@@ -66,9 +73,11 @@ export function createFitPanel(state, onFormChange, onApply, compute) {
       const box = $(`fit-u-${name}`);
       if (box) box.checked = state.fit.unknowns.includes(name);
     }
+    const f = units(state.freq_unit);
     for (const k of Object.keys(FIT_TARGETS)) {
       const box = $(`fit-t-${k}`);
-      if (box && document.activeElement !== box) box.value = k in state.fit.targets ? String(state.fit.targets[k]) : "";
+      if (box && document.activeElement !== box) box.value = k in state.fit.targets ? num(toForm(k, state.fit.targets[k], f), 8) : "";
+      if (k === "frequency_hz" && box) box.parentElement.querySelector(".unit").textContent = f.unit;
     }
   }
 
@@ -80,10 +89,11 @@ export function createFitPanel(state, onFormChange, onApply, compute) {
       gain_margin_db: a.margins.gain_margin_db,
       phase_margin_deg: a.margins.phase_margin_deg,
     };
+    const f = units(state.freq_unit);
     for (const [k, v] of Object.entries(now)) {
       const box = $(`fit-t-${k}`);
       if (box) {
-        box.placeholder = v == null ? "none" : String(Number(v.toPrecision(4)));
+        box.placeholder = v == null ? "none" : num(toForm(k, v, f), 4);
         box.title = v == null ? "the model has none now" : `the model gives ${fmt(v)} now`;
       }
     }
@@ -130,7 +140,9 @@ export function createFitPanel(state, onFormChange, onApply, compute) {
         body.append(tr);
       }
     };
-    rows($("fit-params"), f.fitted.map((x) => [x.param, fmt(x.start), fmt(x.value)]));
+    // Parameters in the units the panel shows them in.
+    const p = (x, v) => `${num(shown(x.param, v), 6)} ${shownUnit(x.param)}`;
+    rows($("fit-params"), f.fitted.map((x) => [PARAMS[x.param].symbol, p(x, x.start), p(x, x.value)]));
     rows($("fit-residuals"), f.targets.map((t) => [t.target, fmt(t.wanted), fmt(t.achieved), t.residual == null ? "—" : `${t.residual.toExponential(2)}${t.met ? " ✓" : ""}`]));
   }
 

@@ -9,9 +9,13 @@ export const ALT_FIELDS = byName(META.alternator_fields);
 export const FIT_TARGETS = byName(META.fit_targets);
 const MAP_COLORS = META.map_colors.map((c) => c.id);
 const NYQUIST_VIEWS = META.nyquist_views.map((c) => c.id);
+const FREQ_UNITS = META.freq_units.map((c) => c.id);
+/** The plots presentation mode may show large, in the page's order. */
+export const PLOTS = ["locus", "bode", "nyquist", "map", "traces", "pv", "load"];
 export const DEFAULT_VIEW = META.default_view;
 const VIEW_KEYS = Object.keys(DEFAULT_VIEW);
 const CHOICES = {
+  freq_unit: FREQ_UNITS,
   locus: PARAM_NAMES,
   nyquist: NYQUIST_VIEWS,
   map_x: PARAM_NAMES,
@@ -29,6 +33,8 @@ export function createState() {
     sim: {}, // simulation option -> SI value, where set (the core fills in the rest)
     alt: null, // {motor_constant_n_per_a, resistance_ohm, inductance_h} or null
     fit: { unknowns: [], targets: {} },
+    compare: null, // {preset, params}: the configuration pinned as A
+    present: [], // the plots shown large in presentation mode (none: not presenting)
   };
 }
 
@@ -46,6 +52,7 @@ export function viewOf(state) {
     ...(state.lin_y != null ? { lin_y_m: state.lin_y } : {}),
     sim: simOptions(state),
     fit: { unknowns: [...state.fit.unknowns], targets: { ...state.fit.targets } },
+    ...(state.compare ? { compare: { preset: state.compare.preset, params: { ...state.compare.params } } } : {}),
   };
 }
 
@@ -60,6 +67,10 @@ export function applyView(state, view = {}) {
     if (k in SIM_FIELDS && Number.isFinite(x)) state.sim[k] = x;
     if (k === "alternator" && x) state.alt = { inductance_h: 0, ...x };
   }
+  const c = v.compare;
+  state.compare = c && typeof c === "object" && PRESETS.some((p) => p.id === (c.preset ?? PRESETS[0].id))
+    ? { preset: c.preset ?? PRESETS[0].id, params: Object.fromEntries(Object.entries(c.params ?? {}).filter(([k, x]) => PARAM_NAMES.includes(k) && Number.isFinite(x))) }
+    : null;
   const f = v.fit ?? {};
   state.fit = {
     unknowns: (f.unknowns ?? []).filter((n) => PARAM_NAMES.includes(n)),
@@ -116,6 +127,18 @@ export function fromQuery(state, search, presetIds) {
     const v = numberAt(name);
     if (v !== null) state.overrides[name] = v;
   }
+  // A: the preset after `pin=`, its parameters after `pin_` (all of them, so the pin is exact).
+  const pin = q.get("pin");
+  if (pin && presetIds.concat(PRESETS.map((p) => p.id)).includes(pin)) {
+    const params = {};
+    for (const name of PARAM_NAMES) {
+      const v = numberAt(`pin_${name}`);
+      if (v !== null) params[name] = v;
+    }
+    state.compare = { preset: pin, params };
+  }
+  const present = q.get("present");
+  if (present !== null) state.present = present.split(",").filter((k) => PLOTS.includes(k)).slice(0, 2);
 }
 
 /**
@@ -143,6 +166,11 @@ export function toQuery(state, base = { preset: true, ...DEFAULT_VIEW, sim: {}, 
   for (const [k, v] of Object.entries(f.targets)) {
     if (bf.targets[k] !== v) q.set(`fit_${k}`, String(v));
   }
+  if (state.compare && JSON.stringify(state.compare) !== JSON.stringify(base.compare ?? null)) {
+    q.set("pin", state.compare.preset);
+    for (const [k, v] of Object.entries(state.compare.params)) q.set(`pin_${k}`, String(v));
+  }
+  if (state.present.length) q.set("present", state.present.join(","));
   return q.toString();
 }
 

@@ -3,8 +3,13 @@
 
 import uPlot from "../vendor/uplot/uPlot.esm.js";
 import {
-  axis, clip, fitBox, followSize, hide, hline, line, nearest, palette, pos, show, sizeOf, text, vline, xyPlot,
-} from "./plots.js";
+  axis, clip, fitBox, followSize, hide, hline, line, nearest, noteClashes, palette, placeLabel, pos, show, sizeOf, text,
+  vline, xyPlot, dpr as dprOf,
+} from "./plot/kit.js";
+import { units } from "./units.js";
+
+/** Whether a run ended with the motion dying out: nothing cycles. */
+export const stalled = (sim) => ["decaying", "stopped"].includes(sim.outcome);
 
 /** Displacer and piston against time, in mm, with the stops drawn. */
 export function createTraces(el, tooltip) {
@@ -20,19 +25,13 @@ export function createTraces(el, tooltip) {
     hooks: {
       draw: [(u) => {
         if (!r) return;
-        const dpr = devicePixelRatio, c = r.simulation.config;
+        const dpr = dprOf(), c = r.simulation.config;
         for (const s of [c.x_stop_m, -c.x_stop_m]) hline(u, s * 1e3, p.series[0], [3 * dpr, 4 * dpr]);
         for (const s of [c.y_stop_m, -c.y_stop_m]) hline(u, s * 1e3, p.series[1], [8 * dpr, 4 * dpr]);
         const st = r.simulation.startup;
         if (st) {
           vline(u, st.window_s[0], p.muted, [2 * dpr, 3 * dpr]);
           vline(u, st.window_s[1], p.muted, [2 * dpr, 3 * dpr]);
-        }
-        const y0 = u.bbox.top + 12 * dpr;
-        let x0 = u.bbox.left + 6 * dpr;
-        for (const [s, color] of [["— displacer x", p.series[0]], ["— piston y", p.series[1]], ["dashed: stops · dotted: start-up window", p.muted]]) {
-          text(u.ctx, s, x0, y0, color, "left", p.panel);
-          x0 += u.ctx.measureText(s).width + 16 * dpr;
         }
       }],
       setCursor: [(u) => {
@@ -68,6 +67,7 @@ export function createTraces(el, tooltip) {
 export function createPV(el, tooltip) {
   const p = palette();
   let c = null;
+  let why = "no full cycle yet: run longer";
   const plot = xyPlot(el, p, {
     xLabel: "gas volume  [cm³]",
     yLabel: "pressure  [kPa]",
@@ -78,9 +78,9 @@ export function createPV(el, tooltip) {
       return fitBox([Math.min(...v), Math.max(...v), Math.min(...q), Math.max(...q)], u.bbox.width || 300, u.bbox.height || 200, false);
     },
     draw: (u) => {
-      const dpr = devicePixelRatio;
+      const dpr = dprOf();
       if (!c) {
-        text(u.ctx, "no full cycle yet: run longer", u.bbox.left + 8 * dpr, u.bbox.top + 14 * dpr, p.muted, "left", p.panel);
+        text(u.ctx, why, u.bbox.left + 8 * dpr, u.bbox.top + 14 * dpr, p.muted, "left", p.panel);
         return;
       }
       clip(u, (ctx) => {
@@ -96,7 +96,9 @@ export function createPV(el, tooltip) {
         ctx.fill();
         ctx.globalAlpha = 1;
       });
-      text(u.ctx, `area ∮P dV = ${(c.indicated_work_j * 1e3).toFixed(2)} mJ per cycle`, u.bbox.left + u.bbox.width - 8 * dpr, u.bbox.top + u.bbox.height - 14 * dpr, p.ink, "right", p.panel);
+      // Top right: a PV loop runs from high pressure at small volume to low at large, so the
+      // corner above it is empty.
+      text(u.ctx, `area ∮P dV = ${(c.indicated_work_j * 1e3).toFixed(2)} mJ per cycle`, u.bbox.left + u.bbox.width - 8 * dpr, u.bbox.top + 14 * dpr, p.ink, "right", p.panel);
     },
     onMove: (u, e) => {
       if (!c) return;
@@ -109,8 +111,13 @@ export function createPV(el, tooltip) {
   });
   return {
     update(res) {
-      c = res.simulation.cycle;
+      // A stalled run's last "cycle" is noise-sized: it is not drawn as if it were a loop.
+      const dead = stalled(res.simulation);
+      c = dead ? null : res.simulation.cycle;
+      why = dead ? "the engine stalls: the motion dies out, so there is no cycle to draw" : "no full cycle yet: run longer";
       el.dataset.ready = "true";
+      if (c) delete el.dataset.message;
+      else el.dataset.message = why;
       plot.setData(c ? [null, [c.pv_volume_m3.map((x) => x * 1e6), c.pv_pressure_pa.map((x) => x / 1e3)]] : [null, [[], []]]);
     },
     uplots: () => [plot.u],
@@ -119,7 +126,7 @@ export function createPV(el, tooltip) {
 }
 
 /** Power into the load (and indicated power) against load damping; the best load marked. */
-export function createLoadCurve(el, tooltip, onPick) {
+export function createLoadCurve(el, tooltip, onPick, freqUnit) {
   const p = palette();
   let s = null;
   let current = null; // the configured b_load
@@ -132,40 +139,49 @@ export function createLoadCurve(el, tooltip, onPick) {
     series: [{}, line(p.series[0], { width: 2.5, points: { show: true, size: 6 } }), line(p.series[3], { width: 1.5, dash: [6, 4] })],
     hooks: {
       draw: [(u) => {
-        const dpr = devicePixelRatio;
+        const dpr = dprOf();
         if (!s) {
-          text(u.ctx, "press Sweep load", u.bbox.left + 8 * dpr, u.bbox.top + 14 * dpr, p.muted, "left", p.panel);
+          text(u.ctx, "press Sweep load: each point is a limit cycle at that load", u.bbox.left + 8 * dpr, u.bbox.top + 14 * dpr, p.muted, "left", p.panel);
           return;
         }
-        const max = s.linear.b_load_max;
-        if (max != null && max > 0) {
-          vline(u, max, p.stall, [4 * dpr, 4 * dpr]);
-          const [x] = pos(u, max, 0);
-          text(u.ctx, `linear model: stalls above ${max.toFixed(2)}`, x - 6 * dpr, u.bbox.top + 32 * dpr, p.stall, "right", p.panel);
-        }
-        if (current != null) vline(u, current, p.muted, [2 * dpr, 3 * dpr]);
+        // The labels keep clear of both curves, the best point and each other.
+        const curves = [1, 2].map((k) => s.points.map((q, i) => pos(u, q.b_load, u.data[k][i])));
+        const avoid = [];
+        let clashes = 0;
         if (s.best) {
           const [x, y] = pos(u, s.best.b_load, s.best.load_power_w);
           clip(u, (ctx) => {
             ctx.fillStyle = p.run; ctx.strokeStyle = p.ink; ctx.lineWidth = 1.5 * dpr;
             ctx.beginPath(); ctx.arc(x, y, 7 * dpr, 0, 2 * Math.PI); ctx.fill(); ctx.stroke();
           });
-          const right = x > u.bbox.left + u.bbox.width * 0.55;
-          text(u.ctx, `max ${s.best.load_power_w.toFixed(3)} W at b_load = ${s.best.b_load.toFixed(2)}`, x + (right ? -10 : 10) * dpr, y + 18 * dpr, p.ink, right ? "right" : "left", p.panel);
+          avoid.push({ x0: x - 9 * dpr, y0: y - 9 * dpr, x1: x + 9 * dpr, y1: y + 9 * dpr });
+          const g = 12 * dpr, spots = [2, 4, 6, -2, -4].flatMap((k) => [[x + g, y + k * 13 * dpr, "left"], [x - g, y + k * 13 * dpr, "right"]]);
+          if (!placeLabel(u, `max ${s.best.load_power_w.toFixed(3)} W at b_load = ${s.best.b_load.toFixed(2)}`, spots, { avoid, curves, color: p.ink, bg: p.panel })) clashes += 1;
         }
-        text(u.ctx, "— into the load", u.bbox.left + 6 * dpr, u.bbox.top + 12 * dpr, p.series[0], "left", p.panel);
-        text(u.ctx, "- - indicated ∮P dV", u.bbox.left + 130 * dpr, u.bbox.top + 12 * dpr, p.series[3], "left", p.panel);
+        const max = s.linear.b_load_max;
+        if (max != null && max > 0) {
+          vline(u, max, p.stall, [4 * dpr, 4 * dpr]);
+          const [x] = pos(u, max, 0);
+          const spots = [1, 2, 3, 4, 5, 6].flatMap((k) => [[x - 6 * dpr, u.bbox.top + k * 18 * dpr, "right"], [x + 6 * dpr, u.bbox.top + k * 18 * dpr, "left"]]);
+          if (!placeLabel(u, `linear model: stalls above ${max.toFixed(2)}`, spots, { avoid, curves, color: p.stall, bg: p.panel })) clashes += 1;
+        }
+        noteClashes(u, clashes);
+        if (current != null) vline(u, current, p.muted, [2 * dpr, 3 * dpr]);
       }],
       setCursor: [(u) => {
         const i = u.cursor.idx;
         if (!s || i == null || u.cursor.left < 0) return hide(tooltip);
         const pt = s.points[i], rect = u.over.getBoundingClientRect();
         show(tooltip, { clientX: rect.left + u.cursor.left, clientY: rect.top + u.cursor.top },
-          `b_load = ${pt.b_load.toFixed(3)} N·s/m (${pt.outcome.replace("_", " ")})\nload ${pt.load_power_w.toFixed(4)} W, indicated ${pt.indicated_power_w.toFixed(4)} W\ny amplitude ${(pt.y_amplitude_m * 1e3).toFixed(2)} mm, ${pt.frequency_hz.toFixed(2)} Hz\n(click to use this load)`);
+          `b_load = ${pt.b_load.toFixed(3)} N·s/m (${pt.outcome.replace("_", " ")})\nload ${pt.load_power_w.toFixed(4)} W, indicated ${pt.indicated_power_w.toFixed(4)} W\ny amplitude ${(pt.y_amplitude_m * 1e3).toFixed(2)} mm, ${units(freqUnit()).hzText(pt.frequency_hz)}\n(click to use this load)`);
       }],
     },
   };
   const u = new uPlot(opts, [[0, 1], [null, null], [null, null]], el);
+  // No axes before the first sweep: ticks over no data would mean nothing.
+  for (const ax of u.axes) ax.show = false;
+  el.dataset.axes = "hidden";
+  u.redraw(false, true);
   u.over.addEventListener("mouseleave", () => hide(tooltip));
   u.over.addEventListener("click", () => {
     const i = u.cursor.idx;
@@ -176,6 +192,8 @@ export function createLoadCurve(el, tooltip, onPick) {
     update(sweep) {
       s = sweep;
       el.dataset.ready = "true";
+      for (const ax of u.axes) ax.show = true;
+      el.dataset.axes = "shown";
       u.setData([s.points.map((q) => q.b_load), s.points.map((q) => q.load_power_w), s.points.map((q) => q.indicated_power_w)]);
     },
     mark(bLoad) {

@@ -78,9 +78,15 @@ for (const mode of MODES) {
     await page.mouse.move(box.x + box.width * 0.45, box.y + box.height / 2);
     await page.mouse.click(box.x + box.width * 0.45, box.y + box.height / 2);
     await sims(page, before + 1);
-    assert.ok(Number(query(page).get("sim_b_load")) > 0, "the clicked load is in the URL");
-    assert.match(await text(page, "#sweep-note"), /sweep again/);
-    await page.locator('[aria-label="Power against load"]').screenshot({ path: `${SHOTS}/${mode}-load-sweep.png` });
+    const clicked = Number(query(page).get("sim_b_load"));
+    assert.ok(clicked > 0, "the clicked load is in the URL");
+    assert.equal(Number(await page.inputValue("#sim-b_load")), clicked);
+    // The sweep is over the load, so choosing a load leaves it current; changing the engine does not.
+    assert.doesNotMatch(await text(page, "#sweep-note"), /sweep again/);
+    await page.fill("#n-t_h", "700");
+    await page.press("#n-t_h", "Enter");
+    await page.waitForFunction(() => /sweep again/.test(document.getElementById("sweep-note").textContent));
+    await page.locator("#panel-load").screenshot({ path: `${SHOTS}/${mode}-load-sweep.png` });
     assert.deepEqual(errors, []);
     await page.close();
   });
@@ -140,7 +146,7 @@ for (const mode of MODES) {
     await page.selectOption("#map-y", "k_d");
     assert.equal(query(page).get("map_y"), "k_d");
     assert.equal(query(page).get("map_x"), "b_p");
-    await page.locator('[aria-label="Design map"]').screenshot({ path: `${SHOTS}/${mode}-design-map-axes.png` });
+    await page.locator("#panel-map").screenshot({ path: `${SHOTS}/${mode}-design-map-axes.png` });
     assert.deepEqual(errors, []);
     await page.close();
   });

@@ -30,11 +30,13 @@ for (const mode of MODES) {
     await page.screenshot({ path: `${SHOTS}/${mode}-b10b.png`, fullPage: true });
     // Linked plots: hovering the Bode plot marks the same frequency on the Nyquist curve, with a
     // tooltip of values.
+    await page.setViewportSize({ width: 1440, height: 1400 }); // the Bode and Nyquist plots both on screen
+    await page.waitForTimeout(300);
     const nyqBefore = await page.locator("#plot-nyquist canvas").screenshot();
     const mag = await page.locator("#plot-mag .u-over").boundingBox();
     await page.mouse.move(mag.x + mag.width * 0.75, mag.y + mag.height / 2);
     await page.waitForSelector("#tooltip:not([hidden])");
-    assert.match(await text(page, "#tooltip"), /ω = .* rad\/s/);
+    assert.match(await text(page, "#tooltip"), /f = .* Hz/);
     const nyqAfter = await page.locator("#plot-nyquist canvas").screenshot();
     assert.notDeepEqual(nyqAfter, nyqBefore, "the Nyquist plot marks the hovered frequency");
     await page.screenshot({ path: `${SHOTS}/${mode}-linked-hover.png` });
@@ -99,12 +101,14 @@ for (const mode of MODES) {
     }
     assert.ok(hit, "a click on a branch set b_p");
     await redraws(page, n + 1);
-    // A negative mass in the all-parameters panel: the server's error names the field.
+    // A negative mass in the all-parameters panel: the box is marked with the core's reason, and
+    // the figures say they are the last valid ones.
     await page.click("#all-params summary");
     await page.fill("#p-m_d", "-5");
     await page.locator("#p-m_d").press("Enter");
-    await page.waitForSelector("#error:not([hidden])");
-    assert.match(await text(page, "#error"), /m_d/);
+    await page.waitForSelector("#p-m_d[aria-invalid=true]");
+    assert.equal(await text(page, "#p-m_d-error"), "must be greater than 0");
+    assert.match(await text(page, "#stale"), /last valid values \(m_d = 75 g\)/);
     await page.close();
   });
 

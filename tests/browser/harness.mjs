@@ -28,7 +28,10 @@ export function inMode(url, mode) {
  */
 export async function startServer(bin = process.env.STIRLING_BIN ?? "target/debug/stirling-lab") {
   const dir = mkdtempSync(join(tmpdir(), "stirling-browser-"));
-  const child = spawn(bin, ["serve", "--addr", "127.0.0.1:0", "--db", join(dir, "browser.db")], {
+  // The request timeout is raised: the browser test files run side by side on two cores, and a
+  // debug build's fit can take seconds; the timeout itself is tested in tests/reliability.rs.
+  const args = ["serve", "--addr", "127.0.0.1:0", "--db", join(dir, "browser.db"), "--request-timeout-secs", "120"];
+  const child = spawn(bin, args, {
     stdio: ["ignore", "pipe", "inherit"],
     env: { ...process.env, RUST_LOG: "warn" },
   });

@@ -57,6 +57,28 @@ pub struct View {
     pub sim: Option<SimOptions>,
     /// The fit form as filled in.
     pub fit: Option<FitView>,
+    /// Every frequency on the page in Hz or in rad/s.
+    pub freq_unit: Option<FreqUnit>,
+    /// A configuration pinned as "A" that the current one ("B") is compared with.
+    pub compare: Option<CompareWith>,
+}
+
+/// The unit every frequency on the page is shown in.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, ToSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum FreqUnit {
+    Hz,
+    RadS,
+}
+
+/// The engine pinned for a comparison: its preset and parameter overrides.
+#[derive(Debug, Clone, Default, Deserialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct CompareWith {
+    #[serde(default)]
+    pub preset: Option<PresetId>,
+    #[serde(default)]
+    pub params: Overrides,
 }
 
 /// How the Nyquist plot is framed.
@@ -143,6 +165,14 @@ pub fn check(body: Value) -> Result<CheckedConfig, ApiError> {
     let overrides = req.params.unwrap_or_default();
     let (preset, params) = engine::resolve(req.preset, &overrides, &mut problems);
     if let Some(view) = &req.view {
+        // The pinned engine is an engine like any other: every problem named, under view.compare.
+        if let Some(a) = &view.compare {
+            let before = problems.len();
+            engine::resolve(a.preset, &a.params, &mut problems);
+            for f in &mut problems[before..] {
+                f.field = format!("view.compare.params.{}", f.field);
+            }
+        }
         engine::positive("view.lin_y_m", view.lin_y_m, "metres", &mut problems);
         // The view's simulation options against the engine saved with it (stops scale with it).
         if let Some(sim) = &view.sim {

@@ -6,7 +6,7 @@ use serde::Serialize;
 use utoipa::ToSchema;
 
 use super::analysis::{DEFAULT_LOCUS_PARAM, DEFAULT_MAP_AXES};
-use super::configs::{MapColor, NAME_MAX_CHARS, NOTE_MAX_CHARS, NyquistView};
+use super::configs::{FreqUnit, MapColor, NAME_MAX_CHARS, NOTE_MAX_CHARS, NyquistView};
 use crate::analysis::design_map::MAX_SIDE;
 use crate::analysis::fit::{MAX_UNKNOWNS, TARGETS};
 use crate::analysis::locus::MAX_POINTS;
@@ -65,6 +65,7 @@ pub struct Limits {
 /// The view a page opens with when nothing else is asked for.
 #[derive(Debug, Clone, Serialize, ToSchema)]
 pub struct DefaultView {
+    pub freq_unit: FreqUnit,
     pub locus: ParamName,
     pub nyquist: NyquistView,
     pub map_x: ParamName,
@@ -86,6 +87,8 @@ pub struct Meta {
     pub map_colors: Vec<Choice<MapColor>>,
     #[schema(value_type = Vec<Object>)]
     pub nyquist_views: Vec<Choice<NyquistView>>,
+    #[schema(value_type = Vec<Object>)]
+    pub freq_units: Vec<Choice<FreqUnit>>,
     pub default_view: DefaultView,
     pub limits: Limits,
 }
@@ -165,7 +168,20 @@ pub fn meta() -> Meta {
                 description: "the whole curve",
             },
         ],
+        freq_units: vec![
+            Choice {
+                id: FreqUnit::Hz,
+                label: "Hz",
+                description: "cycles per second",
+            },
+            Choice {
+                id: FreqUnit::RadS,
+                label: "rad/s",
+                description: "radians per second, as ω and the s-plane use them",
+            },
+        ],
         default_view: DefaultView {
+            freq_unit: FreqUnit::Hz,
             locus: DEFAULT_LOCUS_PARAM,
             nyquist: NyquistView::Near,
             map_x: DEFAULT_MAP_AXES.0,

@@ -1,0 +1,55 @@
+// How the page writes quantities: every frequency in the one unit chosen (Hz or rad/s, kept in
+// the URL and saved views), every parameter in the unit the core's meta gives it for the page
+// (cm², g, kPa…), and values picked on a plot rounded to the control's step.
+
+import { PARAMS } from "./boot.js";
+
+const TAU = 2 * Math.PI;
+
+/** The formatters for a frequency unit ("hz" or "rad_s"). */
+export function units(freqUnit) {
+  const hz = freqUnit !== "rad_s";
+  const unit = hz ? "Hz" : "rad/s";
+  /** A frequency given in rad/s, in the chosen unit. */
+  const freq = (w) => (hz ? w / TAU : w);
+  return {
+    hz,
+    unit,
+    freq,
+    /** A frequency given in Hz, in the chosen unit. */
+    fromHz: (f) => (hz ? f : f * TAU),
+    /** "12.87 Hz" or "80.86 rad/s", from rad/s. */
+    freqText: (w, digits = 2) => `${freq(w).toFixed(digits)} ${unit}`,
+    /** The same from Hz. */
+    hzText: (f, digits = 2) => `${(hz ? f : f * TAU).toFixed(digits)} ${unit}`,
+    /** The symbol of the frequency axis: ω in rad/s, f in Hz. */
+    symbol: hz ? "f" : "ω",
+  };
+}
+
+/** A parameter's SI value in the unit the page shows it in. */
+export const shown = (name, si) => si * (PARAMS[name]?.display_scale ?? 1);
+/** The unit a parameter is shown in. */
+export const shownUnit = (name) => PARAMS[name]?.display_unit ?? "";
+/** A shown value back in SI. */
+export const toSi = (name, v) => v / (PARAMS[name]?.display_scale ?? 1);
+
+/** A number as short as it can be written to `digits` significant figures. */
+export const num = (v, digits = 4) => String(Number(Number(v).toPrecision(digits)));
+
+/** "T_h = 600 K", "m_d = 75 g": a parameter's symbol, shown value and unit. */
+export function paramText(name, si, digits = 4) {
+  const p = PARAMS[name];
+  const unit = shownUnit(name);
+  return `${p?.symbol ?? name} = ${num(shown(name, si), digits)}${unit ? ` ${unit}` : ""}`;
+}
+
+/**
+ * A value picked on a plot, rounded to the control's step: the step of the parameter's shown
+ * range (a slider's step where it has one), in SI.
+ */
+export function toStep(name, si, ranges) {
+  const step = ranges?.[name]?.step;
+  if (!(step > 0)) return Number(si.toPrecision(6));
+  return Number((Math.round(si / step) * step).toPrecision(12));
+}
