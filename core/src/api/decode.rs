@@ -1,8 +1,10 @@
 //! Reading a request into its typed form by serde, naming every problem at once: a field serde
 //! refuses is reported (its path, the value there, the reason), taken out, and the rest read
-//! again, until the request parses. What the types accept is what the OpenAPI document says.
+//! again, until the request parses. What the types accept is what the OpenAPI document says: a
+//! struct only from an object (serde alone would also fill one from an array, field by field in
+//! order, which no schema describes).
 
-use serde::de::DeserializeOwned;
+use serde::de::{self, DeserializeOwned, DeserializeSeed, Deserializer, Unexpected, Visitor};
 use serde_json::{Map, Value};
 use serde_path_to_error::Segment;
 
@@ -30,7 +32,7 @@ pub fn read<T: DeserializeOwned>(mut value: Value) -> (Option<T>, Vec<Problem>) 
     // Per array (by its path's name), the original indices of the elements taken out.
     let mut taken: Vec<(String, Vec<usize>)> = Vec::new();
     while problems.len() < MAX_PROBLEMS {
-        let err = match serde_path_to_error::deserialize::<_, T>(&value) {
+        let err = match serde_path_to_error::deserialize::<_, T>(Strict(&value)) {
             Ok(t) => return (Some(t), problems),
             Err(e) => e,
         };
@@ -55,6 +57,203 @@ pub fn read<T: DeserializeOwned>(mut value: Value) -> (Option<T>, Vec<Problem>) 
         }
     }
     (None, problems)
+}
+
+/// A JSON value read as serde_json reads it, except that a struct is only ever read from an object.
+struct Strict<'a>(&'a Value);
+
+/// An object's entries, each value read strictly.
+struct Fields<'a> {
+    entries: serde_json::map::Iter<'a>,
+    value: Option<&'a Value>,
+}
+
+impl<'de> de::MapAccess<'de> for Fields<'de> {
+    type Error = serde_json::Error;
+
+    fn next_key_seed<K: DeserializeSeed<'de>>(
+        &mut self,
+        seed: K,
+    ) -> Result<Option<K::Value>, Self::Error> {
+        let Some((key, value)) = self.entries.next() else {
+            return Ok(None);
+        };
+        self.value = Some(value);
+        seed.deserialize(de::value::BorrowedStrDeserializer::new(key))
+            .map(Some)
+    }
+
+    fn next_value_seed<V: DeserializeSeed<'de>>(
+        &mut self,
+        seed: V,
+    ) -> Result<V::Value, Self::Error> {
+        let value = self
+            .value
+            .take()
+            .ok_or_else(|| de::Error::custom("a value read before its key"))?;
+        seed.deserialize(Strict(value))
+    }
+
+    fn size_hint(&self) -> Option<usize> {
+        Some(self.entries.len())
+    }
+}
+
+/// An array's elements, each read strictly.
+struct Elements<'a>(std::slice::Iter<'a, Value>);
+
+impl<'de> de::SeqAccess<'de> for Elements<'de> {
+    type Error = serde_json::Error;
+
+    fn next_element_seed<T: DeserializeSeed<'de>>(
+        &mut self,
+        seed: T,
+    ) -> Result<Option<T::Value>, Self::Error> {
+        self.0
+            .next()
+            .map(|v| seed.deserialize(Strict(v)))
+            .transpose()
+    }
+
+    fn size_hint(&self) -> Option<usize> {
+        Some(self.0.len())
+    }
+}
+
+/// What serde calls a JSON value in its "invalid type" errors.
+fn unexpected(value: &Value) -> Unexpected<'_> {
+    match value {
+        Value::Null => Unexpected::Unit,
+        Value::Bool(b) => Unexpected::Bool(*b),
+        Value::Number(n) => match (n.as_u64(), n.as_i64()) {
+            (Some(u), _) => Unexpected::Unsigned(u),
+            (None, Some(i)) => Unexpected::Signed(i),
+            _ => Unexpected::Float(n.as_f64().unwrap_or(f64::NAN)),
+        },
+        Value::String(s) => Unexpected::Str(s),
+        Value::Array(_) => Unexpected::Seq,
+        Value::Object(_) => Unexpected::Map,
+    }
+}
+
+/// Scalars are read by serde_json's own reader, which does not recurse.
+macro_rules! scalars {
+    ($($method:ident),* $(,)?) => {$(
+        fn $method<V: Visitor<'de>>(self, visitor: V) -> Result<V::Value, Self::Error> {
+            self.0.$method(visitor)
+        }
+    )*};
+}
+
+impl<'de> Deserializer<'de> for Strict<'de> {
+    type Error = serde_json::Error;
+
+    fn deserialize_any<V: Visitor<'de>>(self, visitor: V) -> Result<V::Value, Self::Error> {
+        match self.0 {
+            Value::Object(map) => visitor.visit_map(Fields {
+                entries: map.iter(),
+                value: None,
+            }),
+            Value::Array(items) => visitor.visit_seq(Elements(items.iter())),
+            scalar => scalar.deserialize_any(visitor),
+        }
+    }
+
+    fn deserialize_struct<V: Visitor<'de>>(
+        self,
+        _name: &'static str,
+        _fields: &'static [&'static str],
+        visitor: V,
+    ) -> Result<V::Value, Self::Error> {
+        match self.0 {
+            Value::Object(_) => self.deserialize_any(visitor),
+            other => Err(de::Error::invalid_type(unexpected(other), &visitor)),
+        }
+    }
+
+    fn deserialize_map<V: Visitor<'de>>(self, visitor: V) -> Result<V::Value, Self::Error> {
+        self.deserialize_any(visitor)
+    }
+
+    fn deserialize_seq<V: Visitor<'de>>(self, visitor: V) -> Result<V::Value, Self::Error> {
+        self.deserialize_any(visitor)
+    }
+
+    fn deserialize_tuple<V: Visitor<'de>>(
+        self,
+        _len: usize,
+        visitor: V,
+    ) -> Result<V::Value, Self::Error> {
+        self.deserialize_any(visitor)
+    }
+
+    fn deserialize_tuple_struct<V: Visitor<'de>>(
+        self,
+        _name: &'static str,
+        _len: usize,
+        visitor: V,
+    ) -> Result<V::Value, Self::Error> {
+        self.deserialize_any(visitor)
+    }
+
+    fn deserialize_option<V: Visitor<'de>>(self, visitor: V) -> Result<V::Value, Self::Error> {
+        match self.0 {
+            Value::Null => visitor.visit_none(),
+            _ => visitor.visit_some(self),
+        }
+    }
+
+    fn deserialize_newtype_struct<V: Visitor<'de>>(
+        self,
+        _name: &'static str,
+        visitor: V,
+    ) -> Result<V::Value, Self::Error> {
+        visitor.visit_newtype_struct(self)
+    }
+
+    fn deserialize_unit_struct<V: Visitor<'de>>(
+        self,
+        name: &'static str,
+        visitor: V,
+    ) -> Result<V::Value, Self::Error> {
+        self.0.deserialize_unit_struct(name, visitor)
+    }
+
+    fn deserialize_enum<V: Visitor<'de>>(
+        self,
+        name: &'static str,
+        variants: &'static [&'static str],
+        visitor: V,
+    ) -> Result<V::Value, Self::Error> {
+        self.0.deserialize_enum(name, variants, visitor)
+    }
+
+    fn deserialize_ignored_any<V: Visitor<'de>>(self, visitor: V) -> Result<V::Value, Self::Error> {
+        visitor.visit_unit()
+    }
+
+    scalars!(
+        deserialize_bool,
+        deserialize_i8,
+        deserialize_i16,
+        deserialize_i32,
+        deserialize_i64,
+        deserialize_i128,
+        deserialize_u8,
+        deserialize_u16,
+        deserialize_u32,
+        deserialize_u64,
+        deserialize_u128,
+        deserialize_f32,
+        deserialize_f64,
+        deserialize_char,
+        deserialize_str,
+        deserialize_string,
+        deserialize_bytes,
+        deserialize_byte_buf,
+        deserialize_unit,
+        deserialize_identifier,
+    );
 }
 
 /// The text between `start` and the next `end` in `s`.
@@ -243,6 +442,44 @@ mod tests {
             ["inner.list[1]", "inner.list[3]", "inner.list[4]"]
         );
         assert_eq!(t.unwrap().inner.unwrap().list.unwrap(), [1, 2]);
+    }
+
+    #[test]
+    fn a_struct_is_read_only_from_an_object() {
+        #[derive(Deserialize, Debug, Default)]
+        #[serde(deny_unknown_fields, default)]
+        struct Options {
+            a: f64,
+            b: f64,
+        }
+        #[derive(Deserialize, Debug)]
+        #[serde(deny_unknown_fields)]
+        struct Body {
+            #[serde(default)]
+            options: Option<Options>,
+            #[serde(default)]
+            list: Vec<Options>,
+        }
+        for (body, field) in [
+            (json!({"options": []}), "options"),
+            (json!({"options": [1.0, 2.0]}), "options"),
+            (json!({"list": [{"a": 1.0}, [2.0]]}), "list[1]"),
+        ] {
+            let (_, p) = read::<Body>(body.clone());
+            assert_eq!(fields(&p), [field], "{body}");
+            assert!(p[0].reason.contains("must be an object"), "{}", p[0].reason);
+        }
+        let (t, p) = read::<Body>(json!({"options": {"b": 2}, "list": [{}], "zz": null}));
+        assert_eq!(fields(&p), ["zz"]);
+        let t = t.unwrap();
+        assert_eq!((t.options.unwrap().b, t.list.len()), (2.0, 1));
+        assert!(
+            read::<Body>(json!({"options": null}))
+                .0
+                .unwrap()
+                .options
+                .is_none()
+        );
     }
 
     #[test]
