@@ -82,9 +82,82 @@ fn the_teaching_presets_are_stalled() {
         assert!(!s.running, "{id}");
         assert_eq!(s.rhp_poles, 0);
         assert_eq!(s.nyquist.encirclements_cw, 0, "{id}");
-        // A stalled engine's headline gain margin is the increase that would start it.
         assert!(s.margins.running_gain_interval_db.is_none());
+        // A stalled engine's headline gain margin is the increase that would start it: checked
+        // against the closed loop 1 + k·L with k just below and just above 10^(GM/20), its
+        // right-half-plane roots counted by a Routh array written here.
+        let lin = stirling_lab::model::Linear::new(&presets::find(id).unwrap().params);
+        let (num, den) = (lin.open_loop.num.coef(), lin.open_loop.den.coef());
+        let closed = |k: f64| -> Vec<f64> {
+            (0..num.len().max(den.len()))
+                .map(|i| {
+                    den.get(i).copied().unwrap_or(0.0) + k * num.get(i).copied().unwrap_or(0.0)
+                })
+                .collect()
+        };
+        assert_eq!(routh_rhp_roots(&closed(1.0)), 0, "{id} is stalled");
+        match s.margins.gain_margin_db {
+            Some(gm) => {
+                assert!(gm > 0.0, "{id}: {gm} dB");
+                let k = 10f64.powf(gm / 20.0);
+                assert_eq!(
+                    routh_rhp_roots(&closed(k * 0.999)),
+                    0,
+                    "{id}: {gm} dB is not yet enough"
+                );
+                assert_eq!(
+                    routh_rhp_roots(&closed(k * 1.001)),
+                    2,
+                    "{id}: {gm} dB starts it"
+                );
+            }
+            // No phase crossover: no gain starts it (the friction preset), and indeed none does.
+            None => {
+                assert!(s.margins.phase_crossovers.is_empty(), "{id}");
+                for k in [0.01, 0.5, 2.0, 10.0, 1e3, 1e6] {
+                    assert_eq!(routh_rhp_roots(&closed(k)), 0, "{id} at k = {k}");
+                }
+            }
+        }
     }
+}
+
+#[test]
+fn the_routh_count_agrees_with_the_running_engine() {
+    let lin = stirling_lab::model::Linear::new(&presets::b10b().params);
+    assert_eq!(routh_rhp_roots(lin.characteristic.coef()), 2);
+    // (s − 1)(s + 2)(s² + s + 1) and (s − 1)²(s + 3): one and two roots on the right.
+    assert_eq!(routh_rhp_roots(&[-2.0, -1.0, 0.0, 2.0, 1.0]), 1);
+    assert_eq!(routh_rhp_roots(&[3.0, -5.0, 1.0, 1.0]), 2);
+}
+
+/// Roots with a positive real part of the polynomial with ascending coefficients `c`: the sign
+/// changes down the first column of its Routh array (no zero in that column is expected here).
+fn routh_rhp_roots(c: &[f64]) -> usize {
+    let desc: Vec<f64> = c.iter().rev().copied().collect();
+    let mut rows: Vec<Vec<f64>> = vec![
+        desc.iter().step_by(2).copied().collect(),
+        desc.iter().skip(1).step_by(2).copied().collect(),
+    ];
+    while rows.len() < desc.len() {
+        let (a, b) = (&rows[rows.len() - 2], &rows[rows.len() - 1]);
+        let next: Vec<f64> = (0..a.len().saturating_sub(1))
+            .map(|j| {
+                let b1 = b.get(j + 1).copied().unwrap_or(0.0);
+                (b[0] * a[j + 1] - a[0] * b1) / b[0]
+            })
+            .collect();
+        rows.push(if next.is_empty() { vec![0.0] } else { next });
+    }
+    let first: Vec<f64> = rows.iter().map(|r| r[0]).collect();
+    assert!(
+        first.iter().all(|v| *v != 0.0 && v.is_finite()),
+        "{first:?}"
+    );
+    first
+        .windows(2)
+        .filter(|w| w[0].signum() != w[1].signum())
+        .count()
 }
 
 #[test]
