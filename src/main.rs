@@ -2,6 +2,7 @@
 //! operating summary.
 
 mod cli;
+mod live;
 mod store;
 mod web;
 
@@ -60,6 +61,12 @@ struct ServeArgs {
     /// Seconds a request may take before it is answered 408 and its work stopped.
     #[arg(long, env = "STIRLING_REQUEST_TIMEOUT_SECS", default_value_t = 10.0)]
     request_timeout_secs: f64,
+    /// Seconds a live session may go without a publish before it ends.
+    #[arg(long, env = "STIRLING_LIVE_IDLE_SECS", default_value_t = live::IDLE.as_secs_f64())]
+    live_idle_secs: f64,
+    /// Seconds between heartbeats on an idle follower's event stream.
+    #[arg(long, env = "STIRLING_LIVE_HEARTBEAT_SECS", default_value_t = live::HEARTBEAT.as_secs_f64())]
+    live_heartbeat_secs: f64,
 }
 
 /// `static/` of the source tree when it is there (cargo run, tests), else `./static`.
@@ -121,19 +128,26 @@ fn serve(args: ServeArgs) -> ExitCode {
         }
     };
     tracing::info!(backend = store.kind(), "store open");
-    let mut state = web::AppState::new(
-        args.static_dir.unwrap_or_else(default_static_dir),
-        store.clone(),
-    );
-    for (flag, secs) in [
-        ("--header-timeout-secs", args.header_timeout_secs),
-        ("--request-timeout-secs", args.request_timeout_secs),
+    for (flag, secs, most) in [
+        ("--header-timeout-secs", args.header_timeout_secs, 3600.0),
+        ("--request-timeout-secs", args.request_timeout_secs, 3600.0),
+        ("--live-idle-secs", args.live_idle_secs, 7.0 * 86_400.0),
+        ("--live-heartbeat-secs", args.live_heartbeat_secs, 3600.0),
     ] {
-        if !(secs.is_finite() && (0.1..=3600.0).contains(&secs)) {
-            eprintln!("error: {flag} must be between 0.1 and 3600, not {secs}");
+        if !(secs.is_finite() && (0.1..=most).contains(&secs)) {
+            eprintln!("error: {flag} must be between 0.1 and {most}, not {secs}");
             return ExitCode::from(2);
         }
     }
+    let live = live::LiveOptions {
+        idle: std::time::Duration::from_secs_f64(args.live_idle_secs),
+        heartbeat: std::time::Duration::from_secs_f64(args.live_heartbeat_secs),
+    };
+    let mut state = web::AppState::new(
+        args.static_dir.unwrap_or_else(default_static_dir),
+        store.clone(),
+        live,
+    );
     state.request_timeout = std::time::Duration::from_secs_f64(args.request_timeout_secs);
     let opts = web::ServeOptions {
         header_read_timeout: std::time::Duration::from_secs_f64(args.header_timeout_secs),

@@ -10,6 +10,7 @@ import { numberField } from "./js/dom.js";
 import { downloadCsv, downloadJson, pngBlob, save } from "./js/export.js";
 import { createFitPanel } from "./js/fitpanel.js";
 import { createHistory } from "./js/history.js";
+import { createFollower, createPresenter } from "./js/live.js";
 import { atScale, hide } from "./js/plot/kit.js";
 import { createBode, describeBode } from "./js/plot/bode.js";
 import { createLocus, describeLocus } from "./js/plot/locus.js";
@@ -38,10 +39,16 @@ const invalid = {};
 let failure = null; // why the last analysis did not arrive (a failed request), or null
 let gesture = null; // the slider being dragged, if any
 let lastChanged = null; // the parameter changed last: the one a refusal without a field is about
+let presenter = null; // live.js: this page presenting a live session
+let follower = null; // live.js: this page following one
+let applyingLive = false; // a state received from the presenter is being applied
 
 // A saved configuration the page was opened with (/c/{id}), or null.
 const savedEl = document.getElementById("saved-config");
 const saved = savedEl ? JSON.parse(savedEl.dataset.json) : null;
+// The live session this page follows (/live/{code}), or null.
+const liveEl = document.getElementById("live-session");
+const liveSession = liveEl ? { code: liveEl.dataset.code, ended: liveEl.dataset.ended } : null;
 
 const f = () => units(state.freq_unit);
 
@@ -263,9 +270,15 @@ const undoHistory = createHistory(
   },
 );
 
+/** Before a change of the engine the user makes: one step of history; a follower explores. */
+function userChange(g = null) {
+  if (follower && !applyingLive) follower.explore();
+  undoHistory.before(g);
+}
+
 function change(name, value, g = null) {
   lastChanged = name;
-  undoHistory.before(g);
+  userChange(g);
   setParam(state, name, value);
   if (MAIN_PARAMS.includes(name) && !g) $("dock-param").value = name;
   update(g);
@@ -371,6 +384,12 @@ function savedBase() {
 
 /** The address bar holds the view: on /c/{id} only what differs from the saved record. */
 function writeUrl() {
+  presenter?.publish();
+  // A follower's address stays the session's while it follows.
+  if (follower && !follower.exploring) {
+    window.history.replaceState(null, "", location.pathname);
+    return;
+  }
   let q = saved ? toQuery(state, savedBase()) : toQuery(state);
   if (compute && !compute.local && compute.forced) q += `${q ? "&" : ""}compute=server`;
   window.history.replaceState(null, "", q ? `${location.pathname}?${q}` : location.pathname);
@@ -643,7 +662,7 @@ $("preset").addEventListener("change", () => {
     location.href = `/?preset=${encodeURIComponent($("preset").value)}`;
     return;
   }
-  undoHistory.before();
+  userChange();
   state.preset = $("preset").value;
   state.presetParams = presets.find((p) => p.id === state.preset).params;
   state.overrides = {};
@@ -670,7 +689,7 @@ $("reset").addEventListener("click", () => {
 });
 $("reset-dialog").addEventListener("close", () => {
   if ($("reset-dialog").returnValue !== "reset") return;
-  undoHistory.before();
+  userChange();
   state.overrides = {};
   for (const n of Object.keys(invalid)) {
     delete invalid[n];
@@ -786,7 +805,7 @@ let lastSim = null;
 let lastSweep = null;
 const simPanel = createSimPanel(state, () => update(), { freqUnit: () => state.freq_unit, markInvalid, clearInvalid, boxFor });
 const fitPanel = createFitPanel(state, () => writeUrl(), (values) => {
-  undoHistory.before();
+  userChange();
   for (const [k, v] of Object.entries(values)) setParam(state, k, v);
   buildControls();
   update();
@@ -966,7 +985,7 @@ $("import-config").addEventListener("change", async () => {
     location.href = `/?${toQuery(importedState(checked))}`;
     return;
   }
-  undoHistory.before();
+  userChange();
   Object.assign(state, importedState(checked));
   computePinned();
   buildControls();
@@ -1044,7 +1063,7 @@ const FACTORIES = {
     colorBy: () => state.map_color,
     ranges: () => ranges,
     onPick: (xName, x, yName, y) => {
-      undoHistory.before();
+      userChange();
       setParam(state, xName, x);
       change(yName, y);
     },
@@ -1152,6 +1171,120 @@ addEventListener("fullscreenchange", () => {
 });
 $("print").addEventListener("click", () => print());
 
+// ------------------------------------------------------------------ live sessions
+
+/** What a live session shows its followers: the engine and the view. */
+const liveBody = () => ({ preset: state.preset, params: currentParams(state), view: viewOf(state) });
+
+function liveBar(mode, words, buttons) {
+  const bar = $("live-bar");
+  bar.hidden = mode === "off";
+  bar.dataset.mode = mode;
+  document.body.dataset.live = mode;
+  $("live-words").textContent = words;
+  for (const id of ["live-explore", "live-follow", "live-show", "live-end"]) $(id).hidden = !buttons.includes(id);
+}
+
+function showPresenting(s) {
+  if (!s) {
+    liveBar("off", "", []);
+    $("present-live").hidden = false;
+    if ($("live-dialog").open) $("live-dialog").close();
+    return;
+  }
+  $("present-live").hidden = true;
+  const n = `${s.followers} following`;
+  liveBar("presenting", `Live session ${s.code} · ${n}`, ["live-show", "live-end"]);
+  $("live-followers").textContent = `${n} now.`;
+  if ($("live-code").textContent !== s.code) {
+    $("live-code").textContent = s.code;
+    $("live-url").value = s.url;
+    $("live-qr").replaceChildren(qrSvg(s.url, 320));
+  }
+}
+
+function showLiveDialog() {
+  $("live-error").hidden = true;
+  $("live-copied").hidden = true;
+  if (!$("live-dialog").open) $("live-dialog").showModal();
+}
+
+$("present-live").addEventListener("click", async () => {
+  try {
+    await presenter.start();
+    showLiveDialog();
+  } catch (e) {
+    showLiveDialog();
+    $("live-error").textContent = `The live session could not start: ${e.message}`;
+    $("live-error").hidden = false;
+  }
+});
+$("live-show").addEventListener("click", showLiveDialog);
+$("live-close").addEventListener("click", () => $("live-dialog").close());
+for (const id of ["live-end", "live-dialog-end"]) $(id).addEventListener("click", () => presenter.end());
+$("live-copy").addEventListener("click", async () => {
+  $("live-url").select();
+  try {
+    await navigator.clipboard.writeText($("live-url").value);
+  } catch {
+    document.execCommand("copy");
+  }
+  $("live-copied").hidden = false;
+});
+
+/** A state the presenter published, shown on this follower's page (not a step of its history). */
+function applyLive(s) {
+  applyingLive = true;
+  try {
+    Object.assign(state, importedState(s));
+    for (const n of Object.keys(invalid)) {
+      delete invalid[n];
+      clearInvalid(boxFor(n));
+    }
+    computePinned();
+    showPresetSummary();
+    buildControls();
+    update();
+  } finally {
+    applyingLive = false;
+  }
+}
+
+const FOLLOW_WORDS = {
+  connecting: ["Connecting to the live session %…", []],
+  following: ["Following the live session % — this page shows what the presenter shows", ["live-explore"]],
+  exploring: ["Exploring on your own; the live session % goes on", ["live-follow"]],
+  reconnecting: ["Reconnecting to the live session %… (the page shows the last state received)", []],
+  ended: ["The live session % has ended", []],
+};
+function showFollowing(mode, detail) {
+  const [words, buttons] = FOLLOW_WORDS[mode];
+  const why = mode === "ended" && detail ? ` (${detail}). The page stays as it was: explore it, or Save & share your own copy.` : "";
+  liveBar(mode, words.replace("%", liveSession.code) + why, buttons);
+  if (mode === "ended" || mode === "following") $("announce").textContent = mode === "ended" ? `The live session has ended.` : "";
+  writeUrl();
+}
+$("live-explore").addEventListener("click", () => follower.explore());
+$("live-follow").addEventListener("click", () => follower.follow());
+
+/** A follower's page: follow the session, or show how it ended with its last state. */
+async function startFollowing() {
+  $("present-live").hidden = true;
+  follower = createFollower({ code: liveSession.code.replace("-", ""), apply: applyLive, onMode: showFollowing });
+  if (!liveSession.ended) {
+    showFollowing("connecting");
+    follower.connect();
+    return;
+  }
+  try {
+    const s = await (await fetch(`/api/live/${liveSession.code}`)).json();
+    if (s.state) applyLive(s.state);
+  } catch {
+    // The last state is not to be had: the page shows the default engine.
+  }
+  showFollowing("ended", liveSession.ended);
+}
+
 // ------------------------------------------------------------------ start
 
 /** Says where the numbers come from, and why when it is the server. */
@@ -1194,6 +1327,21 @@ async function start() {
   watchNear(simPanelEl, () => simStale && requestSimulation(null));
   watchNear(mapPanelEl, () => refreshMap(null));
   await computePinned();
+  if (liveSession) {
+    await startFollowing();
+  } else {
+    presenter = createPresenter({
+      state: liveBody,
+      onChange: showPresenting,
+      // A value refused while typing is marked in its box already; other failures are said here.
+      onError: (err) => {
+        if (!err.fields?.length && $("live-dialog").open) {
+          $("live-error").textContent = err.error;
+          $("live-error").hidden = false;
+        }
+      },
+    });
+  }
   update();
 }
 

@@ -5,7 +5,7 @@ use sqlx::{PgPool, SqlitePool};
 
 use super::StoreError;
 
-/// (version, SQL). The same SQL serves both backends: TEXT columns only.
+/// (version, SQL). The same SQL serves both backends: TEXT and BIGINT columns only.
 const MIGRATIONS: &[(i64, &str)] = &[
     (
         1,
@@ -23,6 +23,31 @@ const MIGRATIONS: &[(i64, &str)] = &[
     (
         2,
         "CREATE TABLE readiness (id BIGINT PRIMARY KEY, checked_at TEXT NOT NULL)",
+    ),
+    // Live sessions (src/live): the last state published, its number, when last used, how it ended.
+    (
+        3,
+        "CREATE TABLE live_sessions (
+            code TEXT PRIMARY KEY,
+            token_hash TEXT NOT NULL,
+            state TEXT NOT NULL,
+            seq BIGINT NOT NULL,
+            created_ms BIGINT NOT NULL,
+            updated_ms BIGINT NOT NULL,
+            ended TEXT,
+            ended_ms BIGINT
+        )",
+    ),
+    // Each server instance's count of a session's followers, for the presenter's total.
+    (
+        4,
+        "CREATE TABLE live_presence (
+            code TEXT NOT NULL,
+            instance TEXT NOT NULL,
+            followers BIGINT NOT NULL,
+            seen_ms BIGINT NOT NULL,
+            PRIMARY KEY (code, instance)
+        )",
     ),
 ];
 

@@ -90,6 +90,9 @@ macro_rules! on_pool {
     };
 }
 
+mod live;
+pub use live::{CHANNEL as LIVE_CHANNEL, LiveRow, now_ms};
+
 #[derive(Clone)]
 pub struct Store {
     backend: Backend,

@@ -4,6 +4,7 @@ pub mod api;
 pub mod configs;
 pub mod error;
 pub mod guard;
+pub mod live;
 pub mod openapi;
 pub mod pages;
 pub mod work;
@@ -12,7 +13,7 @@ use axum::Router;
 use axum::extract::{DefaultBodyLimit, OriginalUri};
 use axum::http::{HeaderName, HeaderValue, StatusCode, header};
 use axum::response::{IntoResponse, Response};
-use axum::routing::{get, post};
+use axum::routing::{get, post, put};
 use std::net::SocketAddr;
 use std::path::PathBuf;
 use std::time::Duration;
@@ -50,12 +51,15 @@ pub struct AppState {
     pub work: std::sync::Arc<work::Lanes>,
     /// A request taking longer is answered 408, and its work is asked to stop.
     pub request_timeout: Duration,
+    /// Live sessions: a presenter's state fanned out to its followers.
+    pub live: std::sync::Arc<crate::live::Live>,
 }
 
 impl AppState {
-    pub fn new(static_dir: PathBuf, store: Store) -> Self {
+    pub fn new(static_dir: PathBuf, store: Store, live: crate::live::LiveOptions) -> Self {
         AppState {
             static_dir,
+            live: crate::live::Live::new(store.clone(), live),
             store,
             core: Default::default(),
             work: Default::default(),
@@ -82,6 +86,12 @@ pub fn app(state: AppState) -> Router {
         .route("/configs", post(configs::save))
         .route("/configs/check", post(configs::check))
         .route("/configs/{id}", get(configs::get))
+        .route("/live", post(live::start))
+        .route(
+            "/live/{code}",
+            put(live::publish).delete(live::end).get(live::status),
+        )
+        .route("/live/{code}/events", get(live::events))
         .route("/openapi.json", get(openapi::spec))
         .fallback(api_not_found);
 
@@ -98,6 +108,7 @@ pub fn app(state: AppState) -> Router {
     let mut router = Router::new()
         .route("/", get(pages::index))
         .route("/c/{id}", get(pages::saved))
+        .route("/live/{code}", get(pages::live))
         .route("/core/{file}", get(pages::core_module))
         .nest("/api", api)
         .nest_service(
@@ -109,7 +120,12 @@ pub fn app(state: AppState) -> Router {
         .layer(
             CompressionLayer::new()
                 .quality(CompressionLevel::Fastest)
-                .compress_when(SizeAbove::new(COMPRESS_ABOVE_BYTES).and(NotForContentType::IMAGES)),
+                // An event stream goes out event by event: a compressor would hold them back.
+                .compress_when(
+                    SizeAbove::new(COMPRESS_ABOVE_BYTES)
+                        .and(NotForContentType::IMAGES)
+                        .and(NotForContentType::const_new("text/event-stream")),
+                ),
         )
         .layer(TimeoutLayer::with_status_code(
             StatusCode::REQUEST_TIMEOUT,
@@ -169,6 +185,8 @@ pub async fn serve(addr: SocketAddr, state: AppState, opts: ServeOptions) -> std
     println!("stirling-lab listening on http://{local}");
     tracing::info!(%local, "listening");
 
+    let live = state.live.clone();
+    live.start();
     let router = app(state);
     let mut http = hyper::server::conn::http1::Builder::new();
     http.timer(TokioTimer::new())
@@ -193,6 +211,9 @@ pub async fn serve(addr: SocketAddr, state: AppState, opts: ServeOptions) -> std
                 if let Err(e) = stream.set_nodelay(true) {
                     tracing::warn!(error = %e, "cannot set TCP_NODELAY");
                 }
+                if let Err(e) = limit_unsent(&stream) {
+                    tracing::warn!(error = %e, "cannot set TCP_NOTSENT_LOWAT");
+                }
                 let service = TowerToHyperService::new(router.clone());
                 let io = TokioIo::new(error::JsonParseErrors::new(stream));
                 let conn = http.serve_connection(io, service);
@@ -207,10 +228,47 @@ pub async fn serve(addr: SocketAddr, state: AppState, opts: ServeOptions) -> std
         }
     }
     drop(listener);
+    // Followers' streams end now (their pages reconnect, to another instance or to this one
+    // when it is back); other requests get the drain time.
+    live.close();
     tokio::select! {
         () = graceful.shutdown() => tracing::info!("all connections finished"),
         () = tokio::time::sleep(opts.drain_timeout) => tracing::warn!("drain timeout: closing the remaining connections"),
     }
+    Ok(())
+}
+
+/// Unsent bytes the kernel holds for one connection before the server stops writing to it.
+/// Without a limit a follower that stops reading has megabytes of old states queued for it
+/// (the send buffer grows to `tcp_wmem`'s maximum); with it, the server writes only when the
+/// connection has taken what it had, and a slow follower's stream skips to the newest state.
+#[cfg(target_os = "linux")]
+const UNSENT_MAX_BYTES: libc::c_int = 128 * 1024;
+
+#[cfg(target_os = "linux")]
+fn limit_unsent(stream: &tokio::net::TcpStream) -> std::io::Result<()> {
+    use std::os::fd::AsRawFd;
+    let limit = UNSENT_MAX_BYTES;
+    // SAFETY: setsockopt reads `size_of::<c_int>()` bytes from a live c_int, on a socket this
+    // function borrows (so open for the whole call).
+    let rc = unsafe {
+        libc::setsockopt(
+            stream.as_raw_fd(),
+            libc::IPPROTO_TCP,
+            libc::TCP_NOTSENT_LOWAT,
+            (&raw const limit).cast(),
+            std::mem::size_of::<libc::c_int>() as libc::socklen_t,
+        )
+    };
+    if rc == 0 {
+        Ok(())
+    } else {
+        Err(std::io::Error::last_os_error())
+    }
+}
+
+#[cfg(not(target_os = "linux"))]
+fn limit_unsent(_stream: &tokio::net::TcpStream) -> std::io::Result<()> {
     Ok(())
 }
 

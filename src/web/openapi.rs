@@ -9,7 +9,7 @@ use utoipa::openapi::schema::Schema;
 use utoipa::openapi::{RefOr, Required};
 use utoipa::{Modify, OpenApi, PartialSchema};
 
-use super::{api, configs};
+use super::{api, configs, live};
 use stirling_lab::api::Op;
 use stirling_lab::api::analysis::{AxisOptions, LocusOptions};
 use stirling_lab::api::engine::Overrides;
@@ -39,10 +39,15 @@ use stirling_lab::model::PresetId;
         configs::save,
         configs::check,
         configs::get,
+        live::start,
+        live::publish,
+        live::end,
+        live::status,
+        live::events,
         spec
     ),
     components(schemas(ErrorBody, Problem, PresetId)),
-    modifiers(&QueryParameters, &CommonAnswers)
+    modifiers(&QueryParameters, &CommonAnswers, &PresenterToken)
 )]
 pub struct ApiDoc;
 
@@ -82,6 +87,25 @@ impl Modify for QueryParameters {
     }
 }
 
+/// The presenter token `POST /api/live` answers with: only its holder may publish to or end the
+/// session.
+struct PresenterToken;
+
+impl Modify for PresenterToken {
+    fn modify(&self, doc: &mut utoipa::openapi::OpenApi) {
+        use utoipa::openapi::security::{HttpAuthScheme, HttpBuilder, SecurityScheme};
+        let scheme = HttpBuilder::new()
+            .scheme(HttpAuthScheme::Bearer)
+            .description(Some(
+                "The `presenter_token` of the session's `POST /api/live` answer",
+            ))
+            .build();
+        doc.components
+            .get_or_insert_with(Default::default)
+            .add_security_scheme("presenter_token", SecurityScheme::Http(scheme));
+    }
+}
+
 /// The answers any operation may give besides its own: those of the server around it (a request
 /// it cannot read, over its time, a body over its limit or not JSON, more work than it takes on),
 /// each in the one error shape.
@@ -102,7 +126,12 @@ impl Modify for CommonAnswers {
                 .build()
         };
         for item in doc.paths.paths.values_mut() {
-            for (method, op) in [("get", item.get.as_mut()), ("post", item.post.as_mut())] {
+            for (method, op) in [
+                ("get", item.get.as_mut()),
+                ("post", item.post.as_mut()),
+                ("put", item.put.as_mut()),
+                ("delete", item.delete.as_mut()),
+            ] {
                 let Some(op) = op else { continue };
                 let mut common = vec![
                     (
@@ -119,7 +148,7 @@ impl Modify for CommonAnswers {
                         "The server cannot do it now (busy with other work, or its store is down): try again after Retry-After",
                     ),
                 ];
-                if method == "post" {
+                if method == "post" || method == "put" {
                     common.push(("413", "A body larger than 64 KiB"));
                     common.push(("415", "A body that is not sent as application/json"));
                 }

@@ -51,6 +51,16 @@ pub struct Index {
     pub core_url: String,
     /// A saved configuration to open with, as JSON (escaped by the template into an attribute).
     pub saved: Option<SavedView>,
+    /// A live session this page follows.
+    pub live: Option<LiveView>,
+}
+
+/// The live session a follower's page is for.
+pub struct LiveView {
+    /// As shown: `ABCDE-FGHJK`.
+    pub code: String,
+    /// Why it ended, if it has ("" while it runs).
+    pub ended: String,
 }
 
 /// One value of a choice as a button: the id the page and the URL use, its label and meaning.
@@ -93,7 +103,37 @@ fn render(t: impl Template, status: StatusCode) -> Response {
 }
 
 pub async fn index() -> Response {
-    render(dashboard(None), StatusCode::OK)
+    render(dashboard(None, None), StatusCode::OK)
+}
+
+/// `/live/{code}`: the dashboard following a live session (or saying it has ended), or a 404.
+pub async fn live(State(state): State<AppState>, Path(code): Path<String>) -> Response {
+    match state.live.lookup(&code).await {
+        Ok(Some(ended)) => {
+            let code = crate::live::display(&crate::live::parse(&code).unwrap_or_default());
+            let view = LiveView {
+                code,
+                ended: ended.unwrap_or_default(),
+            };
+            render(dashboard(None, Some(view)), StatusCode::OK)
+        }
+        Ok(None) => render(
+            NotFound {
+                message: "No live session has this code. Check it with your teacher: ten letters \
+                          and digits, like ABCDE-FGHJK."
+                    .into(),
+            },
+            StatusCode::NOT_FOUND,
+        ),
+        Err(_) => render(
+            NotFound {
+                message: "Live sessions cannot be reached right now. Try the link again in a \
+                          moment; the dashboard itself works at /."
+                    .into(),
+            },
+            StatusCode::SERVICE_UNAVAILABLE,
+        ),
+    }
 }
 
 /// `/c/{id}`: the dashboard with a saved configuration, or a friendly 404.
@@ -102,7 +142,7 @@ pub async fn saved(State(state): State<AppState>, Path(id): Path<String>) -> Res
         Ok(Some(c)) => {
             let json = serde_json::to_string(&c).expect("a config serializes");
             render(
-                dashboard(Some(SavedView { name: c.name, json })),
+                dashboard(Some(SavedView { name: c.name, json }), None),
                 StatusCode::OK,
             )
         }
@@ -131,7 +171,7 @@ fn option(p: ParamName) -> ParamOption {
     }
 }
 
-fn dashboard(saved: Option<SavedView>) -> Index {
+fn dashboard(saved: Option<SavedView>, live: Option<LiveView>) -> Index {
     let presets = presets::all()
         .iter()
         .map(|p| PresetOption {
@@ -156,6 +196,7 @@ fn dashboard(saved: Option<SavedView>) -> Index {
         presets_json: serde_json::to_string(presets::all()).expect("presets serialize"),
         core_url: core_url().unwrap_or_default(),
         saved,
+        live,
     }
 }
 

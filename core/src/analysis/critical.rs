@@ -106,7 +106,11 @@ pub fn critical_value(
         return Err(AnalysisError::field(
             "range",
             lo,
-            format!("no valid value of {name} between {lo:e} and {hi:e}"),
+            format!(
+                "no valid value of {name} between {} and {}",
+                plain(lo),
+                plain(hi)
+            ),
         ));
     }
     // Running or stalled at each grid point: the Routh array where it is clear, the poles where not.
@@ -138,7 +142,9 @@ pub fn critical_value(
         return Ok(CriticalValue {
             param: name,
             reason: Some(format!(
-                "the engine {state} for every {name} from {lo:.6e} to {hi:.6e} {}",
+                "the engine {state} for every {name} from {} to {} {}",
+                plain(lo),
+                plain(hi),
                 name.unit()
             )),
             range: (lo, hi),
@@ -203,4 +209,30 @@ pub fn paper_critical_values(p: &Params) -> Result<Critical, AnalysisError> {
         b_p: b_p.value,
         details: vec![t_h, b, b_p],
     })
+}
+
+/// A bound as a reader wants it in a sentence: four decimals at most, trailing zeros dropped, an
+/// exponent only for tiny values (0, 10000, 288.15, 6.556e-6).
+fn plain(x: f64) -> String {
+    if x != 0.0 && x.abs() < 1e-3 {
+        return format!("{x:.3e}");
+    }
+    let s = format!("{x:.4}");
+    s.trim_end_matches('0').trim_end_matches('.').to_string()
+}
+
+#[cfg(test)]
+mod plain_tests {
+    #[test]
+    fn bounds_read_as_numbers_in_a_sentence() {
+        for (x, s) in [
+            (0.0, "0"),
+            (1e4, "10000"),
+            (288.15000028815, "288.15"),
+            (6.5564e-6, "6.556e-6"),
+            (0.25, "0.25"),
+        ] {
+            assert_eq!(super::plain(x), s);
+        }
+    }
 }

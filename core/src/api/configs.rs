@@ -159,38 +159,52 @@ pub fn check(body: Value) -> Result<CheckedConfig, ApiError> {
         Some(s) => (!s.is_empty()).then_some(s),
         None => None,
     };
-    if req.params.is_none() && !problems.iter().any(|p| p.field == "params") {
+    let (preset, params) =
+        engine_and_view(req.preset, req.params, req.view.as_ref(), &mut problems);
+    match (name, params) {
+        (Some(name), Some(params)) if problems.is_empty() => Ok(CheckedConfig {
+            name,
+            note,
+            preset,
+            params,
+            view: view_sent,
+        }),
+        _ => Err(ApiError::Invalid(problems)),
+    }
+}
+
+/// The engine and the view of a configuration (saved, exported or published live), checked:
+/// `params` is required, every parameter and every view field is checked against the engine, and
+/// every problem is added to `problems`. The preset and the full parameters, when the engine is valid.
+pub(crate) fn engine_and_view(
+    preset: Option<PresetId>,
+    overrides: Option<Overrides>,
+    view: Option<&View>,
+    problems: &mut Vec<Problem>,
+) -> (PresetId, Option<ParamValues>) {
+    if overrides.is_none() && !problems.iter().any(|p| p.field == "params") {
         problems.push(Problem::new("params", Value::Null, "is required"));
     }
-    let overrides = req.params.unwrap_or_default();
-    let (preset, params) = engine::resolve(req.preset, &overrides, &mut problems);
-    if let Some(view) = &req.view {
+    let overrides = overrides.unwrap_or_default();
+    let (preset, params) = engine::resolve(preset, &overrides, problems);
+    if let Some(view) = view {
         // The pinned engine is an engine like any other: every problem named, under view.compare.
         if let Some(a) = &view.compare {
             let before = problems.len();
-            engine::resolve(a.preset, &a.params, &mut problems);
+            engine::resolve(a.preset, &a.params, problems);
             for f in &mut problems[before..] {
                 f.field = format!("view.compare.params.{}", f.field);
             }
         }
-        engine::positive("view.lin_y_m", view.lin_y_m, "metres", &mut problems);
+        engine::positive("view.lin_y_m", view.lin_y_m, "metres", problems);
         // The view's simulation options against the engine saved with it (stops scale with it).
         if let Some(sim) = &view.sim {
             let before = problems.len();
-            engine::check(params.as_ref(), preset, &mut problems, |p| sim.resolve(p));
+            engine::check(params.as_ref(), preset, problems, |p| sim.resolve(p));
             for f in &mut problems[before..] {
                 f.field = format!("view.{}", f.field);
             }
         }
     }
-    match (name, params) {
-        (Some(name), Some(params)) if problems.is_empty() => Ok(CheckedConfig {
-            name,
-            note,
-            preset: preset.id,
-            params: params.values(),
-            view: view_sent,
-        }),
-        _ => Err(ApiError::Invalid(problems)),
-    }
+    (preset.id, params.map(|p| p.values()))
 }

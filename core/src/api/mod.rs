@@ -9,6 +9,7 @@ pub mod configs;
 pub mod decode;
 pub mod engine;
 pub mod error;
+pub mod live;
 pub mod meta;
 pub mod nonlinear;
 pub mod query;
