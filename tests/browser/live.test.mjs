@@ -159,6 +159,19 @@ test("a teacher's session: three students follow, see a drag within a second, ex
   await liveIs(a, "following");
   assert.equal(await tH(a), "650");
   assert.equal(await status(a), "running");
+  // A student who saves gets an ordinary saved configuration of what they see, and goes on
+  // following.
+  await a.click("#save");
+  await a.fill("#save-name", "from the lecture");
+  await a.click("#save-submit");
+  await a.waitForSelector("#save-done:not([hidden])");
+  const link = await a.inputValue("#share-url");
+  assert.match(link, /\/c\/[A-Za-z0-9_-]+$/);
+  const record = await (await fetch(`${server.url}/api/configs/${link.split("/c/")[1]}`)).json();
+  assert.equal(record.params.t_h, 650);
+  assert.equal(record.name, "from the lecture");
+  await a.keyboard.press("Escape");
+  assert.equal(await live(a), "following");
 
   // The network drops: the students say they are reconnecting and keep the last state; back,
   // they show what the teacher changed meanwhile.
