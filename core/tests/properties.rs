@@ -41,7 +41,8 @@ fn engine() -> impl Strategy<Value = Params> {
         })
 }
 
-/// `cases` per property, or `PROPTEST_CASES` when set (for long soak runs).
+/// `cases` per property, or `PROPTEST_CASES` when set (for long soak runs). The failures of past
+/// runs, committed in `properties.proptest-regressions`, are replayed first on every run.
 fn config(cases: u32) -> ProptestConfig {
     let cases = std::env::var("PROPTEST_CASES")
         .ok()
@@ -49,7 +50,9 @@ fn config(cases: u32) -> ProptestConfig {
         .unwrap_or(cases);
     ProptestConfig {
         cases,
-        failure_persistence: None,
+        failure_persistence: Some(Box::new(
+            proptest::test_runner::FileFailurePersistence::SourceParallel("proptest-regressions"),
+        )),
         ..ProptestConfig::default()
     }
 }
@@ -268,7 +271,17 @@ proptest! {
                     prop_assert!(cy.energy_balance_rel.abs() < stirling_lab::numeric::tolerance::ENERGY_BALANCE_REL, "{cy:?}");
                 }
             }
-            Err(e) => prop_assert!(!e.to_string().is_empty()),
+            // What a random engine may rightly be refused for: a gas space closed by the stops
+            // (named on the stop stiffness), or numbers beyond double precision.
+            Err(AnalysisError::Invalid { fields }) => {
+                prop_assert!(!fields.is_empty());
+                for f in &fields {
+                    prop_assert!(f.field.starts_with("sim."), "{f:?}");
+                    prop_assert!(!f.reason.is_empty());
+                }
+            }
+            Err(AnalysisError::IllConditioned { reason }) => prop_assert!(!reason.is_empty()),
+            Err(AnalysisError::Stopped) => prop_assert!(false, "nothing asked it to stop"),
         }
     }
 }
