@@ -12,8 +12,8 @@ use nalgebra::Matrix4;
 
 use crate::model::linear::{characteristic, state_matrix};
 use crate::model::{Linear, ParamName, Params};
-use crate::numeric::C64;
 use crate::numeric::poly::{aberth, aberth_pairs};
+use crate::numeric::{C64, Real};
 
 /// One closed-loop pole.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, ToSchema)]
@@ -173,7 +173,12 @@ fn upper_pairs(z: &[C64; 4]) -> Option<[C64; 2]> {
 /// exactly where a pole pair sits on the imaginary axis (the Routh array's last pivot times its
 /// nonzero predecessors).
 pub fn hurwitz(p: &Params) -> f64 {
-    let [a0, a1, a2, a3, a4] = characteristic(p);
+    hurwitz_of(&characteristic(p))
+}
+
+/// Δ3 of characteristic coefficients in any `Real` (with `Dual`s, its exact derivative).
+pub fn hurwitz_of<R: Real>(c: &[R; 5]) -> R {
+    let [a0, a1, a2, a3, a4] = *c;
     a1 * a2 * a3 - a0 * a3 * a3 - a4 * a1 * a1
 }
 

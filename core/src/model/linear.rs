@@ -6,7 +6,8 @@ use nalgebra::{Matrix4, linalg::Schur};
 use serde::Serialize;
 use utoipa::ToSchema;
 
-use super::params::Params;
+use super::params::{ParamName, Params};
+use crate::numeric::Real;
 use crate::numeric::poly::{C64, Poly, Rational, aberth_cold};
 use crate::numeric::tolerance;
 
@@ -38,28 +39,43 @@ pub struct Linear {
     pub characteristic: Poly,
 }
 
-/// The linearized pressure of eqs. (12), (13).
+/// The linearized pressure of eqs. (12), (13), in any `Real` (f64 for the model, `Dual` for its
+/// derivatives: one formula for both).
 #[derive(Debug, Clone, Copy)]
-struct Pressure {
-    c1: f64,
-    c2: f64,
-    dp_dx: f64,
-    dp_dy: f64,
+struct Pressure<R> {
+    c1: R,
+    c2: R,
+    dp_dx: R,
+    dp_dy: R,
 }
 
-impl Pressure {
-    fn new(p: &Params) -> Self {
+impl<R: Real> Pressure<R> {
+    fn of(q: &[R; 14]) -> Self {
+        let g = |n: ParamName| q[n as usize];
+        let (a, a_r, p0, t_h, t_k) = (
+            g(ParamName::A),
+            g(ParamName::AR),
+            g(ParamName::P0),
+            g(ParamName::TH),
+            g(ParamName::TK),
+        );
         // Eq. (8) at equilibrium fixes the gas inventory: mR = P0 (V_h0/T_h + V_k0/T_k).
         // Eq. (13) then gives C_i = mR / S² / T_i = P0 / (S T_i).
-        let s = p.v_h0 / p.t_h + p.v_k0 / p.t_k;
-        let c1 = p.p0 / (s * p.t_h);
-        let c2 = p.p0 / (s * p.t_k);
+        let s = g(ParamName::VH0) / t_h + g(ParamName::VK0) / t_k;
+        let c1 = p0 / (s * t_h);
+        let c2 = p0 / (s * t_k);
         Pressure {
             c1,
             c2,
-            dp_dx: c1 * p.a - c2 * p.a + c2 * p.a_r, // eq. (12)
-            dp_dy: c2 * (p.a - p.a_r),
+            dp_dx: c1 * a - c2 * a + c2 * a_r, // eq. (12)
+            dp_dy: c2 * (a - a_r),
         }
+    }
+}
+
+impl Pressure<f64> {
+    fn new(p: &Params) -> Self {
+        Pressure::of(&p.array())
     }
 }
 
@@ -84,12 +100,28 @@ pub fn state_matrix(p: &Params) -> Matrix4<f64> {
 /// | −b s + (A−A_r)·dp_dx   D_p + (A−A_r)·dp_dy    |,
 /// expanded by hand: this is the hot path of every sweep.
 pub fn characteristic(p: &Params) -> [f64; 5] {
-    let pr = Pressure::new(p);
-    let a_p = p.a - p.a_r;
-    let (p2, p1, p0) = (p.m_d, p.b + p.b_d, p.k_d + p.a_r * pr.dp_dx);
-    let (q2, q1, q0) = (p.m_p, p.b + p.b_p, p.k_p + a_p * pr.dp_dy);
-    let (r1, r0) = (-p.b, p.a_r * pr.dp_dy);
-    let (t1, t0) = (-p.b, a_p * pr.dp_dx);
+    characteristic_of(&p.array())
+}
+
+/// `characteristic` of parameters in any `Real`, indexed by `ParamName as usize`: with `Dual`
+/// numbers, the coefficients' exact derivatives along the direction seeded.
+pub fn characteristic_of<R: Real>(q: &[R; 14]) -> [R; 5] {
+    let g = |n: ParamName| q[n as usize];
+    let pr = Pressure::of(q);
+    let (a, a_r, b) = (g(ParamName::A), g(ParamName::AR), g(ParamName::B));
+    let a_p = a - a_r;
+    let (p2, p1, p0) = (
+        g(ParamName::MD),
+        b + g(ParamName::BD),
+        g(ParamName::KD) + a_r * pr.dp_dx,
+    );
+    let (q2, q1, q0) = (
+        g(ParamName::MP),
+        b + g(ParamName::BP),
+        g(ParamName::KP) + a_p * pr.dp_dy,
+    );
+    let (r1, r0) = (-b, a_r * pr.dp_dy);
+    let (t1, t0) = (-b, a_p * pr.dp_dx);
     [
         p0 * q0 - r0 * t0,
         p1 * q0 + p0 * q1 - (r0 * t1 + r1 * t0),

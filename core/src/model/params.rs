@@ -338,6 +338,15 @@ impl FromStr for ParamName {
 }
 
 impl ParamValues {
+    /// Every value, in `ParamName::ALL` order (index `name as usize`).
+    pub fn array(&self) -> [f64; 14] {
+        // In the order of the enum (the table's), which `params_array_is_in_table_order` checks.
+        [
+            self.a, self.a_r, self.b, self.b_d, self.b_p, self.k_d, self.k_p, self.m_d, self.m_p,
+            self.p0, self.t_h, self.t_k, self.v_h0, self.v_k0,
+        ]
+    }
+
     pub fn get(&self, name: ParamName) -> f64 {
         let mut copy = *self;
         *copy.slot_mut(name)
@@ -529,6 +538,15 @@ mod tests {
             assert_eq!(json, format!("\"{}\"", name.as_str()));
         }
         assert!("T_h".parse::<ParamName>().is_err());
+    }
+
+    #[test]
+    fn params_array_is_in_table_order() {
+        let v = presets::b10b().params.values();
+        let a = v.array();
+        for name in ParamName::ALL {
+            assert_eq!(a[name as usize], v.get(name), "{name}");
+        }
     }
 
     #[test]

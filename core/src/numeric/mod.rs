@@ -2,12 +2,14 @@
 //! implementation of the elementary functions both hosts use. Every other module may import it;
 //! it imports nothing above it.
 
+pub mod dual;
 pub mod finite;
 pub mod math;
 pub mod poly;
 pub mod roots;
 pub mod tolerance;
 
+pub use dual::{Dual, Real};
 pub use poly::{C64, Poly, Rational};
 
 /// A request from the host that long work stop early (its deadline passed, the client went away).
