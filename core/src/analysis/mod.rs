@@ -9,6 +9,7 @@ pub mod frequency;
 pub mod locus;
 pub mod margins;
 pub mod poles;
+pub mod sensitivity;
 pub mod summary;
 
 pub use critical::{Critical, CriticalValue};

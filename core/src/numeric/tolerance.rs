@@ -208,3 +208,12 @@ pub const FIT_RESIDUAL_REL: f64 = 1e-6;
 /// where the targets leave a direction free the fit stays at the nearest solution instead of
 /// drifting along it; small enough not to move an identifiable fit beyond `FIT_RESIDUAL_REL`.
 pub const FIT_PRIOR_WEIGHT: f64 = 1e-6;
+
+/// Sensitivities: a root λ of the characteristic polynomial is simple (dλ/dp = −c_p(λ)/c′(λ)
+/// holds) when |c′(λ)| exceeds this fraction of Σ k·|c_k|·|λ|^(k−1); else its derivative is
+/// reported undefined (a double pole).
+pub const SIMPLE_ROOT_REL: f64 = 1e-9;
+
+/// Sensitivities: a critical value's crossing is transversal (dv/dp = −C_p/C_v holds) when
+/// |∂C/∂ln v| exceeds this fraction of the size of C's terms; else it is reported undefined.
+pub const TRANSVERSAL_REL: f64 = 1e-12;

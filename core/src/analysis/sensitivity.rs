@@ -1,0 +1,252 @@
+//! Sensitivities: how much the onset temperature, the running frequency, the critical piston
+//! friction and the growth rate move with each of the 14 parameters, from exact derivatives of
+//! the model's own formulas (forward-mode dual numbers through eqs. (12)-(16)), not differences.
+//!
+//! For a simple root λ of the characteristic polynomial c(s; p), c(λ(p); p) = 0 gives
+//! dλ/dp = −(∂c/∂p)(λ) / c′(λ). For a critical value v* of a parameter v, where the crossing
+//! condition C(v, p) vanishes (the Hurwitz determinant Δ3 for a pole pair crossing the axis, the
+//! constant coefficient a0 for a real pole through zero), dv*/dp = −(∂C/∂p) / (∂C/∂v).
+
+use serde::Serialize;
+use std::collections::BTreeMap;
+use std::f64::consts::PI;
+use utoipa::ToSchema;
+
+use super::critical::critical_value;
+use super::error::AnalysisError;
+use super::poles::{closed_loop, dominant, hurwitz_of, linear};
+use crate::model::linear::characteristic_of;
+use crate::model::{ParamName, Params};
+use crate::numeric::finite::Finite;
+use crate::numeric::{C64, Dual, Real, tolerance};
+
+/// Elasticities (∂y/∂p)·(p/y) of one figure, by parameter: dimensionless, "per cent per per cent".
+pub type Elasticity = BTreeMap<ParamName, f64>;
+
+/// The three figures' elasticities; each null where its figure is undefined (the reason is in
+/// `Sensitivity::undefined` under the same key).
+#[derive(Debug, Clone, PartialEq, Serialize, ToSchema)]
+pub struct Elasticities {
+    #[schema(value_type = Option<BTreeMap<String, f64>>)]
+    pub onset_t_h_k: Option<Elasticity>,
+    #[schema(value_type = Option<BTreeMap<String, f64>>)]
+    pub frequency_hz: Option<Elasticity>,
+    #[schema(value_type = Option<BTreeMap<String, f64>>)]
+    pub critical_b_p: Option<Elasticity>,
+}
+
+/// The figures differentiated, at the parameters given.
+#[derive(Debug, Clone, PartialEq, Serialize, ToSchema)]
+pub struct Figures {
+    /// The onset T_h nearest the current one, K (null: none in the searched range).
+    pub onset_t_h_k: Option<f64>,
+    /// Frequency of the dominant pole pair, Hz (null: the dominant pole is real).
+    pub frequency_hz: Option<f64>,
+    /// The critical b_p nearest the current one, N·s/m (null: none in the searched range).
+    pub critical_b_p: Option<f64>,
+    /// Real part of the dominant pole, 1/s.
+    pub growth_rate_per_s: f64,
+}
+
+/// Every sensitivity of one parameter set.
+#[derive(Debug, Clone, PartialEq, Serialize, ToSchema)]
+pub struct Sensitivity {
+    pub figures: Figures,
+    pub elasticities: Elasticities,
+    /// ∂σ/∂ln p = p·∂σ/∂p of the dominant pole's real part σ, 1/s: the change of the growth rate
+    /// per unit relative change of each parameter (σ passes through zero, so no elasticity).
+    /// Null when the dominant pole is not simple (reason under `growth_rate_per_s`).
+    #[schema(value_type = Option<BTreeMap<String, f64>>)]
+    pub growth_per_log_param: Option<BTreeMap<ParamName, f64>>,
+    /// Why a figure has no sensitivities, by the figure's key.
+    pub undefined: BTreeMap<String, String>,
+}
+
+impl Finite for BTreeMap<ParamName, f64> {
+    fn is_finite(&self) -> bool {
+        self.values().all(|v| v.is_finite())
+    }
+}
+crate::impl_finite!(Elasticities {
+    onset_t_h_k,
+    frequency_hz,
+    critical_b_p
+});
+crate::impl_finite!(Figures {
+    onset_t_h_k,
+    frequency_hz,
+    critical_b_p,
+    growth_rate_per_s
+});
+crate::impl_finite!(Sensitivity {
+    figures,
+    elasticities,
+    growth_per_log_param
+});
+
+/// The parameters as duals, differentiated along `name`.
+fn seeded(p: &Params, name: ParamName) -> [Dual; 14] {
+    let v = p.array();
+    std::array::from_fn(|i| {
+        if i == name as usize {
+            Dual::var(v[i])
+        } else {
+            Dual::cst(v[i])
+        }
+    })
+}
+
+/// The characteristic coefficients and their derivatives along each parameter.
+fn coefficient_derivatives(p: &Params) -> ([f64; 5], [[f64; 5]; 14]) {
+    let c = characteristic_of(&p.array());
+    let dc = ParamName::ALL.map(|n| characteristic_of(&seeded(p, n)).map(|x| x.d));
+    (c, dc)
+}
+
+fn eval(c: &[f64; 5], s: C64) -> C64 {
+    c.iter()
+        .rev()
+        .fold(C64::new(0.0, 0.0), |acc, &k| acc * s + k)
+}
+
+/// dλ/dp for each parameter at the simple root λ, or why not.
+pub fn root_derivatives(p: &Params, lambda: C64) -> Result<[C64; 14], String> {
+    let (c, dc) = coefficient_derivatives(p);
+    let mut dpoly = C64::new(0.0, 0.0);
+    let mut size = 0.0;
+    let mut pw = C64::new(1.0, 0.0);
+    for (k, &ck) in c.iter().enumerate().skip(1) {
+        dpoly += pw * (k as f64 * ck);
+        size += (k as f64 * ck).abs() * pw.norm();
+        pw *= lambda;
+    }
+    if dpoly.norm() <= tolerance::SIMPLE_ROOT_REL * size {
+        return Err(format!(
+            "the dominant pole {lambda} is a double root of the characteristic polynomial: it moves \
+             with the square root of a change, not in proportion"
+        ));
+    }
+    Ok(std::array::from_fn(|i| -eval(&dc[i], lambda) / dpoly))
+}
+
+/// The crossing condition at a critical point: Δ3 when the poles on the axis are a pair, a0 when
+/// a real pole sits at zero.
+fn condition<R: Real>(q: &[R; 14], pair: bool) -> R {
+    let c = characteristic_of(q);
+    if pair { hurwitz_of(&c) } else { c[0] }
+}
+
+/// Elasticities of the critical value of `name` (at `value`), or why they are undefined. The
+/// critical value does not depend on the current value of `name` itself (it replaces it): that
+/// elasticity is exactly 0.
+fn critical_elasticities(p: &Params, name: ParamName, value: f64) -> Result<Elasticity, String> {
+    let q = p.with(name, value).map_err(|e| e.to_string())?;
+    let poles = closed_loop(&linear(&q).map_err(|e| e.to_string())?).map_err(|e| e.to_string())?;
+    let top = dominant(&poles);
+    let pair = top.im > tolerance::REAL_ROOT_IMAG_REL * top.norm();
+    let along = |n: ParamName| condition(&seeded(&q, n), pair);
+    let dv = along(name);
+    // The size of the condition's terms: its derivative in ln v against its largest part.
+    let c = characteristic_of(&q.array());
+    let size = if pair {
+        let [a0, a1, a2, a3, a4] = c.map(f64::abs);
+        a1 * a2 * a3 + a0 * a3 * a3 + a4 * a1 * a1
+    } else {
+        c[0].abs() + c[1].abs()
+    };
+    if !(dv.d.abs() * value.abs() > tolerance::TRANSVERSAL_REL * size) {
+        return Err(format!(
+            "the poles touch the axis at {name} = {value:.6e} without crossing it: the critical value \
+             moves with the square root of a change, not in proportion"
+        ));
+    }
+    Ok(ParamName::ALL
+        .into_iter()
+        .map(|n| {
+            let e = if n == name {
+                0.0
+            } else {
+                -along(n).d / dv.d * q.get(n) / value
+            };
+            (n, e)
+        })
+        .collect())
+}
+
+/// The sensitivities of `p`'s onset T_h, frequency, critical b_p and growth rate.
+pub fn sensitivity(p: &Params) -> Result<Sensitivity, AnalysisError> {
+    let poles = closed_loop(&linear(p)?)?;
+    let lambda = dominant(&poles);
+    let mut undefined = BTreeMap::new();
+    let real_pole = lambda.im <= tolerance::REAL_ROOT_IMAG_REL * lambda.norm();
+    let frequency = (!real_pole).then(|| lambda.im / (2.0 * PI));
+    let (frequency_e, growth) = match root_derivatives(p, lambda) {
+        Ok(d) => {
+            let values = p.array();
+            let growth: BTreeMap<ParamName, f64> = ParamName::ALL
+                .into_iter()
+                .map(|n| (n, values[n as usize] * d[n as usize].re))
+                .collect();
+            let freq = frequency.map(|_| {
+                ParamName::ALL
+                    .into_iter()
+                    .map(|n| (n, d[n as usize].im * values[n as usize] / lambda.im))
+                    .collect()
+            });
+            (freq, Some(growth))
+        }
+        Err(why) => {
+            undefined.insert("growth_rate_per_s".to_string(), why.clone());
+            undefined.insert("frequency_hz".to_string(), why);
+            (None, None)
+        }
+    };
+    if real_pole {
+        undefined.insert(
+            "frequency_hz".to_string(),
+            "the dominant pole is real: the engine does not oscillate, it has no frequency".into(),
+        );
+    }
+    let mut critical =
+        |name: ParamName, key: &str| -> Result<(Option<f64>, Option<Elasticity>), AnalysisError> {
+            let cv = critical_value(p, name, None)?;
+            let Some(v) = cv.value else {
+                undefined.insert(
+                    key.to_string(),
+                    cv.reason
+                        .unwrap_or_else(|| format!("no critical {name} in the searched range")),
+                );
+                return Ok((None, None));
+            };
+            match critical_elasticities(p, name, v) {
+                Ok(e) => Ok((Some(v), Some(e))),
+                Err(why) => {
+                    undefined.insert(key.to_string(), why);
+                    Ok((Some(v), None))
+                }
+            }
+        };
+    let (onset, onset_e) = critical(ParamName::TH, "onset_t_h_k")?;
+    let (crit_bp, crit_bp_e) = critical(ParamName::BP, "critical_b_p")?;
+    let out = Sensitivity {
+        figures: Figures {
+            onset_t_h_k: onset,
+            frequency_hz: frequency,
+            critical_b_p: crit_bp,
+            growth_rate_per_s: lambda.re,
+        },
+        elasticities: Elasticities {
+            onset_t_h_k: onset_e,
+            frequency_hz: frequency_e,
+            critical_b_p: crit_bp_e,
+        },
+        growth_per_log_param: growth,
+        undefined,
+    };
+    if !out.is_finite() {
+        return Err(AnalysisError::ill(
+            "a sensitivity is not finite; the parameters span too many orders of magnitude",
+        ));
+    }
+    Ok(out)
+}
