@@ -8,6 +8,7 @@ pub mod fit;
 pub mod frequency;
 pub mod locus;
 pub mod margins;
+pub mod monte_carlo;
 pub mod poles;
 pub mod sensitivity;
 pub mod summary;

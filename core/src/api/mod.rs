@@ -12,6 +12,7 @@ pub mod error;
 pub mod meta;
 pub mod nonlinear;
 pub mod query;
+pub mod uncertainty;
 
 use serde::Serialize;
 use serde::de::DeserializeOwned;
@@ -50,10 +51,13 @@ pub enum Op {
     LoadSweep,
     Fit,
     CheckConfig,
+    Sensitivity,
+    MonteCarlo,
+    HarmonicBalance,
 }
 
 impl Op {
-    pub const ALL: [Op; 9] = [
+    pub const ALL: [Op; 12] = [
         Op::Meta,
         Op::Presets,
         Op::Analysis,
@@ -63,6 +67,9 @@ impl Op {
         Op::LoadSweep,
         Op::Fit,
         Op::CheckConfig,
+        Op::Sensitivity,
+        Op::MonteCarlo,
+        Op::HarmonicBalance,
     ];
 
     pub fn name(self) -> &'static str {
@@ -76,6 +83,9 @@ impl Op {
             Op::LoadSweep => "load-sweep",
             Op::Fit => "fit",
             Op::CheckConfig => "configs/check",
+            Op::Sensitivity => "sensitivity",
+            Op::MonteCarlo => "monte-carlo",
+            Op::HarmonicBalance => "harmonic-balance",
         }
     }
 
@@ -222,6 +232,7 @@ fn run(
 ) -> Result<Vec<u8>, ApiError> {
     use self::analysis as a;
     use self::nonlinear as n;
+    use self::uncertainty as u;
     match op {
         Op::Meta => Ok(json(&meta::meta())),
         Op::Presets => Ok(json(&presets::all())),
@@ -235,6 +246,13 @@ fn run(
             n::load_sweep_run(r, stop)
         }),
         Op::Fit => serve(value, problems, n::resolve_fit, |r| n::fit_run(r, stop)),
+        Op::Sensitivity => serve(value, problems, u::resolve_sensitivity, u::sensitivity_run),
+        Op::MonteCarlo => serve(value, problems, u::resolve_monte_carlo, |r| {
+            u::monte_carlo_run(r, stop)
+        }),
+        Op::HarmonicBalance => serve(value, problems, n::resolve_simulate, |r| {
+            u::harmonic_balance_run(r, stop)
+        }),
         Op::CheckConfig => configs::check(value)
             .map(|c| json(&c))
             .map_err(|e| match e {

@@ -217,3 +217,11 @@ pub const SIMPLE_ROOT_REL: f64 = 1e-9;
 /// Sensitivities: a critical value's crossing is transversal (dv/dp = −C_p/C_v holds) when
 /// |∂C/∂ln v| exceeds this fraction of the size of C's terms; else it is reported undefined.
 pub const TRANSVERSAL_REL: f64 = 1e-12;
+
+/// Monte Carlo: a sample's onset is first sought as a sign change of Δ3 in a bracket of this
+/// relative half-width around the nominal onset, doubled until found (else the full search).
+pub const MC_ONSET_BRACKET_REL: f64 = 0.02;
+
+/// Monte Carlo: the onset found in the bracket is accepted when the engine's running state
+/// differs at this relative distance below and above it.
+pub const MC_ONSET_CONFIRM_REL: f64 = 1e-7;

@@ -1,0 +1,176 @@
+//! Design under uncertainty over the API: sensitivities, the Monte Carlo "will it start?" and the
+//! harmonic-balance prediction of the limit cycle.
+
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+use utoipa::ToSchema;
+use utoipa::openapi::RefOr;
+use utoipa::openapi::schema::{AdditionalProperties, ObjectBuilder, Schema, Type};
+
+use super::Resolved;
+use super::engine::{self, Overrides, PresetRef};
+use super::error::{ApiError, Problem};
+use crate::analysis::monte_carlo::{
+    DEFAULT_SAMPLES, DEFAULT_SEED, MAX_SAMPLES, MonteCarlo, monte_carlo_until,
+};
+use crate::analysis::sensitivity::{Sensitivity, sensitivity};
+use crate::model::{ParamName, ParamValues, PresetId};
+use crate::numeric::Stop;
+
+/// `POST /api/sensitivity`.
+#[derive(Debug, Clone, Default, Deserialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct SensitivityRequest {
+    #[serde(default)]
+    pub preset: Option<PresetId>,
+    #[serde(default)]
+    pub params: Overrides,
+}
+
+/// Every figure's sensitivity to every parameter.
+#[derive(Debug, Clone, Serialize, ToSchema)]
+pub struct SensitivityResponse {
+    pub params: ParamValues,
+    pub preset: PresetRef,
+    #[serde(flatten)]
+    pub sensitivity: Sensitivity,
+}
+
+pub fn resolve_sensitivity(
+    req: SensitivityRequest,
+    problems: &mut Vec<Problem>,
+) -> Option<Resolved<()>> {
+    let (preset, params) = engine::resolve(req.preset, &req.params, problems);
+    Some(Resolved {
+        preset,
+        params: params?,
+        part: (),
+    })
+}
+
+pub fn sensitivity_run(r: Resolved<()>) -> Result<SensitivityResponse, ApiError> {
+    Ok(SensitivityResponse {
+        params: r.params.values(),
+        preset: r.preset.into(),
+        sensitivity: sensitivity(&r.params)?,
+    })
+}
+
+/// Relative standard deviations by parameter name: 0.05 is five per cent.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(transparent)]
+pub struct ToleranceMap(pub BTreeMap<ParamName, f64>);
+
+impl utoipa::PartialSchema for ToleranceMap {
+    fn schema() -> RefOr<Schema> {
+        let mut o = ObjectBuilder::new()
+            .schema_type(Type::Object)
+            .description(Some(
+                "Relative standard deviations (0.05: five per cent) by parameter name, each at \
+                 least 0 and below 1, at least one above 0; parameters left out are exact.",
+            ))
+            .additional_properties(Some(AdditionalProperties::<Schema>::FreeForm(false)));
+        for name in ParamName::ALL {
+            let prop = ObjectBuilder::new()
+                .schema_type(Type::Number)
+                .description(Some(format!(
+                    "Relative standard deviation of {}",
+                    name.label()
+                )))
+                .minimum(Some(0.0))
+                .exclusive_maximum(Some(1.0));
+            o = o.property(name.as_str(), prop);
+        }
+        o.into()
+    }
+}
+
+impl ToSchema for ToleranceMap {}
+
+/// `POST /api/monte-carlo`.
+#[derive(Debug, Clone, Default, Deserialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct MonteCarloRequest {
+    #[serde(default)]
+    pub preset: Option<PresetId>,
+    /// The nominal engine.
+    #[serde(default)]
+    pub params: Overrides,
+    /// Normal, truncated at ±4 standard deviations and at each parameter's valid range.
+    pub tolerances: ToleranceMap,
+    /// Engines drawn (default 2000, at most 20000).
+    #[schema(minimum = 1, maximum = 20000)]
+    pub samples: Option<usize>,
+    /// The generator's seed (default 1): the same seed gives the same answer on every host.
+    #[schema(minimum = 0)]
+    pub seed: Option<u64>,
+}
+
+/// A Monte Carlo run over the engine's tolerances.
+#[derive(Debug, Clone, Serialize, ToSchema)]
+pub struct MonteCarloResponse {
+    pub params: ParamValues,
+    pub preset: PresetRef,
+    #[serde(flatten)]
+    pub monte_carlo: MonteCarlo,
+}
+
+/// What a Monte Carlo request resolves to: tolerances, samples, seed.
+pub struct MonteCarloRun {
+    pub tolerances: BTreeMap<ParamName, f64>,
+    pub samples: usize,
+    pub seed: u64,
+}
+
+pub fn resolve_monte_carlo(
+    req: MonteCarloRequest,
+    problems: &mut Vec<Problem>,
+) -> Option<Resolved<MonteCarloRun>> {
+    let (preset, params) = engine::resolve(req.preset, &req.params, problems);
+    let samples = req.samples.unwrap_or(DEFAULT_SAMPLES);
+    let tolerances = req.tolerances.0;
+    problems.extend(
+        crate::analysis::monte_carlo::check(&tolerances, samples)
+            .into_iter()
+            .map(Problem::from),
+    );
+    if !tolerances.values().any(|s| *s > 0.0) {
+        problems.push(Problem::new(
+            "tolerances",
+            serde_json::to_value(&tolerances).unwrap_or_default(),
+            format!(
+                "give at least one parameter a tolerance above 0 (known: {})",
+                ParamName::ALL.map(|n| n.as_str()).join(", ")
+            ),
+        ));
+    }
+    debug_assert!(samples <= MAX_SAMPLES || !problems.is_empty());
+    Some(Resolved {
+        preset,
+        params: params?,
+        part: MonteCarloRun {
+            tolerances,
+            samples,
+            seed: req.seed.unwrap_or(DEFAULT_SEED),
+        },
+    })
+}
+
+pub fn monte_carlo_run(
+    r: Resolved<MonteCarloRun>,
+    stop: &Stop,
+) -> Result<MonteCarloResponse, ApiError> {
+    let m = &r.part;
+    Ok(MonteCarloResponse {
+        params: r.params.values(),
+        preset: r.preset.into(),
+        monte_carlo: monte_carlo_until(&r.params, &m.tolerances, m.samples, m.seed, stop)?,
+    })
+}
+
+pub fn harmonic_balance_run(
+    _r: Resolved<(crate::nonlinear::SimConfig, Option<f64>)>,
+    _stop: &Stop,
+) -> Result<MonteCarloResponse, ApiError> {
+    Err(ApiError::NotFound("harmonic balance: not yet".into()))
+}
