@@ -6,6 +6,7 @@
 use levenberg_marquardt::{LeastSquaresProblem, LevenbergMarquardt};
 use nalgebra::{DMatrix, DVector, Dyn, Owned};
 use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
 use std::f64::consts::PI;
 use utoipa::ToSchema;
 
@@ -49,6 +50,218 @@ impl Targets {
             self.phase_margin_deg,
         ]
     }
+}
+
+/// One standard deviation of each measured target, in the target's unit: with them the fit also
+/// says how sure it is (`Fit::uncertainty`). Each target given needs one; none for a target not
+/// given.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize, ToSchema)]
+#[serde(deny_unknown_fields, default)]
+pub struct Uncertainties {
+    /// K.
+    pub onset_t_h_k: Option<f64>,
+    /// Hz.
+    pub frequency_hz: Option<f64>,
+    /// dB.
+    pub gain_margin_db: Option<f64>,
+    /// Degrees.
+    pub phase_margin_deg: Option<f64>,
+}
+
+impl Uncertainties {
+    fn given(&self) -> [Option<f64>; 4] {
+        [
+            self.onset_t_h_k,
+            self.frequency_hz,
+            self.gain_margin_db,
+            self.phase_margin_deg,
+        ]
+    }
+}
+
+/// How sure a fit is, from the linearised covariance (JᵀWJ)⁻¹ at the solution, J the Jacobian of
+/// the targets against ln(parameter) (the fit's own variables) and W = diag(1/σ²) of the targets'
+/// standard deviations. A direction the targets do not see has no bound: each parameter and figure
+/// along it is null, with the reason in `unbounded`.
+#[derive(Debug, Clone, PartialEq, Serialize, ToSchema)]
+pub struct FitUncertainty {
+    /// Standard deviation of each fitted parameter in its SI unit: value × sd(ln value), to first
+    /// order.
+    #[schema(value_type = BTreeMap<String, Option<f64>>)]
+    pub sd: BTreeMap<ParamName, Option<f64>>,
+    /// Standard deviation of ln(value): the relative uncertainty.
+    #[schema(value_type = BTreeMap<String, Option<f64>>)]
+    pub sd_ln: BTreeMap<ParamName, Option<f64>>,
+    /// 95 % interval, formed where the fit works, in ln(value): value·exp(∓1.96 sd(ln value)),
+    /// so it stays positive and is not symmetric.
+    #[schema(value_type = BTreeMap<String, Option<Vec<f64>>>)]
+    pub ci95: BTreeMap<ParamName, Option<(f64, f64)>>,
+    /// Correlations of the fitted ln(values), rows and columns in the order of `fitted`; null
+    /// where a parameter is unbounded.
+    pub correlation: Vec<Vec<Option<f64>>>,
+    /// The four figures of the fitted model, ± 1.96 standard deviations (linearised); null where
+    /// a figure is unbounded or does not exist.
+    #[schema(value_type = BTreeMap<String, Option<Vec<f64>>>)]
+    pub figures_ci95: BTreeMap<String, Option<(f64, f64)>>,
+    /// Why a parameter or figure has no bound, by its name.
+    pub unbounded: BTreeMap<String, String>,
+}
+impl_finite!(FitUncertainty {
+    sd,
+    sd_ln,
+    ci95,
+    correlation,
+    figures_ci95
+});
+
+impl crate::numeric::finite::Finite for BTreeMap<ParamName, Option<f64>> {
+    fn is_finite(&self) -> bool {
+        self.values().all(|v| v.is_finite())
+    }
+}
+impl crate::numeric::finite::Finite for BTreeMap<ParamName, Option<(f64, f64)>> {
+    fn is_finite(&self) -> bool {
+        self.values().all(|v| v.is_finite())
+    }
+}
+impl crate::numeric::finite::Finite for BTreeMap<String, Option<(f64, f64)>> {
+    fn is_finite(&self) -> bool {
+        self.values().all(|v| v.is_finite())
+    }
+}
+
+/// z of a two-sided 95 % interval.
+const Z95: f64 = 1.959_963_984_540_054;
+
+/// The covariance of the fitted ln(values) at `fitted` from the targets' standard deviations.
+fn uncertainty(
+    fitted: &Params,
+    unknowns: &[ParamName],
+    sigma: &[Option<f64>; 4],
+    stop: &Stop,
+) -> Result<FitUncertainty, AnalysisError> {
+    let n = unknowns.len();
+    let h = tolerance::FIT_DIFF_STEP;
+    let at = |k: usize, d: f64| -> Result<[Option<f64>; 4], AnalysisError> {
+        AnalysisError::unless_stopped(stop)?;
+        let name = unknowns[k];
+        let q = fitted.with(name, fitted.get(name) * d.exp())?;
+        figures(&q)
+    };
+    let f0 = figures(fitted)?;
+    // Jacobian of the four figures against ln(value), central differences; None where a figure is
+    // missing at either side.
+    let mut jac = [[None; MAX_UNKNOWNS]; 4];
+    for k in 0..n {
+        let (up, down) = (at(k, h)?, at(k, -h)?);
+        for i in 0..4 {
+            jac[i][k] = up[i].zip(down[i]).map(|(a, b)| (a - b) / (2.0 * h));
+        }
+    }
+    let rows: Vec<usize> = (0..4).filter(|&i| sigma[i].is_some()).collect();
+    let mut jw = DMatrix::zeros(rows.len(), n);
+    for (r, &i) in rows.iter().enumerate() {
+        for k in 0..n {
+            let d = jac[i][k].ok_or_else(|| {
+                AnalysisError::ill(format!(
+                    "the target {} does not exist next to the fit: its uncertainty cannot be propagated",
+                    TARGETS[i].0
+                ))
+            })?;
+            jw[(r, k)] = d / sigma[i].expect("rows have a sigma");
+        }
+    }
+    let info = jw.transpose() * &jw;
+    let eig = info.symmetric_eigen();
+    let top = eig.eigenvalues.iter().fold(0.0_f64, |m, l| m.max(*l));
+    let floor = tolerance::FIT_RANK_REL * tolerance::FIT_RANK_REL * top;
+    let mut cov = DMatrix::<f64>::zeros(n, n);
+    let mut null = DMatrix::<f64>::zeros(n, n);
+    for k in 0..n {
+        let v = eig.eigenvectors.column(k);
+        let l = eig.eigenvalues[k];
+        if l > floor && l > 0.0 {
+            cov += v * v.transpose() / l;
+        } else {
+            null += v * v.transpose();
+        }
+    }
+    let mut unbounded = BTreeMap::new();
+    let bounded: Vec<bool> = (0..n)
+        .map(|k| null[(k, k)] <= tolerance::FIT_UNBOUNDED_COMPONENT)
+        .collect();
+    let names: Vec<&str> = unknowns.iter().map(|u| u.as_str()).collect();
+    let why = format!(
+        "the targets cannot identify all of {}: along a combination of them the targets do not \
+         change, so nothing bounds it; fix one of them or add a target",
+        names.join(", ")
+    );
+    let mut sd = BTreeMap::new();
+    let mut sd_ln = BTreeMap::new();
+    let mut ci95 = BTreeMap::new();
+    for (k, name) in unknowns.iter().enumerate() {
+        let v = fitted.get(*name);
+        if bounded[k] {
+            let s = cov[(k, k)].max(0.0).sqrt();
+            sd_ln.insert(*name, Some(s));
+            sd.insert(*name, Some(v * s));
+            ci95.insert(*name, Some((v * (-Z95 * s).exp(), v * (Z95 * s).exp())));
+        } else {
+            sd_ln.insert(*name, None);
+            sd.insert(*name, None);
+            ci95.insert(*name, None);
+            unbounded.insert(name.as_str().to_string(), why.clone());
+        }
+    }
+    let correlation = (0..n)
+        .map(|i| {
+            (0..n)
+                .map(|j| {
+                    (bounded[i] && bounded[j]).then(|| {
+                        let d = (cov[(i, i)] * cov[(j, j)]).sqrt();
+                        if i == j {
+                            1.0
+                        } else if d > 0.0 {
+                            cov[(i, j)] / d
+                        } else {
+                            0.0
+                        }
+                    })
+                })
+                .collect()
+        })
+        .collect();
+    let mut figures_ci95 = BTreeMap::new();
+    for i in 0..4 {
+        let key = TARGETS[i].0;
+        let grad: Option<Vec<f64>> = (0..n).map(|k| jac[i][k]).collect();
+        let (Some(f), Some(g)) = (f0[i], grad) else {
+            figures_ci95.insert(key.to_string(), None);
+            unbounded.insert(
+                key.to_string(),
+                "the fitted model has no such figure, or it does not exist next to the fit".into(),
+            );
+            continue;
+        };
+        let g = DVector::from_vec(g);
+        let along_null = (g.transpose() * &null * &g)[(0, 0)];
+        let size = g.norm_squared();
+        if size > 0.0 && along_null > tolerance::FIT_UNBOUNDED_COMPONENT * size {
+            figures_ci95.insert(key.to_string(), None);
+            unbounded.insert(key.to_string(), why.clone());
+            continue;
+        }
+        let s = (g.transpose() * &cov * &g)[(0, 0)].max(0.0).sqrt();
+        figures_ci95.insert(key.to_string(), Some((f - Z95 * s, f + Z95 * s)));
+    }
+    Ok(FitUncertainty {
+        sd,
+        sd_ln,
+        ci95,
+        correlation,
+        figures_ci95,
+        unbounded,
+    })
 }
 
 /// Largest number of unknowns.
@@ -115,6 +328,9 @@ pub struct Fit {
     pub evaluations: usize,
     /// A sentence for the user.
     pub message: String,
+    /// How sure the fit is, when the targets' uncertainties were given (absent otherwise).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub uncertainty: Option<FitUncertainty>,
 }
 impl_finite!(Fit {
     fitted,
@@ -125,7 +341,8 @@ impl_finite!(Fit {
     singular_values,
     termination,
     evaluations,
-    message
+    message,
+    uncertainty
 });
 
 impl crate::numeric::finite::Finite for (ParamName, f64) {
@@ -209,8 +426,41 @@ impl LeastSquaresProblem<f64, Dyn, Dyn> for Problem {
 }
 
 /// Reads and checks a fit request, naming every bad field.
-fn check(p: &Params, unknowns: &[ParamName], targets: &Targets) -> Result<(), AnalysisError> {
+fn check(
+    p: &Params,
+    unknowns: &[ParamName],
+    targets: &Targets,
+    uncertainties: Option<&Uncertainties>,
+) -> Result<(), AnalysisError> {
     let mut bad = Vec::new();
+    if let Some(u) = uncertainties {
+        for ((name, w), s) in TARGETS
+            .iter()
+            .map(|t| t.0)
+            .zip(targets.wanted())
+            .zip(u.given())
+        {
+            let field = format!("fit.uncertainties.{name}");
+            match (w, s) {
+                (Some(_), None) => bad.push(FieldError::new(
+                    field,
+                    f64::NAN,
+                    "give a standard deviation for every target, or no uncertainties at all",
+                )),
+                (None, Some(s)) => bad.push(FieldError::new(
+                    field,
+                    s,
+                    format!("there is no target {name} to be uncertain about"),
+                )),
+                (Some(_), Some(s)) if !(s.is_finite() && s > 0.0) => bad.push(FieldError::new(
+                    field,
+                    s,
+                    "a standard deviation must be a positive number",
+                )),
+                _ => {}
+            }
+        }
+    }
     if unknowns.is_empty() || unknowns.len() > MAX_UNKNOWNS {
         bad.push(FieldError::new(
             "fit.unknowns",
@@ -278,7 +528,18 @@ pub fn fit_until(
     targets: &Targets,
     stop: &Stop,
 ) -> Result<Fit, AnalysisError> {
-    check(start, unknowns, targets)?;
+    fit_with(start, unknowns, targets, None, stop)
+}
+
+/// `fit_until`, and with the targets' standard deviations, how sure the fit is.
+pub fn fit_with(
+    start: &Params,
+    unknowns: &[ParamName],
+    targets: &Targets,
+    uncertainties: Option<&Uncertainties>,
+    stop: &Stop,
+) -> Result<Fit, AnalysisError> {
+    check(start, unknowns, targets, uncertainties)?;
     let wanted = targets.wanted();
     let targets_ix: Vec<(usize, f64, f64)> = wanted
         .iter()
@@ -359,6 +620,9 @@ pub fn fit_until(
         termination: format!("{:?}", report.termination),
         evaluations: report.number_of_evaluations,
         message,
+        uncertainty: uncertainties
+            .map(|u| uncertainty(&fitted_params, unknowns, &u.given(), stop))
+            .transpose()?,
     })
 }
 

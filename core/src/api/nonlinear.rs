@@ -6,7 +6,7 @@ use utoipa::ToSchema;
 use super::Resolved;
 use super::engine::{self, Overrides, PresetRef};
 use super::error::{ApiError, Problem};
-use crate::analysis::fit::{Fit, Targets, fit_until};
+use crate::analysis::fit::{Fit, Targets, Uncertainties, fit_with};
 use crate::model::{ParamName, ParamValues, PresetId};
 use crate::nonlinear::power::load_sweep_until;
 use crate::nonlinear::{
@@ -151,6 +151,9 @@ pub struct FitFields {
     /// Parameters to fit (1 to 8), starting from their values in `params`.
     pub unknowns: Vec<ParamName>,
     pub targets: Targets,
+    /// One standard deviation per target, in its unit: the answer then says how sure the fit is.
+    #[serde(default)]
+    pub uncertainties: Option<Uncertainties>,
 }
 
 /// `POST /api/fit`.
@@ -175,10 +178,11 @@ pub fn resolve_fit(req: FitRequest, problems: &mut Vec<Problem>) -> Option<Resol
 }
 
 pub fn fit_run(r: Resolved<FitFields>, stop: &Stop) -> Result<Fit, ApiError> {
-    Ok(fit_until(
+    Ok(fit_with(
         &r.params,
         &r.part.unknowns,
         &r.part.targets,
+        r.part.uncertainties.as_ref(),
         stop,
     )?)
 }

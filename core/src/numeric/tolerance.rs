@@ -225,3 +225,8 @@ pub const MC_ONSET_BRACKET_REL: f64 = 0.02;
 /// Monte Carlo: the onset found in the bracket is accepted when the engine's running state
 /// differs at this relative distance below and above it.
 pub const MC_ONSET_CONFIRM_REL: f64 = 1e-7;
+
+/// Fitting: a fitted parameter (or a predicted figure) is unbounded when more than this fraction
+/// of its direction (squared) lies in the directions the targets do not see (the eigenvectors of
+/// JᵀWJ below `FIT_RANK_REL`² of the largest eigenvalue).
+pub const FIT_UNBOUNDED_COMPONENT: f64 = 1e-6;
