@@ -15,6 +15,8 @@ use crate::analysis::monte_carlo::{
 };
 use crate::analysis::sensitivity::{Sensitivity, sensitivity};
 use crate::model::{ParamName, ParamValues, PresetId};
+use crate::nonlinear::harmonic::HarmonicBalance;
+use crate::nonlinear::{Engine, SimConfig, harmonic_balance};
 use crate::numeric::Stop;
 
 /// `POST /api/sensitivity`.
@@ -168,9 +170,30 @@ pub fn monte_carlo_run(
     })
 }
 
+/// The limit cycle predicted by harmonic balance, for the engine and options of `/api/simulate`.
+#[derive(Debug, Clone, Serialize, ToSchema)]
+pub struct HarmonicBalanceResponse {
+    pub params: ParamValues,
+    pub preset: PresetRef,
+    /// The simulation's options with their defaults filled in (stops, load, alternator, dead
+    /// volumes: the engine predicted).
+    pub config: SimConfig,
+    #[serde(flatten)]
+    pub harmonic_balance: HarmonicBalance,
+}
+
+/// `POST /api/harmonic-balance` takes the body of `/api/simulate` (its `linear` part and the
+/// run's duration and samples do not matter here).
 pub fn harmonic_balance_run(
-    _r: Resolved<(crate::nonlinear::SimConfig, Option<f64>)>,
-    _stop: &Stop,
-) -> Result<MonteCarloResponse, ApiError> {
-    Err(ApiError::NotFound("harmonic balance: not yet".into()))
+    r: Resolved<(SimConfig, Option<f64>)>,
+    stop: &Stop,
+) -> Result<HarmonicBalanceResponse, ApiError> {
+    let (config, _) = r.part;
+    let e = Engine::new(&r.params, config);
+    Ok(HarmonicBalanceResponse {
+        params: r.params.values(),
+        preset: r.preset.into(),
+        config,
+        harmonic_balance: harmonic_balance(&e, stop)?,
+    })
 }

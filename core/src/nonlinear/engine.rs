@@ -374,6 +374,29 @@ impl Engine {
         }
     }
 
+    /// The end stops' forces on the displacer and the piston at positions and velocities.
+    pub fn stop_forces(&self, x: f64, vx: f64, y: f64, vy: f64) -> (f64, f64) {
+        let k = self.c.stop_stiffness_n_per_m;
+        (
+            stop_force(x, vx, self.c.x_stop_m, k, self.c_stop_x),
+            stop_force(y, vy, self.c.y_stop_m, k, self.c_stop_y),
+        )
+    }
+
+    /// The stops' stiffness and their dampings on the displacer and the piston (N/m, N·s/m).
+    pub fn stop_constants(&self) -> (f64, f64, f64) {
+        (self.c.stop_stiffness_n_per_m, self.c_stop_x, self.c_stop_y)
+    }
+
+    /// ∂P/∂x and ∂P/∂y of eq. (7) at rest (dead volumes included), Pa/m: eq. (12) for this gas.
+    pub fn pressure_slopes(&self) -> (f64, f64) {
+        let p = &self.p;
+        // P = mR/S with S the bracket of eq. (7); S = mR/P0 at rest.
+        let (ds_dx, ds_dy) = ((p.a - p.a_r) / p.t_k - p.a / p.t_h, -(p.a - p.a_r) / p.t_k);
+        let k = -p.p0 * p.p0 / self.mr;
+        (k * ds_dx, k * ds_dy)
+    }
+
     /// The alternator's current: its state, or with no inductance K ẏ / R (0 without one), A.
     pub fn current(&self, s: &State) -> f64 {
         match self.c.alternator {

@@ -2,10 +2,12 @@
 //! Schmidt pressure of eq. (7)), bounded by end stops and the load, and the power it delivers.
 
 pub mod engine;
+pub mod harmonic;
 pub mod power;
 pub mod simulate;
 
 pub use engine::{Alternator, Engine, SimConfig, SimOptions};
 pub use engine::{Linearized, linearize};
+pub use harmonic::{HarmonicBalance, harmonic_balance};
 pub use power::{LinearLoad, LoadPoint, LoadSweep, linear_load, load_sweep};
 pub use simulate::{Cycle, Outcome, Simulation, Startup, simulate};

@@ -230,3 +230,31 @@ pub const MC_ONSET_CONFIRM_REL: f64 = 1e-7;
 /// of its direction (squared) lies in the directions the targets do not see (the eigenvectors of
 /// JᵀWJ below `FIT_RANK_REL`² of the largest eigenvalue).
 pub const FIT_UNBOUNDED_COMPONENT: f64 = 1e-6;
+
+/// Harmonic balance: points of the quadrature over one period of the assumed harmonic motion
+/// (trapezoidal, spectrally accurate where the forces are smooth, second order at a stop's kink).
+pub const HB_QUADRATURE: usize = 512;
+
+/// Harmonic balance: Newton stops when every residual (forces over the largest spring or inertia
+/// force at the stop's width) is below this.
+pub const HB_RESIDUAL_REL: f64 = 1e-10;
+
+/// Harmonic balance: Newton iterations per solve at most.
+pub const HB_NEWTON_MAX_ITER: usize = 40;
+
+/// Harmonic balance: step of the central differences behind Newton's Jacobian, in scaled units.
+pub const HB_DIFF_STEP: f64 = 1e-7;
+
+/// Harmonic balance: the continuation in amplitude starts at this fraction of the piston's stop
+/// (where the motion is linear to about its square) …
+pub const HB_START_AMPLITUDE_REL: f64 = 1e-3;
+
+/// … and steps by this many decades of amplitude (halved where Newton does not converge).
+pub const HB_STEP_DECADES: f64 = 0.05;
+
+/// Harmonic balance: a continuation step is taken only if the feedback gain moves by at most this
+/// (else the step is halved): the describing curve stays resolved where the stops engage.
+pub const HB_GAIN_STEP: f64 = 0.05;
+
+/// Harmonic balance: Gauss–Legendre nodes on each stop's contact arc (the force there is smooth).
+pub const HB_CONTACT_NODES: usize = 48;
