@@ -19,6 +19,10 @@ use stirling_lab::api::meta::Meta;
 use stirling_lab::api::nonlinear::{
     FitRequest, LoadSweepRequest, SimulateRequest, SimulateResponse,
 };
+use stirling_lab::api::uncertainty::{
+    HarmonicBalanceResponse, MonteCarloRequest, MonteCarloResponse, SensitivityRequest,
+    SensitivityResponse,
+};
 use stirling_lab::api::{self, ErrorBody, Op, Reply, Stop};
 use stirling_lab::model::Preset;
 use stirling_lab::nonlinear::LoadSweep;
@@ -233,4 +237,40 @@ pub async fn post_load_sweep(State(state): State<AppState>, JsonBody(body): Json
     ))]
 pub async fn post_fit(State(state): State<AppState>, JsonBody(body): JsonBody) -> Response {
     post(&state, Op::Fit, body).await
+}
+
+#[utoipa::path(post, path = "/api/sensitivity", tag = "analysis",
+    request_body = SensitivityRequest,
+    responses(
+        (status = 200, description = "Elasticities (∂y/∂p)·(p/y) of the onset T_h, the frequency and the critical b_p to each parameter, and the growth rate's ∂σ/∂ln p, from exact derivatives; null with a reason where a figure is undefined", body = SensitivityResponse),
+        (status = 400, description = "Malformed JSON", body = ErrorBody),
+        (status = 422, description = "Unknown or invalid fields, each named", body = ErrorBody),
+    ))]
+pub async fn post_sensitivity(State(state): State<AppState>, JsonBody(body): JsonBody) -> Response {
+    post(&state, Op::Sensitivity, body).await
+}
+
+#[utoipa::path(post, path = "/api/monte-carlo", tag = "analysis",
+    request_body = MonteCarloRequest,
+    responses(
+        (status = 200, description = "Will it start? The share of engines drawn within the tolerances that run, with its Wilson 95 % interval, the onset and frequency percentiles, the onset histogram and the dominant poles of the first 1000 samples", body = MonteCarloResponse),
+        (status = 400, description = "Malformed JSON", body = ErrorBody),
+        (status = 422, description = "Unknown or invalid fields, each named (a tolerance must be at least 0 and below 1, one at least above 0)", body = ErrorBody),
+    ))]
+pub async fn post_monte_carlo(State(state): State<AppState>, JsonBody(body): JsonBody) -> Response {
+    post(&state, Op::MonteCarlo, body).await
+}
+
+#[utoipa::path(post, path = "/api/harmonic-balance", tag = "nonlinear",
+    request_body = SimulateRequest,
+    responses(
+        (status = 200, description = "The limit cycle predicted by first-harmonic balance (frequency, strokes, phase, ∮P dV, load power) with the describing-function curve −1/N(A) and its intersection with L(jω); converged false with a reason where the engine stalls", body = HarmonicBalanceResponse),
+        (status = 400, description = "Malformed JSON", body = ErrorBody),
+        (status = 422, description = "Unknown or invalid fields, each named", body = ErrorBody),
+    ))]
+pub async fn post_harmonic_balance(
+    State(state): State<AppState>,
+    JsonBody(body): JsonBody,
+) -> Response {
+    post(&state, Op::HarmonicBalance, body).await
 }

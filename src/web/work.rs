@@ -2,8 +2,8 @@
 //! blocking pool, a few at once per lane (about as many as the machine has cores), the rest waiting in
 //! line (first come, first served) up to a bound; beyond it the answer is a JSON 503 with
 //! `Retry-After`. Two lanes, so that a redraw (a millisecond) never waits behind a load sweep (a
-//! second): "quick" for analyses, loci and checks, "long" for the map, the simulation, the sweep
-//! and the fit.
+//! second): "quick" for analyses, loci, sensitivities and checks, "long" for the map, the
+//! simulation, the sweep, the fit, the Monte Carlo and the harmonic balance.
 
 use std::sync::Arc;
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -60,7 +60,12 @@ impl Default for Lanes {
 impl Lanes {
     pub fn for_op(&self, op: Op) -> &Lane {
         match op {
-            Op::DesignMap | Op::Simulate | Op::LoadSweep | Op::Fit => &self.long,
+            Op::DesignMap
+            | Op::Simulate
+            | Op::LoadSweep
+            | Op::Fit
+            | Op::MonteCarlo
+            | Op::HarmonicBalance => &self.long,
             _ => &self.quick,
         }
     }
