@@ -183,8 +183,8 @@ fn fit_says_how_sure_it_is_when_given_the_targets_uncertainties() {
     assert_eq!(
         fields(&v),
         [
-            "fit.uncertainties.frequency_hz",
-            "fit.uncertainties.onset_t_h_k"
+            "fit.uncertainties.onset_t_h_k",
+            "fit.uncertainties.frequency_hz"
         ]
     );
 }
