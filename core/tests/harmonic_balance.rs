@@ -110,7 +110,7 @@ fn the_describing_curve_runs_from_minus_one_to_the_intersection_with_the_loop() 
     assert!((re + 1.0).abs() < 1e-4 && im.abs() < 1e-4, "{re} {im}");
     assert!(d.feedback_gain[0] < 1.0);
     let n = d.y_amplitude_m.len();
-    assert!(n >= 10 && n <= 100, "{n}");
+    assert!((10..=100).contains(&n), "{n}");
     assert_eq!(d.feedback_gain[n - 1], 1.0);
     let i = hb.intersection.unwrap();
     let l = loop_at(&e, i.w_rad_s);

@@ -117,10 +117,10 @@ fn check_against_differences(p: &Params, rel: f64) -> Result<(), String> {
         if p.get(n) == 0.0 {
             // d/d ln p at p = 0 is p·dy/dp = 0.
             for k in 0..4 {
-                if let Some(a) = analytic(k, n) {
-                    if a != 0.0 {
-                        return Err(format!("{n} = 0 but figure {k} moves by {a}"));
-                    }
+                if let Some(a) = analytic(k, n)
+                    && a != 0.0
+                {
+                    return Err(format!("{n} = 0 but figure {k} moves by {a}"));
                 }
             }
             continue;

@@ -154,8 +154,8 @@ fn uncertainty(
     let mut jac = [[None; MAX_UNKNOWNS]; 4];
     for k in 0..n {
         let (up, down) = (at(k, h)?, at(k, -h)?);
-        for i in 0..4 {
-            jac[i][k] = up[i].zip(down[i]).map(|(a, b)| (a - b) / (2.0 * h));
+        for (i, row) in jac.iter_mut().enumerate() {
+            row[k] = up[i].zip(down[i]).map(|(a, b)| (a - b) / (2.0 * h));
         }
     }
     let rows: Vec<usize> = (0..4).filter(|&i| sigma[i].is_some()).collect();

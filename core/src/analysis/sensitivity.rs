@@ -154,7 +154,8 @@ fn critical_elasticities(p: &Params, name: ParamName, value: f64) -> Result<Elas
     } else {
         c[0].abs() + c[1].abs()
     };
-    if !(dv.d.abs() * value.abs() > tolerance::TRANSVERSAL_REL * size) {
+    let transversal = dv.d.abs() * value.abs() > tolerance::TRANSVERSAL_REL * size;
+    if !transversal {
         return Err(format!(
             "the poles touch the axis at {name} = {value:.6e} without crossing it: the critical value \
              moves with the square root of a change, not in proportion"
