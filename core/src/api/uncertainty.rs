@@ -10,9 +10,7 @@ use utoipa::openapi::schema::{AdditionalProperties, ObjectBuilder, Schema, Type}
 use super::Resolved;
 use super::engine::{self, Overrides, PresetRef};
 use super::error::{ApiError, Problem};
-use crate::analysis::monte_carlo::{
-    DEFAULT_SAMPLES, DEFAULT_SEED, MAX_SAMPLES, MonteCarlo, monte_carlo_until,
-};
+use crate::analysis::monte_carlo::{DEFAULT_SAMPLES, DEFAULT_SEED, MonteCarlo, monte_carlo_until};
 use crate::analysis::sensitivity::{Sensitivity, sensitivity};
 use crate::model::{ParamName, ParamValues, PresetId};
 use crate::nonlinear::harmonic::HarmonicBalance;
@@ -146,7 +144,6 @@ pub fn resolve_monte_carlo(
             ),
         ));
     }
-    debug_assert!(samples <= MAX_SAMPLES || !problems.is_empty());
     Some(Resolved {
         preset,
         params: params?,

@@ -70,6 +70,8 @@ struct Balance<'a> {
     sin: Vec<f64>,
     gl_nodes: Vec<f64>,
     gl_weights: Vec<f64>,
+    /// Newton solves so far: the continuation is bounded by `tolerance::HB_MAX_SOLVES`.
+    solves: std::cell::Cell<usize>,
 }
 
 impl<'a> Balance<'a> {
@@ -94,6 +96,7 @@ impl<'a> Balance<'a> {
                 .collect(),
             gl_nodes,
             gl_weights,
+            solves: std::cell::Cell::new(0),
         }
     }
 
@@ -249,6 +252,14 @@ impl<'a> Balance<'a> {
         fixed: Mode,
         stop: &Stop,
     ) -> Result<Option<(V6, usize)>, AnalysisError> {
+        self.solves.set(self.solves.get() + 1);
+        if self.solves.get() > tolerance::HB_MAX_SOLVES {
+            return Err(AnalysisError::ill(format!(
+                "the harmonic balance's continuation needed more than {} balances without reaching \
+                 the limit cycle",
+                tolerance::HB_MAX_SOLVES
+            )));
+        }
         let f = |u: &V6| {
             let (m, g) = self.unpack(u, fixed);
             self.residual(&m, g)

@@ -258,3 +258,7 @@ pub const HB_GAIN_STEP: f64 = 0.05;
 
 /// Harmonic balance: Gauss–Legendre nodes on each stop's contact arc (the force there is smooth).
 pub const HB_CONTACT_NODES: usize = 48;
+
+/// Harmonic balance: Newton solves allowed in one prediction (b10b needs about 80); past it the
+/// answer is a named 422, so no engine makes the continuation crawl for long.
+pub const HB_MAX_SOLVES: usize = 2000;
