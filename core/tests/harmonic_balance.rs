@@ -1,31 +1,44 @@
 //! The harmonic-balance prediction of the limit cycle against the nonlinear simulation it
-//! approximates (the integrator run until the cycle settles), and a stalled engine.
+//! approximates (the integrator run until the cycle settles), with the default number of
+//! harmonics and with the first-harmonic describing functions alone, and a stalled engine.
 
+use stirling_lab::api::{self, Context, Op, Stop};
 use stirling_lab::model::{PresetId, presets};
-use stirling_lab::nonlinear::harmonic::{HarmonicBalance, loop_at};
+use stirling_lab::nonlinear::harmonic::{HarmonicBalance, harmonic_balance_with, loop_at};
+use stirling_lab::nonlinear::multi_harmonic::DEFAULT_HARMONICS;
 use stirling_lab::nonlinear::{Cycle, Engine, SimOptions, harmonic_balance, load_sweep, simulate};
-use stirling_lab::numeric::Stop;
 
-/// The prediction and the simulated last cycle (a limit cycle) for b10b with load `b_load`.
-fn both(b_load: f64) -> (HarmonicBalance, Cycle, Engine) {
+/// The simulated last cycle (a limit cycle) and the engine for b10b with load `b_load`.
+fn simulated(b_load: f64) -> (Cycle, Engine) {
     let p = presets::b10b().params;
     let opts = SimOptions {
         b_load,
         ..Default::default()
     };
-    let c = opts.resolve(&p).unwrap();
-    let e = Engine::new(&p, c);
-    let hb = harmonic_balance(&e, &Stop::never()).unwrap();
+    let e = Engine::new(&p, opts.resolve(&p).unwrap());
     let sim = simulate(&e).unwrap();
     assert_eq!(
         sim.outcome,
         stirling_lab::nonlinear::Outcome::LimitCycle,
         "b_load {b_load}"
     );
-    (hb, sim.cycle.unwrap(), e)
+    (sim.cycle.unwrap(), e)
 }
 
-/// The relative differences of frequency, strokes, work and load power, printed for the record.
+/// The maximum-power load of a 12-point sweep (about 5.76 N·s/m).
+fn best_load() -> f64 {
+    let p = presets::b10b().params;
+    let c = SimOptions::default().resolve(&p).unwrap();
+    let best = load_sweep(&p, &c, 0.0, None, 12)
+        .unwrap()
+        .best
+        .unwrap()
+        .b_load;
+    eprintln!("maximum-power load {best:.4} N·s/m");
+    best
+}
+
+/// The relative differences of frequency, strokes, ∮P dV and load power, printed for the record.
 fn compare(what: &str, hb: &HarmonicBalance, c: &Cycle) -> [f64; 5] {
     assert!(hb.converged, "{what}: {:?}", hb.reason);
     let rel = |a: Option<f64>, b: f64| (a.unwrap() - b) / b;
@@ -41,8 +54,9 @@ fn compare(what: &str, hb: &HarmonicBalance, c: &Cycle) -> [f64; 5] {
         },
     ];
     eprintln!(
-        "{what}: frequency {:+.3} %, x stroke {:+.3} %, y stroke {:+.3} %, ∮P dV {:+.3} %, load power \
-         {:+.3} %; phase {:.2}° against {:.2}°",
+        "{what}, {} harmonics: frequency {:+.3} %, x stroke {:+.3} %, y stroke {:+.3} %, ∮P dV \
+         {:+.3} %, load power {:+.3} %; phase {:.2}° against {:.2}°",
+        hb.harmonics,
         100.0 * d[0],
         100.0 * d[1],
         100.0 * d[2],
@@ -54,13 +68,30 @@ fn compare(what: &str, hb: &HarmonicBalance, c: &Cycle) -> [f64; 5] {
     d
 }
 
-/// Strokes within 5 %, as aimed. The frequency is not within the 3 % aimed at: the limit cycle
-/// runs into the stiff stops (strokes 1–7 % past them), where a first-harmonic describing function
-/// is known to overestimate the stops' stiffening (a single mass on the same stops, 7 % past them:
-/// the describing function's frequency is 13.5 % above the exact period's). Measured: +20 %
-/// without load, +15 % at b_load 2, +7 % at the maximum-power load; asserted above the
-/// simulation and within 25 %, so that a change for the better or the worse shows.
-fn within(what: &str, d: [f64; 5]) {
+/// The aim: frequency within 3 %, strokes within 5 %. Measured with the default 32 harmonics:
+/// frequency +0.03, +0.02, +0.02 %; strokes within 0.05 %; ∮P dV +0.03, +0.06, +0.03 %; load
+/// power +0.03, −0.05 %. Asserted besides the aim: a tenth of it, and ∮P dV and the load power
+/// within 1 %, so that a change for the worse shows long before the aim is lost.
+fn meets_the_aim(what: &str, d: [f64; 5]) {
+    let names = ["frequency", "x stroke", "y stroke", "∮P dV", "load power"];
+    let aim = [0.03, 0.05, 0.05, f64::INFINITY, f64::INFINITY];
+    let held = [0.003, 0.005, 0.005, 0.01, 0.01];
+    for i in 0..5 {
+        assert!(
+            d[i].abs() < aim[i] && d[i].abs() < held[i],
+            "{what}: {} off by {:.3} %",
+            names[i],
+            100.0 * d[i]
+        );
+    }
+}
+
+/// The first harmonic alone: strokes within 5 %, the frequency not within the 3 % aimed at. The
+/// cycles run into the stiff stops (strokes 1–7 % past them), where one harmonic overestimates
+/// the stops' stiffening (a single mass 7 % past such stops: 14.7 % high, `tests/aft.rs`).
+/// Measured: +20 % without load, +15 % at b_load 2, +7 % at the maximum-power load; asserted
+/// above the simulation and within 25 %, as before the balance had more harmonics.
+fn first_harmonic_as_before(what: &str, d: [f64; 5]) {
     assert!(
         d[0] > 0.0 && d[0] < 0.25,
         "{what}: frequency off by {:.3} %",
@@ -78,32 +109,58 @@ fn within(what: &str, d: [f64; 5]) {
     );
 }
 
+/// Both predictions for one load, checked; the default one's `first_harmonic` is the
+/// first-harmonic answer itself.
+fn check(what: &str, b_load: f64) {
+    let (c, e) = simulated(b_load);
+    let hb = harmonic_balance(&e, &Stop::never()).unwrap();
+    assert_eq!(hb.harmonics, DEFAULT_HARMONICS);
+    meets_the_aim(what, compare(what, &hb, &c));
+    let one = harmonic_balance_with(&e, 1, &Stop::never()).unwrap();
+    assert_eq!(one.harmonics, 1);
+    first_harmonic_as_before(what, compare(what, &one, &c));
+    let f = hb.first_harmonic.unwrap();
+    assert_eq!(
+        (
+            Some(f.frequency_hz),
+            Some(f.x_amplitude_m),
+            Some(f.y_amplitude_m),
+            Some(f.pv_work_j),
+            Some(f.load_power_w)
+        ),
+        (
+            one.frequency_hz,
+            one.x_amplitude_m,
+            one.y_amplitude_m,
+            one.pv_work_j,
+            one.load_power_w
+        )
+    );
+    assert_eq!(one.first_harmonic, Some(f));
+    // The describing curve and its intersection are the first harmonic's in both.
+    assert_eq!(hb.describing_function, one.describing_function);
+    assert_eq!(hb.intersection, one.intersection);
+}
+
 #[test]
 fn without_load_the_prediction_matches_the_simulated_limit_cycle() {
-    let (hb, c, _) = both(0.0);
-    within("no load", compare("no load", &hb, &c));
+    check("no load", 0.0);
 }
 
 #[test]
 fn with_a_load_of_2_the_prediction_matches_the_simulated_limit_cycle() {
-    let (hb, c, _) = both(2.0);
-    within("b_load 2", compare("b_load 2", &hb, &c));
+    check("b_load 2", 2.0);
 }
 
 #[test]
 fn at_the_maximum_power_load_the_prediction_matches_the_simulated_limit_cycle() {
-    let p = presets::b10b().params;
-    let c = SimOptions::default().resolve(&p).unwrap();
-    let sweep = load_sweep(&p, &c, 0.0, None, 12).unwrap();
-    let best = sweep.best.unwrap().b_load;
-    eprintln!("maximum-power load {best:.4} N·s/m");
-    let (hb, c, _) = both(best);
-    within("maximum-power load", compare("maximum-power load", &hb, &c));
+    check("maximum-power load", best_load());
 }
 
 #[test]
 fn the_describing_curve_runs_from_minus_one_to_the_intersection_with_the_loop() {
-    let (hb, _, e) = both(0.0);
+    let (_, e) = simulated(0.0);
+    let hb = harmonic_balance(&e, &Stop::never()).unwrap();
     let d = &hb.describing_function;
     // At the smallest amplitude the engine balances where g·L(jω) = −1, the linear crossing.
     let (re, im) = (d.minus_inverse_n_re[0], d.minus_inverse_n_im[0]);
@@ -120,7 +177,10 @@ fn the_describing_curve_runs_from_minus_one_to_the_intersection_with_the_loop() 
         (re - i.re).abs() < 1e-9 && (im - i.im).abs() < 1e-9,
         "{re} {im} against {i:?}"
     );
-    assert!((i.w_rad_s / (2.0 * std::f64::consts::PI) - hb.frequency_hz.unwrap()).abs() < 1e-12);
+    // At the first-harmonic prediction, which the higher harmonics move down.
+    let f1 = hb.first_harmonic.unwrap().frequency_hz;
+    assert!((i.w_rad_s / (2.0 * std::f64::consts::PI) - f1).abs() < 1e-12);
+    assert!(hb.frequency_hz.unwrap() < 0.9 * f1);
 }
 
 #[test]
@@ -128,14 +188,59 @@ fn a_stalled_engine_has_no_limit_cycle_and_says_so() {
     for id in [PresetId::B10bCold, PresetId::B10bFriction] {
         let p = id.preset().params;
         let e = Engine::new(&p, SimOptions::default().resolve(&p).unwrap());
-        let hb = harmonic_balance(&e, &Stop::never()).unwrap();
-        assert!(!hb.converged);
-        assert!(
-            hb.reason.as_ref().unwrap().contains("stalls"),
-            "{:?}",
-            hb.reason
-        );
-        assert_eq!(hb.frequency_hz, None);
-        assert_eq!(hb.y_amplitude_m, None);
+        for h in [1, DEFAULT_HARMONICS] {
+            let hb = harmonic_balance_with(&e, h, &Stop::never()).unwrap();
+            assert!(!hb.converged);
+            assert!(
+                hb.reason.as_ref().unwrap().contains("stalls"),
+                "{:?}",
+                hb.reason
+            );
+            assert_eq!(hb.harmonics, h);
+            assert_eq!(hb.frequency_hz, None);
+            assert_eq!(hb.y_amplitude_m, None);
+            assert_eq!(hb.first_harmonic, None);
+        }
     }
+}
+
+#[test]
+fn the_request_takes_a_number_of_harmonics_and_names_one_out_of_bounds() {
+    let cx = Context::default();
+    let call = |body: &str| {
+        let r = api::call(Op::HarmonicBalance, body.as_bytes(), &cx, &Stop::never());
+        let v: serde_json::Value = serde_json::from_slice(&r.body).unwrap();
+        (r.status, v)
+    };
+    let (status, v) = call(r#"{"sim": {"b_load": 2}, "harmonics": 1}"#);
+    assert_eq!(status, 200, "{v}");
+    assert_eq!(v["harmonics"], 1);
+    assert_eq!(v["frequency_hz"], v["first_harmonic"]["frequency_hz"]);
+    let (status, v) = call(r#"{"sim": {"b_load": 2}}"#);
+    assert_eq!(status, 200, "{v}");
+    assert_eq!(v["harmonics"], DEFAULT_HARMONICS);
+    let (f, f1) = (
+        v["frequency_hz"].as_f64().unwrap(),
+        v["first_harmonic"]["frequency_hz"].as_f64().unwrap(),
+    );
+    assert!(f < 0.9 * f1, "{f} {f1}");
+    for (body, value) in [
+        (r#"{"harmonics": 0}"#, serde_json::json!(0)),
+        (r#"{"harmonics": 65}"#, serde_json::json!(65)),
+        (r#"{"harmonics": 2.5}"#, serde_json::json!(2.5)),
+        (r#"{"harmonics": -3}"#, serde_json::json!(-3)),
+    ] {
+        let (status, v) = call(body);
+        assert_eq!(status, 422, "{body}: {v}");
+        assert_eq!(v["fields"][0]["field"], "harmonics", "{v}");
+        assert_eq!(v["fields"][0]["value"], value, "{v}");
+    }
+    let (_, v) = call(r#"{"harmonics": 65}"#);
+    assert!(
+        v["fields"][0]["reason"]
+            .as_str()
+            .unwrap()
+            .contains("from 1 to 64"),
+        "{v}"
+    );
 }

@@ -20,8 +20,8 @@ use stirling_lab::api::nonlinear::{
     FitRequest, LoadSweepRequest, SimulateRequest, SimulateResponse,
 };
 use stirling_lab::api::uncertainty::{
-    HarmonicBalanceResponse, MonteCarloRequest, MonteCarloResponse, SensitivityRequest,
-    SensitivityResponse,
+    HarmonicBalanceRequest, HarmonicBalanceResponse, MonteCarloRequest, MonteCarloResponse,
+    SensitivityRequest, SensitivityResponse,
 };
 use stirling_lab::api::{self, ErrorBody, Op, Reply, Stop};
 use stirling_lab::model::Preset;
@@ -262,11 +262,11 @@ pub async fn post_monte_carlo(State(state): State<AppState>, JsonBody(body): Jso
 }
 
 #[utoipa::path(post, path = "/api/harmonic-balance", tag = "nonlinear",
-    request_body = SimulateRequest,
+    request_body = HarmonicBalanceRequest,
     responses(
-        (status = 200, description = "The limit cycle predicted by first-harmonic balance (frequency, strokes, phase, ∮P dV, load power) with the describing-function curve −1/N(A) and its intersection with L(jω); converged false with a reason where the engine stalls", body = HarmonicBalanceResponse),
+        (status = 200, description = "The limit cycle predicted by harmonic balance with `harmonics` harmonics (default 32; 1: the first-harmonic describing functions alone), evaluated by alternating frequency/time from the first-harmonic solution: frequency, strokes (half the peak-to-peak excursions), phase, ∮P dV, load power; the first-harmonic figures alongside, with the describing-function curve −1/N(A) and its intersection with L(jω); converged false with a reason where the engine stalls or no cycle is found", body = HarmonicBalanceResponse),
         (status = 400, description = "Malformed JSON", body = ErrorBody),
-        (status = 422, description = "Unknown or invalid fields, each named", body = ErrorBody),
+        (status = 422, description = "Unknown or invalid fields, each named (harmonics must be a whole number from 1 to 64)", body = ErrorBody),
     ))]
 pub async fn post_harmonic_balance(
     State(state): State<AppState>,

@@ -250,7 +250,7 @@ fn run(
         Op::MonteCarlo => serve(value, problems, u::resolve_monte_carlo, |r| {
             u::monte_carlo_run(r, stop)
         }),
-        Op::HarmonicBalance => serve(value, problems, n::resolve_simulate, |r| {
+        Op::HarmonicBalance => serve(value, problems, u::resolve_harmonic_balance, |r| {
             u::harmonic_balance_run(r, stop)
         }),
         Op::CheckConfig => configs::check(value)

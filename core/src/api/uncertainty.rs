@@ -10,11 +10,13 @@ use utoipa::openapi::schema::{AdditionalProperties, ObjectBuilder, Schema, Type}
 use super::Resolved;
 use super::engine::{self, Overrides, PresetRef};
 use super::error::{ApiError, Problem};
+use super::nonlinear::{LinearOptions, SimulateRequest, resolve_simulate};
 use crate::analysis::monte_carlo::{DEFAULT_SAMPLES, DEFAULT_SEED, MonteCarlo, monte_carlo_until};
 use crate::analysis::sensitivity::{Sensitivity, sensitivity};
 use crate::model::{ParamName, ParamValues, PresetId};
-use crate::nonlinear::harmonic::HarmonicBalance;
-use crate::nonlinear::{Engine, SimConfig, harmonic_balance};
+use crate::nonlinear::harmonic::{HarmonicBalance, harmonic_balance_with};
+use crate::nonlinear::multi_harmonic::{DEFAULT_HARMONICS, MAX_HARMONICS};
+use crate::nonlinear::{Engine, SimConfig, SimOptions};
 use crate::numeric::Stop;
 
 /// `POST /api/sensitivity`.
@@ -179,18 +181,64 @@ pub struct HarmonicBalanceResponse {
     pub harmonic_balance: HarmonicBalance,
 }
 
-/// `POST /api/harmonic-balance` takes the body of `/api/simulate` (its `linear` part and the
-/// run's duration and samples do not matter here).
+/// `POST /api/harmonic-balance`: the body of `/api/simulate` (its `linear` part and the run's
+/// duration and samples do not matter here) and how many harmonics to balance.
+#[derive(Debug, Clone, Default, Deserialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct HarmonicBalanceRequest {
+    #[serde(default)]
+    pub preset: Option<PresetId>,
+    #[serde(default)]
+    pub params: Overrides,
+    #[serde(default)]
+    pub sim: SimOptions,
+    #[serde(default)]
+    pub linear: LinearOptions,
+    /// Harmonics balanced besides the mean (default 32, at most 64): 1 is the first-harmonic
+    /// describing functions alone; more carry the short, sharp contact with the stops, which one
+    /// harmonic sees as too stiff (b10b: the frequency 7–20 % high with 1, within 0.03 % of the
+    /// simulation with 32).
+    #[schema(minimum = 1, maximum = 64)]
+    pub harmonics: Option<usize>,
+}
+
+pub fn resolve_harmonic_balance(
+    req: HarmonicBalanceRequest,
+    problems: &mut Vec<Problem>,
+) -> Option<Resolved<(SimConfig, usize)>> {
+    let harmonics = req.harmonics.unwrap_or(DEFAULT_HARMONICS);
+    if !(1..=MAX_HARMONICS).contains(&harmonics) {
+        problems.push(Problem::new(
+            "harmonics",
+            serde_json::Value::from(harmonics),
+            format!("must be a whole number from 1 to {MAX_HARMONICS}"),
+        ));
+    }
+    let simulate = SimulateRequest {
+        preset: req.preset,
+        params: req.params,
+        sim: req.sim,
+        linear: req.linear,
+    };
+    let r = resolve_simulate(simulate, problems)?;
+    Some(Resolved {
+        preset: r.preset,
+        params: r.params,
+        part: (r.part.0, harmonics),
+    })
+}
+
+/// The prediction with the harmonics asked for.
 pub fn harmonic_balance_run(
-    r: Resolved<(SimConfig, Option<f64>)>,
+    r: Resolved<(SimConfig, usize)>,
     stop: &Stop,
 ) -> Result<HarmonicBalanceResponse, ApiError> {
-    let (config, _) = r.part;
+    let (config, harmonics) = r.part;
     let e = Engine::new(&r.params, config);
     Ok(HarmonicBalanceResponse {
         params: r.params.values(),
         preset: r.preset.into(),
         config,
-        harmonic_balance: harmonic_balance(&e, stop)?,
+        harmonic_balance: harmonic_balance_with(&e, harmonics, stop)?,
     })
 }

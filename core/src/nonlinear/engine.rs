@@ -397,6 +397,25 @@ impl Engine {
         (k * ds_dx, k * ds_dy)
     }
 
+    /// The pressure of eq. (7) at (x, y) with its gradient ∂P/∂x, ∂P/∂y, Pa and Pa/m (a volume
+    /// held at its floor, as `point` holds it, does not move with x or y).
+    pub fn pressure_gradient(&self, x: f64, y: f64) -> (f64, f64, f64) {
+        let p = &self.p;
+        let a_p = p.a - p.a_r;
+        let v_h = p.v_h0 - p.a * x;
+        let v_k = p.v_k0 + a_p * (x - y);
+        let floor = tolerance::CLOSED_VOLUME_FLOOR;
+        let (h_free, k_free) = (v_h > floor * p.v_h0, v_k > floor * p.v_k0);
+        let (v_h, v_k) = (v_h.max(floor * p.v_h0), v_k.max(floor * p.v_k0));
+        let s = (self.c.v_c + v_k) / p.t_k + self.regen + (v_h + self.c.v_e) / p.t_h;
+        let pr = self.mr / s;
+        // ∂S/∂x, ∂S/∂y of the bracket S; ∂P = −P²/mR · ∂S.
+        let dk = if k_free { a_p / p.t_k } else { 0.0 };
+        let dh = if h_free { -p.a / p.t_h } else { 0.0 };
+        let k = -pr * pr / self.mr;
+        (pr, k * (dk + dh), -k * dk)
+    }
+
     /// The alternator's current: its state, or with no inductance K ẏ / R (0 without one), A.
     pub fn current(&self, s: &State) -> f64 {
         match self.c.alternator {

@@ -19,8 +19,10 @@ use std::f64::consts::PI;
 use utoipa::ToSchema;
 
 use super::engine::{Engine, linearize};
+use super::multi_harmonic::{self, PeriodicMotion};
 use crate::analysis::AnalysisError;
 use crate::impl_finite;
+use crate::numeric::fourier::{Series, gauss_legendre};
 use crate::numeric::{C64, Stop, tolerance};
 
 type V6 = SVector<f64, 6>;
@@ -305,34 +307,6 @@ impl<'a> Balance<'a> {
     }
 }
 
-/// Gauss–Legendre nodes and weights on [−1, 1]: Newton on the Legendre polynomial from
-/// Tricomi's estimates of its roots.
-fn gauss_legendre(n: usize) -> (Vec<f64>, Vec<f64>) {
-    let mut nodes = Vec::with_capacity(n);
-    let mut weights = Vec::with_capacity(n);
-    for i in 0..n {
-        let mut x = (PI * (i as f64 + 0.75) / (n as f64 + 0.5)).cos();
-        let mut dp = 1.0;
-        for _ in 0..100 {
-            let (mut p0, mut p1) = (1.0, x);
-            for k in 2..=n {
-                let p2 = ((2 * k - 1) as f64 * x * p1 - (k - 1) as f64 * p0) / k as f64;
-                p0 = p1;
-                p1 = p2;
-            }
-            dp = n as f64 * (x * p1 - p0) / (x * x - 1.0);
-            let dx = p1 / dp;
-            x -= dx;
-            if dx.abs() < 1e-15 {
-                break;
-            }
-        }
-        nodes.push(x);
-        weights.push(2.0 / ((1.0 - x * x) * dp * dp));
-    }
-    (nodes, weights)
-}
-
 /// The paper's loop L = G1·G2 of eq. (17) for the engine as simulated: the piston's damping with
 /// the load and the alternator's impedance, the pressure slopes of eq. (7) with its dead volumes.
 pub fn loop_at(e: &Engine, w: f64) -> C64 {
@@ -417,20 +391,45 @@ pub struct Intersection {
 }
 impl_finite!(Intersection { re, im, w_rad_s });
 
+/// What the first-harmonic describing functions alone predict.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, ToSchema)]
+pub struct FirstHarmonic {
+    pub frequency_hz: f64,
+    /// |X|, |Y|, m.
+    pub x_amplitude_m: f64,
+    pub y_amplitude_m: f64,
+    /// Phase by which the displacer leads the piston, degrees.
+    pub phase_deg: f64,
+    /// ∮P dV over the predicted cycle, J.
+    pub pv_work_j: f64,
+    /// Mean power into the load damper and the alternator's resistance, W.
+    pub load_power_w: f64,
+}
+impl_finite!(FirstHarmonic {
+    frequency_hz,
+    x_amplitude_m,
+    y_amplitude_m,
+    phase_deg,
+    pv_work_j,
+    load_power_w
+});
+
 /// The harmonic-balance prediction of the limit cycle. The figures are null, and `reason` says
 /// why, when there is no limit cycle (the engine stalls) or none was found.
 #[derive(Debug, Clone, PartialEq, Serialize, ToSchema)]
 pub struct HarmonicBalance {
     pub converged: bool,
     pub reason: Option<String>,
+    /// Harmonics balanced besides the mean (1: the first-harmonic describing functions alone).
+    pub harmonics: usize,
     pub frequency_hz: Option<f64>,
-    /// |X|, |Y|: first-harmonic amplitudes, m.
+    /// Half the peak-to-peak excursions of x and y, m (with one harmonic |X|, |Y|).
     pub x_amplitude_m: Option<f64>,
     pub y_amplitude_m: Option<f64>,
     /// Mean positions x₀, y₀ (the gas law's asymmetry shifts them), m.
     pub x_offset_m: Option<f64>,
     pub y_offset_m: Option<f64>,
-    /// Phase by which the displacer leads the piston, degrees.
+    /// Phase by which the displacer's fundamental leads the piston's, degrees.
     pub phase_deg: Option<f64>,
     /// ∮P dV over the predicted cycle, J.
     pub pv_work_j: Option<f64>,
@@ -439,9 +438,14 @@ pub struct HarmonicBalance {
     /// Growth rate and frequency of the engine's linearization (the start).
     pub linear_growth_rate_per_s: f64,
     pub linear_frequency_hz: f64,
+    /// The first-harmonic describing functions' curve −1/N(A) over the continuation …
     pub describing_function: DescribingCurve,
+    /// … and where it meets L(jω): at the first-harmonic prediction.
     pub intersection: Option<Intersection>,
-    /// Newton iterations over the continuation and the final solve.
+    /// The first-harmonic prediction the balance with more harmonics starts from (null where
+    /// that did not converge).
+    pub first_harmonic: Option<FirstHarmonic>,
+    /// Newton iterations over the continuation and the final solves.
     pub iterations: usize,
 }
 impl_finite!(HarmonicBalance {
@@ -456,7 +460,8 @@ impl_finite!(HarmonicBalance {
     linear_growth_rate_per_s,
     linear_frequency_hz,
     describing_function,
-    intersection
+    intersection,
+    first_harmonic
 });
 
 impl HarmonicBalance {
@@ -476,32 +481,112 @@ impl HarmonicBalance {
             linear_frequency_hz: freq,
             describing_function: curve,
             intersection: None,
+            first_harmonic: None,
             iterations: its,
+            harmonics: 1,
         }
     }
 }
 
-/// The limit cycle of `e` by harmonic balance (see the module's note), given up once `stop` is
-/// requested.
+/// The limit cycle of `e` by harmonic balance with `multi_harmonic::DEFAULT_HARMONICS`
+/// harmonics, given up once `stop` is requested.
 pub fn harmonic_balance(e: &Engine, stop: &Stop) -> Result<HarmonicBalance, AnalysisError> {
+    harmonic_balance_with(e, multi_harmonic::DEFAULT_HARMONICS, stop)
+}
+
+/// The limit cycle of `e` by harmonic balance with `harmonics` harmonics (1 to
+/// `multi_harmonic::MAX_HARMONICS`): the first-harmonic balance (see the module's note), then,
+/// with more than one, the multi-harmonic balance from it (`multi_harmonic`). The describing
+/// curve and its intersection are the first harmonic's in either case.
+pub fn harmonic_balance_with(
+    e: &Engine,
+    harmonics: usize,
+    stop: &Stop,
+) -> Result<HarmonicBalance, AnalysisError> {
+    if !(1..=multi_harmonic::MAX_HARMONICS).contains(&harmonics) {
+        return Err(AnalysisError::field(
+            "harmonics",
+            harmonics as f64,
+            format!(
+                "must be a whole number from 1 to {}",
+                multi_harmonic::MAX_HARMONICS
+            ),
+        ));
+    }
+    let (mut hb, solution) = first_harmonic(e, stop)?;
+    let Some(m) = solution else {
+        hb.harmonics = harmonics;
+        return Ok(hb);
+    };
+    hb.harmonics = harmonics;
+    if harmonics == 1 {
+        return Ok(hb);
+    }
+    let mut x = Series::zeros(1);
+    x.0 = vec![C64::new(m.x0, 0.0), m.x];
+    let y = Series(vec![C64::new(m.y0, 0.0), C64::new(m.y, 0.0)]);
+    let start = PeriodicMotion { w_rad_s: m.w, x, y };
+    match multi_harmonic::refine(e, &start, harmonics, stop)? {
+        Ok(s) => {
+            let (x1, y1) = (s.motion.x.0[1], s.motion.y.0[1]);
+            hb.frequency_hz = Some(s.motion.w_rad_s / (2.0 * PI));
+            hb.x_amplitude_m = Some(s.x_stroke_m);
+            hb.y_amplitude_m = Some(s.y_stroke_m);
+            hb.x_offset_m = Some(s.motion.x.mean());
+            hb.y_offset_m = Some(s.motion.y.mean());
+            hb.phase_deg = Some((x1 / y1).arg().to_degrees());
+            hb.pv_work_j = Some(s.pv_work_j);
+            hb.load_power_w = Some(s.load_power_w);
+            hb.iterations += s.iterations;
+        }
+        Err(reason) => {
+            hb.converged = false;
+            hb.reason = Some(reason);
+            hb.frequency_hz = None;
+            hb.x_amplitude_m = None;
+            hb.y_amplitude_m = None;
+            hb.x_offset_m = None;
+            hb.y_offset_m = None;
+            hb.phase_deg = None;
+            hb.pv_work_j = None;
+            hb.load_power_w = None;
+        }
+    }
+    if !crate::numeric::finite::Finite::is_finite(&hb) {
+        return Err(AnalysisError::ill(
+            "the harmonic balance produced a non-finite number",
+        ));
+    }
+    Ok(hb)
+}
+
+/// The first-harmonic balance by continuation from the linear crossing, with its solution's
+/// motion where it converged.
+fn first_harmonic(
+    e: &Engine,
+    stop: &Stop,
+) -> Result<(HarmonicBalance, Option<Motion>), AnalysisError> {
     let lin = linearize(e)?;
     let (growth, f_lin) = (lin.growth_rate_per_s, lin.frequency_hz);
     let empty = DescribingCurve::default();
     if !lin.running {
-        return Ok(HarmonicBalance::none(
-            format!(
-                "no limit cycle: the engine stalls (its linearization's dominant pole decays at \
+        return Ok((
+            HarmonicBalance::none(
+                format!(
+                    "no limit cycle: the engine stalls (its linearization's dominant pole decays at \
                  {:.4} 1/s), so every motion dies out",
-                -growth
+                    -growth
+                ),
+                growth,
+                f_lin,
+                empty,
+                0,
             ),
-            growth,
-            f_lin,
-            empty,
-            0,
+            None,
         ));
     }
     if f_lin <= 0.0 {
-        return Ok(HarmonicBalance::none(
+        return Ok((HarmonicBalance::none(
             "no limit cycle predicted: the linearization's dominant pole is real, the engine does \
              not oscillate as it starts"
                 .into(),
@@ -509,7 +594,7 @@ pub fn harmonic_balance(e: &Engine, stop: &Stop) -> Result<HarmonicBalance, Anal
             f_lin,
             empty,
             0,
-        ));
+        ), None));
     }
     let w0 = 2.0 * PI * f_lin;
     let b = Balance::new(e, w0);
@@ -534,7 +619,7 @@ pub fn harmonic_balance(e: &Engine, stop: &Stop) -> Result<HarmonicBalance, Anal
         stop,
     )?
     else {
-        return Ok(HarmonicBalance::none(
+        return Ok((HarmonicBalance::none(
             "no limit cycle found: the balance at small amplitude (the linear model's crossing) \
              did not converge"
                 .into(),
@@ -542,7 +627,7 @@ pub fn harmonic_balance(e: &Engine, stop: &Stop) -> Result<HarmonicBalance, Anal
             f_lin,
             empty,
             0,
-        ));
+        ), None));
     };
     iterations += its;
     // Phase 1: continuation in ln A while the motion is nearly linear and the step holds.
@@ -558,16 +643,19 @@ pub fn harmonic_balance(e: &Engine, stop: &Stop) -> Result<HarmonicBalance, Anal
         let next = m.y * 10f64.powf(step);
         if next > cold_travel {
             let curve = curve(&b, &pts);
-            return Ok(HarmonicBalance::none(
-                format!(
-                    "no limit cycle found: up to a piston amplitude of {cold_travel:.4e} m, where \
+            return Ok((
+                HarmonicBalance::none(
+                    format!(
+                        "no limit cycle found: up to a piston amplitude of {cold_travel:.4e} m, where \
                      the cold space would close, the nonlinearities do not take up the linear \
                      model's excess gain (the feedback gain reaches only {g:.4} of the 1 needed)"
+                    ),
+                    growth,
+                    f_lin,
+                    curve,
+                    iterations,
                 ),
-                growth,
-                f_lin,
-                curve,
-                iterations,
+                None,
             ));
         }
         let mode = Mode::Amplitude(next);
@@ -605,16 +693,19 @@ pub fn harmonic_balance(e: &Engine, stop: &Stop) -> Result<HarmonicBalance, Anal
                 dg *= 0.5;
                 if dg < tolerance::HB_GAIN_STEP / 1024.0 {
                     let curve = curve(&b, &pts);
-                    return Ok(HarmonicBalance::none(
-                        format!(
-                            "no limit cycle found: the balance was lost at a piston amplitude of \
+                    return Ok((
+                        HarmonicBalance::none(
+                            format!(
+                                "no limit cycle found: the balance was lost at a piston amplitude of \
                              {:.4e} m (feedback gain {g:.4})",
-                            m.y
+                                m.y
+                            ),
+                            growth,
+                            f_lin,
+                            curve,
+                            iterations,
                         ),
-                        growth,
-                        f_lin,
-                        curve,
-                        iterations,
+                        None,
                     ));
                 }
             }
@@ -646,14 +737,23 @@ pub fn harmonic_balance(e: &Engine, stop: &Stop) -> Result<HarmonicBalance, Anal
             im: l.im,
             w_rad_s: m.w,
         }),
+        first_harmonic: Some(FirstHarmonic {
+            frequency_hz: m.w / (2.0 * PI),
+            x_amplitude_m: m.x.norm(),
+            y_amplitude_m: m.y,
+            phase_deg: m.x.arg().to_degrees(),
+            pv_work_j: h.work,
+            load_power_w: load,
+        }),
         iterations,
+        harmonics: 1,
     };
     if !crate::numeric::finite::Finite::is_finite(&out) {
         return Err(AnalysisError::ill(
             "the harmonic balance produced a non-finite number",
         ));
     }
-    Ok(out)
+    Ok((out, Some(m)))
 }
 
 /// A guess for the next continuation point at `at` (in the coordinate `coord` of the points):

@@ -1,8 +1,10 @@
 //! Beyond the linear paper: the engine's nonlinear time domain (eqs. (5), (6) with the full
 //! Schmidt pressure of eq. (7)), bounded by end stops and the load, and the power it delivers.
 
+pub mod contact;
 pub mod engine;
 pub mod harmonic;
+pub mod multi_harmonic;
 pub mod power;
 pub mod simulate;
 

@@ -4,6 +4,7 @@
 
 pub mod dual;
 pub mod finite;
+pub mod fourier;
 pub mod math;
 pub mod poly;
 pub mod roots;

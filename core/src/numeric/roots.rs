@@ -1,7 +1,10 @@
 //! Root finding on a bracket: Brent's method (the `roots` crate) to `tolerance::ROOT_REL` of the
-//! bracket's scale, and bisection on a predicate for brackets whose ends are not strict sign changes.
+//! bracket's scale, and bisection on a predicate for brackets whose ends are not strict sign changes;
+//! and for systems, a damped Newton iteration with a difference Jacobian.
 
-use super::tolerance;
+use nalgebra::{DMatrix, DVector};
+
+use super::{Stop, tolerance};
 
 /// Brent's method stops when the bracket is below `tolerance::ROOT_REL` of the range's scale, or
 /// the function is exactly zero.
@@ -52,6 +55,110 @@ pub fn bisect(mut on_a_side: impl FnMut(f64) -> bool, mut a: f64, mut b: f64) ->
     0.5 * (a + b)
 }
 
+/// How a damped Newton iteration on a system ended without a solution.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum NewtonFailure {
+    /// The host asked the work to stop.
+    Stopped,
+    /// The residual was not finite at the start.
+    NotFinite,
+    /// The Jacobian could not be solved.
+    Singular { residual: f64 },
+    /// No step along Newton's direction lowered the residual.
+    NoDescent { residual: f64 },
+    /// The iterations ran out; the largest residual left.
+    MaxIter { residual: f64 },
+}
+
+/// A system solved: the unknowns, the Newton steps taken and the largest residual left.
+#[derive(Debug, Clone, PartialEq)]
+pub struct NewtonSolution {
+    pub u: DVector<f64>,
+    pub iterations: usize,
+    pub residual: f64,
+}
+
+/// What a damped Newton iteration aims at and may spend.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct NewtonOptions {
+    /// Converged when every residual is below this.
+    pub residual: f64,
+    pub max_iter: usize,
+    /// Halvings of the step tried before giving up on a direction.
+    pub max_halvings: usize,
+}
+
+/// The Jacobian of `f` at `u` (where it is `r`) by forward differences of step `h` in the
+/// unknowns' units (scale them to order one).
+pub fn forward_jacobian(
+    mut f: impl FnMut(&DVector<f64>) -> DVector<f64>,
+    u: &DVector<f64>,
+    r: &DVector<f64>,
+    h: f64,
+) -> DMatrix<f64> {
+    let mut jac = DMatrix::<f64>::zeros(r.len(), u.len());
+    for c in 0..u.len() {
+        let mut up = u.clone();
+        up[c] += h;
+        jac.set_column(c, &((f(&up) - r) / h));
+    }
+    jac
+}
+
+/// Newton's method on F(u) = 0 from `u`, with the Jacobian `jac(u, F(u))` and a backtracking
+/// line search on |F|: a full step where it lowers the residual, else the first of its halvings
+/// that does. Checks `stop` before each step.
+pub fn damped_newton(
+    mut u: DVector<f64>,
+    mut f: impl FnMut(&DVector<f64>) -> DVector<f64>,
+    mut jac: impl FnMut(&DVector<f64>, &DVector<f64>) -> DMatrix<f64>,
+    opts: &NewtonOptions,
+    stop: &Stop,
+) -> Result<NewtonSolution, NewtonFailure> {
+    let finite = |r: &DVector<f64>| r.iter().all(|v| v.is_finite());
+    let mut r = f(&u);
+    if !finite(&r) {
+        return Err(NewtonFailure::NotFinite);
+    }
+    for it in 0..=opts.max_iter {
+        let residual = r.amax();
+        if residual < opts.residual {
+            return Ok(NewtonSolution {
+                u,
+                iterations: it,
+                residual,
+            });
+        }
+        if it == opts.max_iter {
+            break;
+        }
+        if stop.requested() {
+            return Err(NewtonFailure::Stopped);
+        }
+        let Some(step) = jac(&u, &r).lu().solve(&(-&r)) else {
+            return Err(NewtonFailure::Singular { residual });
+        };
+        let norm = r.norm();
+        let mut t = 1.0;
+        let mut moved = false;
+        for _ in 0..=opts.max_halvings {
+            let cand = &u + &step * t;
+            let rc = f(&cand);
+            if finite(&rc) && rc.norm() < norm {
+                u = cand;
+                r = rc;
+                moved = true;
+                break;
+            }
+            t *= 0.5;
+        }
+        if !moved {
+            return Err(NewtonFailure::NoDescent { residual });
+        }
+    }
+    Err(NewtonFailure::MaxIter { residual: r.amax() })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -69,5 +176,37 @@ mod tests {
         assert!((r - 0.3).abs() <= 2.0 * tolerance::ROOT_REL);
         let r = bisect(|x| x > 0.3, 1.0, 0.0);
         assert!((r - 0.3).abs() <= 2.0 * tolerance::ROOT_REL);
+    }
+
+    #[test]
+    fn damped_newton_solves_a_circle_and_a_line_from_far_away() {
+        // x² + y² = 4, x = y: (√2, √2) from (10, 1).
+        let opts = NewtonOptions {
+            residual: 1e-12,
+            max_iter: 50,
+            max_halvings: 30,
+        };
+        let f = |u: &DVector<f64>| {
+            DVector::from_vec(vec![u[0] * u[0] + u[1] * u[1] - 4.0, u[0] - u[1]])
+        };
+        let s = damped_newton(
+            DVector::from_vec(vec![10.0, 1.0]),
+            f,
+            |u, r| forward_jacobian(f, u, r, 1e-7),
+            &opts,
+            &Stop::never(),
+        )
+        .unwrap();
+        assert!((s.u[0] - 2f64.sqrt()).abs() < 1e-12 && (s.u[1] - 2f64.sqrt()).abs() < 1e-12);
+        // x² + 1 = 0 has no real root: no step lowers the residual at x = 0's neighbourhood.
+        let g = |u: &DVector<f64>| DVector::from_vec(vec![u[0] * u[0] + 1.0]);
+        let none = damped_newton(
+            DVector::from_vec(vec![0.5]),
+            g,
+            |u, r| forward_jacobian(g, u, r, 1e-7),
+            &opts,
+            &Stop::never(),
+        );
+        assert!(none.is_err());
     }
 }

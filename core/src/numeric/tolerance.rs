@@ -262,3 +262,43 @@ pub const HB_CONTACT_NODES: usize = 48;
 /// Harmonic balance: Newton solves allowed in one prediction (b10b needs about 80); past it the
 /// answer is a named 422, so no engine makes the continuation crawl for long.
 pub const HB_MAX_SOLVES: usize = 2000;
+
+/// Fourier series: a zero of a series is refined until Newton's step (or its bracket) is below
+/// this, radians of the period's angle (a few units in the last place of 2π).
+pub const FOURIER_ZERO_ANGLE: f64 = 1e-14;
+
+/// Fourier series: Newton/bisection steps refining one zero at most (bisection alone halves a
+/// grid step of 2π/64 below `FOURIER_ZERO_ANGLE` in 40).
+pub const FOURIER_ZERO_MAX_ITER: usize = 60;
+
+/// Multi-harmonic balance: angles of the time grid per harmonic balanced (the pressure and the
+/// gas's work are sampled there; the stops are integrated on their contact arcs instead) …
+pub const HB_AFT_SAMPLES_PER_HARMONIC: usize = 8;
+
+/// … and at least this many.
+pub const HB_AFT_MIN_SAMPLES: usize = 128;
+
+/// Multi-harmonic balance: step of the forward differences behind Newton's Jacobian, in scaled
+/// units (about the square root of the residual's rounding).
+pub const HB_AFT_DIFF_STEP: f64 = 1e-8;
+
+/// Multi-harmonic balance: Newton iterations per solve at most.
+pub const HB_AFT_MAX_ITER: usize = 40;
+
+/// Harmonic balance: halvings of a Newton step tried before giving up on its direction.
+pub const HB_LINE_SEARCH_HALVINGS: usize = 30;
+
+/// Multi-harmonic balance: the first stage of harmonics solved from the first-harmonic solution
+/// (then doubled up to the number asked for; 3 carries the contact's main odd harmonic).
+pub const HB_AFT_FIRST_STAGE: usize = 3;
+
+/// Multi-harmonic balance: where Newton cannot add a stage's harmonics at once, their nonlinear
+/// forces are brought in by a homotopy in steps of at most this fraction …
+pub const HB_AFT_BLEND_STEP: f64 = 0.25;
+
+/// … halved where Newton fails, down to this (then the stage, and the prediction, fail).
+pub const HB_AFT_BLEND_MIN_STEP: f64 = 1.0 / 256.0;
+
+/// Multi-harmonic balance: Newton solves allowed over its stages and homotopies (b10b needs 7);
+/// past it the prediction reports no limit cycle found, so no engine makes it crawl for long.
+pub const HB_AFT_MAX_SOLVES: usize = 200;
