@@ -22,6 +22,7 @@ import {
   fromQuery, setParam, simOptions, toQuery, viewOf,
 } from "./js/state.js";
 import { createLoadCurve, createPV, createTraces } from "./js/timeplots.js";
+import { createHarmonicPanel, createHistogram, createMonteCarloPanel, createTornado } from "./js/uncertainty.js";
 import { num, paramText, shown, shownUnit, toStep, units } from "./js/units.js";
 
 const $ = (id) => document.getElementById(id);
@@ -204,12 +205,15 @@ function syncControls() {
   pressed("button[data-color]", state.map_color);
   pressed("button[data-view]", state.nyquist);
   pressed("button[data-unit]", state.freq_unit);
+  pressed("button[data-figure]", state.sensitivity);
+  for (const b of document.querySelectorAll("#tornado .bar")) b.setAttribute("aria-pressed", String(b.dataset.param === state.locus));
   $("pin").setAttribute("aria-pressed", String(state.compare !== null));
   $("pin").textContent = state.compare ? "Pin again as A" : "Pin as A";
   $("undo").disabled = !undoHistory.canUndo;
   $("redo").disabled = !undoHistory.canRedo;
   simPanel.sync();
   fitPanel.sync();
+  mcPanel.sync();
   syncDock();
   const p = presets.find((x) => x.id === state.preset);
   const prov = $("provenance");
@@ -279,6 +283,7 @@ function update(g = null) {
   requestSimulation(g);
   refreshMap(g);
   markSweepStale();
+  requestUncertainty(g);
 }
 
 /** A drag ended: views follow the data again, the map is computed in full, history steps on. */
@@ -288,6 +293,7 @@ function settle() {
   releaseViews();
   refreshMap(null);
   requestSimulation(null);
+  requestUncertainty(null);
 }
 
 function holdViews() {
@@ -343,6 +349,8 @@ function requestSimulation(g) {
   const run = () => {
     simStale = false;
     simulator.request(simBody());
+    // The prediction of the same limit cycle, in the same lane after it.
+    balancer.request({ ...simBody(), harmonics: META.limits.harmonics_default });
   };
   if (g) simTimer = setTimeout(run, SIM_SETTLE_MS);
   else run();
@@ -506,6 +514,8 @@ function drawAnalysis() {
   plots.bode.update(a, pinned);
   plots.nyquist.update(a, pinned);
   plots.map.mark(a.params);
+  drawCloud();
+  drawDescribing();
   $("locus-summary").textContent = describeLocus(a, state.freq_unit);
   $("bode-summary").textContent = describeBode(a, state.freq_unit);
   $("nyq-count").textContent = describeNyquist(a);
@@ -794,6 +804,7 @@ const fitPanel = createFitPanel(state, () => writeUrl(), (values) => {
 
 function showSim(r) {
   lastSim = r;
+  hbPanel.compareWith(sameEngine(lastHb, r) ? r : null);
   simPanel.show(r);
   plots.traces.update(r);
   plots.pv.update(r);
@@ -802,6 +813,74 @@ function showSim(r) {
   document.body.dataset.sims = String(Number(document.body.dataset.sims ?? 0) + 1);
 }
 let simulator = null;
+
+// ------------------------------------------------------------------ harmonic balance
+
+let balancer = null;
+let lastHb = null;
+const hbPanel = createHarmonicPanel(state);
+/** Whether a harmonic balance and a simulation are of the same engine with the same options. */
+function sameEngine(hb, sim) {
+  return Boolean(hb && sim) && JSON.stringify(hb.params) === JSON.stringify(sim.params)
+    && JSON.stringify(hb.config) === JSON.stringify(sim.simulation.config);
+}
+function showHb(r) {
+  lastHb = r;
+  hbPanel.show(r);
+  hbPanel.compareWith(sameEngine(r, lastSim) ? lastSim : null);
+  drawDescribing();
+}
+/** −1/N(A) on the Nyquist plot, when the prediction is of the engine the plot shows. */
+function drawDescribing() {
+  const ok = lastHb && last && JSON.stringify(lastHb.params) === JSON.stringify(last.params);
+  plots?.nyquist.describing(ok ? lastHb : null);
+}
+
+// ------------------------------------------------------------------ sensitivities and Monte Carlo
+
+// Both follow the engine once a change settles (not on every step of a drag), while their panel is
+// near the screen, each in the uncertainty lane (a worker of its own), latest wins.
+let sensitizer = null;
+let sampler = null;
+let lastMc = null;
+const uncPanelEl = $("panel-uncertainty");
+const tornado = createTornado(state, (param) => {
+  state.locus = param;
+  writeUrl();
+  syncControls();
+  if (last) requestAnalysis(null);
+  if (MAIN_PARAMS.includes(param)) $(`s-${param}`).focus();
+  $("panel-locus").scrollIntoView({ block: "nearest" });
+});
+const mcPanel = createMonteCarloPanel(state, () => {
+  writeUrl();
+  requestUncertainty(null, true);
+});
+const mcBody = () => ({ ...engineOf(state), tolerances: state.mc.tolerances, samples: state.mc.samples });
+let uncKey = null;
+function requestUncertainty(g, force = false) {
+  if (!sensitizer || g || !near(uncPanelEl) || Object.keys(invalid).length) return;
+  const key = JSON.stringify([engineOf(state), state.mc]);
+  if (key === uncKey && !force) return;
+  uncKey = key;
+  sensitizer.request(engineOf(state));
+  sampler.request(mcBody());
+}
+function showMc(r) {
+  lastMc = r;
+  mcPanel.show(r, r.params.t_h);
+  plots.mc.update(r, r.params.t_h);
+  drawCloud();
+}
+/** The Monte Carlo's pole cloud on the root locus, when it is of the engine the locus shows. */
+function drawCloud() {
+  const ok = lastMc && last && JSON.stringify(lastMc.params) === JSON.stringify(last.params);
+  plots?.locus.cloud(ok ? lastMc.poles : null);
+}
+onChoice("figure", "sensitivity", () => {
+  tornado.redraw();
+  syncControls();
+});
 
 /** What the shown sweep was for: the engine and options, but not b_load (the sweep sets it). */
 const sweepKey = (body) => JSON.stringify({ ...body, sim: { ...body.sim, b_load: undefined } });
@@ -877,6 +956,7 @@ const TITLES = {
   traces: () => "x(t) and y(t), nonlinear",
   pv: () => "PV diagram of the last cycle",
   load: () => "Power against load",
+  mc: () => "Onset T_h of the engines drawn (Monte Carlo)",
 };
 
 /** The parameters a figure is drawn for, in one line under it. */
@@ -927,7 +1007,8 @@ for (const group of document.querySelectorAll(".exports")) {
         save(`${file}.png`, await renderPng(key, Number($("png-scale").value)));
         return;
       }
-      const rows = plots[key].csv();
+      // The plots, and the panels drawn as tables or bars (CSV only).
+      const rows = (plots[key] ?? panels[key]).csv();
       if (rows) downloadCsv(`${file}.csv`, rows);
     });
   }
@@ -1022,8 +1103,10 @@ function showMap(map) {
 /** The chart elements of each plot. */
 const CHARTS = {
   locus: ["plot-locus"], bode: ["plot-mag", "plot-phase"], nyquist: ["plot-nyquist"], map: ["plot-map"],
-  traces: ["plot-traces"], pv: ["plot-pv"], load: ["plot-load"],
+  traces: ["plot-traces"], pv: ["plot-pv"], load: ["plot-load"], mc: ["plot-mc"],
 };
+/** The panels that export their data but are not uPlots. */
+const panels = { tornado, hb: hbPanel, fit: fitPanel };
 const tip = $("tooltip");
 const freqUnit = () => state.freq_unit;
 /** How each plot is made on its chart elements. */
@@ -1050,6 +1133,7 @@ const FACTORIES = {
     },
   }),
   traces: ([el]) => createTraces(el, tip),
+  mc: ([el]) => createHistogram(el, tip),
   pv: ([el]) => createPV(el, tip),
   load: ([el]) => createLoadCurve(el, tip, (b) => {
     state.sim.b_load = toStep("b_p", b, ranges);
@@ -1065,6 +1149,7 @@ function fill(key, plot) {
     plot.mark(currentParams(state));
   }
   if ((key === "traces" || key === "pv") && lastSim) plot.update(lastSim);
+  if (key === "mc" && lastMc) plot.update(lastMc, lastMc.params.t_h);
   if (key === "load") {
     if (lastSweep) plot.update(lastSweep);
     if (lastSim) plot.mark(lastSim.simulation.config.b_load);
@@ -1177,6 +1262,7 @@ async function start() {
   showPresetSummary();
   simPanel.build();
   fitPanel.build();
+  mcPanel.build();
   buildPresentPicker();
   buildControls();
   if (state.present.length) applyPresent();
@@ -1191,7 +1277,14 @@ async function start() {
   mapper = createRequester((b) => compute.call("design-map", b, "map"), showMap, () => {
     // A map that cannot be drawn leaves the last one; the readouts say what is wrong.
   });
+  balancer = createRequester((b) => compute.call("harmonic-balance", b, "sim"), showHb, (err) => hbPanel.showError(err));
+  sensitizer = createRequester((b) => compute.call("sensitivity", b, "uncertainty"), (r) => {
+    tornado.show(r);
+    syncControls();
+  }, (err) => tornado.showError(err));
+  sampler = createRequester((b) => compute.call("monte-carlo", b, "uncertainty"), showMc, (err) => mcPanel.showError(err));
   watchNear(simPanelEl, () => simStale && requestSimulation(null));
+  watchNear(uncPanelEl, () => requestUncertainty(null));
   watchNear(mapPanelEl, () => refreshMap(null));
   await computePinned();
   update();

@@ -45,6 +45,8 @@ pub struct Index {
     pub freq_units: Vec<ChoiceButton>,
     pub nyquist_views: Vec<ChoiceButton>,
     pub map_colors: Vec<ChoiceButton>,
+    /// The figures the tornado chart ranks by.
+    pub sensitivity_figures: Vec<ChoiceButton>,
     /// What the page needs to know, as the core says it: `/api/meta` and `/api/presets`.
     pub meta_json: String,
     pub presets_json: String,
@@ -152,6 +154,11 @@ fn dashboard(saved: Option<SavedView>) -> Index {
         freq_units: m.freq_units.iter().map(ChoiceButton::from).collect(),
         nyquist_views: m.nyquist_views.iter().map(ChoiceButton::from).collect(),
         map_colors: m.map_colors.iter().map(ChoiceButton::from).collect(),
+        sensitivity_figures: m
+            .sensitivity_figures
+            .iter()
+            .map(ChoiceButton::from)
+            .collect(),
         meta_json: serde_json::to_string(&m).expect("meta serializes"),
         presets_json: serde_json::to_string(presets::all()).expect("presets serialize"),
         core_url: core_url().unwrap_or_default(),

@@ -2,13 +2,13 @@
 // analysis on the main thread, synchronously on every input (a few milliseconds: the plots are
 // drawn before the frame that shows the input), and everything heavier in Web Workers, one per
 // lane so that a long load sweep never holds up the design map — "map", "sim" (time domain),
-// "jobs" (load sweep, fit, checking a file). Or on the server: the same requests to /api/{op},
+// "jobs" (load sweep, fit, checking a file), "uncertainty" (sensitivities, Monte Carlo). Or on the server: the same requests to /api/{op},
 // the same answers. The page falls back to the server when the module cannot run here (and says
 // why); `?compute=server` chooses the server.
 
 import { instantiate, parse } from "./core.js";
 
-const LANES = ["map", "sim", "jobs"];
+const LANES = ["map", "sim", "jobs", "uncertainty"];
 const READY_TIMEOUT_MS = 15000;
 
 /** The server's answer to `op` on `body`: {ok, status, body}; rejects when it cannot be reached. */

@@ -57,6 +57,20 @@ export function createFitPanel(state, onFormChange, onApply, compute) {
         onFormChange();
       });
       targets.append(label, field);
+      // One standard deviation of the measurement: with it the fit gives its intervals.
+      const sd = numberField(`fit-sd-${k}`, `± σ`, unit);
+      sd.label.title = `one standard deviation of the measured ${meta.label}`;
+      sd.box.setAttribute("aria-label", `Uncertainty (one standard deviation) of the measured ${meta.label}${unit ? ` in ${unit}` : ""}`);
+      sd.box.min = "0";
+      sd.box.addEventListener("change", () => {
+        const v = Number(sd.box.value);
+        if (sd.box.value.trim() === "") delete state.fit.uncertainties[k];
+        else if (Number.isFinite(v) && v > 0) state.fit.uncertainties[k] = fromForm(k, v, units(state.freq_unit));
+        else return sd.box.setAttribute("aria-invalid", "true");
+        sd.box.removeAttribute("aria-invalid");
+        onFormChange();
+      });
+      targets.append(sd.label, sd.num);
     }
     $("fit-form").addEventListener("submit", (e) => {
       e.preventDefault();
@@ -78,6 +92,9 @@ export function createFitPanel(state, onFormChange, onApply, compute) {
       const box = $(`fit-t-${k}`);
       if (box && document.activeElement !== box) box.value = k in state.fit.targets ? num(toForm(k, state.fit.targets[k], f), 8) : "";
       if (k === "frequency_hz" && box) box.parentElement.querySelector(".unit").textContent = f.unit;
+      const sd = $(`fit-sd-${k}`);
+      if (sd && document.activeElement !== sd) sd.value = k in state.fit.uncertainties ? num(toForm(k, state.fit.uncertainties[k], f), 8) : "";
+      if (k === "frequency_hz" && sd) sd.parentElement.querySelector(".unit").textContent = f.unit;
     }
   }
 
@@ -105,7 +122,14 @@ export function createFitPanel(state, onFormChange, onApply, compute) {
     try {
       const { ok, body } = await compute("fit", {
         ...engineOf(state),
-        fit: { unknowns: state.fit.unknowns, targets: state.fit.targets },
+        fit: {
+          unknowns: state.fit.unknowns,
+          targets: state.fit.targets,
+          // Only the targets typed have a standard deviation that counts.
+          ...(Object.keys(state.fit.uncertainties).some((k) => k in state.fit.targets)
+            ? { uncertainties: Object.fromEntries(Object.entries(state.fit.uncertainties).filter(([k]) => k in state.fit.targets)) }
+            : {}),
+        },
       });
       if (!ok) {
         $("fit-error").textContent = describeError(body);
@@ -142,9 +166,31 @@ export function createFitPanel(state, onFormChange, onApply, compute) {
     };
     // Parameters in the units the panel shows them in.
     const p = (x, v) => `${num(shown(x.param, v), 6)} ${shownUnit(x.param)}`;
-    rows($("fit-params"), f.fitted.map((x) => [PARAMS[x.param].symbol, p(x, x.start), p(x, x.value)]));
+    const u = f.uncertainty;
+    // The 95 % interval beside each fitted value, or why there is none.
+    const interval = (x) => {
+      if (!u) return "give each measurement a ± σ";
+      if (u.unbounded?.[x.param]) return `unbounded: ${u.unbounded[x.param]}`;
+      const ci = u.ci95?.[x.param];
+      return ci ? `${num(shown(x.param, ci[0]), 5)} … ${num(shown(x.param, ci[1]), 5)} ${shownUnit(x.param)}` : "—";
+    };
+    rows($("fit-params"), f.fitted.map((x) => [PARAMS[x.param].symbol, p(x, x.start), p(x, x.value), interval(x)]));
+    for (const [i, x] of f.fitted.entries()) {
+      const tr = $("fit-params").children[i];
+      tr.dataset.param = x.param;
+      const ci = u?.ci95?.[x.param];
+      if (ci) tr.dataset.ci95 = ci.join(",");
+    }
+    $("fit-params").dataset.uncertainty = String(Boolean(u));
     rows($("fit-residuals"), f.targets.map((t) => [t.target, fmt(t.wanted), fmt(t.achieved), t.residual == null ? "—" : `${t.residual.toExponential(2)}${t.met ? " ✓" : ""}`]));
   }
 
-  return { build, sync, hint };
+  return {
+    build,
+    sync,
+    hint,
+    /** The fit's values with their intervals, for the CSV export. */
+    csv: () => result && [["param", "start", "fitted", "sd", "ci95_low", "ci95_high"],
+      ...result.fitted.map((x) => [x.param, x.start, x.value, result.uncertainty?.sd?.[x.param] ?? "", ...(result.uncertainty?.ci95?.[x.param] ?? ["", ""])])],
+  };
 }

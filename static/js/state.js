@@ -10,6 +10,10 @@ export const FIT_TARGETS = byName(META.fit_targets);
 const MAP_COLORS = META.map_colors.map((c) => c.id);
 const NYQUIST_VIEWS = META.nyquist_views.map((c) => c.id);
 const FREQ_UNITS = META.freq_units.map((c) => c.id);
+const SENSITIVITY_FIGURES = META.sensitivity_figures.map((c) => c.id);
+const MC_SAMPLES_MAX = META.limits.monte_carlo_samples_max;
+/** A relative standard deviation the core takes: at least 0, below its limit. */
+const okTolerance = (x) => Number.isFinite(x) && x >= 0 && x < META.limits.tolerance_below;
 /** The plots presentation mode may show large, in the page's order. */
 export const PLOTS = ["locus", "bode", "nyquist", "map", "traces", "pv", "load"];
 export const DEFAULT_VIEW = META.default_view;
@@ -21,7 +25,12 @@ const CHOICES = {
   map_x: PARAM_NAMES,
   map_y: PARAM_NAMES,
   map_color: MAP_COLORS,
+  sensitivity: SENSITIVITY_FIGURES,
 };
+
+/** The Monte Carlo form the page opens with: the core's tolerances and sample count. */
+const defaultMc = () => ({ tolerances: { ...META.monte_carlo_tolerances }, samples: META.limits.monte_carlo_samples_default });
+const sameMc = (a, b) => JSON.stringify(a) === JSON.stringify(b);
 
 export function createState() {
   return {
@@ -32,7 +41,8 @@ export function createState() {
     lin_y: null, // piston amplitude (m) for the linear power figure, or null: the simulated one
     sim: {}, // simulation option -> SI value, where set (the core fills in the rest)
     alt: null, // {motor_constant_n_per_a, resistance_ohm, inductance_h} or null
-    fit: { unknowns: [], targets: {} },
+    fit: { unknowns: [], targets: {}, uncertainties: {} },
+    mc: defaultMc(), // the Monte Carlo form: {tolerances: {param: relative sd}, samples}
     compare: null, // {preset, params}: the configuration pinned as A
     present: [], // the plots shown large in presentation mode (none: not presenting)
   };
@@ -51,7 +61,12 @@ export function viewOf(state) {
     ...Object.fromEntries(VIEW_KEYS.map((k) => [k, state[k]])),
     ...(state.lin_y != null ? { lin_y_m: state.lin_y } : {}),
     sim: simOptions(state),
-    fit: { unknowns: [...state.fit.unknowns], targets: { ...state.fit.targets } },
+    fit: {
+      unknowns: [...state.fit.unknowns],
+      targets: { ...state.fit.targets },
+      ...(Object.keys(state.fit.uncertainties).length ? { uncertainties: { ...state.fit.uncertainties } } : {}),
+    },
+    monte_carlo: { tolerances: { ...state.mc.tolerances }, samples: state.mc.samples },
     ...(state.compare ? { compare: { preset: state.compare.preset, params: { ...state.compare.params } } } : {}),
   };
 }
@@ -75,7 +90,15 @@ export function applyView(state, view = {}) {
   state.fit = {
     unknowns: (f.unknowns ?? []).filter((n) => PARAM_NAMES.includes(n)),
     targets: Object.fromEntries(Object.entries(f.targets ?? {}).filter(([k, x]) => k in FIT_TARGETS && Number.isFinite(x))),
+    uncertainties: Object.fromEntries(Object.entries(f.uncertainties ?? {}).filter(([k, x]) => k in FIT_TARGETS && Number.isFinite(x) && x > 0)),
   };
+  const mc = v.monte_carlo;
+  state.mc = mc && typeof mc === "object"
+    ? {
+      tolerances: Object.fromEntries(Object.entries(mc.tolerances ?? {}).filter(([k, x]) => PARAM_NAMES.includes(k) && okTolerance(x))),
+      samples: Number.isInteger(mc.samples) && mc.samples >= 1 && mc.samples <= MC_SAMPLES_MAX ? mc.samples : defaultMc().samples,
+    }
+    : defaultMc();
 }
 
 /** The full parameter set the state describes. */
@@ -121,7 +144,17 @@ export function fromQuery(state, search, presetIds) {
   for (const k of Object.keys(FIT_TARGETS)) {
     const v = numberAt(`fit_${k}`);
     if (v !== null) state.fit.targets[k] = v;
+    const sd = numberAt(`fitsd_${k}`);
+    if (sd !== null && sd > 0) state.fit.uncertainties[k] = sd;
   }
+  // The Monte Carlo form: `mc=k_d:0.05,b_p:0.1` (every tolerance, so the form is exact), `mc_n=`.
+  const mc = q.get("mc");
+  if (mc !== null) {
+    state.mc.tolerances = Object.fromEntries(mc.split(",").map((kv) => kv.split(":"))
+      .map(([k, x]) => [k, Number(x)]).filter(([k, x]) => PARAM_NAMES.includes(k) && okTolerance(x)));
+  }
+  const n = numberAt("mc_n");
+  if (n !== null && Number.isInteger(n) && n >= 1 && n <= MC_SAMPLES_MAX) state.mc.samples = n;
   state.overrides = {};
   for (const name of PARAM_NAMES) {
     const v = numberAt(name);
@@ -145,7 +178,7 @@ export function fromQuery(state, search, presetIds) {
  * The query string for the state: what differs from `base` (the page's defaults, or on a saved
  * link the saved record's view, with no preset: the record fixes it).
  */
-export function toQuery(state, base = { preset: true, ...DEFAULT_VIEW, sim: {}, alt: null, fit: { unknowns: [], targets: {} } }) {
+export function toQuery(state, base = { preset: true, ...DEFAULT_VIEW, sim: {}, alt: null, fit: { unknowns: [], targets: {}, uncertainties: {} }, mc: defaultMc() }) {
   const q = new URLSearchParams();
   if (base.preset) q.set("preset", state.preset);
   for (const name of PARAM_NAMES) {
@@ -161,11 +194,19 @@ export function toQuery(state, base = { preset: true, ...DEFAULT_VIEW, sim: {}, 
   if (JSON.stringify(state.alt) !== JSON.stringify(base.alt ?? null) && state.alt) {
     for (const k of Object.keys(ALT_FIELDS)) q.set(`alt_${k}`, String(state.alt[k] ?? 0));
   }
-  const f = state.fit, bf = base.fit ?? { unknowns: [], targets: {} };
+  const f = state.fit, bf = base.fit ?? { unknowns: [], targets: {}, uncertainties: {} };
   if (f.unknowns.join(",") !== bf.unknowns.join(",")) q.set("fit", f.unknowns.join(","));
   for (const [k, v] of Object.entries(f.targets)) {
     if (bf.targets[k] !== v) q.set(`fit_${k}`, String(v));
   }
+  for (const [k, v] of Object.entries(f.uncertainties)) {
+    if (bf.uncertainties?.[k] !== v) q.set(`fitsd_${k}`, String(v));
+  }
+  const bmc = base.mc ?? defaultMc();
+  if (!sameMc(state.mc.tolerances, bmc.tolerances)) {
+    q.set("mc", Object.entries(state.mc.tolerances).map(([k, x]) => `${k}:${x}`).join(","));
+  }
+  if (state.mc.samples !== bmc.samples) q.set("mc_n", String(state.mc.samples));
   if (state.compare && JSON.stringify(state.compare) !== JSON.stringify(base.compare ?? null)) {
     q.set("pin", state.compare.preset);
     for (const [k, v] of Object.entries(state.compare.params)) q.set(`pin_${k}`, String(v));

@@ -59,6 +59,19 @@ function requests(seed, base) {
     out.push(["load-sweep", { ...engine(), sim: { ...sim(), duration_s: undefined }, sweep: { points: 3 + Math.floor(r() * 3) } }]);
     out.push(["fit", { ...engine(), fit: { unknowns: [pick(["k_d", "k_p"]), ...(r() < 0.5 ? ["b_d"] : [])], targets: { frequency_hz: between(11, 14), ...(r() < 0.6 ? { onset_t_h_k: between(340, 380) } : {}) } } }]);
     out.push(["configs/check", { name: `case ${i}`, ...engine(), view: r() < 0.5 ? { locus: pick(PARAMS), sim: sim() } : { map_x: pick(["t_h", "zz"]) } }]);
+    // Design under uncertainty (issue 14): the same bytes from both hosts too.
+    out.push(["sensitivity", engine()]);
+    out.push(["monte-carlo", {
+      ...engine(),
+      tolerances: { k_d: between(0.005, 0.1), ...(r() < 0.5 ? { [pick(PARAMS)]: between(0, 0.2) } : {}) },
+      samples: 20 + Math.floor(r() * 600),
+      ...(r() < 0.5 ? { seed: Math.floor(r() * 1e6) } : {}),
+    }]);
+    out.push(["harmonic-balance", {
+      ...engine(),
+      sim: { ...sim(), duration_s: undefined, samples: undefined },
+      ...(r() < 0.3 ? { harmonics: 1 + Math.floor(r() * 40) } : {}),
+    }]);
   }
   for (const preset of PRESETS) {
     for (const op of ["analysis", "locus", "design-map", "simulate", "load-sweep"]) out.push([op, { preset }]);

@@ -7,7 +7,9 @@ use utoipa::ToSchema;
 
 use super::engine::{self, Overrides};
 use super::error::{ApiError, Problem};
-use crate::analysis::fit::Targets;
+use super::uncertainty::ToleranceMap;
+use crate::analysis::fit::{Targets, Uncertainties};
+use crate::analysis::monte_carlo;
 use crate::model::{ParamName, ParamValues, PresetId};
 use crate::nonlinear::SimOptions;
 
@@ -61,6 +63,32 @@ pub struct View {
     pub freq_unit: Option<FreqUnit>,
     /// A configuration pinned as "A" that the current one ("B") is compared with.
     pub compare: Option<CompareWith>,
+    /// The figure whose sensitivities the tornado chart ranks.
+    pub sensitivity: Option<SensitivityFigure>,
+    /// The Monte Carlo form: tolerances and sample count.
+    pub monte_carlo: Option<MonteCarloView>,
+}
+
+/// The figure a tornado chart ranks the parameters by: its elasticity (the relative change per
+/// relative change of a parameter), or for the growth rate, which passes through zero, its change
+/// per relative change of a parameter.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, ToSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum SensitivityFigure {
+    OnsetTHK,
+    FrequencyHz,
+    CriticalBP,
+    Growth,
+}
+
+/// The Monte Carlo form as the page keeps it.
+#[derive(Debug, Clone, Default, Deserialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct MonteCarloView {
+    #[serde(default)]
+    pub tolerances: ToleranceMap,
+    #[schema(minimum = 1, maximum = 20000)]
+    pub samples: Option<usize>,
 }
 
 /// The unit every frequency on the page is shown in.
@@ -110,6 +138,9 @@ pub struct FitView {
     pub unknowns: Vec<ParamName>,
     #[serde(default)]
     pub targets: Targets,
+    /// One standard deviation of each target typed, for the fit's intervals.
+    #[serde(default)]
+    pub uncertainties: Option<Uncertainties>,
 }
 
 /// A configuration checked and normalized (every parameter filled in from the preset).
@@ -174,6 +205,14 @@ pub fn check(body: Value) -> Result<CheckedConfig, ApiError> {
             }
         }
         engine::positive("view.lin_y_m", view.lin_y_m, "metres", &mut problems);
+        if let Some(mc) = &view.monte_carlo {
+            let samples = mc.samples.unwrap_or(monte_carlo::DEFAULT_SAMPLES);
+            for f in monte_carlo::check(&mc.tolerances.0, samples) {
+                let mut f = Problem::from(f);
+                f.field = format!("view.monte_carlo.{}", f.field);
+                problems.push(f);
+            }
+        }
         // The view's simulation options against the engine saved with it (stops scale with it).
         if let Some(sim) = &view.sim {
             let before = problems.len();

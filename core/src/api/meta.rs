@@ -6,14 +6,19 @@ use serde::Serialize;
 use utoipa::ToSchema;
 
 use super::analysis::{DEFAULT_LOCUS_PARAM, DEFAULT_MAP_AXES};
-use super::configs::{FreqUnit, MapColor, NAME_MAX_CHARS, NOTE_MAX_CHARS, NyquistView};
+use super::configs::{
+    FreqUnit, MapColor, NAME_MAX_CHARS, NOTE_MAX_CHARS, NyquistView, SensitivityFigure,
+};
 use crate::analysis::design_map::MAX_SIDE;
 use crate::analysis::fit::{MAX_UNKNOWNS, TARGETS};
 use crate::analysis::locus::MAX_POINTS;
+use crate::analysis::monte_carlo;
 use crate::model::ParamName;
 use crate::model::params::Constraint;
 use crate::nonlinear::engine::{ALTERNATOR_FIELDS, MAX_DURATION_S, MAX_SAMPLES, SIM_FIELDS};
+use crate::nonlinear::multi_harmonic::{DEFAULT_HARMONICS, MAX_HARMONICS};
 use crate::nonlinear::power::MAX_SWEEP_POINTS;
+use std::collections::BTreeMap;
 
 /// One parameter.
 #[derive(Debug, Clone, Serialize, ToSchema)]
@@ -60,6 +65,12 @@ pub struct Limits {
     pub fit_unknowns_max: usize,
     pub name_max_chars: usize,
     pub note_max_chars: usize,
+    pub monte_carlo_samples_max: usize,
+    pub monte_carlo_samples_default: usize,
+    /// Relative standard deviations must be below this.
+    pub tolerance_below: f64,
+    pub harmonics_max: usize,
+    pub harmonics_default: usize,
 }
 
 /// The view a page opens with when nothing else is asked for.
@@ -71,6 +82,7 @@ pub struct DefaultView {
     pub map_x: ParamName,
     pub map_y: ParamName,
     pub map_color: MapColor,
+    pub sensitivity: SensitivityFigure,
 }
 
 /// `GET /api/meta`.
@@ -89,6 +101,12 @@ pub struct Meta {
     pub nyquist_views: Vec<Choice<NyquistView>>,
     #[schema(value_type = Vec<Object>)]
     pub freq_units: Vec<Choice<FreqUnit>>,
+    /// The figures a tornado chart can rank the parameters by.
+    #[schema(value_type = Vec<Object>)]
+    pub sensitivity_figures: Vec<Choice<SensitivityFigure>>,
+    /// The tolerances the Monte Carlo form starts with (relative standard deviations).
+    #[schema(value_type = Object)]
+    pub monte_carlo_tolerances: BTreeMap<ParamName, f64>,
     pub default_view: DefaultView,
     pub limits: Limits,
 }
@@ -180,6 +198,36 @@ pub fn meta() -> Meta {
                 description: "radians per second, as ω and the s-plane use them",
             },
         ],
+        sensitivity_figures: vec![
+            Choice {
+                id: SensitivityFigure::OnsetTHK,
+                label: "onset T_h",
+                description: "elasticity of the onset temperature: its relative change per relative change of each parameter",
+            },
+            Choice {
+                id: SensitivityFigure::FrequencyHz,
+                label: "frequency",
+                description: "elasticity of the dominant pole pair's frequency",
+            },
+            Choice {
+                id: SensitivityFigure::CriticalBP,
+                label: "critical b_p",
+                description: "elasticity of the critical piston damping, above which the engine stalls",
+            },
+            Choice {
+                id: SensitivityFigure::Growth,
+                label: "growth",
+                description: "change of the growth rate, 1/s, per relative change of each parameter (it passes through zero, so no elasticity)",
+            },
+        ],
+        // Machined and sprung parts a few per cent, the friction and the hot end wider.
+        monte_carlo_tolerances: BTreeMap::from([
+            (ParamName::KD, 0.05),
+            (ParamName::KP, 0.05),
+            (ParamName::BP, 0.1),
+            (ParamName::BD, 0.1),
+            (ParamName::TH, 0.02),
+        ]),
         default_view: DefaultView {
             freq_unit: FreqUnit::Hz,
             locus: DEFAULT_LOCUS_PARAM,
@@ -187,6 +235,7 @@ pub fn meta() -> Meta {
             map_x: DEFAULT_MAP_AXES.0,
             map_y: DEFAULT_MAP_AXES.1,
             map_color: MapColor::Growth,
+            sensitivity: SensitivityFigure::OnsetTHK,
         },
         limits: Limits {
             locus_points_max: MAX_POINTS,
@@ -197,6 +246,11 @@ pub fn meta() -> Meta {
             fit_unknowns_max: MAX_UNKNOWNS,
             name_max_chars: NAME_MAX_CHARS,
             note_max_chars: NOTE_MAX_CHARS,
+            monte_carlo_samples_max: monte_carlo::MAX_SAMPLES,
+            monte_carlo_samples_default: 10_000,
+            tolerance_below: 1.0,
+            harmonics_max: MAX_HARMONICS,
+            harmonics_default: DEFAULT_HARMONICS,
         },
     }
 }

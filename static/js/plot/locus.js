@@ -23,6 +23,7 @@ export function createLocus(el, o) {
   let a = null; // the analysis shown
   let ghost = null; // A's analysis, when a configuration is pinned
   let k = 1; // Im s on the plot: rad/s (1) or Hz (1/2π)
+  let poleCloud = null; // a Monte Carlo's dominant poles {re, im, running}, or null
   const branches = [0, 1, 2, 3].map((i) => line(p.series[i]));
   const ghosts = [0, 1, 2, 3].map(() => line(p.ghost, { width: 1.5, dash: [6, 4] }));
   const im = (v) => v * k;
@@ -87,6 +88,20 @@ export function createLocus(el, o) {
     hline(u, 0, p.muted, [4 * dpr, 4 * dpr]);
     clip(u, () => {
       if (o.grid()) drawGrid(u);
+      // The Monte Carlo's engines: each one's dominant pole pair, filled where it runs.
+      if (poleCloud) {
+        ctx.save();
+        ctx.globalAlpha = 0.55;
+        const r = 2.2 * dpr;
+        for (let i = 0; i < poleCloud.re.length; i++) {
+          ctx.fillStyle = poleCloud.running[i] ? p.run : p.stall;
+          for (const sign of [1, -1]) {
+            const [x, y] = pos(u, poleCloud.re[i], sign * im(poleCloud.im[i]));
+            ctx.fillRect(x - r, y - r, 2 * r, 2 * r);
+          }
+        }
+        ctx.restore();
+      }
       // Where each branch starts: a cross.
       a.locus.branches.forEach((b, i) => {
         const [x, y] = pos(u, b.re[0], im(b.im[0]));
@@ -172,6 +187,7 @@ export function createLocus(el, o) {
       ["mark-dot", "where a pair crosses the imaginary axis (green: into the right half-plane, the engine starts; red: back out, it stalls)"],
     ];
     if (ghost) items.push(["mark-ghost", "dashed: A, the pinned configuration"]);
+    if (poleCloud) items.push(["mark-cloud", `the dominant poles of ${poleCloud.re.length} Monte Carlo engines (green: they run; red: they stall)`]);
     o.legend.replaceChildren(...items.map(([cls, s]) => {
       const li = document.createElement("li");
       const m = document.createElement("span");
@@ -197,6 +213,14 @@ export function createLocus(el, o) {
     },
     redraw() {
       if (a) plot.setData(data());
+    },
+    /** Draws a Monte Carlo's pole cloud (null: none). */
+    cloud(c) {
+      if (c === poleCloud) return;
+      poleCloud = c;
+      el.dataset.cloud = String(c ? c.re.length : 0);
+      legend();
+      plot.u.redraw(false, false);
     },
     /** Zooms to the dominant pole pair and the axis next to it. */
     fitDominant() {

@@ -12,6 +12,7 @@ export function createNyquist(el, o) {
   const p = palette();
   let a = null, ghost = null;
   let linked = null; // a frequency hovered on the Bode plot, rad/s
+  let hb = null; // a harmonic balance: −1/N(A) and where it meets L(jω), or null
   let posBranch = [[], []], negBranch = [[], []], ghostBranch = [[], []];
   const circle = [[], []];
   for (let i = 0; i <= 128; i++) {
@@ -56,6 +57,28 @@ export function createNyquist(el, o) {
         const s = 7 * dpr;
         ctx.beginPath(); ctx.moveTo(x - s, y); ctx.lineTo(x + s, y); ctx.moveTo(x, y - s); ctx.lineTo(x, y + s); ctx.stroke();
         text(ctx, "−1", x - 6 * dpr, y - 14 * dpr, p.stall, "right", p.panel);
+        if (hb) {
+          // The describing function's −1/N(A) from −1 (small amplitude) to the limit cycle.
+          const d = hb.describing_function;
+          ctx.save();
+          ctx.strokeStyle = p.series[2]; ctx.lineWidth = 2.5 * dpr; ctx.setLineDash([2 * dpr, 2 * dpr]);
+          ctx.beginPath();
+          d.minus_inverse_n_re.forEach((re, i) => {
+            const [x, y] = pos(u, re, d.minus_inverse_n_im[i]);
+            if (i === 0) ctx.moveTo(x, y); else ctx.lineTo(x, y);
+          });
+          ctx.stroke();
+          ctx.restore();
+          const c = hb.intersection;
+          if (c) {
+            const [x, y] = pos(u, c.re, c.im);
+            ctx.strokeStyle = p.series[2]; ctx.lineWidth = 2.5 * dpr;
+            ctx.beginPath(); ctx.arc(x, y, 6 * dpr, 0, 2 * Math.PI); ctx.stroke();
+            const f = units(o.freqUnit());
+            const left = x > u.bbox.left + u.bbox.width / 2;
+            text(ctx, `cycle ${f.freqText(c.w_rad_s)} (1st harmonic)`, x + (left ? -9 : 9) * dpr, y + 16 * dpr, p.series[2], left ? "right" : "left", p.panel);
+          }
+        }
         if (linked != null) {
           // L(jω) and its mirror L(−jω) at the frequency hovered on the Bode plot.
           const i = nearestIndex(a.nyquist.w_rad_s, linked);
@@ -107,6 +130,14 @@ export function createNyquist(el, o) {
     view: plot.view,
     uplots: () => [plot.u],
     csv: () => a && [["w_rad_s", "re", "im"], ...a.nyquist.w_rad_s.map((w, i) => [w, a.nyquist.re[i], a.nyquist.im[i]])],
+    /** Draws −1/N(A) and its intersection from a harmonic balance (null: none). */
+    describing(h) {
+      if (h === hb) return;
+      hb = h && h.converged ? h : null;
+      el.dataset.describing = String(hb ? hb.describing_function.minus_inverse_n_re.length : 0);
+      el.dataset.intersection = hb?.intersection ? `${hb.intersection.re},${hb.intersection.im}` : "";
+      plot.u.redraw(false, false);
+    },
     /** Marks a frequency hovered elsewhere (null clears it). */
     highlight(w) {
       if (w === linked) return;
