@@ -834,6 +834,10 @@ function showHb(r) {
 function drawDescribing() {
   const ok = lastHb && last && JSON.stringify(lastHb.params) === JSON.stringify(last.params);
   plots?.nyquist.describing(ok ? lastHb : null);
+  const h = ok ? lastHb : null, one = h?.first_harmonic;
+  $("nyq-hb").textContent = !h ? ""
+    : !h.converged ? `No limit cycle: ${h.reason.replace(/^no limit cycle: /, "")}`
+    : `Dotted green: −1/N(A), the first-harmonic describing function of the stops and the gas, from −1 at small amplitude to where it meets L(jω), the circle: a limit cycle at ${f().hzText(one?.frequency_hz ?? h.frequency_hz, 2)}${h.harmonics > 1 ? ` (with ${h.harmonics} harmonics ${f().hzText(h.frequency_hz, 2)}, beside the simulation in the time-domain panel)` : ""}.`;
 }
 
 // ------------------------------------------------------------------ sensitivities and Monte Carlo

@@ -75,8 +75,8 @@ export function createNyquist(el, o) {
             ctx.strokeStyle = p.series[2]; ctx.lineWidth = 2.5 * dpr;
             ctx.beginPath(); ctx.arc(x, y, 6 * dpr, 0, 2 * Math.PI); ctx.stroke();
             const f = units(o.freqUnit());
-            const left = x > u.bbox.left + u.bbox.width / 2;
-            text(ctx, `cycle ${f.freqText(c.w_rad_s)} (1st harmonic)`, x + (left ? -9 : 9) * dpr, y + 16 * dpr, p.series[2], left ? "right" : "left", p.panel);
+            // Under the mark: the first harmonic's frequency (the summary below the plot says more).
+            text(ctx, f.freqText(c.w_rad_s), x, y + 18 * dpr, p.series[2], "center", p.panel);
           }
         }
         if (linked != null) {
