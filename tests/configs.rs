@@ -222,7 +222,9 @@ fn every_view_of_the_page_is_saved_and_checked() {
     let view = json!({
         "locus": "b", "nyquist": "near", "map_x": "k_d", "map_y": "b", "map_color": "frequency",
         "sim": {"b_load": 2.5, "duration_s": 3.0, "alternator": {"motor_constant_n_per_a": 2.0, "resistance_ohm": 3.0}},
-        "fit": {"unknowns": ["k_d", "k_p"], "targets": {"onset_t_h_k": 355.0}}
+        "fit": {"unknowns": ["k_d", "k_p"], "targets": {"onset_t_h_k": 355.0}, "uncertainties": {"onset_t_h_k": 2.0}},
+        "sensitivity": "critical_b_p",
+        "monte_carlo": {"tolerances": {"b_p": 0.2, "k_d": 0.05}, "samples": 5000}
     });
     let (status, v) = s.post_json(
         "/api/configs",
@@ -233,12 +235,32 @@ fn every_view_of_the_page_is_saved_and_checked() {
     assert_eq!(c["view"], view);
 
     let bad = json!({"name": "x", "params": {},
-        "view": {"map_x": "zz", "sim": {"b_load": "lots"}, "fit": {"unknowns": ["k_d"], "bogus": 1}}});
+        "view": {"map_x": "zz", "sim": {"b_load": "lots"}, "fit": {"unknowns": ["k_d"], "bogus": 1},
+            "sensitivity": "torque", "monte_carlo": {"tolerances": {"k_d": 0.05}, "sigma": 1}}});
     let (status, v) = s.post_json("/api/configs", &bad);
     assert_eq!(status, 422, "{v}");
     assert_eq!(
         fields(&v),
-        ["view.fit.bogus", "view.map_x", "view.sim.b_load"]
+        [
+            "view.fit.bogus",
+            "view.map_x",
+            "view.monte_carlo.sigma",
+            "view.sensitivity",
+            "view.sim.b_load"
+        ]
+    );
+    // The Monte Carlo form's values, checked as the endpoint checks them.
+    let (status, v) = s.post_json(
+        "/api/configs",
+        &json!({"name": "x", "params": {}, "view": {"monte_carlo": {"tolerances": {"k_d": 1.5}, "samples": 30000}}}),
+    );
+    assert_eq!(status, 422, "{v}");
+    assert_eq!(
+        fields(&v),
+        [
+            "view.monte_carlo.samples",
+            "view.monte_carlo.tolerances.k_d"
+        ]
     );
     // Values checked against the saved engine: a stop beyond the hot space.
     let (status, v) = s.post_json(

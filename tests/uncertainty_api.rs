@@ -201,3 +201,43 @@ fn the_uncertainty_endpoints_are_in_the_openapi_document() {
         assert!(v["paths"][p]["post"].is_object(), "{p}");
     }
 }
+
+#[test]
+fn meta_gives_the_page_the_figures_limits_and_defaults_the_endpoints_enforce() {
+    let s = Server::start();
+    let (status, m) = s.get_json("/api/meta");
+    assert_eq!(status, 200, "{m}");
+    let figures: Vec<&str> = m["sensitivity_figures"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| c["id"].as_str().unwrap())
+        .collect();
+    assert_eq!(
+        figures,
+        ["onset_t_h_k", "frequency_hz", "critical_b_p", "growth"]
+    );
+    assert_eq!(m["default_view"]["sensitivity"], "onset_t_h_k");
+    let l = &m["limits"];
+    assert_eq!(l["monte_carlo_samples_max"], 20000);
+    assert_eq!(l["monte_carlo_samples_default"], 10000);
+    assert_eq!(l["harmonics_max"], 64);
+    assert_eq!(l["harmonics_default"], 32);
+    // The limits are the endpoints' own: the largest passes, one more is named.
+    let tolerances = m["monte_carlo_tolerances"].clone();
+    let (status, v) = s.post_json(
+        "/api/monte-carlo",
+        &json!({"tolerances": tolerances, "samples": 20000}),
+    );
+    assert_eq!(status, 200, "{v}");
+    assert_eq!(v["samples"], 20000);
+    let (status, v) = s.post_json(
+        "/api/monte-carlo",
+        &json!({"tolerances": tolerances, "samples": 20001}),
+    );
+    assert_eq!(status, 422, "{v}");
+    assert_eq!(fields(&v), ["samples"]);
+    let (status, v) = s.post_json("/api/harmonic-balance", &json!({"harmonics": 65}));
+    assert_eq!(status, 422, "{v}");
+    assert_eq!(fields(&v), ["harmonics"]);
+}

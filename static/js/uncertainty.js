@@ -81,11 +81,13 @@ export function createTornado(state, onPick) {
   return {
     show(answer) {
       s = answer;
+      $("panel-tornado").classList.remove("stale");
       draw();
     },
     redraw: draw,
     showError(err) {
-      $("tornado-note").textContent = describeError(err);
+      $("panel-tornado").classList.add("stale");
+      $("tornado-note").textContent = `${describeError(err)} Showing the last sensitivities computed.`;
     },
     csv: () => {
       if (!s) return null;
@@ -130,6 +132,7 @@ export function createMonteCarloPanel(state, onFormChange) {
           box.setAttribute("aria-invalid", "true");
           $("mc-error").textContent = `tolerances.${name}: a relative standard deviation must be at least 0 and below ${100 * META.limits.tolerance_below} %`;
           $("mc-error").hidden = false;
+          $("panel-mc").classList.add("stale");
           return;
         }
         box.removeAttribute("aria-invalid");
@@ -148,6 +151,7 @@ export function createMonteCarloPanel(state, onFormChange) {
         n.setAttribute("aria-invalid", "true");
         $("mc-error").textContent = `samples: must be a whole number from 1 to ${META.limits.monte_carlo_samples_max}`;
         $("mc-error").hidden = false;
+        $("panel-mc").classList.add("stale");
         return;
       }
       n.removeAttribute("aria-invalid");
@@ -170,6 +174,7 @@ export function createMonteCarloPanel(state, onFormChange) {
   function showResult(res, t_h) {
     r = res;
     $("mc-error").hidden = true;
+    $("panel-mc").classList.remove("stale");
     const m = res;
     const [lo, hi] = m.p_running_ci95;
     const p = $("mc-probability");
@@ -191,8 +196,9 @@ export function createMonteCarloPanel(state, onFormChange) {
     sync,
     show: showResult,
     showError(err) {
-      $("mc-error").textContent = describeError(err);
+      $("mc-error").textContent = `${describeError(err)} The figures below are the last computed.`;
       $("mc-error").hidden = false;
+      $("panel-mc").classList.add("stale");
     },
     get result() {
       return r;
