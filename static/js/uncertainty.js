@@ -66,9 +66,10 @@ export function createTornado(state, onPick) {
       fill.style.left = value < 0 ? `${50 - w}%` : "50%";
       track.append(fill);
       const v = Object.assign(document.createElement("span"), { className: "val", textContent: `${signed(value)}${unit}` });
-      b.append(label, track, v);
+      // Its name is what it shows, and then what the symbol stands for.
+      const full = Object.assign(document.createElement("span"), { className: "visually-hidden", textContent: `, ${PARAMS[param].label}` });
+      b.append(label, track, v, full);
       b.title = `${PARAMS[param].label}: ${FIGURES[figure].description}. Click to sweep the root locus over it.`;
-      b.setAttribute("aria-label", `${PARAMS[param].label}: ${signed(value)}${unit}; select it`);
       b.addEventListener("click", () => onPick(param));
       el.append(b);
     }

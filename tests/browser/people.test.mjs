@@ -645,7 +645,7 @@ test("accessibility: Import by keyboard, text for every plot, only status change
   await page.keyboard.press("Enter");
   assert.ok(await chooser);
   // Every plot has a text alternative that follows the figures.
-  for (const id of ["plot-locus", "plot-mag", "plot-phase", "plot-nyquist", "plot-map"]) {
+  for (const id of ["plot-locus", "plot-mag", "plot-phase", "plot-nyquist", "plot-map", "plot-mc"]) {
     const described = await attr(page, `#${id}`, "aria-describedby");
     assert.ok(described, id);
     assert.equal(await attr(page, `#${id}`, "role"), "img");
@@ -692,8 +692,9 @@ test("axe-core finds nothing on the page in light, dark, on a phone, and on a sh
       await page.waitForFunction(() => document.documentElement.dataset.theme === "dark");
     }
     // The lazy panels drawn too.
-    for (const sel of ["#panel-map", "#panel-sim"]) await page.locator(sel).scrollIntoViewIfNeeded();
+    for (const sel of ["#panel-map", "#panel-sim", "#panel-uncertainty"]) await page.locator(sel).scrollIntoViewIfNeeded();
     await page.waitForSelector("#plot-map[data-ready]");
+    await page.waitForSelector("#tornado .bar");
     await page.evaluate(() => scrollTo(0, 0));
     assert.deepEqual(await violations(page), [], name);
     await page.screenshot({ path: `${SHOTS}/people-${name}.png`, fullPage: true });

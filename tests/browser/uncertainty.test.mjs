@@ -108,6 +108,10 @@ for (const mode of MODES) {
     const csv = rows((await download(page, "[data-plot=mc] [data-kind=csv]")).text);
     assert.deepEqual(csv[0], ["onset_from_k", "onset_to_k", "engines"]);
     assert.equal(csv.slice(1).reduce((s, r) => s + Number(r[2]), 0), there.onset_t_h_k.count);
+    // And as a PNG, titled and captioned like every plot.
+    const [png] = await Promise.all([page.waitForEvent("download"), page.click("[data-plot=mc] [data-kind=png]")]);
+    assert.equal(png.suggestedFilename(), "stirling-lab-mc.png");
+    assert.equal(readFileSync(await png.path()).subarray(1, 4).toString("latin1"), "PNG");
     // A tolerance changed in the form: in the URL, computed again.
     await page.fill("#mc-t-k_d", "6");
     await page.press("#mc-t-k_d", "Enter");
