@@ -8,7 +8,9 @@ pub mod fit;
 pub mod frequency;
 pub mod locus;
 pub mod margins;
+pub mod monte_carlo;
 pub mod poles;
+pub mod sensitivity;
 pub mod summary;
 
 pub use critical::{Critical, CriticalValue};

@@ -208,3 +208,97 @@ pub const FIT_RESIDUAL_REL: f64 = 1e-6;
 /// where the targets leave a direction free the fit stays at the nearest solution instead of
 /// drifting along it; small enough not to move an identifiable fit beyond `FIT_RESIDUAL_REL`.
 pub const FIT_PRIOR_WEIGHT: f64 = 1e-6;
+
+/// Sensitivities: a root λ of the characteristic polynomial is simple (dλ/dp = −c_p(λ)/c′(λ)
+/// holds) when |c′(λ)| exceeds this fraction of Σ k·|c_k|·|λ|^(k−1); else its derivative is
+/// reported undefined (a double pole).
+pub const SIMPLE_ROOT_REL: f64 = 1e-9;
+
+/// Sensitivities: a critical value's crossing is transversal (dv/dp = −C_p/C_v holds) when
+/// |∂C/∂ln v| exceeds this fraction of the size of C's terms; else it is reported undefined.
+pub const TRANSVERSAL_REL: f64 = 1e-12;
+
+/// Monte Carlo: a sample's onset is first sought as a sign change of Δ3 in a bracket of this
+/// relative half-width around the nominal onset, doubled until found (else the full search).
+pub const MC_ONSET_BRACKET_REL: f64 = 0.02;
+
+/// Monte Carlo: the onset found in the bracket is accepted when the engine's running state
+/// differs at this relative distance below and above it.
+pub const MC_ONSET_CONFIRM_REL: f64 = 1e-7;
+
+/// Fitting: a fitted parameter (or a predicted figure) is unbounded when more than this fraction
+/// of its direction (squared) lies in the directions the targets do not see (the eigenvectors of
+/// JᵀWJ below `FIT_RANK_REL`² of the largest eigenvalue).
+pub const FIT_UNBOUNDED_COMPONENT: f64 = 1e-6;
+
+/// Harmonic balance: points of the quadrature over one period of the assumed harmonic motion
+/// (trapezoidal, spectrally accurate where the forces are smooth, second order at a stop's kink).
+pub const HB_QUADRATURE: usize = 512;
+
+/// Harmonic balance: Newton stops when every residual (forces over the largest spring or inertia
+/// force at the stop's width) is below this.
+pub const HB_RESIDUAL_REL: f64 = 1e-10;
+
+/// Harmonic balance: Newton iterations per solve at most.
+pub const HB_NEWTON_MAX_ITER: usize = 40;
+
+/// Harmonic balance: step of the central differences behind Newton's Jacobian, in scaled units.
+pub const HB_DIFF_STEP: f64 = 1e-7;
+
+/// Harmonic balance: the continuation in amplitude starts at this fraction of the piston's stop
+/// (where the motion is linear to about its square) …
+pub const HB_START_AMPLITUDE_REL: f64 = 1e-3;
+
+/// … and steps by this many decades of amplitude (halved where Newton does not converge).
+pub const HB_STEP_DECADES: f64 = 0.05;
+
+/// Harmonic balance: a continuation step is taken only if the feedback gain moves by at most this
+/// (else the step is halved): the describing curve stays resolved where the stops engage.
+pub const HB_GAIN_STEP: f64 = 0.05;
+
+/// Harmonic balance: Gauss–Legendre nodes on each stop's contact arc (the force there is smooth).
+pub const HB_CONTACT_NODES: usize = 48;
+
+/// Harmonic balance: Newton solves allowed in one prediction (b10b needs about 80); past it the
+/// answer is a named 422, so no engine makes the continuation crawl for long.
+pub const HB_MAX_SOLVES: usize = 2000;
+
+/// Fourier series: a zero of a series is refined until Newton's step (or its bracket) is below
+/// this, radians of the period's angle (a few units in the last place of 2π).
+pub const FOURIER_ZERO_ANGLE: f64 = 1e-14;
+
+/// Fourier series: Newton/bisection steps refining one zero at most (bisection alone halves a
+/// grid step of 2π/64 below `FOURIER_ZERO_ANGLE` in 40).
+pub const FOURIER_ZERO_MAX_ITER: usize = 60;
+
+/// Multi-harmonic balance: angles of the time grid per harmonic balanced (the pressure and the
+/// gas's work are sampled there; the stops are integrated on their contact arcs instead) …
+pub const HB_AFT_SAMPLES_PER_HARMONIC: usize = 8;
+
+/// … and at least this many.
+pub const HB_AFT_MIN_SAMPLES: usize = 128;
+
+/// Multi-harmonic balance: step of the forward differences behind Newton's Jacobian, in scaled
+/// units (about the square root of the residual's rounding).
+pub const HB_AFT_DIFF_STEP: f64 = 1e-8;
+
+/// Multi-harmonic balance: Newton iterations per solve at most.
+pub const HB_AFT_MAX_ITER: usize = 40;
+
+/// Harmonic balance: halvings of a Newton step tried before giving up on its direction.
+pub const HB_LINE_SEARCH_HALVINGS: usize = 30;
+
+/// Multi-harmonic balance: the first stage of harmonics solved from the first-harmonic solution
+/// (then doubled up to the number asked for; 3 carries the contact's main odd harmonic).
+pub const HB_AFT_FIRST_STAGE: usize = 3;
+
+/// Multi-harmonic balance: where Newton cannot add a stage's harmonics at once, their nonlinear
+/// forces are brought in by a homotopy in steps of at most this fraction …
+pub const HB_AFT_BLEND_STEP: f64 = 0.25;
+
+/// … halved where Newton fails, down to this (then the stage, and the prediction, fail).
+pub const HB_AFT_BLEND_MIN_STEP: f64 = 1.0 / 256.0;
+
+/// Multi-harmonic balance: Newton solves allowed over its stages and homotopies (b10b needs 7);
+/// past it the prediction reports no limit cycle found, so no engine makes it crawl for long.
+pub const HB_AFT_MAX_SOLVES: usize = 200;
