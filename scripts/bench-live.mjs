@@ -5,7 +5,7 @@
 // final state, and the server's memory per follower (VmRSS before and after they connect).
 // With --pg URL two instances share PostgreSQL: the teacher publishes to A, the followers are on B.
 // Usage: node scripts/bench-live.mjs [--followers 1000] [--rate 20] [--seconds 10] [--pg URL]
-//        [--bin target/release/stirling-lab]
+//        [--stalled 1] [--bin target/release/stirling-lab]
 import { spawn } from "node:child_process";
 import { once } from "node:events";
 import { mkdtempSync, readFileSync, rmSync } from "node:fs";
@@ -24,6 +24,7 @@ const RATE = Number(arg("rate", 20));
 const SECONDS = Number(arg("seconds", 10));
 const PG = arg("pg", null);
 const BIN = arg("bin", "target/release/stirling-lab");
+const STALLED = Number(arg("stalled", 1)); // followers that never read (0 for the comparison)
 
 const dir = mkdtempSync(join(tmpdir(), "stirling-bench-live-"));
 const children = [];
@@ -106,15 +107,19 @@ try {
     followers.push(...(await Promise.all(
       Array.from({ length: Math.min(100, FOLLOWERS - i) }, () => follow(b.url, code, sentAt, latencies)))));
   }
-  // One that never reads a byte after its request.
-  const stalled = net.connect(Number(new URL(b.url).port), "127.0.0.1");
-  stalled.write(`GET /api/live/${code}/events HTTP/1.1\r\nHost: x\r\n\r\n`);
-  stalled.pause();
+  // Followers that never read a byte after their request.
+  const stalled = Array.from({ length: STALLED }, () => {
+    const s = net.connect(Number(new URL(b.url).port), "127.0.0.1");
+    s.write(`GET /api/live/${code}/events HTTP/1.1\r\nHost: x\r\n\r\n`);
+    s.pause();
+    return s;
+  });
   await new Promise((r) => setTimeout(r, 3000));
   const after = rssKiB(b.pid);
 
   // The teacher: RATE states a second, each sent when its time comes (one in flight, as the page).
   const n = RATE * SECONDS;
+  const puts = [];
   const t0 = performance.now();
   for (let i = 1; i <= n; i++) {
     const due = t0 + (i * 1000) / RATE;
@@ -122,19 +127,22 @@ try {
     if (wait > 0) await new Promise((r) => setTimeout(r, wait));
     sentAt.set(i, performance.now());
     const res = await request(a.url, "PUT", `/api/live/${code}`, { params: { t_h: 400 + (i % 800) } }, token);
+    puts.push(performance.now() - sentAt.get(i));
     if (res.status !== 204) throw new Error(`publish ${i}: ${res.status}`);
   }
   await new Promise((r) => setTimeout(r, 2000));
   const finalOk = followers.filter((f) => f.last === n).length;
   const status = await request(a.url, "GET", `/api/live/${code}`);
   latencies.sort((x, y) => x - y);
+  puts.sort((x, y) => x - y);
   const ms = (v) => `${v.toFixed(1)} ms`;
-  console.log(`bench-live: ${FOLLOWERS} followers${PG ? " on instance B (teacher on A, PostgreSQL between)" : ""}, ${RATE} states/s for ${SECONDS} s, one stalled follower`);
+  console.log(`bench-live: ${FOLLOWERS} followers${PG ? " on instance B (teacher on A, PostgreSQL between)" : ""}, ${RATE} states/s for ${SECONDS} s, ${STALLED} stalled follower(s)`);
   console.log(`  publish to receive: p50 ${ms(pct(latencies, 50))}, p95 ${ms(pct(latencies, 95))}, p99 ${ms(pct(latencies, 99))}, max ${ms(latencies.at(-1))} over ${latencies.length} deliveries (${((100 * latencies.length) / (n * FOLLOWERS)).toFixed(1)} % of ${n} × ${FOLLOWERS})`);
+  console.log(`  the teacher's PUT: p50 ${ms(pct(puts, 50))}, p95 ${ms(pct(puts, 95))}, max ${ms(puts.at(-1))}`);
   console.log(`  final state (#${n}) reached ${finalOk} of ${FOLLOWERS} followers; the presenter's count says ${status.body.followers}`);
   console.log(`  server memory: ${(before / 1024).toFixed(1)} MiB before, ${(after / 1024).toFixed(1)} MiB with the followers: ${((after - before) / FOLLOWERS).toFixed(1)} KiB per follower`);
   for (const f of followers) f.close();
-  stalled.destroy();
+  for (const s of stalled) s.destroy();
   process.exitCode = finalOk === FOLLOWERS ? 0 : 1;
 } finally {
   for (const c of children) c.kill("SIGTERM");
