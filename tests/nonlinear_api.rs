@@ -100,6 +100,24 @@ fn load_sweep_has_its_maximum_power_inside_the_range() {
     for p in pts {
         assert!(num(&p["load_power_w"]) <= num(&best["load_power_w"]) + 1e-12);
     }
+    // The README's figure, as it is printed (the default sweep of the default engine): 1.48 W
+    // at 5.7 N·s/m. A regression pin: the simulation itself produced it.
+    let (status, v) = s.post_json("/api/load-sweep", &json!({}));
+    assert_eq!(status, 200, "{v}");
+    let best = &v["best"];
+    assert_eq!(
+        format!(
+            "{:.2} W at {:.1}",
+            num(&best["load_power_w"]),
+            num(&best["b_load"])
+        ),
+        "1.48 W at 5.7",
+        "{best}"
+    );
+    assert!(
+        (num(&v["linear"]["b_load_max"]) - 6.60).abs() < 0.005,
+        "the README's 6.60 N·s/m"
+    );
     let (status, v) = s.post_json(
         "/api/load-sweep",
         &json!({"sweep": {"from": 5, "to": 1, "points": 1000}}),

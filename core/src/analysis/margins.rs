@@ -141,7 +141,9 @@ pub fn margins(lin: &Linear, roots: &LoopRoots, running: bool) -> Result<Margins
     };
     for v in [&mut pc_w, &mut gc_w] {
         v.sort_by(f64::total_cmp);
-        v.dedup_by(|a, b| (*a - *b).abs() <= tolerance::CROSSOVER_DEDUP_REL * b.abs().max(1e-300));
+        v.dedup_by(|a, b| {
+            (*a - *b).abs() <= tolerance::CROSSOVER_DEDUP_REL * b.abs().max(f64::MIN_POSITIVE)
+        });
     }
 
     // The loop-gain scalings K at which a closed-loop pole pair sits on the axis, and the

@@ -356,7 +356,7 @@ fn state_at(e: &Engine, run: &Trajectory, t: f64) -> State {
     if let Ok(short) = integrate(e, s0, t0, h, h)
         && let Some(end) = short.s.last()
         && (short.t.last().copied().unwrap_or(t0) - t).abs()
-            <= tolerance::CYCLE_END_REL * h.max(t.abs() * 1e-6)
+            <= tolerance::CYCLE_END_REL * h.max(t.abs() * tolerance::CYCLE_END_STEP_FLOOR_REL)
     {
         return *end;
     }

@@ -436,7 +436,7 @@ pub fn gauss_legendre(n: usize) -> (Vec<f64>, Vec<f64>) {
             dp = n as f64 * (x * p1 - p0) / (x * x - 1.0);
             let dx = p1 / dp;
             x -= dx;
-            if dx.abs() < 1e-15 {
+            if dx.abs() < tolerance::GAUSS_NODE_ABS {
                 break;
             }
         }

@@ -175,6 +175,10 @@ pub const MODE_GAP_REL: f64 = 1e-9;
 /// asked (else the end is interpolated).
 pub const CYCLE_END_REL: f64 = 1e-9;
 
+/// … and that step is taken as at least this fraction of the cycle end's time (a step of nearly
+/// zero would make any stop a miss).
+pub const CYCLE_END_STEP_FLOOR_REL: f64 = 1e-6;
+
 /// A cycle's turning points (velocity zero) are located by this many secant steps, each an exact
 /// state integrated from the sample before: the stroke to far below the limit-cycle tolerance.
 pub const TURNING_POINT_ITER: usize = 4;
@@ -302,3 +306,6 @@ pub const HB_AFT_BLEND_MIN_STEP: f64 = 1.0 / 256.0;
 /// Multi-harmonic balance: Newton solves allowed over its stages and homotopies (b10b needs 7);
 /// past it the prediction reports no limit cycle found, so no engine makes it crawl for long.
 pub const HB_AFT_MAX_SOLVES: usize = 200;
+
+/// Newton's iteration for a Gauss–Legendre node on [−1, 1] stops when its step is below this.
+pub const GAUSS_NODE_ABS: f64 = 1e-15;
