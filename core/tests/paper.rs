@@ -1,5 +1,8 @@
 //! The paper's published figures, reproduced by the reconstructed B-10B (preset `b10b`).
 
+mod common;
+use common::routh_rhp_roots;
+
 use stirling_lab::analysis::locus::{Sweep, locus};
 use stirling_lab::analysis::{analyze, critical, redraw, summary::default_loci};
 use stirling_lab::model::{ParamName, presets};
@@ -129,35 +132,6 @@ fn the_routh_count_agrees_with_the_running_engine() {
     // (s − 1)(s + 2)(s² + s + 1) and (s − 1)²(s + 3): one and two roots on the right.
     assert_eq!(routh_rhp_roots(&[-2.0, -1.0, 0.0, 2.0, 1.0]), 1);
     assert_eq!(routh_rhp_roots(&[3.0, -5.0, 1.0, 1.0]), 2);
-}
-
-/// Roots with a positive real part of the polynomial with ascending coefficients `c`: the sign
-/// changes down the first column of its Routh array (no zero in that column is expected here).
-fn routh_rhp_roots(c: &[f64]) -> usize {
-    let desc: Vec<f64> = c.iter().rev().copied().collect();
-    let mut rows: Vec<Vec<f64>> = vec![
-        desc.iter().step_by(2).copied().collect(),
-        desc.iter().skip(1).step_by(2).copied().collect(),
-    ];
-    while rows.len() < desc.len() {
-        let (a, b) = (&rows[rows.len() - 2], &rows[rows.len() - 1]);
-        let next: Vec<f64> = (0..a.len().saturating_sub(1))
-            .map(|j| {
-                let b1 = b.get(j + 1).copied().unwrap_or(0.0);
-                (b[0] * a[j + 1] - a[0] * b1) / b[0]
-            })
-            .collect();
-        rows.push(if next.is_empty() { vec![0.0] } else { next });
-    }
-    let first: Vec<f64> = rows.iter().map(|r| r[0]).collect();
-    assert!(
-        first.iter().all(|v| *v != 0.0 && v.is_finite()),
-        "{first:?}"
-    );
-    first
-        .windows(2)
-        .filter(|w| w[0].signum() != w[1].signum())
-        .count()
 }
 
 #[test]

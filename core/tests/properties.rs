@@ -1,5 +1,7 @@
 //! Invariants over random parameter sets: what must hold for every engine, not just the paper's.
 
+mod common;
+
 use proptest::prelude::*;
 use stirling_lab::analysis::locus::{Sweep, assign, locus};
 use stirling_lab::analysis::poles::{closed_loop, linear};
@@ -329,5 +331,155 @@ proptest! {
             (onset - exact).abs() <= tolerance::CRITICAL_ABS_K.max(blur),
             "onset {onset} K, Δ3 = 0 at {exact} K (double precision blurs it by {blur:e} K)"
         );
+    }
+}
+
+/// The roots of `f` on a log scan of w from 1e-4 to 1e7 rad/s (60,000 points), each bisected to
+/// the last bit: where a sign change is.
+fn scan_roots(f: &dyn Fn(f64) -> f64) -> Vec<f64> {
+    let n = 60_000;
+    let w = |i: usize| 10f64.powf(-4.0 + 11.0 * i as f64 / (n - 1) as f64);
+    let mut out = Vec::new();
+    let mut prev = f(w(0));
+    for i in 1..n {
+        let here = f(w(i));
+        if prev.signum() != here.signum() && prev != 0.0 {
+            let (mut a, mut b, fa) = (w(i - 1), w(i), prev);
+            for _ in 0..100 {
+                let m = 0.5 * (a + b);
+                if m <= a || m >= b {
+                    break;
+                }
+                if f(m).signum() == fa.signum() {
+                    a = m
+                } else {
+                    b = m
+                }
+            }
+            out.push(0.5 * (a + b));
+        }
+        prev = here;
+    }
+    out
+}
+
+fn wrap(d: f64) -> f64 {
+    let r = d - 360.0 * (d / 360.0).round();
+    if r <= -180.0 { r + 360.0 } else { r }
+}
+
+/// `got` and `want` (both sorted) are the same frequencies, each to `rel`.
+fn same_set(got: &[f64], want: &[f64], rel: f64) -> bool {
+    got.len() == want.len()
+        && got
+            .iter()
+            .zip(want)
+            .all(|(g, w)| (g / w - 1.0).abs() <= rel)
+}
+
+proptest! {
+    #![proptest_config(config(48))]
+
+    /// The margins against the loop itself, computed here: every phase crossover (Im L = 0 with
+    /// Re L < 0) and every gain crossover (|L| = 1) is found and nothing else; each crossover's
+    /// margin; the gain intervals' bounds and their right-half-plane counts (a Routh array of
+    /// D + K·N); the headline gain and phase margins as documented (several gain crossovers
+    /// included); and the vector margin against the scan's minimum of |1 + L|.
+    #[test]
+    fn margins_agree_with_the_loop_scanned_here(p in engine()) {
+        let s = analyze(&p).unwrap();
+        let m = &s.margins;
+        prop_assume!(m.note.is_none());
+        let lin = Linear::new(&p);
+        let l = |w: f64| lin.loop_at(w);
+        // Phase crossovers.
+        let mut pc: Vec<f64> = scan_roots(&|w| l(w).im).into_iter().filter(|&w| l(w).re < 0.0).collect();
+        if lin.open_loop.num.coef()[0] / lin.open_loop.den.coef()[0] < 0.0 {
+            pc.insert(0, 0.0);
+        }
+        let got: Vec<f64> = m.phase_crossovers.iter().map(|c| c.w_rad_s).collect();
+        let (g0, w0) = (got.iter().filter(|w| **w == 0.0).count(), pc.iter().filter(|w| **w == 0.0).count());
+        prop_assert_eq!(g0, w0, "a crossover at w = 0");
+        let nz = |v: &[f64]| v.iter().copied().filter(|w| *w > 0.0).collect::<Vec<_>>();
+        prop_assert!(same_set(&nz(&got), &nz(&pc), 1e-6), "phase crossovers {:?}, scan {:?}", got, pc);
+        for c in &m.phase_crossovers {
+            prop_assert!((c.gain_margin_db + 20.0 * l(c.w_rad_s).norm().log10()).abs() < 1e-9);
+        }
+        // Gain crossovers and their phase margins.
+        let gc = scan_roots(&|w| l(w).norm() - 1.0);
+        let got: Vec<f64> = m.gain_crossovers.iter().map(|c| c.w_rad_s).collect();
+        prop_assert!(same_set(&got, &gc, 1e-6), "gain crossovers {:?}, scan {:?}", got, gc);
+        let pms: Vec<f64> = gc.iter().map(|&w| wrap(l(w).arg().to_degrees() + 180.0)).collect();
+        for (c, pm) in m.gain_crossovers.iter().zip(&pms) {
+            prop_assert!((c.phase_margin_deg - pm).abs() < 1e-4, "{} vs {}", c.phase_margin_deg, pm);
+        }
+        // The gain intervals: bounded where a phase crossover puts a pole pair on the axis.
+        let mut ks: Vec<f64> = pc.iter().map(|&w| -20.0 * l(w).norm().log10()).collect();
+        ks.sort_by(f64::total_cmp);
+        ks.dedup_by(|a, b| (*a - *b).abs() < 1e-9);
+        let iv = &m.gain_intervals;
+        prop_assert_eq!(iv.len(), ks.len() + 1);
+        for (i, g) in iv.iter().enumerate() {
+            let lower = if i == 0 { None } else { Some(ks[i - 1]) };
+            let upper = ks.get(i).copied();
+            let close = |a: Option<f64>, b: Option<f64>| match (a, b) {
+                (None, None) => true,
+                (Some(a), Some(b)) => (a - b).abs() < 1e-6,
+                _ => false,
+            };
+            prop_assert!(close(g.lower_db, lower) && close(g.upper_db, upper), "{:?} vs {:?}..{:?}", g, lower, upper);
+            let probe_db = match (lower, upper) {
+                (None, None) => 0.0,
+                (None, Some(u)) => u - 20.0,
+                (Some(lo), None) => lo + 20.0,
+                (Some(lo), Some(u)) => 0.5 * (lo + u),
+            };
+            let k = 10f64.powf(probe_db / 20.0);
+            let (num, den) = (lin.open_loop.num.coef(), lin.open_loop.den.coef());
+            let closed: Vec<f64> = (0..num.len().max(den.len()))
+                .map(|i| den.get(i).copied().unwrap_or(0.0) + k * num.get(i).copied().unwrap_or(0.0))
+                .collect();
+            if let Some(n) = common::routh(&closed) {
+                prop_assert_eq!(g.rhp_poles, n, "interval {:?} at K = {} dB", g, probe_db);
+            }
+        }
+        // The headline gain margin: the interval holding 0 dB, widened over neighbours in the
+        // same state; running, its lower end (the reduction that stalls it) or else its upper;
+        // stalled, its upper end (the increase that starts it) or else its lower.
+        let here = iv.iter().position(|g| g.lower_db.is_none_or(|l| l < 0.0) && g.upper_db.is_none_or(|u| u >= 0.0)).unwrap();
+        prop_assert_eq!(iv[here].rhp_poles > 0, s.running);
+        let (mut a, mut b) = (here, here);
+        while a > 0 && (iv[a - 1].rhp_poles > 0) == s.running { a -= 1; }
+        while b + 1 < iv.len() && (iv[b + 1].rhp_poles > 0) == s.running { b += 1; }
+        let want = if s.running { iv[a].lower_db.or(iv[b].upper_db) } else { iv[b].upper_db.or(iv[a].lower_db) };
+        prop_assert_eq!(m.gain_margin_db, want);
+        prop_assert_eq!(m.running_gain_interval_db.map(|g| (g.lower_db, g.upper_db)), s.running.then_some((iv[a].lower_db, iv[b].upper_db)));
+        // The headline phase margin: the wanted sign (negative running, positive stalled)
+        // nearest zero, else the one nearest zero.
+        let nearest = |v: &mut dyn Iterator<Item = f64>| v.min_by(|a, b| a.abs().total_cmp(&b.abs()));
+        let wanted = nearest(&mut pms.iter().copied().filter(|&p| if s.running { p < 0.0 } else { p > 0.0 }))
+            .or_else(|| nearest(&mut pms.iter().copied()));
+        match (m.phase_margin_deg, wanted) {
+            (Some(a), Some(b)) => prop_assert!((a - b).abs() < 1e-4, "{} vs {}", a, b),
+            (a, b) => prop_assert_eq!(a, b),
+        }
+        // The vector margin: what the scan sees, or a little less (refined between samples).
+        let n = 60_000;
+        let scan_min = (0..n)
+            .map(|i| (C64::new(1.0, 0.0) + l(10f64.powf(-4.0 + 11.0 * i as f64 / (n - 1) as f64))).norm())
+            .fold(f64::INFINITY, f64::min)
+            .min((C64::new(1.0, 0.0) + l(0.0)).norm());
+        // At most a hair above the scan: of two nearly equal dips the search may refine the other.
+        prop_assert!(m.vector_margin <= scan_min * (1.0 + 1e-5), "{} vs {}", m.vector_margin, scan_min);
+        let dist = |w: f64| (C64::new(1.0, 0.0) + l(w)).norm();
+        let w = m.vector_margin_w_rad_s;
+        prop_assert!((dist(w) - m.vector_margin).abs() <= 1e-12 * scan_min.max(1.0));
+        // … a minimum where it is: no lower a little to either side (a sharp resonance may sit
+        // between the scan's samples, so the scan's minimum is no lower bound).
+        if w > 0.0 {
+            for f in [1.0 - 1e-6, 1.0 + 1e-6] {
+                prop_assert!(dist(w * f) >= m.vector_margin * (1.0 - 1e-9), "not a minimum at {}", w);
+            }
+        }
     }
 }

@@ -236,3 +236,178 @@ mod plain_tests {
         }
     }
 }
+
+/// The search itself: its grid, which of several critical values it gives, the no-change answer
+/// and the smallest valid range, each against values computed here.
+#[cfg(test)]
+mod search_tests {
+    use super::*;
+    use crate::model::presets;
+
+    const N: usize = tolerance::CRITICAL_GRID;
+
+    fn increasing(g: &[f64]) -> bool {
+        g.windows(2).all(|w| w[0] < w[1])
+    }
+
+    #[test]
+    fn the_grid_is_log_spaced_between_the_ends_with_the_current_value_added() {
+        let g = grid(1.0, 1e4, 50.0);
+        assert_eq!(g.len(), N + 1);
+        assert!(increasing(&g));
+        assert_eq!((g[0], g[N]), (1.0, 1e4));
+        assert!(g.contains(&50.0));
+        let ratio = 1e4f64.powf(1.0 / (N - 1) as f64);
+        let spaced: Vec<f64> = g.iter().copied().filter(|&v| v != 50.0).collect();
+        for w in spaced.windows(2) {
+            assert!((w[1] / w[0] - ratio).abs() < 1e-12, "{w:?}");
+        }
+        // The current value outside the range, or at an end, adds nothing.
+        for current in [0.5, 1.0, 1e4, 2e4] {
+            assert_eq!(grid(1.0, 1e4, current).len(), N, "{current}");
+        }
+    }
+
+    #[test]
+    fn a_range_from_zero_starts_at_zero_then_at_the_floor() {
+        let g = grid(0.0, 100.0, 5.0);
+        assert!(increasing(&g));
+        assert_eq!(g[0], 0.0);
+        assert_eq!(g[1], 100.0 * tolerance::CRITICAL_GRID_FLOOR_REL);
+        assert_eq!(*g.last().unwrap(), 100.0);
+        assert!(g.contains(&5.0));
+        assert_eq!(g.len(), N + 2);
+    }
+
+    /// Running by the poles of the state matrix (eigenvalues, not the search's tracker or Routh).
+    fn grows(p: &Params, name: ParamName, v: f64) -> bool {
+        let lin = crate::model::Linear::new(&p.with(name, v).unwrap());
+        lin.poles().unwrap().iter().any(|z| z.re > 0.0)
+    }
+
+    /// Every change between running and stalled in `(lo, hi)`, by a scan 8 times finer than the
+    /// search's and bisection to the last bit.
+    fn changes(p: &Params, name: ParamName, (lo, hi): (f64, f64)) -> Vec<f64> {
+        let start = if lo > 0.0 { lo } else { hi * 1e-9 };
+        let g: Vec<f64> = LogScale::new(start, hi)
+            .grid(8 * N)
+            .into_iter()
+            .filter(|&v| p.with(name, v).is_ok())
+            .collect();
+        let mut out = Vec::new();
+        for w in g.windows(2) {
+            let (mut a, mut b) = (w[0], w[1]);
+            let at_a = grows(p, name, a);
+            if at_a == grows(p, name, b) {
+                continue;
+            }
+            for _ in 0..200 {
+                let m = 0.5 * (a + b);
+                if m <= a || m >= b {
+                    break;
+                }
+                if grows(p, name, m) == at_a {
+                    a = m
+                } else {
+                    b = m
+                }
+            }
+            out.push(0.5 * (a + b));
+        }
+        out
+    }
+
+    #[test]
+    fn of_several_critical_values_the_nearest_in_decades_is_given() {
+        let b10b = presets::b10b().params;
+        let engines = [
+            b10b,
+            b10b.with(ParamName::KD, 70.0).unwrap(),
+            b10b.with(ParamName::KD, 1500.0).unwrap(),
+            presets::find("b10b-cold").unwrap().params,
+        ];
+        let mut several = 0;
+        for p in &engines {
+            for name in [
+                ParamName::KD,
+                ParamName::KP,
+                ParamName::A,
+                ParamName::MD,
+                ParamName::MP,
+                ParamName::TK,
+                ParamName::B,
+                ParamName::BP,
+                ParamName::TH,
+            ] {
+                let range = ranges::searched(p, name);
+                let found = changes(p, name, range);
+                let c = critical_value(p, name, None).unwrap();
+                assert_eq!((c.param, c.range), (name, range));
+                let current = p.get(name);
+                let Some(want) = found.iter().copied().min_by(|a, b| {
+                    (a / current)
+                        .ln()
+                        .abs()
+                        .total_cmp(&(b / current).ln().abs())
+                }) else {
+                    assert_eq!(c.value, None, "{name}: {c:?}");
+                    continue;
+                };
+                several += usize::from(found.len() > 1);
+                let v = c
+                    .value
+                    .unwrap_or_else(|| panic!("{name}: none found, {found:?} expected"));
+                assert!(
+                    (v / want - 1.0).abs() < 1e-6,
+                    "{name} from {current}: {v}, not the nearest of {found:?}"
+                );
+                let above = grows(p, name, v * (1.0 + 1e-6));
+                assert_eq!(c.runs_above, Some(above), "{name} at {v}");
+                assert_ne!(grows(p, name, v * (1.0 - 1e-6)), above, "{name} at {v}");
+            }
+        }
+        assert!(
+            several >= 3,
+            "only {several} cases with several critical values"
+        );
+    }
+
+    #[test]
+    fn no_change_in_the_range_names_the_parameter_and_the_state() {
+        let p = presets::b10b().params;
+        let c = critical_value(&p, ParamName::KP, Some((1000.0, 1200.0))).unwrap();
+        assert_eq!(
+            (c.param, c.value, c.runs_above),
+            (ParamName::KP, None, None)
+        );
+        assert_eq!(c.range, (1000.0, 1200.0));
+        assert_eq!(
+            c.reason.unwrap(),
+            "the engine runs for every k_p from 1000 to 1200 N/m"
+        );
+        let cold = presets::find("b10b-cold").unwrap().params;
+        let c = critical_value(&cold, ParamName::KP, Some((1000.0, 1200.0))).unwrap();
+        assert_eq!(
+            c.reason.unwrap(),
+            "the engine is stalled for every k_p from 1000 to 1200 N/m"
+        );
+    }
+
+    #[test]
+    fn two_valid_values_are_enough_to_search_and_one_is_not() {
+        // a must exceed a_r: a range whose grid has only its top two (or top one) points above it.
+        let p = presets::b10b().params;
+        let r: f64 = 1.5;
+        for (above, ok) in [(1.5, true), (0.5, false)] {
+            let hi = p.a_r * r.powf(above);
+            let lo = hi / r.powi(N as i32 - 1);
+            let valid = grid(lo, hi, p.a)
+                .into_iter()
+                .filter(|&v| p.with(ParamName::A, v).is_ok())
+                .count();
+            assert_eq!(valid, if ok { 2 } else { 1 });
+            let c = critical_value(&p, ParamName::A, Some((lo, hi)));
+            assert_eq!(c.is_ok(), ok, "{c:?}");
+        }
+    }
+}

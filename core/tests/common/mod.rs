@@ -1,0 +1,41 @@
+//! Calculations the tests make for themselves, written apart from the library's.
+
+/// Roots with a positive real part of the polynomial with ascending coefficients `c`: the sign
+/// changes down the first column of its Routh array; `None` when a zero in that column makes the
+/// plain array fail (a root on the axis, or a degenerate case).
+pub fn routh(c: &[f64]) -> Option<usize> {
+    let desc: Vec<f64> = c.iter().rev().copied().collect();
+    let mut rows: Vec<Vec<f64>> = vec![
+        desc.iter().step_by(2).copied().collect(),
+        desc.iter().skip(1).step_by(2).copied().collect(),
+    ];
+    while rows.len() < desc.len() {
+        let (a, b) = (&rows[rows.len() - 2], &rows[rows.len() - 1]);
+        if b[0] == 0.0 {
+            return None;
+        }
+        let next: Vec<f64> = (0..a.len().saturating_sub(1))
+            .map(|j| {
+                let b1 = b.get(j + 1).copied().unwrap_or(0.0);
+                (b[0] * a[j + 1] - a[0] * b1) / b[0]
+            })
+            .collect();
+        rows.push(if next.is_empty() { vec![0.0] } else { next });
+    }
+    let first: Vec<f64> = rows.iter().map(|r| r[0]).collect();
+    if !first.iter().all(|v| *v != 0.0 && v.is_finite()) {
+        return None;
+    }
+    Some(
+        first
+            .windows(2)
+            .filter(|w| w[0].signum() != w[1].signum())
+            .count(),
+    )
+}
+
+/// [`routh`], where the plain array is expected to work.
+#[allow(dead_code)]
+pub fn routh_rhp_roots(c: &[f64]) -> usize {
+    routh(c).unwrap_or_else(|| panic!("a zero in the Routh array of {c:?}"))
+}
