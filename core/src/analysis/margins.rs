@@ -234,7 +234,8 @@ pub fn margins(lin: &Linear, roots: &LoopRoots, running: bool) -> Result<Margins
     };
     let gain_margin_db = toward.or(away);
     let phase_margin_deg = headline_phase(&gain_crossovers, running);
-    let (vector_margin, vector_margin_w_rad_s) = vector_margin(lin, (lo, hi));
+    let seeds: Vec<f64> = pc_w.iter().chain(&gc_w).copied().collect();
+    let (vector_margin, vector_margin_w_rad_s) = vector_margin(lin, (lo, hi), &seeds);
 
     Ok(Margins {
         gain_margin_db,
@@ -292,8 +293,9 @@ fn headline_phase(gc: &[GainCrossover], running: bool) -> Option<f64> {
 }
 
 /// min |1 + L(jw)|: the smallest sample of a dense grid, refined by golden-section search between
-/// its neighbours (in log w).
-fn vector_margin(lin: &Linear, band: (f64, f64)) -> (f64, f64) {
+/// its neighbours (in log w); and the same around each crossover in `seeds`, where the curve passes
+/// closest to −1 and a sharp resonance's dip can fall between the grid's samples.
+fn vector_margin(lin: &Linear, band: (f64, f64), seeds: &[f64]) -> (f64, f64) {
     let dist = |w: f64| (C64::new(1.0, 0.0) + lin.loop_at(w)).norm();
     let grid = log_grid(band, tolerance::VECTOR_MARGIN_GRID);
     let (i, _) = grid
@@ -302,27 +304,39 @@ fn vector_margin(lin: &Linear, band: (f64, f64)) -> (f64, f64) {
         .enumerate()
         .min_by(|a, b| a.1.total_cmp(&b.1))
         .expect("grid is never empty");
-    let (mut a, mut b) = (
+    // Golden-section search for the minimum of dist on [e^a, e^b].
+    let refine = |(mut a, mut b): (f64, f64)| {
+        let g = (5f64.sqrt() - 1.0) / 2.0;
+        for _ in 0..tolerance::VECTOR_MARGIN_ITER {
+            let c = b - g * (b - a);
+            let d = a + g * (b - a);
+            if dist(c.exp()) < dist(d.exp()) {
+                b = d;
+            } else {
+                a = c;
+            }
+        }
+        let w = (0.5 * (a + b)).exp();
+        (dist(w), w)
+    };
+    let step = (grid[1] / grid[0]).ln();
+    // Around a crossover only a minimum inside the bracket counts (one at its end is a slope).
+    let around_seeds = seeds.iter().filter(|&&w| w > 0.0).filter_map(|&w| {
+        let (lo, hi) = (w.ln() - step, w.ln() + step);
+        let (d, at) = refine((lo, hi));
+        let inside = at.ln() > lo + 1e-3 * step && at.ln() < hi - 1e-3 * step;
+        inside.then_some((d, at))
+    });
+    let around_grid = refine((
         grid[i.saturating_sub(1)].ln(),
         grid[(i + 1).min(grid.len() - 1)].ln(),
-    );
-    let g = (5f64.sqrt() - 1.0) / 2.0;
-    for _ in 0..tolerance::VECTOR_MARGIN_ITER {
-        let c = b - g * (b - a);
-        let d = a + g * (b - a);
-        if dist(c.exp()) < dist(d.exp()) {
-            b = d;
-        } else {
-            a = c;
-        }
-    }
-    let w = (0.5 * (a + b)).exp();
-    let at_zero = dist(0.0);
-    if at_zero < dist(w) {
-        (at_zero, 0.0)
-    } else {
-        (dist(w), w)
-    }
+    ));
+    let at_zero = (dist(0.0), 0.0);
+    std::iter::once(around_grid)
+        .chain(around_seeds)
+        .chain(std::iter::once(at_zero))
+        .min_by(|a, b| a.0.total_cmp(&b.0))
+        .expect("never empty")
 }
 
 #[cfg(test)]
