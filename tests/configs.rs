@@ -195,14 +195,7 @@ fn every_acknowledged_save_survives_kill_9() {
 
 #[test]
 fn two_instances_share_one_postgres_store() {
-    let Ok(url) = std::env::var("STIRLING_TEST_PG_URL") else {
-        assert!(
-            std::env::var("CI").is_err(),
-            "CI must set STIRLING_TEST_PG_URL"
-        );
-        eprintln!("STIRLING_TEST_PG_URL not set: PostgreSQL not tested in this run");
-        return;
-    };
+    let Some(url) = common::pg_url() else { return };
     let a = Server::start_with(&url);
     let b = Server::start_with(&url);
     let (status, saved) = a.post_json(

@@ -496,14 +496,7 @@ fn a_session_nobody_publishes_to_ends_after_its_idle_time() {
 
 #[test]
 fn two_instances_relay_a_session_through_postgres() {
-    let Ok(url) = std::env::var("STIRLING_TEST_PG_URL") else {
-        assert!(
-            std::env::var("CI").is_err(),
-            "CI must set STIRLING_TEST_PG_URL"
-        );
-        eprintln!("STIRLING_TEST_PG_URL not set: PostgreSQL not tested in this run");
-        return;
-    };
+    let Some(url) = common::pg_url() else { return };
     let a = Server::start_with(&url);
     let b = Server::start_with(&url);
     // The teacher on A, a student on each.

@@ -1,6 +1,7 @@
 //! Invariants over random parameter sets: what must hold for every engine, not just the paper's.
 
 mod common;
+use common::engine;
 
 use proptest::prelude::*;
 use stirling_lab::analysis::locus::{Sweep, assign, locus};
@@ -9,39 +10,6 @@ use stirling_lab::analysis::{AnalysisError, analyze, redraw, summary::default_lo
 use stirling_lab::model::{Linear, ParamName, ParamValues, Params, presets};
 use stirling_lab::numeric::finite::Finite;
 use stirling_lab::numeric::{C64, tolerance};
-
-/// A valid engine near the B-10B: every parameter within half a decade of the preset's, rod area a
-/// fraction of the displacer's, T_h from below T_k to five times it, dampings sometimes zero.
-fn engine() -> impl Strategy<Value = Params> {
-    let base = presets::b10b().params.values();
-    (
-        prop::collection::vec(-0.5f64..0.5, 14),
-        0.02f64..0.9,
-        0.6f64..5.0,
-        prop::collection::vec(prop::bool::weighted(0.1), 3),
-    )
-        .prop_map(move |(decades, rod, th, zero)| {
-            let mut v = base;
-            for (name, d) in ParamName::ALL.iter().zip(decades) {
-                v.set(*name, base.get(*name) * 10f64.powf(d));
-            }
-            v.a_r = v.a * rod;
-            v.t_h = v.t_k * th;
-            for (name, z) in [ParamName::B, ParamName::BD, ParamName::BP]
-                .iter()
-                .zip(zero)
-            {
-                if z {
-                    v.set(*name, 0.0);
-                }
-            }
-            // b = b_d = 0 puts an open-loop pole on the axis; keep one of them.
-            if v.b == 0.0 && v.b_d == 0.0 {
-                v.b_d = base.b_d;
-            }
-            Params::new(v).expect("generated engines are valid")
-        })
-}
 
 /// `cases` per property, or `PROPTEST_CASES` when set (for long soak runs). The failures of past
 /// runs, committed in `properties.proptest-regressions`, are replayed first on every run.

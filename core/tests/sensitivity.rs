@@ -2,45 +2,15 @@
 //! onset and critical b_p searches, the eigenvalues), on the presets and on random engines; and
 //! the exact identities the model's homogeneity implies.
 
+mod common;
+use common::engine;
+
 use proptest::prelude::*;
 use std::f64::consts::PI;
 use stirling_lab::analysis::critical::critical_value;
 use stirling_lab::analysis::poles::{closed_loop, dominant, linear};
 use stirling_lab::analysis::sensitivity::{Sensitivity, sensitivity};
 use stirling_lab::model::{ParamName, Params, PresetId, presets};
-
-/// A valid engine near the B-10B (the same family as `tests/properties.rs`): every parameter within
-/// half a decade of the preset's, rod area a fraction of the displacer's, T_h from below T_k to
-/// five times it, dampings sometimes zero.
-fn engine() -> impl Strategy<Value = Params> {
-    let base = presets::b10b().params.values();
-    (
-        prop::collection::vec(-0.5f64..0.5, 14),
-        0.02f64..0.9,
-        0.6f64..5.0,
-        prop::collection::vec(prop::bool::weighted(0.1), 3),
-    )
-        .prop_map(move |(decades, rod, th, zero)| {
-            let mut v = base;
-            for (name, d) in ParamName::ALL.iter().zip(decades) {
-                v.set(*name, base.get(*name) * 10f64.powf(d));
-            }
-            v.a_r = v.a * rod;
-            v.t_h = v.t_k * th;
-            for (name, z) in [ParamName::B, ParamName::BD, ParamName::BP]
-                .iter()
-                .zip(zero)
-            {
-                if z {
-                    v.set(*name, 0.0);
-                }
-            }
-            if v.b == 0.0 && v.b_d == 0.0 {
-                v.b_d = base.b_d;
-            }
-            Params::new(v).expect("generated engines are valid")
-        })
-}
 
 /// The four figures as the library computes them: onset, frequency, critical b_p, growth rate.
 fn figures(p: &Params) -> [Option<f64>; 4] {

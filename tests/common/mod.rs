@@ -236,3 +236,18 @@ pub fn fields(v: &serde_json::Value) -> Vec<String> {
         .map(|f| f["field"].as_str().expect("a field name").to_string())
         .collect()
 }
+
+/// The throw-away PostgreSQL's URL (`scripts/with-postgres`), or `None` outside it — where CI is
+/// set, its absence fails the test instead.
+#[allow(dead_code)]
+pub fn pg_url() -> Option<String> {
+    let url = std::env::var("STIRLING_TEST_PG_URL").ok();
+    if url.is_none() {
+        assert!(
+            std::env::var("CI").is_err(),
+            "CI must set STIRLING_TEST_PG_URL"
+        );
+        eprintln!("STIRLING_TEST_PG_URL not set: PostgreSQL not tested in this run");
+    }
+    url
+}

@@ -1,4 +1,8 @@
-//! Calculations the tests make for themselves, written apart from the library's.
+//! Calculations the tests make for themselves, written apart from the library's, and the random
+//! engines the property tests draw.
+
+use proptest::prelude::*;
+use stirling_lab::model::{ParamName, Params, presets};
 
 /// Roots with a positive real part of the polynomial with ascending coefficients `c`: the sign
 /// changes down the first column of its Routh array; `None` when a zero in that column makes the
@@ -38,4 +42,38 @@ pub fn routh(c: &[f64]) -> Option<usize> {
 #[allow(dead_code)]
 pub fn routh_rhp_roots(c: &[f64]) -> usize {
     routh(c).unwrap_or_else(|| panic!("a zero in the Routh array of {c:?}"))
+}
+
+/// A valid engine near the B-10B: every parameter within half a decade of the preset's, rod area a
+/// fraction of the displacer's, T_h from below T_k to five times it, dampings sometimes zero.
+#[allow(dead_code)]
+pub fn engine() -> impl Strategy<Value = Params> {
+    let base = presets::b10b().params.values();
+    (
+        prop::collection::vec(-0.5f64..0.5, 14),
+        0.02f64..0.9,
+        0.6f64..5.0,
+        prop::collection::vec(prop::bool::weighted(0.1), 3),
+    )
+        .prop_map(move |(decades, rod, th, zero)| {
+            let mut v = base;
+            for (name, d) in ParamName::ALL.iter().zip(decades) {
+                v.set(*name, base.get(*name) * 10f64.powf(d));
+            }
+            v.a_r = v.a * rod;
+            v.t_h = v.t_k * th;
+            for (name, z) in [ParamName::B, ParamName::BD, ParamName::BP]
+                .iter()
+                .zip(zero)
+            {
+                if z {
+                    v.set(*name, 0.0);
+                }
+            }
+            // b = b_d = 0 puts an open-loop pole on the axis; keep one of them.
+            if v.b == 0.0 && v.b_d == 0.0 {
+                v.b_d = base.b_d;
+            }
+            Params::new(v).expect("generated engines are valid")
+        })
 }
