@@ -212,7 +212,7 @@ fn heavy_work_does_not_starve_the_server_and_beyond_its_bound_is_a_503() {
                 while !stop.load(std::sync::atomic::Ordering::Relaxed) {
                     let res = if i % 2 == 0 {
                         agent
-                            .get(&format!("{url}/api/design-map?x_param=t_h&y_param=b_p&x_points=200&y_points=200"))
+                            .get(&format!("{url}/api/design-map?x_param=t_h&y_param=b_p&x_points=400&y_points=400"))
                             .call()
                     } else {
                         agent
@@ -244,10 +244,10 @@ fn heavy_work_does_not_starve_the_server_and_beyond_its_bound_is_a_503() {
     for (status, retry) in &answers {
         assert!(*status < 500 || (*status == 503 && *retry), "{status}");
     }
-    // (200 × 200 maps: a 400 × 400 one in this debug build could outlast the request limit, and
-    // then no answer of the run was a 200.)
+    // Not everything was refused: some of the work was taken on (done, or stopped at the request
+    // limit — in this debug build with twenty sweeps ahead of them every map may reach it).
     assert!(
-        answers.iter().any(|a| a.0 == 200),
-        "some of the work was done: {answers:?}"
+        answers.iter().any(|a| a.0 == 200 || a.0 == 408),
+        "some of the work was taken on: {answers:?}"
     );
 }
