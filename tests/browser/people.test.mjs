@@ -692,8 +692,13 @@ test("axe-core finds nothing on the page in light, dark, on a phone, and on a sh
       await page.waitForFunction(() => document.documentElement.dataset.theme === "dark");
     }
     // The lazy panels drawn too.
-    for (const sel of ["#panel-map", "#panel-sim", "#panel-uncertainty"]) await page.locator(sel).scrollIntoViewIfNeeded();
+    // (Scrolled by the page itself: playwright's scrollIntoViewIfNeeded waits for the panel to
+    // stop moving, and panels above it still grow while their answers arrive.)
+    const show = (sel) => page.evaluate((s) => document.querySelector(s).scrollIntoView({ block: "center" }), sel);
+    await show("#panel-map");
     await page.waitForSelector("#plot-map[data-ready]");
+    await show("#panel-sim");
+    await show("#panel-uncertainty");
     await page.waitForSelector("#tornado .bar");
     await page.evaluate(() => scrollTo(0, 0));
     assert.deepEqual(await violations(page), [], name);
