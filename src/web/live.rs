@@ -55,8 +55,8 @@ impl IntoResponse for LiveError {
     }
 }
 
-/// The body checked by the core as a live state (the size first); to start a session, the
-/// parameters may be left out (the preset's).
+/// The body checked by the core as a live state (the size first); parameters left out are the
+/// preset's.
 fn state_of(body: &Bytes) -> Result<CheckedState, Response> {
     if let Some(p) = too_large(body.len()) {
         let mut r = (

@@ -13,7 +13,7 @@
 //! 1 + N(A)·L(jω_A) = 0 with −1/N(A) = g(A)·L(jω_A), a curve from −1 (A → 0) to the intersection
 //! with L(jω) at the predicted limit cycle (g = 1).
 
-use nalgebra::{SMatrix, SVector};
+use nalgebra::{DMatrix, DVector, SVector};
 use serde::Serialize;
 use std::f64::consts::PI;
 use utoipa::ToSchema;
@@ -23,7 +23,7 @@ use super::multi_harmonic::{self, PeriodicMotion};
 use crate::analysis::AnalysisError;
 use crate::impl_finite;
 use crate::numeric::fourier::{Series, gauss_legendre};
-use crate::numeric::{C64, Stop, tolerance};
+use crate::numeric::{C64, Stop, roots, tolerance};
 
 type V6 = SVector<f64, 6>;
 
@@ -247,10 +247,11 @@ impl<'a> Balance<'a> {
         ])
     }
 
-    /// Damped Newton from `u` (numerical Jacobian); the solution and its iterations, or `None`.
+    /// Damped Newton from `u` (`roots::damped_newton`, central-difference Jacobian); the solution
+    /// and its iterations, or `None`.
     fn newton(
         &self,
-        mut u: V6,
+        u: V6,
         fixed: Mode,
         stop: &Stop,
     ) -> Result<Option<(V6, usize)>, AnalysisError> {
@@ -262,48 +263,35 @@ impl<'a> Balance<'a> {
                 tolerance::HB_MAX_SOLVES
             )));
         }
-        let f = |u: &V6| {
-            let (m, g) = self.unpack(u, fixed);
-            self.residual(&m, g)
+        let f = |u: &DVector<f64>| {
+            let (m, g) = self.unpack(&V6::from_column_slice(u.as_slice()), fixed);
+            DVector::from_column_slice(self.residual(&m, g).as_slice())
         };
-        let mut r = f(&u);
-        for it in 0..tolerance::HB_NEWTON_MAX_ITER {
-            AnalysisError::unless_stopped(stop)?;
-            if !r.iter().all(|v| v.is_finite()) {
-                return Ok(None);
-            }
-            if r.amax() < tolerance::HB_RESIDUAL_REL {
-                return Ok(Some((u, it)));
-            }
+        let central = |u: &DVector<f64>, r: &DVector<f64>| {
             let h = tolerance::HB_DIFF_STEP;
-            let mut jac = SMatrix::<f64, 6, 6>::zeros();
-            for c in 0..6 {
-                let (mut up, mut down) = (u, u);
+            let mut jac = DMatrix::<f64>::zeros(r.len(), u.len());
+            for c in 0..u.len() {
+                let (mut up, mut down) = (u.clone(), u.clone());
                 up[c] += h;
                 down[c] -= h;
                 jac.set_column(c, &((f(&up) - f(&down)) / (2.0 * h)));
             }
-            let Some(step) = jac.lu().solve(&(-r)) else {
-                return Ok(None);
-            };
-            let mut t = 1.0;
-            let mut moved = false;
-            for _ in 0..30 {
-                let cand = u + step * t;
-                let rc = f(&cand);
-                if rc.iter().all(|v| v.is_finite()) && rc.norm() < r.norm() {
-                    u = cand;
-                    r = rc;
-                    moved = true;
-                    break;
-                }
-                t *= 0.5;
-            }
-            if !moved {
-                return Ok((r.amax() < tolerance::HB_RESIDUAL_REL).then_some((u, it)));
-            }
+            jac
+        };
+        let opts = roots::NewtonOptions {
+            residual: tolerance::HB_RESIDUAL_REL,
+            max_iter: tolerance::HB_NEWTON_MAX_ITER,
+            max_halvings: 29, // 30 step lengths: 1, 1/2, … 2⁻²⁹
+        };
+        let start = DVector::from_column_slice(u.as_slice());
+        match roots::damped_newton(start, f, central, &opts, stop) {
+            Ok(sol) => Ok(Some((
+                V6::from_column_slice(sol.u.as_slice()),
+                sol.iterations,
+            ))),
+            Err(roots::NewtonFailure::Stopped) => Err(AnalysisError::Stopped),
+            Err(_) => Ok(None),
         }
-        Ok((r.amax() < tolerance::HB_RESIDUAL_REL).then_some((u, tolerance::HB_NEWTON_MAX_ITER)))
     }
 }
 
