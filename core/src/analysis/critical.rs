@@ -152,18 +152,26 @@ pub fn critical_value(
         });
     };
     let (a, b) = (g[i], g[i + 1]);
+    let running_at_a = s[i] > 0.0;
+    let bisect = |abscissa: &mut dyn FnMut(f64) -> Result<C64, AnalysisError>| {
+        roots::bisect(
+            |v| abscissa(v).is_ok_and(|z| (snapped(z) > 0.0) == running_at_a),
+            a,
+            b,
+        )
+    };
     // Refined on the abscissa itself, not snapped: a snapped zero would stop Brent's method as
-    // soon as the growth rate is below the axis tolerance, short of the root.
-    let value =
-        roots::brent(|v| abscissa(v).map_or(f64::NAN, |z| z.re), a, b, b).unwrap_or_else(|| {
-            // Brent needs a strict sign change; where an end is marginal, bisect on running/stalled.
-            let running_at_a = s[i] > 0.0;
-            roots::bisect(
-                |v| abscissa(v).is_ok_and(|z| (snapped(z) > 0.0) == running_at_a),
-                a,
-                b,
-            )
-        });
+    // soon as the growth rate is below the axis tolerance, short of the root. Where an end is
+    // marginal (a lossless engine's poles on the axis), the abscissa there is zero to rounding
+    // and Brent would take that end for the root: bisect on running/stalled instead.
+    let value = if s[i] == 0.0 || s[i + 1] == 0.0 {
+        bisect(&mut abscissa)
+    } else {
+        match roots::brent(|v| abscissa(v).map_or(f64::NAN, |z| z.re), a, b, b) {
+            Some(v) => v,
+            None => bisect(&mut abscissa),
+        }
+    };
     let value = polish(p, name, value, (a, b)).unwrap_or(value);
     Ok(CriticalValue {
         param: name,
@@ -186,6 +194,9 @@ fn polish(p: &Params, name: ParamName, v: f64, (a, b): (f64, f64)) -> Option<f64
     while half < (b - a) {
         let (lo, hi) = ((v - half).max(a), (v + half).min(b));
         let (f_lo, f_hi) = (delta(lo)?, delta(hi)?);
+        if f_lo == 0.0 && f_hi == 0.0 {
+            return None; // Δ3 ≡ 0 (no damping anywhere): it says nothing here
+        }
         if f_lo == 0.0 {
             return Some(lo);
         }
@@ -370,6 +381,80 @@ mod search_tests {
             several >= 3,
             "only {several} cases with several critical values"
         );
+    }
+
+    /// A lossless engine (no damping anywhere) has an even characteristic polynomial
+    /// a4 s⁴ + a2 s² + a0: where it does not run, its poles are on the axis, so every stalled grid
+    /// point is a marginal one — what the snapping, the bisection fallback and `runs_above` at a
+    /// marginal end are for. It runs where the two roots in s² are not both negative and real:
+    /// a2² < 4 a4 a0 (a quadruple off the axis), or a0 < 0, or a2 < 0 — decided here on the
+    /// coefficients, the change found by bisection to the last bit.
+    #[test]
+    fn a_lossless_engine_is_marginal_until_its_poles_leave_the_axis() {
+        use crate::model::linear::characteristic;
+        let p = presets::b10b().params;
+        let p = p.with(ParamName::B, 0.0).unwrap();
+        let p = p.with(ParamName::BD, 0.0).unwrap();
+        let p = p.with(ParamName::BP, 0.0).unwrap();
+        let runs = |name: ParamName, v: f64| {
+            let [a0, _, a2, _, a4] = characteristic(&p.with(name, v).unwrap());
+            a2 * a2 < 4.0 * a4 * a0 || a0 < 0.0 || a2 < 0.0
+        };
+        let mut found = 0;
+        for name in [
+            ParamName::TH,
+            ParamName::KD,
+            ParamName::KP,
+            ParamName::MD,
+            ParamName::MP,
+            ParamName::A,
+        ] {
+            let c = critical_value(&p, name, None).unwrap();
+            let (lo, hi) = c.range;
+            let g: Vec<f64> = LogScale::new(lo.max(hi * 1e-9), hi)
+                .grid(8 * N)
+                .into_iter()
+                .filter(|&v| p.with(name, v).is_ok())
+                .collect();
+            let current = p.get(name);
+            let mut changes = Vec::new();
+            for w in g.windows(2) {
+                let (mut a, mut b) = (w[0], w[1]);
+                let at_a = runs(name, a);
+                if at_a == runs(name, b) {
+                    continue;
+                }
+                for _ in 0..200 {
+                    let m = 0.5 * (a + b);
+                    if m <= a || m >= b {
+                        break;
+                    }
+                    if runs(name, m) == at_a { a = m } else { b = m }
+                }
+                changes.push(0.5 * (a + b));
+            }
+            let nearest = changes.iter().copied().min_by(|a, b| {
+                (a / current)
+                    .ln()
+                    .abs()
+                    .total_cmp(&(b / current).ln().abs())
+            });
+            let Some(want) = nearest else {
+                assert_eq!(c.value, None, "{name}: {c:?}");
+                continue;
+            };
+            found += 1;
+            let v = c
+                .value
+                .unwrap_or_else(|| panic!("{name}: none, {want} expected"));
+            assert!(
+                (v / want - 1.0).abs() < 1e-6,
+                "{name}: {v}, {want} expected ({changes:?})"
+            );
+            let above = runs(name, v * (1.0 + 1e-6));
+            assert_eq!(c.runs_above, Some(above), "{name} at {v}");
+        }
+        assert!(found >= 3, "only {found} parameters with a change");
     }
 
     #[test]
