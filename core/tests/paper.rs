@@ -1,7 +1,21 @@
 //! The paper's published figures, reproduced by the reconstructed B-10B (preset `b10b`).
+//!
+//! Two kinds of numbers are pinned here, and neither is an independent result of the paper's:
+//! - the published figures (12.87 Hz at 600 K, onset at 360 K, gain margin −15.88 dB, phase margin
+//!   −17°, two clockwise encirclements): the reconstruction's unknowns were solved so that the
+//!   model's equations give them, so these tests say the equations are still the ones the
+//!   reconstruction was solved with;
+//! - what this parameter set gives beyond them (the second phase crossover's +9.15 dB, the
+//!   critical b_p of 6.704, the growth rate 5.481451/s): regression pins, recorded in the
+//!   reference file's `this_parameter_set_gives`.
+//! Each is also checked against a calculation written in the tests (`common`): Routh counts of the
+//! closed loop, Durand–Kerner roots of the characteristic polynomial, L(jω) evaluated by Horner —
+//! so a wrong number in the margins, root or critical-value code cannot pass by agreeing with itself.
 
 mod common;
-use common::routh_rhp_roots;
+use common::{durand_kerner, eval_at, routh_rhp_roots};
+use stirling_lab::model::{Linear, Params};
+use stirling_lab::numeric::C64;
 
 use stirling_lab::analysis::locus::{Sweep, locus};
 use stirling_lab::analysis::{analyze, critical, redraw, summary::default_loci};
@@ -11,8 +25,22 @@ fn b10b() -> stirling_lab::analysis::Summary {
     analyze(&presets::b10b().params).unwrap()
 }
 
+/// The closed loop 1 + k·L's characteristic polynomial (ascending), L's own numerator and
+/// denominator added here.
+fn closed_loop_with_gain(p: &Params, k: f64) -> Vec<f64> {
+    let lin = Linear::new(p);
+    let (num, den) = (lin.open_loop.num.coef(), lin.open_loop.den.coef());
+    (0..num.len().max(den.len()))
+        .map(|i| den.get(i).copied().unwrap_or(0.0) + k * num.get(i).copied().unwrap_or(0.0))
+        .collect()
+}
+
+fn with(name: ParamName, value: f64) -> Params {
+    presets::b10b().params.with(name, value).unwrap()
+}
+
 #[test]
-fn b10b_runs_at_12_870_hz_as_the_paper_reports() {
+fn b10b_runs_at_the_published_12_870_hz_growing_at_5_481451_per_s() {
     let s = b10b();
     assert!(s.running);
     assert_eq!(s.rhp_poles, 2);
@@ -21,7 +49,45 @@ fn b10b_runs_at_12_870_hz_as_the_paper_reports() {
         "{}",
         s.frequency_hz
     );
-    assert!(s.growth_rate_per_s > 0.0);
+    // A regression pin: the rate this parameter set gives (the paper publishes none).
+    assert!(
+        (s.growth_rate_per_s - 5.481451).abs() < 1e-6,
+        "{}",
+        s.growth_rate_per_s
+    );
+}
+
+#[test]
+fn the_closed_loop_poles_are_the_roots_found_here() {
+    let lin = Linear::new(&presets::b10b().params);
+    let roots = durand_kerner(lin.characteristic.coef());
+    let nearest = |to: C64, among: &[C64]| {
+        among
+            .iter()
+            .copied()
+            .min_by(|a, b| (a - to).norm().total_cmp(&(b - to).norm()))
+            .unwrap()
+    };
+    // The reference file's closed-loop poles, 1/s.
+    let expected = [
+        C64::new(5.481450896, 80.864617763),
+        C64::new(5.481450896, -80.864617763),
+        C64::new(-84.718532617, 40.114420111),
+        C64::new(-84.718532617, -40.114420111),
+    ];
+    for e in expected {
+        let r = nearest(e, &roots);
+        assert!((r - e).norm() < 1e-6, "{r} against {e}");
+    }
+    let s = b10b();
+    let lead = nearest(expected[0], &roots);
+    assert!((s.growth_rate_per_s - lead.re).abs() < 1e-9 * lead.norm());
+    assert!((s.frequency_hz - lead.im / std::f64::consts::TAU).abs() < 1e-9 * lead.norm());
+    let poles = lin.poles().unwrap();
+    for r in &roots {
+        let p = nearest(*r, &poles);
+        assert!((p - r).norm() < 1e-9 * r.norm(), "{p} against {r}");
+    }
 }
 
 #[test]
@@ -39,6 +105,11 @@ fn engine_starts_running_above_360_k() {
     assert!((onset - 360.0).abs() < 0.01, "{onset}");
     let c = &s.critical.details[0];
     assert_eq!(c.runs_above, Some(true));
+    // Routh, here: stalled 0.01 K below the onset found, running 0.01 K above.
+    let count =
+        |t: f64| routh_rhp_roots(Linear::new(&with(ParamName::TH, t)).characteristic.coef());
+    assert_eq!(count(onset - 0.01), 0);
+    assert_eq!(count(onset + 0.01), 2);
 }
 
 #[test]
@@ -53,12 +124,50 @@ fn gain_margin_is_the_negative_crossing_not_the_one_nearest_0_db() {
     let r = m.running_gain_interval_db.unwrap();
     assert!((r.lower_db.unwrap() + 15.88).abs() < 0.005);
     assert!((r.upper_db.unwrap() - 9.15).abs() < 0.005);
+    // Routh, here: the loop scaled by a gain between the two margins runs (two roots on the
+    // right), and just outside either it stalls — at both, the margins are where it changes.
+    let p = presets::b10b().params;
+    let count = |db: f64| routh_rhp_roots(&closed_loop_with_gain(&p, 10f64.powf(db / 20.0)));
+    for c in &m.phase_crossovers {
+        let g = c.gain_margin_db;
+        let (inside, outside) = if g < 0.0 {
+            (g + 0.01, g - 0.01)
+        } else {
+            (g - 0.01, g + 0.01)
+        };
+        assert_eq!(count(inside), 2, "{g} dB");
+        assert_eq!(count(outside), 0, "{g} dB");
+    }
 }
 
 #[test]
 fn phase_margin_is_minus_17_degrees() {
-    let pm = b10b().margins.phase_margin_deg.unwrap();
+    let m = b10b().margins;
+    let pm = m.phase_margin_deg.unwrap();
     assert!((pm + 17.0).abs() < 0.01, "{pm}");
+    // Here: |L(jω)| = 1 by bisection between 70 and 90 rad/s, where L's magnitude falls through
+    // 1 once, and the phase margin 180° + arg L(jω) there.
+    let lin = Linear::new(&presets::b10b().params);
+    let (num, den) = (lin.open_loop.num.coef(), lin.open_loop.den.coef());
+    let l = |w: f64| eval_at(num, C64::new(0.0, w)) / eval_at(den, C64::new(0.0, w));
+    let (mut lo, mut hi) = (70.0, 90.0);
+    assert!(l(lo).norm() > 1.0 && l(hi).norm() < 1.0);
+    for _ in 0..100 {
+        let mid = 0.5 * (lo + hi);
+        if l(mid).norm() > 1.0 {
+            lo = mid
+        } else {
+            hi = mid
+        }
+    }
+    let here = (l(lo).arg().to_degrees() + 360.0) % 360.0 - 180.0;
+    assert!((pm - here).abs() < 1e-6, "{pm} against {here}");
+    let c = &m.gain_crossovers[0];
+    assert!(
+        (c.w_rad_s - lo).abs() < 1e-6 * lo,
+        "{} against {lo}",
+        c.w_rad_s
+    );
 }
 
 #[test]
@@ -74,8 +183,13 @@ fn nyquist_encircles_minus_one_twice_clockwise_with_no_open_loop_rhp_poles() {
 fn piston_friction_above_6_704_stalls_the_engine() {
     let s = b10b();
     let b_p = s.critical.b_p.unwrap();
-    assert!((b_p - 6.704).abs() < 0.001, "{b_p}");
+    // A regression pin (6.704252 in the reference file), and Routh here on either side of it.
+    assert!((b_p - 6.704252).abs() < 1e-6, "{b_p}");
     assert_eq!(s.critical.details[2].runs_above, Some(false));
+    let count =
+        |b: f64| routh_rhp_roots(Linear::new(&with(ParamName::BP, b)).characteristic.coef());
+    assert_eq!(count(b_p * (1.0 - 1e-6)), 2);
+    assert_eq!(count(b_p * (1.0 + 1e-6)), 0);
 }
 
 #[test]
@@ -89,15 +203,8 @@ fn the_teaching_presets_are_stalled() {
         // A stalled engine's headline gain margin is the increase that would start it: checked
         // against the closed loop 1 + k·L with k just below and just above 10^(GM/20), its
         // right-half-plane roots counted by a Routh array written here.
-        let lin = stirling_lab::model::Linear::new(&presets::find(id).unwrap().params);
-        let (num, den) = (lin.open_loop.num.coef(), lin.open_loop.den.coef());
-        let closed = |k: f64| -> Vec<f64> {
-            (0..num.len().max(den.len()))
-                .map(|i| {
-                    den.get(i).copied().unwrap_or(0.0) + k * num.get(i).copied().unwrap_or(0.0)
-                })
-                .collect()
-        };
+        let params = presets::find(id).unwrap().params;
+        let closed = |k: f64| closed_loop_with_gain(&params, k);
         assert_eq!(routh_rhp_roots(&closed(1.0)), 0, "{id} is stalled");
         match s.margins.gain_margin_db {
             Some(gm) => {

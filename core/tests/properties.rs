@@ -450,3 +450,39 @@ proptest! {
         prop_assert!((dist(w) - m.vector_margin).abs() <= 1e-12 * scan_min.max(1.0));
     }
 }
+
+proptest! {
+    #![proptest_config(config(24))]
+
+    /// Every cell of the design map is the leading root of that cell's characteristic polynomial,
+    /// found here by Durand–Kerner: its real part, its frequency, in the documented layout (y
+    /// outer, x inner), and the running share counted from them.
+    #[test]
+    fn design_map_cells_are_the_leading_roots_found_here(p in engine()) {
+        use stirling_lab::analysis::design_map::design_map;
+        let (x, y) = (Sweep::shown(&p, ParamName::TH, 5), Sweep::shown(&p, ParamName::BP, 4));
+        let m = design_map(&p, &x, &y);
+        prop_assume!(m.is_ok(), "{:?}", m);
+        let m = m.unwrap();
+        prop_assert_eq!((m.x.len(), m.y.len(), m.growth_rate_per_s.len()), (5, 4, 20));
+        let mut running = 0;
+        for (j, &yv) in m.y.iter().enumerate() {
+            for (i, &xv) in m.x.iter().enumerate() {
+                let q = p.with(ParamName::BP, yv).unwrap().with(ParamName::TH, xv).unwrap();
+                let roots = common::durand_kerner(&stirling_lab::model::linear::characteristic(&q));
+                let scale = roots.iter().fold(0.0f64, |s, z| s.max(z.norm()));
+                let lead = roots.iter().fold(f64::NEG_INFINITY, |g, z| g.max(z.re));
+                let (g, f) = (m.growth_rate_per_s[j * 5 + i], m.frequency_hz[j * 5 + i]);
+                prop_assert!((g - lead).abs() <= 1e-7 * scale, "cell ({i}, {j}): {g} against {lead}");
+                // The frequency of a root as far right (a tie between pairs takes either).
+                prop_assert!(
+                    roots.iter().any(|z| z.re >= lead - 1e-7 * scale
+                        && (f - z.im.abs() / std::f64::consts::TAU).abs() <= 1e-7 * scale),
+                    "cell ({i}, {j}): {f} Hz, roots {roots:?}"
+                );
+                running += usize::from(g > 0.0);
+            }
+        }
+        prop_assert_eq!(m.running_fraction, running as f64 / 20.0);
+    }
+}

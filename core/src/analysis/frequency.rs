@@ -305,3 +305,39 @@ fn angle_walk(f: &dyn Fn(f64) -> C64, a: f64, b: f64, budget: &mut usize) -> Opt
     }
     Some(total)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn roots(zeros: &[C64], poles: &[C64]) -> LoopRoots {
+        LoopRoots {
+            zeros: zeros.to_vec(),
+            poles: poles.to_vec(),
+            gain_negative: false,
+        }
+    }
+
+    #[test]
+    fn the_band_spans_every_nonzero_pole_and_zero_with_a_decade_either_side() {
+        let r = roots(
+            &[C64::new(0.0, 0.0), C64::new(0.0, 2.0), C64::new(-3.0, 0.0)],
+            &[C64::new(-0.6, 0.8), C64::new(-100.0, 0.0)],
+        );
+        // |−0.6 + 0.8j| = 1 is the smallest nonzero magnitude (the zero at the origin is left
+        // out), 100 the largest.
+        let (lo, hi) = r.band();
+        assert!(
+            (lo - 0.1).abs() < 1e-15 && (hi - 1000.0).abs() < 1e-12,
+            "{lo} {hi}"
+        );
+    }
+
+    #[test]
+    fn without_a_nonzero_root_the_band_is_the_default() {
+        let origin = [C64::new(0.0, 0.0)];
+        for r in [roots(&[], &[]), roots(&origin, &origin)] {
+            assert_eq!(r.band(), tolerance::DEFAULT_BAND_RAD_S);
+        }
+    }
+}

@@ -77,3 +77,52 @@ pub fn engine() -> impl Strategy<Value = Params> {
             Params::new(v).expect("generated engines are valid")
         })
 }
+
+/// Every root of the polynomial with ascending coefficients `c` (leading coefficient not zero), by
+/// the Durand–Kerner (Weierstrass) iteration from a circle of the roots' geometric mean radius:
+/// written here, apart from the library's eigenvalue and Aberth solvers.
+#[allow(dead_code)]
+pub fn durand_kerner(c: &[f64]) -> Vec<stirling_lab::numeric::C64> {
+    use stirling_lab::numeric::C64;
+    let n = c.len() - 1;
+    let monic: Vec<f64> = c.iter().map(|v| v / c[n]).collect();
+    let eval = |z: C64| {
+        monic
+            .iter()
+            .rev()
+            .fold(C64::new(0.0, 0.0), |acc, &k| acc * z + k)
+    };
+    let radius = if monic[0] != 0.0 {
+        monic[0].abs().powf(1.0 / n as f64)
+    } else {
+        1.0
+    };
+    let mut z: Vec<C64> = (0..n)
+        .map(|k| C64::from_polar(radius, 0.4 + std::f64::consts::TAU * k as f64 / n as f64))
+        .collect();
+    for _ in 0..5000 {
+        let mut largest = 0.0f64;
+        for i in 0..n {
+            let others = (0..n)
+                .filter(|&j| j != i)
+                .fold(C64::new(1.0, 0.0), |d, j| d * (z[i] - z[j]));
+            let step = eval(z[i]) / others;
+            z[i] -= step;
+            largest = largest.max(step.norm() / z[i].norm().max(f64::MIN_POSITIVE));
+        }
+        if largest < 1e-14 {
+            break;
+        }
+    }
+    z
+}
+
+/// The value at s of the polynomial with ascending coefficients `c` (Horner, here).
+#[allow(dead_code)]
+pub fn eval_at(c: &[f64], s: stirling_lab::numeric::C64) -> stirling_lab::numeric::C64 {
+    c.iter()
+        .rev()
+        .fold(stirling_lab::numeric::C64::new(0.0, 0.0), |acc, &k| {
+            acc * s + k
+        })
+}
