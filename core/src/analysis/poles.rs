@@ -55,6 +55,11 @@ pub fn linear(p: &Params) -> Result<Linear, AnalysisError> {
 }
 
 fn check_state(state: &Matrix4<f64>) -> Result<(), AnalysisError> {
+    if state.iter().any(|v| v.is_nan()) {
+        return Err(AnalysisError::ill(
+            "a state-matrix entry is not a number; rescale the parameters",
+        ));
+    }
     let worst = state.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
     if !worst.is_finite() || worst > tolerance::ILL_CONDITIONED {
         return Err(AnalysisError::ill(format!(
@@ -209,4 +214,94 @@ pub fn running_by_routh(p: &Params) -> Result<Option<bool>, AnalysisError> {
         .filter(|w| (w[0] > 0.0) != (w[1] > 0.0))
         .count();
     Ok(Some(changes > 0))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::presets;
+
+    fn c(re: f64, im: f64) -> C64 {
+        C64::new(re, im)
+    }
+
+    #[test]
+    fn a_state_matrix_double_precision_cannot_resolve_is_refused_naming_the_entry() {
+        let b10b = state_matrix(&presets::b10b().params);
+        assert!(check_state(&b10b).is_ok());
+        let with = |v: f64| {
+            let mut m = b10b;
+            m[(1, 0)] = v;
+            m
+        };
+        let big = tolerance::ILL_CONDITIONED;
+        // The bounds themselves are taken; zeros are the matrix's structure, not small entries.
+        for v in [big, -big, 1.0 / big, 0.0] {
+            assert!(check_state(&with(v)).is_ok(), "{v:e}");
+        }
+        for (v, says) in [
+            (2.0 * big, "reaches 2e150"),
+            (-2.0 * big, "reaches 2e150"),
+            (f64::INFINITY, "reaches inf"),
+            (0.5 / big, "as small as"),
+            (f64::NAN, "not a number"),
+        ] {
+            let e = check_state(&with(v)).unwrap_err().to_string();
+            assert!(e.contains(says), "{v:e}: {e}");
+        }
+    }
+
+    #[test]
+    fn the_axis_is_the_axis_tolerance_of_each_pole_s_size() {
+        // |z| = 100: within 1e-8 of the axis is on it.
+        let (inside, outside) = (5e-9, 2e-8);
+        assert_eq!(rhp_count(&[c(inside, 100.0), c(-outside, 100.0)]), 0);
+        assert_eq!(
+            rhp_count(&[c(outside, 100.0), c(outside, -100.0), c(-1.0, 0.0)]),
+            2
+        );
+        assert_eq!(
+            rhp_count(&[c(0.0, 0.0)]),
+            0,
+            "a pole at the origin is not on the right"
+        );
+        assert!(marginal(&[c(-1.0, 0.0), c(inside, 100.0)]));
+        assert!(marginal(&[c(-inside, 100.0)]));
+        assert!(!marginal(&[c(outside, 100.0), c(-outside, 100.0)]));
+    }
+
+    #[test]
+    fn two_conjugate_pairs_give_their_upper_members_by_real_part() {
+        let pairs = [c(3.0, 5.0), c(-1.0, -2.0), c(3.0, -5.0), c(-1.0, 2.0)];
+        assert_eq!(upper_pairs(&pairs), Some([c(-1.0, 2.0), c(3.0, 5.0)]));
+        // A mirror within the conjugate tolerance (1e-6 of the root's size) is a mirror.
+        let near = [
+            c(-1.0, 2.0),
+            c(-1.0, -2.0 * (1.0 + 1e-8)),
+            c(3.0, 5.0),
+            c(3.0, -5.0),
+        ];
+        assert_eq!(upper_pairs(&near), Some([c(-1.0, 2.0), c(3.0, 5.0)]));
+        for (what, z) in [
+            (
+                "no mirror",
+                [c(-1.0, 2.0), c(-1.0, -2.1), c(3.0, 5.0), c(3.0, -5.0)],
+            ),
+            (
+                "two real roots",
+                [c(-1.0, 0.0), c(-2.0, 0.0), c(3.0, 5.0), c(3.0, -5.0)],
+            ),
+            // A nearly real root's mirror is not the real root beside it.
+            (
+                "a real root below",
+                [c(1.0, 1e-8), c(1.0, 0.0), c(3.0, 5.0), c(3.0, -5.0)],
+            ),
+            (
+                "four upper",
+                [c(1.0, 1.0), c(2.0, 1.0), c(3.0, 1.0), c(4.0, 1.0)],
+            ),
+        ] {
+            assert_eq!(upper_pairs(&z), None, "{what}");
+        }
+    }
 }
