@@ -262,6 +262,14 @@ fn openapi_describes_every_endpoint() {
     }
     assert!(v["paths"]["/api/analysis"].get("post").is_some());
     assert!(v["components"]["schemas"].get("AnalysisResponse").is_some());
+    // The 405 any path gives for a method it does not take: the error shape and Allow.
+    let r = &v["components"]["responses"]["MethodNotAllowed"];
+    assert!(r["headers"].get("Allow").is_some(), "{r}");
+    assert_eq!(
+        r["content"]["application/json"]["schema"]["$ref"],
+        "#/components/schemas/ErrorBody"
+    );
+    assert!(v["info"]["description"].as_str().unwrap().contains("405"));
 }
 
 #[test]
@@ -372,6 +380,9 @@ fn every_error_the_server_sends_has_the_json_error_shape() {
             "{what}: {body}"
         );
         assert_eq!(body["fields"], json!([]), "{what}");
+        if want == 405 {
+            assert!(head.contains("\r\nallow: "), "{what}: {head}");
+        }
     }
 }
 

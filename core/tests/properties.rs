@@ -71,6 +71,17 @@ proptest! {
         if n.note.is_none() {
             prop_assert_eq!(n.encirclements_cw + n.open_loop_rhp_poles as i64, s.rhp_poles as i64);
         }
+        // The criterion is a theorem: where the count is defined it never disagrees.
+        prop_assert!(
+            n.note.as_deref().is_none_or(|t| !t.starts_with("Z = N + P")),
+            "{:?}", n.note
+        );
+        // P, counted here by Routh on the open loop's denominator (where the count is defined:
+        // an open-loop pole on the axis is noted).
+        let lin = Linear::new(&p);
+        if let (None, Some(rhp)) = (&n.note, common::routh(lin.open_loop.den.coef())) {
+            prop_assert_eq!(n.open_loop_rhp_poles, rhp);
+        }
     }
 
     #[test]
@@ -175,6 +186,19 @@ proptest! {
         for (w, ph) in b.w_rad_s.iter().zip(&b.phase_deg) {
             let exact = roots.phase(*w).to_degrees() + offset;
             prop_assert!((ph - exact).abs() < 1e-4, "at w = {}: {} vs {}", w, ph, exact);
+        }
+        // And against L(jω) evaluated here: the magnitude in dB, the phase to whole turns, the
+        // first in (−180°, 180°].
+        let (num, den) = (lin.open_loop.num.coef(), lin.open_loop.den.coef());
+        prop_assert_eq!((b.w_rad_s.len(), b.phase_deg.len(), b.mag_db.len()), (300, 300, 300));
+        prop_assert!(b.phase_deg[0] > -180.0 && b.phase_deg[0] <= 180.0, "{}", b.phase_deg[0]);
+        for ((w, ph), db) in b.w_rad_s.iter().zip(&b.phase_deg).zip(&b.mag_db) {
+            let s = C64::new(0.0, *w);
+            let l = common::eval_at(num, s) / common::eval_at(den, s);
+            let here = 20.0 * l.norm().log10();
+            prop_assert!((db - here).abs() <= 1e-6 * here.abs().max(1.0), "at w = {}: {} dB vs {}", w, db, here);
+            let turns = (ph - l.arg().to_degrees()) / 360.0;
+            prop_assert!((turns - turns.round()).abs() < 1e-6, "at w = {}: {}° vs arg {}°", w, ph, l.arg().to_degrees());
         }
     }
 }
@@ -484,5 +508,70 @@ proptest! {
             }
         }
         prop_assert_eq!(m.running_fraction, running as f64 / 20.0);
+    }
+}
+
+proptest! {
+    #![proptest_config(config(64))]
+
+    /// The Nyquist answer against what the tests compute: N = Z − P with Z and P counted by Routh
+    /// on the closed loop's and the open loop's polynomials (the criterion itself, not the
+    /// library's winding), and the curve is L(jω) evaluated here — mirrored (conjugated) for
+    /// ω < 0, ω ascending, out to where |L| is negligible.
+    #[test]
+    fn nyquist_agrees_with_routh_counts_and_the_loop_evaluated_here(p in engine()) {
+        use stirling_lab::analysis::frequency::{LoopRoots, nyquist};
+        let lin = Linear::new(&p);
+        let roots = LoopRoots::new(&lin).unwrap();
+        let n = &nyquist(&lin, &roots, &closed_loop(&lin).unwrap(), 400);
+        let (num, den) = (lin.open_loop.num.coef(), lin.open_loop.den.coef());
+        let closed: Vec<f64> = (0..den.len().max(num.len()))
+            .map(|i| den.get(i).copied().unwrap_or(0.0) + num.get(i).copied().unwrap_or(0.0))
+            .collect();
+        if let (None, Some(z), Some(p_rhp)) = (&n.note, common::routh(&closed), common::routh(den)) {
+            prop_assert_eq!(n.encirclements_cw, z as i64 - p_rhp as i64);
+            prop_assert_eq!(n.closed_loop_rhp_poles, z);
+            prop_assert!(n.consistent);
+        }
+        let w = &n.w_rad_s;
+        prop_assert!(w.len() > 400 && w.len() == n.re.len() && w.len() == n.im.len());
+        prop_assert!(w.windows(2).all(|x| x[0] < x[1]), "ω ascending");
+        let half = w.len() / 2;
+        for (i, &wi) in w.iter().enumerate() {
+            let (nv, dv) = (common::eval_at(num, C64::new(0.0, wi)), common::eval_at(den, C64::new(0.0, wi)));
+            let l = nv / dv;
+            // Rounding of the two polynomials' sums where their terms cancel (near a zero or a
+            // resonance), on top of a relative 1e-9.
+            let size = |c: &[f64]| c.iter().rev().fold(0.0, |acc, k| acc * wi.abs() + k.abs());
+            let scale = l.norm() * (1e-9 + 1e-12 * size(den) / dv.norm()) + 1e-12 * size(num) / dv.norm();
+            prop_assert!((n.re[i] - l.re).abs() <= scale && (n.im[i] - l.im).abs() <= scale,
+                "at ω = {}: {} {} vs {}", wi, n.re[i], n.im[i], l);
+            if i < half {
+                prop_assert_eq!(wi, -w[w.len() - 1 - i], "mirrored");
+            }
+        }
+        let top = *w.last().unwrap();
+        let l_top = common::eval_at(num, C64::new(0.0, top)) / common::eval_at(den, C64::new(0.0, top));
+        prop_assert!(l_top.norm() <= tolerance::NYQUIST_TAIL_MAG, "|L| = {} at the last ω {}", l_top.norm(), top);
+    }
+}
+
+proptest! {
+    #![proptest_config(config(200))]
+
+    /// The Routh fast path against the Routh count written here: where it answers, the same
+    /// answer; and where every pole is clear of the axis (beyond 1e-6 of its size), it answers.
+    #[test]
+    fn the_routh_fast_path_agrees_with_the_count_here_and_answers_clear_cases(p in engine()) {
+        let fast = stirling_lab::analysis::poles::running_by_routh(&p).unwrap();
+        let c = stirling_lab::model::linear::characteristic(&p);
+        let here = common::routh(&c);
+        if let (Some(fast), Some(here)) = (fast, here) {
+            prop_assert_eq!(fast, here > 0, "{:?}", c);
+        }
+        let poles = closed_loop(&linear(&p).unwrap()).unwrap();
+        if poles.iter().all(|z| z.re.abs() > 1e-6 * z.norm()) {
+            prop_assert_eq!(fast, Some(poles.iter().any(|z| z.re > 0.0)), "{:?}", poles);
+        }
     }
 }

@@ -20,7 +20,7 @@ use stirling_lab::model::PresetId;
 #[openapi(
     info(
         title = "stirling-lab",
-        description = "Control-based analysis of a free-piston Stirling engine (Riofrio et al., ACC 2008). SI units throughout; parameter names a, a_r, b, b_d, b_p, k_d, k_p, m_d, m_p, p0, t_h, t_k, v_h0, v_k0. The WebAssembly module the page loads answers the same requests with the same bytes."
+        description = "Control-based analysis of a free-piston Stirling engine (Riofrio et al., ACC 2008). SI units throughout; parameter names a, a_r, b, b_d, b_p, k_d, k_p, m_d, m_p, p0, t_h, t_k, v_h0, v_k0. The WebAssembly module the page loads answers the same requests with the same bytes. Every error is the ErrorBody shape; a method a path does not take is answered 405 with an Allow header (components.responses.MethodNotAllowed)."
     ),
     paths(
         api::health,
@@ -163,6 +163,23 @@ impl Modify for CommonAnswers {
                 }
             }
         }
+        // A method a path does not take has no operation to hang its answer on: it is a reusable
+        // response, which the document's description points to.
+        let allow = utoipa::openapi::header::HeaderBuilder::new()
+            .schema(Some(utoipa::openapi::schema::Object::with_type(
+                utoipa::openapi::schema::Type::String,
+            )))
+            .description(Some("The methods the path takes, e.g. `GET, POST`"))
+            .build();
+        let mut not_allowed =
+            error("A method the path does not take (any path, any method not listed under it)");
+        not_allowed
+            .headers
+            .insert("Allow".to_string(), RefOr::T(allow));
+        doc.components
+            .get_or_insert_with(Default::default)
+            .responses
+            .insert("MethodNotAllowed".to_string(), RefOr::T(not_allowed));
     }
 }
 

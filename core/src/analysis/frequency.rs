@@ -340,4 +340,43 @@ mod tests {
             assert_eq!(r.band(), tolerance::DEFAULT_BAND_RAD_S);
         }
     }
+
+    #[test]
+    fn an_open_loop_pole_on_the_axis_is_named_and_the_count_left_undefined() {
+        use crate::model::{ParamName, presets};
+        let b10b = presets::b10b().params;
+        assert!(!LoopRoots::new(&Linear::new(&b10b)).unwrap().pole_on_axis());
+        // b = b_d = 0: the displacer's D_d = m_d s² + k_d has its poles at ±j√(k_d/m_d).
+        let p = b10b.with(ParamName::B, 0.0).unwrap();
+        let p = p.with(ParamName::BD, 0.0).unwrap();
+        let lin = Linear::new(&p);
+        let roots = LoopRoots::new(&lin).unwrap();
+        assert!(roots.pole_on_axis());
+        let n = nyquist(&lin, &roots, &lin.poles().unwrap(), 200);
+        assert!(!n.consistent);
+        assert!(n.note.unwrap().contains("indentation"));
+        // On the axis is within `AXIS_REL` of the pole's size (|p| ≈ 90.8 rad/s, re = −b_d/2m_d):
+        // 4.5e-9 is inside it, 6.7e-7 is not.
+        for (b_d, on_axis) in [(6.75e-10, true), (1e-7, false)] {
+            let lin = Linear::new(&p.with(ParamName::BD, b_d).unwrap());
+            let roots = LoopRoots::new(&lin).unwrap();
+            assert_eq!(roots.pole_on_axis(), on_axis, "b_d = {b_d}");
+        }
+    }
+
+    #[test]
+    fn at_the_onset_the_curve_passes_through_minus_one_and_the_count_is_not_given() {
+        use crate::model::{ParamName, presets};
+        let b10b = presets::b10b().params;
+        let onset = crate::analysis::critical::critical_value(&b10b, ParamName::TH, None)
+            .unwrap()
+            .value
+            .unwrap();
+        let lin = Linear::new(&b10b.with(ParamName::TH, onset).unwrap());
+        let roots = LoopRoots::new(&lin).unwrap();
+        let n = nyquist(&lin, &roots, &lin.poles().unwrap(), 400);
+        assert!(!n.consistent);
+        let note = n.note.unwrap();
+        assert!(note.contains("−1"), "{note}");
+    }
 }

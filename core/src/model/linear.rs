@@ -297,4 +297,68 @@ mod tests {
             assert!(v.norm() < 1e-9 * scale, "residual {v} at {z}");
         }
     }
+
+    /// The b10b state matrix through a diagonal similarity far from balanced (its eigenvalues
+    /// unchanged), as parameters of very different scales give.
+    fn skewed() -> Matrix4<f64> {
+        let m = state_matrix(&presets::b10b().params);
+        let d = [1.0, 3e5, 1e-4, 7e3];
+        Matrix4::from_fn(|i, j| m[(i, j)] * d[j] / d[i])
+    }
+
+    /// Off-diagonal sums of column i and row i.
+    fn sums(m: &Matrix4<f64>, i: usize) -> (f64, f64) {
+        let off = (0..4).filter(|&j| j != i);
+        (
+            off.clone().map(|j| m[(j, i)].abs()).sum(),
+            off.map(|j| m[(i, j)].abs()).sum(),
+        )
+    }
+
+    #[test]
+    fn balancing_is_an_exact_power_of_two_similarity_that_no_further_doubling_improves() {
+        let m = skewed();
+        let mut b = m;
+        balance(&mut b);
+        assert_ne!(b, m, "the skewed matrix is rescaled");
+        for i in 0..4 {
+            assert_eq!(b[(i, i)], m[(i, i)]);
+            for j in 0..4 {
+                // D⁻¹ M D with D of powers of two: each pair's product exactly unchanged, each
+                // entry scaled by a power of two.
+                assert_eq!(b[(i, j)] * b[(j, i)], m[(i, j)] * m[(j, i)], "({i}, {j})");
+                if m[(i, j)] != 0.0 {
+                    let k = (b[(i, j)] / m[(i, j)]).log2();
+                    assert_eq!(k, k.round(), "({i}, {j})");
+                }
+            }
+            let (c, r) = sums(&b, i);
+            for f in [2.0, 0.5] {
+                assert!(c * f + r / f >= 0.95 * (c + r), "row {i}: c {c:e}, r {r:e}");
+            }
+        }
+        // Already balanced: left as it is.
+        let mut again = b;
+        balance(&mut again);
+        assert_eq!(again, b);
+    }
+
+    #[test]
+    fn eigenvalues_of_a_badly_scaled_matrix_are_those_of_the_well_scaled_one() {
+        let sorted = |z: [C64; 4]| {
+            let mut z = z.to_vec();
+            z.sort_by(|a, b| a.re.total_cmp(&b.re).then(a.im.total_cmp(&b.im)));
+            z
+        };
+        let want = sorted(state_eigenvalues(&state_matrix(&presets::b10b().params)).unwrap());
+        let got = sorted(state_eigenvalues(&skewed()).unwrap());
+        for (g, w) in got.iter().zip(&want) {
+            assert!((g - w).norm() <= 1e-9 * w.norm(), "{g} against {w}");
+        }
+        let mut bad = skewed();
+        for v in [f64::NAN, f64::INFINITY] {
+            bad[(1, 2)] = v;
+            assert_eq!(state_eigenvalues(&bad), None, "{v}");
+        }
+    }
 }

@@ -541,6 +541,53 @@ mod tests {
     }
 
     #[test]
+    fn each_name_carries_its_symbol_unit_label_and_display_unit() {
+        use ParamName::*;
+        for (name, symbol, unit, label, display) in [
+            (A, "A", "m²", "Displacer area A", ("cm²", 1e4)),
+            (
+                P0,
+                "P_0",
+                "Pa",
+                "Mean working-gas pressure P_0",
+                ("kPa", 1e-3),
+            ),
+            (TH, "T_h", "K", "Hot-side temperature T_h", ("K", 1.0)),
+            (MD, "m_d", "kg", "Displacer mass m_d", ("g", 1e3)),
+            (
+                VK0,
+                "V_k0",
+                "m³",
+                "Cold-side volume at equilibrium V_k0",
+                ("cm³", 1e6),
+            ),
+            (
+                BP,
+                "b_p",
+                "N·s/m",
+                "Piston–wall damping b_p",
+                ("N·s/m", 1.0),
+            ),
+        ] {
+            assert_eq!(
+                (name.symbol(), name.unit(), name.label(), name.display()),
+                (symbol, unit, label.to_string(), display),
+                "{name}"
+            );
+        }
+        // A display unit is the SI unit exactly where the factor is 1.
+        for name in ParamName::ALL {
+            let (shown, factor) = name.display();
+            assert_eq!(shown == name.unit(), factor == 1.0, "{name}");
+        }
+        let unknown = "t_hot".parse::<ParamName>().unwrap_err().to_string();
+        assert_eq!(
+            unknown,
+            "unknown parameter 't_hot' (known: a, a_r, b, b_d, b_p, k_d, k_p, m_d, m_p, p0, t_h, t_k, v_h0, v_k0)"
+        );
+    }
+
+    #[test]
     fn params_array_is_in_table_order() {
         let v = presets::b10b().params.values();
         let a = v.array();

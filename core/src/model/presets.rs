@@ -202,3 +202,45 @@ pub fn find(id: &str) -> Option<&'static Preset> {
 pub fn b10b() -> &'static Preset {
     &PRESETS[0]
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn each_preset_has_its_own_id_names_and_texts_in_the_order_of_its_ids() {
+        let all = all();
+        let ids: Vec<PresetId> = all.iter().map(|p| p.id).collect();
+        assert_eq!(ids, PresetId::ALL);
+        for (i, p) in all.iter().enumerate() {
+            assert_eq!(p.id.to_string(), p.id.as_str());
+            assert_eq!(find(p.id.as_str()).unwrap().id, p.id);
+            for q in &all[i + 1..] {
+                assert_ne!(p.name, q.name);
+                assert_ne!(p.short_name, q.short_name);
+                assert_ne!(p.summary, q.summary);
+                assert_ne!(p.description, q.description);
+            }
+        }
+        let [b10b, cold, friction] = [&all[0], &all[1], &all[2]];
+        assert!(b10b.description.contains(
+            "Parameters k_d, k_p, b_d, v_h0, v_k0, p0, t_k are reconstructed: The paper does not"
+        ));
+        assert_eq!(b10b.measured_frequency_hz, Some(12.82));
+        assert_eq!(b10b.notes.len(), 2);
+        for variant in [cold, friction] {
+            assert!(variant.name.starts_with(&b10b.name), "{}", variant.name);
+            assert_eq!(
+                (variant.measured_frequency_hz, variant.notes.len()),
+                (None, 0)
+            );
+            assert_eq!(variant.provenance, "reconstructed");
+        }
+        assert_eq!(cold.params.t_h, COLD_T_H_K);
+        assert_eq!(friction.params.b_p, FRICTION_B_P);
+        assert_eq!(
+            "b10b-hot".parse::<PresetId>().unwrap_err(),
+            "unknown preset 'b10b-hot' (known: b10b, b10b-cold, b10b-friction)"
+        );
+    }
+}

@@ -117,4 +117,70 @@ mod tests {
             assert!(lo <= r.from && hi >= r.to, "{name}: searched {lo}..{hi}");
         }
     }
+
+    fn close(a: f64, b: f64) -> bool {
+        (a - b).abs() <= 1e-12 * b.abs().max(1e-300)
+    }
+
+    #[test]
+    fn each_rule_gives_the_documented_range_and_step() {
+        let p = presets::b10b().params;
+        let range = |p: &Params, name| {
+            let r = shown(p, name);
+            (r.from, r.to, r.spacing, r.step)
+        };
+        // The rod area: a third of it to three times it, below 0.9 of the displacer's.
+        let (from, to, spacing, step) = range(&p, ParamName::AR);
+        assert!(
+            close(from, 1.58e-4 / 3.0) && close(to, 4.74e-4),
+            "{from} {to}"
+        );
+        assert_eq!((spacing, step), (Spacing::Log, 1e-7));
+        let wide_rod = p.with(ParamName::AR, 5e-4).unwrap();
+        assert!(close(range(&wide_rod, ParamName::AR).1, 9e-4));
+        // A stiffness: zero to three times it (at least to 1), linear.
+        let (from, to, spacing, step) = range(&p, ParamName::KD);
+        assert!(
+            from == 0.0 && close(to, 3.0 * 618.723) && step == 1.0,
+            "{to} {step}"
+        );
+        assert_eq!(spacing, Spacing::Linear);
+        let soft = p.with(ParamName::KD, 0.2).unwrap();
+        assert_eq!(range(&soft, ParamName::KD).1, 1.0);
+        // A mass: a third to three times, log.
+        let (from, to, spacing, step) = range(&p, ParamName::MD);
+        assert!(
+            close(from, 0.025) && close(to, 0.225) && step == 1e-4,
+            "{from} {to} {step}"
+        );
+        assert_eq!(spacing, Spacing::Log);
+        // T_h with a hot cold side: up to twice T_k.
+        let hot = p
+            .with(ParamName::TK, 800.0)
+            .unwrap()
+            .with(ParamName::TH, 1200.0)
+            .unwrap();
+        assert_eq!(
+            range(&hot, ParamName::TH).0..range(&hot, ParamName::TH).1,
+            801.0..1600.0
+        );
+    }
+
+    #[test]
+    fn each_search_rule_gives_the_documented_range() {
+        let p = presets::b10b().params;
+        let (lo, hi) = searched(&p, ParamName::TH);
+        assert!(
+            close(lo, 288.15 * (1.0 + 1e-9)) && hi == 6000.0,
+            "{lo} {hi}"
+        );
+        let cool = p.with(ParamName::TH, 300.0).unwrap();
+        assert!(close(searched(&cool, ParamName::TH).1, 20.0 * 288.15));
+        let (lo, hi) = searched(&p, ParamName::KD);
+        assert!(lo == 0.0 && close(hi, 6_187_230.0), "{hi}");
+        let soft = p.with(ParamName::KD, 0.2).unwrap();
+        assert_eq!(searched(&soft, ParamName::KD), (0.0, 1e4));
+        let (lo, hi) = searched(&p, ParamName::MD);
+        assert!(close(lo, 7.5e-5) && close(hi, 75.0), "{lo} {hi}");
+    }
 }
