@@ -533,6 +533,12 @@ proptest! {
             prop_assert_eq!(n.closed_loop_rhp_poles, z);
             prop_assert!(n.consistent);
         }
+        // A note only for what makes the count undefined: an open-loop pole on the axis, or a
+        // closed-loop pole on it (the curve through −1).
+        if let Some(note) = &n.note {
+            let closed_on_axis = closed_loop(&lin).unwrap().iter().any(|z| z.re.abs() <= 1e-6 * z.norm());
+            prop_assert!(roots.pole_on_axis() || closed_on_axis, "{}", note);
+        }
         let w = &n.w_rad_s;
         prop_assert!(w.len() > 400 && w.len() == n.re.len() && w.len() == n.im.len());
         prop_assert!(w.windows(2).all(|x| x[0] < x[1]), "ω ascending");

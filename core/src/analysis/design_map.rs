@@ -8,7 +8,7 @@ use utoipa::ToSchema;
 
 use super::error::AnalysisError;
 use super::locus::Sweep;
-use super::poles::Tracker;
+use super::poles::{Tracker, rhp_count};
 use crate::impl_finite;
 use crate::model::{ParamName, Params};
 use crate::numeric::Stop;
@@ -68,7 +68,11 @@ pub fn design_map_until(
     }
     AnalysisError::unless_any(problems)?;
     let (xs, ys) = (x.values(), y.values());
-    let row = |yv: f64| -> Result<Vec<(f64, f64)>, AnalysisError> {
+    // Each cell: the leading pole's growth rate and frequency, and whether it runs — by the
+    // axis tolerance, as everywhere else, so that a lossless engine's poles on the axis (a growth
+    // rate of ±1e-37 from rounding) are not counted as running.
+    type Cell = (f64, f64, bool);
+    let row = |yv: f64| -> Result<Vec<Cell>, AnalysisError> {
         AnalysisError::unless_stopped(stop)?;
         let base = p.with(y.param, yv)?;
         let mut tracker = Tracker::new(&base, x.param);
@@ -76,7 +80,8 @@ pub fn design_map_until(
             .map(|&xv| {
                 let z = tracker.poles(xv)?;
                 let lead = z.iter().fold(z[0], |m, r| if r.re > m.re { *r } else { m });
-                Ok((lead.re, lead.im.abs() / (2.0 * PI)))
+                let runs = rhp_count(&[lead]) > 0;
+                Ok((lead.re, lead.im.abs() / (2.0 * PI), runs))
             })
             .collect()
     };
@@ -87,7 +92,7 @@ pub fn design_map_until(
         .unwrap_or(1)
         .clamp(1, ys.len());
     let row = &row;
-    let rows: Vec<Result<Vec<(f64, f64)>, AnalysisError>> = if threads == 1 {
+    let rows: Vec<Result<Vec<Cell>, AnalysisError>> = if threads == 1 {
         ys.iter().map(|&yv| row(yv)).collect()
     } else {
         let chunk = ys.len().div_ceil(threads);
@@ -104,13 +109,14 @@ pub fn design_map_until(
     };
     let mut growth = Vec::with_capacity(xs.len() * ys.len());
     let mut freq = Vec::with_capacity(xs.len() * ys.len());
+    let mut running = 0;
     for r in rows {
-        for (g, f) in r? {
+        for (g, f, runs) in r? {
             growth.push(g);
             freq.push(f);
+            running += usize::from(runs);
         }
     }
-    let running = growth.iter().filter(|g| **g > 0.0).count();
     let map = DesignMap {
         x_param: x.param,
         y_param: y.param,
@@ -165,5 +171,35 @@ mod tests {
         };
         let names: Vec<&str> = fields.iter().map(|f| f.field.as_str()).collect();
         assert_eq!(names, ["x.points", "y.param"]);
+    }
+
+    #[test]
+    fn a_lossless_engine_s_poles_on_the_axis_do_not_count_as_running() {
+        // No damping anywhere: over this k_d range the poles sit on the axis (the growth rate is
+        // zero to rounding, some of it +1e-37) except below about 1346 N/m, where a pair leaves it.
+        let p = presets::b10b().params;
+        let p = p.with(ParamName::B, 0.0).unwrap();
+        let p = p.with(ParamName::BD, 0.0).unwrap();
+        let p = p.with(ParamName::BP, 0.0).unwrap();
+        let x = Sweep::new(ParamName::KD, 1400.0, 1600.0, 8);
+        let y = Sweep::new(ParamName::MP, 0.46, 0.47, 3);
+        let m = design_map(&p, &x, &y).unwrap();
+        assert!(m.growth_rate_per_s.iter().all(|g| g.abs() < 1e-20), "{m:?}");
+        assert_eq!(m.running_fraction, 0.0);
+        let x = Sweep::new(ParamName::KD, 1200.0, 1300.0, 8);
+        assert_eq!(design_map(&p, &x, &y).unwrap().running_fraction, 1.0);
+    }
+
+    #[test]
+    fn a_stop_requested_before_a_row_stops_the_map() {
+        let p = presets::b10b().params;
+        let (x, y) = default_axes(&p, 10);
+        let stop = Stop::armed();
+        assert!(design_map_until(&p, &x, &y, &stop).is_ok());
+        stop.request();
+        assert_eq!(
+            design_map_until(&p, &x, &y, &stop),
+            Err(AnalysisError::Stopped)
+        );
     }
 }

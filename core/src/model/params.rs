@@ -483,7 +483,7 @@ impl Params {
 
     /// The same parameters with one changed, validated again: the others were valid, so only the
     /// changed field, and the rod area against the displacer's, can be wrong (sweeps call this at
-    /// every point).
+    /// every point). The two checks give different reasons, in table order (a before a_r).
     pub fn with(&self, name: ParamName, value: f64) -> Result<Self, InvalidParams> {
         let mut v = self.0;
         v.set(name, value);
@@ -491,8 +491,6 @@ impl Params {
         if matches!(name, ParamName::A | ParamName::AR) {
             problems.extend(v.rod_problem());
         }
-        problems.sort_by_key(|e| e.field.parse::<ParamName>().ok());
-        problems.dedup_by(|a, b| a.field == b.field && a.reason == b.reason);
         if problems.is_empty() {
             Ok(Params(v))
         } else {
@@ -584,6 +582,52 @@ mod tests {
         assert_eq!(
             unknown,
             "unknown parameter 't_hot' (known: a, a_r, b, b_d, b_p, k_d, k_p, m_d, m_p, p0, t_h, t_k, v_h0, v_k0)"
+        );
+    }
+
+    #[test]
+    fn changing_one_field_finds_what_checking_them_all_finds() {
+        let p = presets::b10b().params;
+        for (name, v) in [
+            (ParamName::A, 1e-4),
+            (ParamName::A, 0.0),
+            (ParamName::A, f64::NAN),
+            (ParamName::AR, 2e-3),
+            (ParamName::AR, 1e-3),
+            (ParamName::AR, -1.0),
+            (ParamName::TH, 0.0),
+            (ParamName::KD, -1.0),
+            (ParamName::KD, 0.0),
+        ] {
+            let mut all = p.values();
+            all.set(name, v);
+            let want = all.problems();
+            match p.with(name, v) {
+                Ok(_) => assert!(want.is_empty(), "{name} = {v}: {want:?}"),
+                // (Compared as text: a NaN value is not equal to itself.)
+                Err(e) => assert_eq!(
+                    e.to_string(),
+                    InvalidParams(want).to_string(),
+                    "{name} = {v}"
+                ),
+            }
+        }
+        let e = p.with(ParamName::A, 1e-4).unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "invalid parameters: a_r = 0.000158: the rod area must be smaller than the displacer area a = 0.0001"
+        );
+        // No area at all: each is named once, for being zero, not also for their order.
+        let mut v = p.values();
+        v.a = 0.0;
+        v.a_r = 0.0;
+        let names: Vec<String> = v.problems().iter().map(|e| e.to_string()).collect();
+        assert_eq!(
+            names,
+            [
+                "a = 0: must be greater than 0",
+                "a_r = 0: must be greater than 0"
+            ]
         );
     }
 
