@@ -319,8 +319,10 @@ fn crossings(samples: &[Sample], tracker: &mut Tracker) -> Vec<AxisCrossing> {
             if (z0.re > 0.0) == (z1.re > 0.0) {
                 continue;
             }
-            // Report a conjugate pair once, by its upper member.
-            if z0.im < 0.0 && z1.im < 0.0 {
+            // Report a conjugate pair once, by its upper member. A real pole is reported too,
+            // whatever the sign of the rounding left in its imaginary part (−1e-35 is real).
+            let lower = |z: C64| z.im < -tolerance::REAL_ROOT_IMAG_REL * z.norm();
+            if lower(z0) && lower(z1) {
                 continue;
             }
             // The pole nearest the branch's straight-line interpolation at v.
@@ -402,5 +404,56 @@ mod tests {
         };
         let names: Vec<&str> = fields.iter().map(|f| f.field.as_str()).collect();
         assert_eq!(names, ["locus.from", "locus.to", "locus.points"]);
+    }
+
+    #[test]
+    fn the_grid_is_evenly_spaced_by_its_spacing_ends_included() {
+        let linear = Sweep::new(ParamName::TH, 300.0, 400.0, 5);
+        assert_eq!(linear.values(), [300.0, 325.0, 350.0, 375.0, 400.0]);
+        let mut log = Sweep::new(ParamName::KD, 1.0, 1e4, 5);
+        log.spacing = Spacing::Log;
+        let v = log.values();
+        for (got, want) in v.iter().zip([1.0, 10.0, 100.0, 1e3, 1e4]) {
+            assert!((got / want - 1.0).abs() < 1e-12, "{v:?}");
+        }
+        assert_eq!(v[4], 1e4, "the last point is `to` exactly");
+    }
+
+    #[test]
+    fn crossings_come_in_sweep_order_either_way() {
+        // The displacer spring from soft to stiff crosses the axis more than once for b10b.
+        let p = presets::b10b().params;
+        let up = locus(&p, &Sweep::new(ParamName::KD, 10.0, 5000.0, 400)).unwrap();
+        let down = locus(&p, &Sweep::new(ParamName::KD, 5000.0, 10.0, 400)).unwrap();
+        assert!(up.crossings.len() >= 2, "{:?}", up.crossings);
+        assert!(up.crossings.windows(2).all(|w| w[0].value < w[1].value));
+        assert!(down.crossings.windows(2).all(|w| w[0].value > w[1].value));
+        assert_eq!(up.crossings.len(), down.crossings.len());
+        for (u, d) in up.crossings.iter().zip(down.crossings.iter().rev()) {
+            assert!((u.value / d.value - 1.0).abs() < 1e-9, "{u:?} {d:?}");
+            assert_eq!(
+                u.into_rhp, d.into_rhp,
+                "into_rhp is said of the parameter increasing"
+            );
+        }
+    }
+
+    #[test]
+    fn a_log_sweep_cannot_start_at_a_valid_zero() {
+        // b_p may be 0, but not on a log scale; from 0.1 it may.
+        let p = presets::b10b().params;
+        let mut r = Sweep::new(ParamName::BP, 0.0, 20.0, 10);
+        r.spacing = Spacing::Log;
+        let AnalysisError::Invalid { fields } = r.check(&p, "locus", MAX_POINTS).unwrap_err()
+        else {
+            panic!()
+        };
+        assert_eq!(fields.len(), 1);
+        assert_eq!(
+            (fields[0].field.as_str(), fields[0].reason.as_str()),
+            ("locus.from", "must be greater than 0 for log spacing")
+        );
+        r.from = 0.1;
+        assert!(r.check(&p, "locus", MAX_POINTS).is_ok());
     }
 }

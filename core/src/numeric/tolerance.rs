@@ -71,7 +71,8 @@ pub const CRITICAL_GRID_FLOOR_REL: f64 = 1e-8;
 pub const EIGEN_MAX_ITER: usize = 10_000;
 
 /// A polynomial root whose imaginary part is below this fraction of its magnitude is taken as real
-/// (used when the real roots of the crossover polynomials are read off their companion matrix).
+/// (used when the real roots of the crossover polynomials are read off their companion matrix, and
+/// when a locus tells a real pole's crossing from a conjugate pair's lower member).
 pub const REAL_ROOT_IMAG_REL: f64 = 1e-6;
 
 /// A pole is on the imaginary axis (neither running nor decaying) when |Re| is below this fraction
