@@ -109,6 +109,36 @@ proptest! {
             // Each step continues every branch by the optimal pairing.
             prop_assert_eq!(assign(&prev, &next), next);
         }
+        // Against what the tests compute: the requested grid is all there, in order, the extra
+        // samples between its points; every sample's poles are the roots found here of its
+        // characteristic polynomial; and no step jumps by more than the documented 4 % of the
+        // poles' size, unless the refinement reached its depth (a step of 1/2¹² of the grid's)
+        // or its budget (three extra samples per point).
+        let grid = req.values();
+        let mut at = 0;
+        for g in &grid {
+            let found = l.values[at..].iter().position(|v| v == g);
+            prop_assert!(found.is_some(), "grid value {} missing", g);
+            at += found.unwrap();
+        }
+        prop_assert!(l.values.windows(2).all(|w| w[0] < w[1]), "values ascending");
+        let gap = (req.to - req.from) / 199.0;
+        let exhausted = l.values.len() >= 200 + tolerance::LOCUS_REFINE_BUDGET * 200;
+        for (i, &v) in l.values.iter().enumerate() {
+            let roots = common::durand_kerner(&stirling_lab::model::linear::characteristic(&p.with(ParamName::TH, v).unwrap()));
+            let scale = roots.iter().fold(0.0f64, |m, z| m.max(z.norm()));
+            for k in 0..4 {
+                let z = C64::new(l.branches[k].re[i], l.branches[k].im[i]);
+                let near = roots.iter().fold(f64::INFINITY, |m, r| m.min((r - z).norm()));
+                prop_assert!(near <= 1e-7 * scale, "at {}: pole {} is not a root ({:?})", v, z, roots);
+            }
+            if i > 0 && !exhausted && l.values[i] - l.values[i - 1] > gap / 4096.0 * 1.001 {
+                let (a, b) = (i - 1, i);
+                let size = (0..4).flat_map(|k| [a, b].map(|j| C64::new(l.branches[k].re[j], l.branches[k].im[j]).norm())).fold(0.0f64, f64::max);
+                let jump = (0..4).map(|k| C64::new(l.branches[k].re[b] - l.branches[k].re[a], l.branches[k].im[b] - l.branches[k].im[a]).norm()).fold(0.0f64, f64::max);
+                prop_assert!(jump <= tolerance::LOCUS_MAX_STEP_REL * size * (1.0 + 1e-12), "step {} → {}: jump {} of {}", l.values[a], l.values[b], jump, size);
+            }
+        }
     }
 }
 
@@ -326,6 +356,31 @@ proptest! {
     }
 }
 
+/// `scan` and those of `got` the scan could not see: two roots closer than its step (a curve
+/// grazing the level, as |L| near 1 at a resonance's flank) give no sign change between samples.
+/// Each must be a sign change of `f` itself, within 1e-9 either side, with its partner in the
+/// same scan step.
+fn with_close_pairs(scan: Vec<f64>, got: &[f64], f: &dyn Fn(f64) -> f64) -> Vec<f64> {
+    let step = 10f64.powf(11.0 / 60_000.0);
+    let unseen: Vec<f64> = got
+        .iter()
+        .copied()
+        .filter(|w| !scan.iter().any(|s| (s - w).abs() <= 1e-6 * w))
+        .filter(|w| f(w * (1.0 - 1e-9)).signum() != f(w * (1.0 + 1e-9)).signum())
+        .collect();
+    let mut out = scan;
+    for w in &unseen {
+        if unseen
+            .iter()
+            .any(|v| v != w && (v / w).max(w / v) <= step * step)
+        {
+            out.push(*w);
+        }
+    }
+    out.sort_by(f64::total_cmp);
+    out
+}
+
 /// The roots of `f` on a log scan of w from 1e-4 to 1e7 rad/s (60,000 points), each bisected to
 /// the last bit: where a sign change is.
 fn scan_roots(f: &dyn Fn(f64) -> f64) -> Vec<f64> {
@@ -403,8 +458,8 @@ proptest! {
             prop_assert!((c.gain_margin_db + 20.0 * l(c.w_rad_s).norm().log10()).abs() < 1e-9);
         }
         // Gain crossovers and their phase margins.
-        let gc = scan_roots(&|w| l(w).norm() - 1.0);
         let got: Vec<f64> = m.gain_crossovers.iter().map(|c| c.w_rad_s).collect();
+        let gc = with_close_pairs(scan_roots(&|w| l(w).norm() - 1.0), &got, &|w| l(w).norm() - 1.0);
         prop_assert!(same_set(&got, &gc, 1e-6), "gain crossovers {:?}, scan {:?}", got, gc);
         let pms: Vec<f64> = gc.iter().map(|&w| wrap(l(w).arg().to_degrees() + 180.0)).collect();
         for (c, pm) in m.gain_crossovers.iter().zip(&pms) {
@@ -578,6 +633,50 @@ proptest! {
         let poles = closed_loop(&linear(&p).unwrap()).unwrap();
         if poles.iter().all(|z| z.re.abs() > 1e-6 * z.norm()) {
             prop_assert_eq!(fast, Some(poles.iter().any(|z| z.re > 0.0)), "{:?}", poles);
+        }
+    }
+}
+
+proptest! {
+    #![proptest_config(config(48))]
+
+    /// The locus's axis crossings against what the tests compute: where the right-half-plane
+    /// count (Durand–Kerner roots here) changes between two samples there is a crossing between
+    /// them, and only there; each is a root of the Hurwitz determinant Δ3 (a pair on the axis, at
+    /// ω² = a1/a3) or of a0 (a real root through zero); `into_rhp` says which way the count goes.
+    #[test]
+    fn locus_crossings_are_where_the_count_here_changes(p in engine()) {
+        let req = Sweep::new(ParamName::TH, p.t_k * 1.001, 1500.0, 200);
+        let l = locus(&p, &req).unwrap();
+        let at = |v: f64| stirling_lab::model::linear::characteristic(&p.with(ParamName::TH, v).unwrap());
+        let rhp = |v: f64| common::durand_kerner(&at(v)).iter().filter(|z| z.re > 0.0).count();
+        // Samples whose count differs from the next one's bracket a crossing.
+        let counts: Vec<usize> = l.values.iter().map(|&v| rhp(v)).collect();
+        for (i, w) in l.values.windows(2).enumerate() {
+            let inside = l.crossings.iter().filter(|c| c.value >= w[0] && c.value <= w[1]).count();
+            if counts[i] != counts[i + 1] {
+                prop_assert!(inside >= 1, "{} → {}: count {} → {}, no crossing in {:?}", w[0], w[1], counts[i], counts[i + 1], l.crossings);
+            }
+        }
+        for c in &l.crossings {
+            let [a0, a1, a2, a3, a4] = at(c.value);
+            let delta = a1 * a2 * a3 - a0 * a3 * a3 - a4 * a1 * a1;
+            let terms = (a1 * a2 * a3).abs() + (a0 * a3 * a3).abs() + (a4 * a1 * a1).abs();
+            let pair = delta.abs() <= 1e-6 * terms;
+            let roots = common::durand_kerner(&[a0, a1, a2, a3, a4]);
+            let scale = roots.iter().fold(0.0f64, |m, z| m.max(z.norm()));
+            let real = roots.iter().any(|z| z.norm() <= 1e-6 * scale);
+            prop_assert!(pair || real, "{:?}: Δ3 = {:e} of {:e}, a0 = {:e}", c, delta, terms, a0);
+            if pair && a3 * a1 > 0.0 && !real {
+                let w = (a1 / a3).sqrt();
+                prop_assert!((c.w_rad_s - w).abs() <= 1e-5 * w, "{:?}: ω {} expected", c, w);
+            }
+            prop_assert!((c.frequency_hz - c.w_rad_s / std::f64::consts::TAU).abs() <= 1e-12 * c.w_rad_s);
+            let h = 1e-6 * c.value;
+            let (below, above) = (rhp(c.value - h), rhp(c.value + h));
+            if below != above {
+                prop_assert_eq!(c.into_rhp, above > below, "{:?}", c);
+            }
         }
     }
 }

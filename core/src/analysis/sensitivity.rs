@@ -251,3 +251,18 @@ pub fn sensitivity(p: &Params) -> Result<Sensitivity, AnalysisError> {
     }
     Ok(out)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_map_of_sensitivities_is_finite_only_with_every_value_finite() {
+        let mut m = BTreeMap::from([(ParamName::TH, 1.0), (ParamName::BP, -2.5)]);
+        assert!(m.is_finite());
+        for bad in [f64::NAN, f64::INFINITY] {
+            m.insert(ParamName::KD, bad);
+            assert!(!m.is_finite(), "{bad}");
+        }
+    }
+}

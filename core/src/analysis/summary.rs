@@ -52,7 +52,8 @@ impl_finite!(Summary {
     poles,
     margins,
     nyquist,
-    critical
+    critical,
+    coefficients
 });
 
 impl Finite for Coefficients {
@@ -147,4 +148,31 @@ pub fn redraw(p: &Params, loci: &[Sweep], bode_points: usize) -> Result<Analysis
         bode,
         loci,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::{Linear, presets};
+
+    #[test]
+    fn a_summary_is_finite_only_with_every_coefficient_finite() {
+        let p = presets::b10b().params;
+        let c = Linear::new(&p).coefficients();
+        assert!(c.is_finite());
+        for k in 0..4 {
+            let mut bad = c;
+            let v = [
+                &mut bad.c1_pa_per_m3,
+                &mut bad.c2_pa_per_m3,
+                &mut bad.dp_dx_pa_per_m,
+                &mut bad.dp_dy_pa_per_m,
+            ];
+            *v.into_iter().nth(k).unwrap() = f64::NAN;
+            assert!(!bad.is_finite(), "coefficient {k}");
+            let mut s = crate::analysis::analyze(&p).unwrap();
+            s.coefficients = bad;
+            assert!(!s.is_finite(), "coefficient {k} in the summary");
+        }
+    }
 }
