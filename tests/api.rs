@@ -44,6 +44,8 @@ fn the_papers_figures_come_through_the_api() {
     assert!((v["onset_t_h_k"].as_f64().unwrap() - 360.0).abs() < 0.01);
     assert!((v["margins"]["gain_margin_db"].as_f64().unwrap() + 15.88).abs() < 0.005);
     assert!((v["margins"]["phase_margin_deg"].as_f64().unwrap() + 17.0).abs() < 0.01);
+    // Published figures above; below, regression pins of what this parameter set gives (9.15 dB,
+    // 6.704 N·s/m), checked against Routh counts written in core/tests/paper.rs.
     let iv = &v["margins"]["running_gain_interval_db"];
     assert!((iv["upper_db"].as_f64().unwrap() - 9.15).abs() < 0.005);
     assert_eq!(v["nyquist"]["encirclements_cw"], 2);

@@ -47,19 +47,23 @@ fn a_client_that_never_finishes_its_headers_is_disconnected() {
     let mut c = TcpStream::connect(addr).unwrap();
     c.write_all(b"GET /api/health HTTP/1.1\r\nHost: x\r\nX-Slow: ")
         .unwrap();
+    // Half the timeout in, still open: a read finds no data and no end.
+    c.set_read_timeout(Some(Duration::from_millis(500)))
+        .unwrap();
+    let mut byte = [0u8; 1];
+    let early = c.read(&mut byte);
+    assert!(
+        early.as_ref().is_err_and(|e| matches!(
+            e.kind(),
+            std::io::ErrorKind::WouldBlock | std::io::ErrorKind::TimedOut
+        )),
+        "closed before the header timeout: {early:?}"
+    );
+    // Then the server ends it (an end of stream, not this side's 8 s read timeout).
     c.set_read_timeout(Some(Duration::from_secs(8))).unwrap();
-    let t0 = Instant::now();
     let mut buf = Vec::new();
-    let _ = c.read_to_end(&mut buf); // ends when the server closes the connection
-    let waited = t0.elapsed();
-    assert!(
-        waited < Duration::from_secs(6),
-        "still open after {waited:?}"
-    );
-    assert!(
-        waited >= Duration::from_millis(800),
-        "closed too early: {waited:?}"
-    );
+    let end = c.read_to_end(&mut buf);
+    assert!(end.is_ok(), "not closed by the server: {end:?}");
     let text = String::from_utf8_lossy(&buf);
     assert!(
         text.is_empty() || text.starts_with("HTTP/1.1 408"),

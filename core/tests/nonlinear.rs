@@ -38,6 +38,7 @@ fn start_up_grows_at_the_linear_rate_and_frequency() {
     eprintln!("{s:?} outcome {:?} steps {:?}", sim.outcome, sim.steps);
     assert!(s.growth_error_rel < 0.02, "{s:?}");
     assert!(s.frequency_error_rel < 0.01, "{s:?}");
+    // The linear model's pole (a regression pin, checked by Durand–Kerner in tests/paper.rs).
     assert!((s.linear_growth_rate_per_s - 5.481451).abs() < 1e-5);
     assert!((s.linear_frequency_hz - 12.870004).abs() < 1e-5);
     assert!(s.half_cycles >= 10, "{s:?}");
@@ -238,6 +239,7 @@ fn linear_model_carries_up_to_the_critical_b_p() {
     let c = SimOptions::default().resolve(&p).unwrap();
     let l = linear_load(&p, &c, 0.008).unwrap();
     let b_max = l.b_load_max.unwrap();
+    // The critical b_p (a regression pin, checked by Routh in tests/paper.rs) less b10b's own 0.1.
     assert!((b_max - (6.704252 - 0.1)).abs() < 1e-5, "{l:?}");
     let w = 2.0 * std::f64::consts::PI * l.frequency_hz_at_max.unwrap();
     assert!((l.power_at_max_w.unwrap() - 0.5 * b_max * w * w * 0.008f64.powi(2)).abs() < 1e-12);

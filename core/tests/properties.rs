@@ -169,7 +169,33 @@ proptest! {
         for (i, x) in overrides {
             v.set(ParamName::ALL[i], x);
         }
-        let Ok(p) = Params::new(v) else { return Ok(()) };
+        // Most of these are refused before any analysis: then exactly the fields that break
+        // their rule (worked out here) are named, each once.
+        let p = match Params::new(v) {
+            Ok(p) => p,
+            Err(e) => {
+                use stirling_lab::model::params::Constraint;
+                let mut want: Vec<&str> = ParamName::ALL
+                    .iter()
+                    .filter(|n| {
+                        let x = v.get(**n);
+                        !x.is_finite() || match n.constraint() {
+                            Constraint::Positive => x <= 0.0,
+                            Constraint::NonNegative => x < 0.0,
+                        }
+                    })
+                    .map(|n| n.as_str())
+                    .collect();
+                if v.a.is_finite() && v.a_r.is_finite() && v.a_r > 0.0 && v.a_r >= v.a {
+                    want.push("a_r");
+                }
+                want.sort();
+                let mut got: Vec<&str> = e.0.iter().map(|f| f.field.as_str()).collect();
+                got.sort();
+                prop_assert_eq!(got, want);
+                return Ok(());
+            }
+        };
         match redraw(&p, &default_loci(&p, 40), 100) {
             Ok(a) => {
                 prop_assert!(a.summary.is_finite());
@@ -614,6 +640,13 @@ proptest! {
         let top = *w.last().unwrap();
         let l_top = common::eval_at(num, C64::new(0.0, top)) / common::eval_at(den, C64::new(0.0, top));
         prop_assert!(l_top.norm() <= tolerance::NYQUIST_TAIL_MAG, "|L| = {} at the last ω {}", l_top.norm(), top);
+        // And no further than that: beyond the band, the point before the last was not yet
+        // negligible.
+        if top > roots.band().1 {
+            let before = w[w.len() - 2];
+            let l = common::eval_at(num, C64::new(0.0, before)) / common::eval_at(den, C64::new(0.0, before));
+            prop_assert!(l.norm() > tolerance::NYQUIST_TAIL_MAG, "extended past {} where |L| = {}", before, l.norm());
+        }
     }
 }
 

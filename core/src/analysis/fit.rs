@@ -700,3 +700,144 @@ fn message(
     }
     m
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::numeric::finite::Finite;
+
+    #[test]
+    fn the_uncertainty_maps_are_finite_only_with_every_number_finite() {
+        let sd = BTreeMap::from([(ParamName::KD, Some(1.0)), (ParamName::BD, None)]);
+        assert!(
+            sd.is_finite(),
+            "a null is an answer, not a non-finite number"
+        );
+        let ci = BTreeMap::from([(ParamName::KD, Some((1.0, 2.0))), (ParamName::BD, None)]);
+        assert!(ci.is_finite());
+        let figures = BTreeMap::from([("frequency_hz".to_string(), Some((12.0, 13.0)))]);
+        assert!(figures.is_finite());
+        for bad in [f64::NAN, f64::INFINITY] {
+            let mut sd = sd.clone();
+            sd.insert(ParamName::KP, Some(bad));
+            assert!(!sd.is_finite(), "{bad}");
+            let mut ci = ci.clone();
+            ci.insert(ParamName::KP, Some((1.0, bad)));
+            assert!(!ci.is_finite(), "{bad}");
+            let mut figures = figures.clone();
+            figures.insert("onset_t_h_k".to_string(), Some((bad, 1.0)));
+            assert!(!figures.is_finite(), "{bad}");
+            assert!(!(ParamName::KD, bad).is_finite());
+        }
+        assert!((ParamName::KD, 618.7).is_finite());
+    }
+
+    #[test]
+    fn a_zero_deviation_and_too_few_or_too_many_unknowns_are_refused() {
+        let p = crate::model::presets::b10b().params;
+        let t = Targets {
+            frequency_hz: Some(12.8),
+            ..Default::default()
+        };
+        let named =
+            |unknowns: &[ParamName], u: Option<&Uncertainties>| match check(&p, unknowns, &t, u) {
+                Ok(()) => Vec::new(),
+                Err(AnalysisError::Invalid { fields }) => {
+                    fields.into_iter().map(|f| f.field).collect()
+                }
+                Err(e) => panic!("{e}"),
+            };
+        let zero = Uncertainties {
+            frequency_hz: Some(0.0),
+            ..Default::default()
+        };
+        assert_eq!(
+            named(&[ParamName::KD], Some(&zero)),
+            ["fit.uncertainties.frequency_hz"]
+        );
+        let tiny = Uncertainties {
+            frequency_hz: Some(1e-9),
+            ..Default::default()
+        };
+        assert!(named(&[ParamName::KD], Some(&tiny)).is_empty());
+        let eight = &ParamName::ALL[..MAX_UNKNOWNS];
+        assert!(named(eight, None).is_empty());
+        for unknowns in [&ParamName::ALL[..0], &ParamName::ALL[..MAX_UNKNOWNS + 1]] {
+            assert_eq!(
+                named(unknowns, None),
+                ["fit.unknowns"],
+                "{}",
+                unknowns.len()
+            );
+        }
+    }
+
+    #[test]
+    fn the_rank_counts_singular_values_above_the_relative_floor_and_names_the_weak_direction() {
+        use ParamName::{KD, KP};
+        let close = |a: f64, b: f64| (a - b).abs() < 1e-12;
+        // Singular values 3 and 2e-6·3 (above FIT_RANK_REL of the largest): full rank.
+        let j = DMatrix::from_row_slice(2, 2, &[3.0, 0.0, 0.0, 6e-6]);
+        let (rank, s, dir) = rank_of(&j, &[KD, KP]);
+        assert_eq!(rank, 2);
+        assert!(close(s[0], 3.0) && close(s[1], 6e-6), "{s:?}");
+        assert!(dir.is_empty());
+        // 5e-7·3 is below it: rank 1, the weak direction is k_p's, its largest part positive.
+        let j = DMatrix::from_row_slice(2, 2, &[3.0, 0.0, 0.0, -1.5e-6]);
+        let (rank, _, dir) = rank_of(&j, &[KD, KP]);
+        assert_eq!(rank, 1);
+        assert_eq!(dir.len(), 2);
+        assert!(
+            dir[0].0 == KD && close(dir[0].1, 0.0) && dir[1].0 == KP && close(dir[1].1, 1.0),
+            "{dir:?}"
+        );
+        // One target, two unknowns: the rank is at most the number of rows; the direction along
+        // which the target does not change is (1, −1)/√2 with the larger part made positive.
+        let j = DMatrix::from_row_slice(1, 2, &[2.0, 2.0]);
+        let (rank, _, dir) = rank_of(&j, &[KD, KP]);
+        assert_eq!(rank, 1);
+        let h = std::f64::consts::FRAC_1_SQRT_2;
+        assert!(
+            (dir[0].1.abs() - h).abs() < 1e-12 && (dir[0].1 + dir[1].1).abs() < 1e-12,
+            "{dir:?}"
+        );
+        assert!(dir.iter().map(|d| d.1).fold(f64::NEG_INFINITY, f64::max) > 0.0);
+        // No information at all: rank 0.
+        let (rank, _, _) = rank_of(&DMatrix::zeros(1, 2), &[KD, KP]);
+        assert_eq!(rank, 0);
+    }
+
+    #[test]
+    fn the_message_says_whether_every_target_is_met_and_what_moves_together() {
+        use ParamName::{KD, KP, TK};
+        assert_eq!(message(true, true, &[KD], 1, &[]), "Every target is met.");
+        assert_eq!(
+            message(false, true, &[KD], 1, &[]),
+            "Not every target could be met: see each residual."
+        );
+        assert_eq!(
+            message(
+                true,
+                false,
+                &[KD, KP, TK],
+                1,
+                &[(KD, 0.7), (KP, -0.7), (TK, 0.05)]
+            ),
+            "Every target is met. The targets cannot identify all of k_d, k_p, t_k (3 unknowns, \
+             1 targets): moving k_d up, k_p down together leaves the targets unchanged, so the \
+             fitted values are one solution of many. Fix one of them or add a target."
+        );
+    }
+
+    #[test]
+    fn the_figures_are_the_analysis_s_running_or_stalled() {
+        for preset in crate::model::presets::all() {
+            let s = crate::analysis::analyze(&preset.params).unwrap();
+            let [onset, freq, gm, pm] = figures(&preset.params).unwrap();
+            assert_eq!(onset, s.onset_t_h_k, "{}", preset.id);
+            assert_eq!(freq, Some(s.frequency_hz), "{}", preset.id);
+            assert_eq!(gm, s.margins.gain_margin_db, "{}", preset.id);
+            assert_eq!(pm, s.margins.phase_margin_deg, "{}", preset.id);
+        }
+    }
+}

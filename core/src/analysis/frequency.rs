@@ -365,6 +365,31 @@ mod tests {
     }
 
     #[test]
+    fn a_step_across_two_sharp_resonances_is_recomputed_from_its_anchor() {
+        // Dampings a millionth of b10b's and a coarse grid: one step can turn the phase by more
+        // than half a turn, which a step's own arg cannot see; the anchors must repair it.
+        use crate::model::presets;
+        let mut v = presets::b10b().params.values();
+        v.b *= 1e-6;
+        v.b_d *= 1e-6;
+        v.b_p *= 1e-6;
+        let lin = Linear::new(&crate::model::Params::new(v).unwrap());
+        let roots = LoopRoots::new(&lin).unwrap();
+        for points in [6, 9, 12, 16, 17, 20, 33, 40] {
+            let b = bode(&lin, &roots, points);
+            let offset = b.phase_deg[0] - roots.phase(b.w_rad_s[0]).to_degrees();
+            assert_eq!(offset, (offset / 360.0).round() * 360.0, "whole turns");
+            for (w, ph) in b.w_rad_s.iter().zip(&b.phase_deg) {
+                let exact = roots.phase(*w).to_degrees() + offset;
+                assert!(
+                    (ph - exact).abs() < 1e-6,
+                    "{points} points, at {w}: {ph} vs {exact}"
+                );
+            }
+        }
+    }
+
+    #[test]
     fn at_the_onset_the_curve_passes_through_minus_one_and_the_count_is_not_given() {
         use crate::model::{ParamName, presets};
         let b10b = presets::b10b().params;

@@ -417,6 +417,54 @@ mod tests {
             assert!((got / want - 1.0).abs() < 1e-12, "{v:?}");
         }
         assert_eq!(v[4], 1e4, "the last point is `to` exactly");
+        // Even where from + (to − from) rounds short of it: 0.2 + 0.7 is 0.8999999999999999.
+        assert_eq!(Sweep::new(ParamName::BP, 0.2, 0.9, 3).values()[2], 0.9);
+    }
+
+    #[test]
+    fn samples_are_added_only_where_a_step_jumps_and_until_it_no_longer_does() {
+        // The k_d locus of b10b, 40 points over 10..5000 N/m (no budget or depth limit reached).
+        let p = presets::b10b().params;
+        let req = Sweep::new(ParamName::KD, 10.0, 5000.0, 40);
+        let l = locus(&p, &req).unwrap();
+        let grid = req.values();
+        assert!(l.values.len() > grid.len(), "some steps are refined");
+        assert!(l.values.len() < grid.len() * (1 + tolerance::LOCUS_REFINE_BUDGET));
+        let poles = |i: usize| -> [C64; 4] {
+            std::array::from_fn(|k| C64::new(l.branches[k].re[i], l.branches[k].im[i]))
+        };
+        let limit = tolerance::LOCUS_MAX_STEP_REL;
+        let too_far = |a: &[C64; 4], b: &[C64; 4]| {
+            let size = a.iter().chain(b).fold(0.0f64, |m, z| m.max(z.norm()));
+            let jump = a
+                .iter()
+                .zip(b)
+                .fold(0.0f64, |m, (x, y)| m.max((x - y).norm()));
+            jump > limit * size
+        };
+        // Every step taken is within the limit.
+        for i in 1..l.values.len() {
+            assert!(
+                !too_far(&poles(i - 1), &poles(i)),
+                "step to {}",
+                l.values[i]
+            );
+        }
+        // Between two grid points, samples were added exactly where the direct step jumped.
+        let at: Vec<usize> = grid
+            .iter()
+            .map(|g| l.values.iter().position(|v| v == g).unwrap())
+            .collect();
+        for w in at.windows(2) {
+            let direct = assign(&poles(w[0]), &poles(w[1]));
+            assert_eq!(
+                w[1] - w[0] > 1,
+                too_far(&poles(w[0]), &direct),
+                "between {} and {}",
+                l.values[w[0]],
+                l.values[w[1]]
+            );
+        }
     }
 
     #[test]

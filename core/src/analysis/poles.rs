@@ -275,13 +275,17 @@ mod tests {
         let pairs = [c(3.0, 5.0), c(-1.0, -2.0), c(3.0, -5.0), c(-1.0, 2.0)];
         assert_eq!(upper_pairs(&pairs), Some([c(-1.0, 2.0), c(3.0, 5.0)]));
         // A mirror within the conjugate tolerance (1e-6 of the root's size) is a mirror.
-        let near = [
-            c(-1.0, 2.0),
-            c(-1.0, -2.0 * (1.0 + 1e-8)),
-            c(3.0, 5.0),
-            c(3.0, -5.0),
-        ];
-        assert_eq!(upper_pairs(&near), Some([c(-1.0, 2.0), c(3.0, 5.0)]));
+        let size = 5f64.sqrt(); // |−1 + 2j|
+        let near = |rel: f64| {
+            [
+                c(-1.0, 2.0),
+                c(-1.0, -2.0 - rel * size),
+                c(3.0, 5.0),
+                c(3.0, -5.0),
+            ]
+        };
+        assert_eq!(upper_pairs(&near(5e-7)), Some([c(-1.0, 2.0), c(3.0, 5.0)]));
+        assert_eq!(upper_pairs(&near(1e-4)), None);
         for (what, z) in [
             (
                 "no mirror",

@@ -301,8 +301,11 @@ mod tests {
     /// The b10b state matrix through a diagonal similarity far from balanced (its eigenvalues
     /// unchanged), as parameters of very different scales give.
     fn skewed() -> Matrix4<f64> {
+        skewed_by([1.0, 3e5, 1e-4, 7e3])
+    }
+
+    fn skewed_by(d: [f64; 4]) -> Matrix4<f64> {
         let m = state_matrix(&presets::b10b().params);
-        let d = [1.0, 3e5, 1e-4, 7e3];
         Matrix4::from_fn(|i, j| m[(i, j)] * d[j] / d[i])
     }
 
@@ -317,7 +320,17 @@ mod tests {
 
     #[test]
     fn balancing_is_an_exact_power_of_two_similarity_that_no_further_doubling_improves() {
-        let m = skewed();
+        // Skewed both ways, so that rows are scaled up and down.
+        for d in [
+            [1.0, 3e5, 1e-4, 7e3],
+            [1.0, 1.0 / 3e5, 1e4, 1.0 / 7e3],
+            [5e3, 1.0, 1.0, 2e-3],
+        ] {
+            balanced_as_documented(skewed_by(d));
+        }
+    }
+
+    fn balanced_as_documented(m: Matrix4<f64>) {
         let mut b = m;
         balance(&mut b);
         assert_ne!(b, m, "the skewed matrix is rescaled");

@@ -164,6 +164,11 @@ mod tests {
             range(&hot, ParamName::TH).0..range(&hot, ParamName::TH).1,
             801.0..1600.0
         );
+        assert_eq!(
+            range(&hot, ParamName::TH).3,
+            0.1,
+            "the step of a 799 K span"
+        );
     }
 
     #[test]
