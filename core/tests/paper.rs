@@ -8,6 +8,7 @@
 //! - what this parameter set gives beyond them (the second phase crossover's +9.15 dB, the
 //!   critical b_p of 6.704, the growth rate 5.481451/s): regression pins, recorded in the
 //!   reference file's `this_parameter_set_gives`.
+//!
 //! Each is also checked against a calculation written in the tests (`common`): Routh counts of the
 //! closed loop, Durand–Kerner roots of the characteristic polynomial, L(jω) evaluated by Horner —
 //! so a wrong number in the margins, root or critical-value code cannot pass by agreeing with itself.
