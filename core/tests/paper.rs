@@ -26,14 +26,9 @@ fn b10b() -> stirling_lab::analysis::Summary {
     analyze(&presets::b10b().params).unwrap()
 }
 
-/// The closed loop 1 + k·L's characteristic polynomial (ascending), L's own numerator and
-/// denominator added here.
+/// The closed loop 1 + k·L of `p` (ascending), L's own numerator and denominator added here.
 fn closed_loop_with_gain(p: &Params, k: f64) -> Vec<f64> {
-    let lin = Linear::new(p);
-    let (num, den) = (lin.open_loop.num.coef(), lin.open_loop.den.coef());
-    (0..num.len().max(den.len()))
-        .map(|i| den.get(i).copied().unwrap_or(0.0) + k * num.get(i).copied().unwrap_or(0.0))
-        .collect()
+    common::closed_loop_with_gain(&Linear::new(p), k)
 }
 
 fn with(name: ParamName, value: f64) -> Params {

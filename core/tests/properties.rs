@@ -513,11 +513,7 @@ proptest! {
                 (Some(lo), Some(u)) => 0.5 * (lo + u),
             };
             let k = 10f64.powf(probe_db / 20.0);
-            let (num, den) = (lin.open_loop.num.coef(), lin.open_loop.den.coef());
-            let closed: Vec<f64> = (0..num.len().max(den.len()))
-                .map(|i| den.get(i).copied().unwrap_or(0.0) + k * num.get(i).copied().unwrap_or(0.0))
-                .collect();
-            if let Some(n) = common::routh(&closed) {
+            if let Some(n) = common::routh(&common::closed_loop_with_gain(&lin, k)) {
                 prop_assert_eq!(g.rhp_poles, n, "interval {:?} at K = {} dB", g, probe_db);
             }
         }
@@ -606,9 +602,7 @@ proptest! {
         let roots = LoopRoots::new(&lin).unwrap();
         let n = &nyquist(&lin, &roots, &closed_loop(&lin).unwrap(), 400);
         let (num, den) = (lin.open_loop.num.coef(), lin.open_loop.den.coef());
-        let closed: Vec<f64> = (0..den.len().max(num.len()))
-            .map(|i| den.get(i).copied().unwrap_or(0.0) + num.get(i).copied().unwrap_or(0.0))
-            .collect();
+        let closed = common::closed_loop_with_gain(&lin, 1.0);
         if let (None, Some(z), Some(p_rhp)) = (&n.note, common::routh(&closed), common::routh(den)) {
             prop_assert_eq!(n.encirclements_cw, z as i64 - p_rhp as i64);
             prop_assert_eq!(n.closed_loop_rhp_poles, z);

@@ -296,9 +296,14 @@ mod search_tests {
         lin.poles().unwrap().iter().any(|z| z.re > 0.0)
     }
 
-    /// Every change between running and stalled in `(lo, hi)`, by a scan 8 times finer than the
-    /// search's and bisection to the last bit.
-    fn changes(p: &Params, name: ParamName, (lo, hi): (f64, f64)) -> Vec<f64> {
+    /// Every change of `runs` in `(lo, hi)`, by a scan 8 times finer than the search's and
+    /// bisection to the last bit.
+    fn changes(
+        p: &Params,
+        name: ParamName,
+        (lo, hi): (f64, f64),
+        runs: &dyn Fn(f64) -> bool,
+    ) -> Vec<f64> {
         let start = if lo > 0.0 { lo } else { hi * 1e-9 };
         let g: Vec<f64> = LogScale::new(start, hi)
             .grid(8 * N)
@@ -308,8 +313,8 @@ mod search_tests {
         let mut out = Vec::new();
         for w in g.windows(2) {
             let (mut a, mut b) = (w[0], w[1]);
-            let at_a = grows(p, name, a);
-            if at_a == grows(p, name, b) {
+            let at_a = runs(a);
+            if at_a == runs(b) {
                 continue;
             }
             for _ in 0..200 {
@@ -317,11 +322,7 @@ mod search_tests {
                 if m <= a || m >= b {
                     break;
                 }
-                if grows(p, name, m) == at_a {
-                    a = m
-                } else {
-                    b = m
-                }
+                if runs(m) == at_a { a = m } else { b = m }
             }
             out.push(0.5 * (a + b));
         }
@@ -351,7 +352,7 @@ mod search_tests {
                 ParamName::TH,
             ] {
                 let range = ranges::searched(p, name);
-                let found = changes(p, name, range);
+                let found = changes(p, name, range, &|v| grows(p, name, v));
                 let c = critical_value(p, name, None).unwrap();
                 assert_eq!((c.param, c.range), (name, range));
                 let current = p.get(name);
@@ -392,10 +393,7 @@ mod search_tests {
     #[test]
     fn a_lossless_engine_is_marginal_until_its_poles_leave_the_axis() {
         use crate::model::linear::characteristic;
-        let p = presets::b10b().params;
-        let p = p.with(ParamName::B, 0.0).unwrap();
-        let p = p.with(ParamName::BD, 0.0).unwrap();
-        let p = p.with(ParamName::BP, 0.0).unwrap();
+        let p = presets::b10b_lossless();
         let runs = |name: ParamName, v: f64| {
             let [a0, _, a2, _, a4] = characteristic(&p.with(name, v).unwrap());
             a2 * a2 < 4.0 * a4 * a0 || a0 < 0.0 || a2 < 0.0
@@ -410,29 +408,8 @@ mod search_tests {
             ParamName::A,
         ] {
             let c = critical_value(&p, name, None).unwrap();
-            let (lo, hi) = c.range;
-            let g: Vec<f64> = LogScale::new(lo.max(hi * 1e-9), hi)
-                .grid(8 * N)
-                .into_iter()
-                .filter(|&v| p.with(name, v).is_ok())
-                .collect();
             let current = p.get(name);
-            let mut changes = Vec::new();
-            for w in g.windows(2) {
-                let (mut a, mut b) = (w[0], w[1]);
-                let at_a = runs(name, a);
-                if at_a == runs(name, b) {
-                    continue;
-                }
-                for _ in 0..200 {
-                    let m = 0.5 * (a + b);
-                    if m <= a || m >= b {
-                        break;
-                    }
-                    if runs(name, m) == at_a { a = m } else { b = m }
-                }
-                changes.push(0.5 * (a + b));
-            }
+            let changes = changes(&p, name, c.range, &|v| runs(name, v));
             let nearest = changes.iter().copied().min_by(|a, b| {
                 (a / current)
                     .ln()

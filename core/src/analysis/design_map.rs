@@ -177,10 +177,7 @@ mod tests {
     fn a_lossless_engine_s_poles_on_the_axis_do_not_count_as_running() {
         // No damping anywhere: over this k_d range the poles sit on the axis (the growth rate is
         // zero to rounding, some of it +1e-37) except below about 1346 N/m, where a pair leaves it.
-        let p = presets::b10b().params;
-        let p = p.with(ParamName::B, 0.0).unwrap();
-        let p = p.with(ParamName::BD, 0.0).unwrap();
-        let p = p.with(ParamName::BP, 0.0).unwrap();
+        let p = presets::b10b_lossless();
         let x = Sweep::new(ParamName::KD, 1400.0, 1600.0, 8);
         let y = Sweep::new(ParamName::MP, 0.46, 0.47, 3);
         let m = design_map(&p, &x, &y).unwrap();

@@ -203,6 +203,15 @@ pub fn b10b() -> &'static Preset {
     &PRESETS[0]
 }
 
+/// The B-10B with no damping anywhere (b = b_d = b_p = 0): its poles sit on the imaginary axis
+/// wherever it does not run, the marginal case the tests of the searches need.
+#[cfg(test)]
+pub(crate) fn b10b_lossless() -> Params {
+    let mut v = b10b().params.values();
+    (v.b, v.b_d, v.b_p) = (0.0, 0.0, 0.0);
+    Params::new(v).expect("a lossless engine is valid")
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -126,3 +126,13 @@ pub fn eval_at(c: &[f64], s: stirling_lab::numeric::C64) -> stirling_lab::numeri
             acc * s + k
         })
 }
+
+/// The numerator of 1 + k·L, ascending: L's denominator plus k times its numerator (the closed
+/// loop's characteristic polynomial times the displacer factor D_d).
+#[allow(dead_code)]
+pub fn closed_loop_with_gain(lin: &stirling_lab::model::Linear, k: f64) -> Vec<f64> {
+    let (num, den) = (lin.open_loop.num.coef(), lin.open_loop.den.coef());
+    (0..num.len().max(den.len()))
+        .map(|i| den.get(i).copied().unwrap_or(0.0) + k * num.get(i).copied().unwrap_or(0.0))
+        .collect()
+}
