@@ -390,6 +390,36 @@ mod tests {
     }
 
     #[test]
+    fn the_angle_walk_adds_small_steps_and_gives_up_at_its_depth_or_budget() {
+        // e^{jw} from 0 to 10 turns by exactly 10 rad, in steps of at most 0.25 rad: 64 pieces.
+        let turn = |w: f64| C64::from_polar(1.0, w);
+        let mut b = tolerance::NYQUIST_MAX_BISECTIONS;
+        let total = angle_walk(&turn, 0.0, 10.0, &mut b).unwrap();
+        assert!((total - 10.0).abs() < 1e-12, "{total}");
+        assert_eq!(
+            tolerance::NYQUIST_MAX_BISECTIONS - b,
+            63,
+            "bisections spent"
+        );
+        // The same walk with 3 bisections to spend: lost.
+        assert_eq!(angle_walk(&turn, 0.0, 10.0, &mut 3), None);
+        // (w − 1) + 1e-14 j passes 1e-14 from the origin: resolving its half turn takes some 50
+        // halvings of [0, 2], past the depth of 40, though the budget would last.
+        let near = |w: f64| C64::new(w - 1.0, 1e-14);
+        let mut b = tolerance::NYQUIST_MAX_BISECTIONS;
+        assert_eq!(angle_walk(&near, 0.0, 2.0, &mut b), None);
+        // 1e-9 from it: 35 halvings, within the depth; the half turn clockwise.
+        let near = |w: f64| C64::new(w - 1.0, 1e-9);
+        let mut b = tolerance::NYQUIST_MAX_BISECTIONS;
+        let total = angle_walk(&near, 0.0, 2.0, &mut b).unwrap();
+        assert!((total + PI).abs() < 1e-8, "{total}");
+        // A walk ending on a zero of f is lost, though arg(0 / f(a)) = 0 looks like no turn.
+        let through = |w: f64| C64::new(w - 1.0, 0.0);
+        let mut b = tolerance::NYQUIST_MAX_BISECTIONS;
+        assert_eq!(angle_walk(&through, 2.0, 1.0, &mut b), None);
+    }
+
+    #[test]
     fn at_the_onset_the_curve_passes_through_minus_one_and_the_count_is_not_given() {
         use crate::model::{ParamName, presets};
         let b10b = presets::b10b().params;

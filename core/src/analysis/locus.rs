@@ -382,6 +382,27 @@ mod tests {
         // Total squared cost: 0→0.9, 1→1.9 = 0.81 + 0.81 beats 0→1.9, 1→0.9 = 3.61 + 0.01.
         assert_eq!(got[0], C64::new(0.9, 0.0));
         assert_eq!(got[1], C64::new(1.9, 0.0));
+        // Every pole counts in the sum: 1 → 1.1 and 1.1 → 1.3 (0.01 + 0.04) beat 1 → 1.3 with 1.1
+        // staying put (0.09 + 0), though the latter leaves one pole exactly where it was.
+        let prev = [0.0, 1.0, 1.1, 10.0].map(|x| C64::new(x, 0.0));
+        let next = [0.0, 1.1, 1.3, 10.0].map(|x| C64::new(x, 0.0));
+        assert_eq!(assign(&prev, &next), next);
+        let next = [0.0, 1.3, 1.1, 10.0].map(|x| C64::new(x, 0.0));
+        assert_eq!(
+            assign(&prev, &next),
+            [0.0, 1.1, 1.3, 10.0].map(|x| C64::new(x, 0.0))
+        );
+    }
+
+    #[test]
+    fn refinement_stops_when_its_budget_is_spent() {
+        // Two points over the whole k_d range: every half of the step still jumps, so exactly
+        // `LOCUS_REFINE_BUDGET` points per requested point are added, not one more.
+        let p = presets::b10b().params;
+        let l = locus(&p, &Sweep::new(ParamName::KD, 10.0, 5000.0, 2)).unwrap();
+        assert_eq!(l.values.len(), 2 * (1 + tolerance::LOCUS_REFINE_BUDGET));
+        assert_eq!(l.values.first(), Some(&10.0));
+        assert_eq!(l.values.last(), Some(&5000.0));
     }
 
     #[test]

@@ -345,15 +345,65 @@ mod tests {
                     assert_eq!(k, k.round(), "({i}, {j})");
                 }
             }
-            let (c, r) = sums(&b, i);
-            for f in [2.0, 0.5] {
-                assert!(c * f + r / f >= 0.95 * (c + r), "row {i}: c {c:e}, r {r:e}");
-            }
         }
+        no_power_of_two_improves(&b);
         // Already balanced: left as it is.
         let mut again = b;
         balance(&mut again);
         assert_eq!(again, b);
+    }
+
+    /// The documented end state: scaling any row i up and column i down (or the other way) by any
+    /// power of two would not cut the row's and column's off-diagonal sum by 5 %.
+    fn no_power_of_two_improves(b: &Matrix4<f64>) {
+        for i in 0..4 {
+            let (c, r) = sums(b, i);
+            if c == 0.0 || r == 0.0 {
+                continue;
+            }
+            for k in 1..=60 {
+                for f in [2f64.powi(k), 2f64.powi(-k)] {
+                    assert!(
+                        c * f + r / f >= 0.95 * (c + r),
+                        "row {i}: c {c:e}, r {r:e}, f {f:e}"
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn random_matrices_end_balanced_with_their_products_unchanged() {
+        // Entries of scales 1e-17 … 1e17 (SplitMix64, fixed seed), a fifth of them 0.
+        let mut state = 0x5eed_u64;
+        let mut next = move || {
+            state = state.wrapping_add(0x9e37_79b9_7f4a_7c15);
+            let mut z = state;
+            z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+            z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+            ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for _ in 0..300 {
+            let scale: Vec<f64> = (0..4).map(|_| 10f64.powf(16.0 * next() - 8.0)).collect();
+            let overall = 10f64.powf(18.0 * next() - 9.0);
+            let m = Matrix4::from_fn(|i, j| {
+                let (v, keep) = (2.0 * next() - 1.0, next() < 0.8);
+                if keep {
+                    v * scale[i] / scale[j] * overall
+                } else {
+                    0.0
+                }
+            });
+            let mut b = m;
+            balance(&mut b);
+            for i in 0..4 {
+                assert_eq!(b[(i, i)], m[(i, i)]);
+                for j in 0..4 {
+                    assert_eq!(b[(i, j)] * b[(j, i)], m[(i, j)] * m[(j, i)], "({i}, {j})");
+                }
+            }
+            no_power_of_two_improves(&b);
+        }
     }
 
     #[test]
