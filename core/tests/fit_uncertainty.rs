@@ -118,38 +118,54 @@ fn two_unknowns_and_two_targets_give_the_inverse_of_jt_w_j() {
 
 #[test]
 fn an_unidentifiable_direction_is_unbounded_not_a_huge_number() {
+    // One target cannot bound two unknowns, whichever they are and however precise the target:
+    // the second eigenvalue of JᵀWJ is rounding (of either sign, and scaled by 1/σ²).
+    let pairs = [
+        [ParamName::KD, ParamName::KP],
+        [ParamName::KD, ParamName::MD],
+        [ParamName::BP, ParamName::KP],
+        [ParamName::KD, ParamName::B],
+        [ParamName::MP, ParamName::KP],
+    ];
+    for pair in pairs {
+        for sigma in [0.05, 5e-4, 5.0] {
+            unbounded_with_one_target(pair, sigma);
+        }
+    }
+}
+
+fn unbounded_with_one_target(pair: [ParamName; 2], sigma: f64) {
     let t = Targets {
         frequency_hz: Some(12.5),
         ..Default::default()
     };
     let u = Uncertainties {
-        frequency_hz: Some(0.05),
+        frequency_hz: Some(sigma),
         ..Default::default()
     };
-    let f = run(
-        &presets::b10b().params,
-        &[ParamName::KD, ParamName::KP],
-        t,
-        Some(u),
-    );
-    assert!(!f.identifiable);
+    let f = run(&presets::b10b().params, &pair, t, Some(u));
+    let case = format!("{pair:?}, σ {sigma}");
+    assert!(!f.identifiable, "{case}");
     let unc = f.uncertainty.unwrap();
-    for n in [ParamName::KD, ParamName::KP] {
-        assert_eq!(unc.sd[&n], None);
-        assert_eq!(unc.ci95[&n], None);
-        assert!(unc.unbounded[n.as_str()].contains("cannot identify"));
+    for n in pair {
+        assert_eq!(unc.sd[&n], None, "{case}");
+        assert_eq!(unc.ci95[&n], None, "{case}");
+        assert!(
+            unc.unbounded[n.as_str()].contains("cannot identify"),
+            "{case}"
+        );
     }
-    assert_eq!(unc.correlation[0][1], None);
+    assert_eq!(unc.correlation[0][1], None, "{case}");
     // The one target is still known: it is what the fit sees.
     let (lo, hi) = unc.figures_ci95["frequency_hz"].unwrap();
     assert!(
-        ((hi - lo) / 2.0 - Z95 * 0.05).abs() < 1e-3 * 0.05,
-        "{lo} {hi}"
+        ((hi - lo) / 2.0 - Z95 * sigma).abs() < 1e-3 * sigma,
+        "{case}: {lo} {hi}"
     );
     // The onset moves along the unseen direction: unbounded.
-    assert_eq!(unc.figures_ci95["onset_t_h_k"], None);
+    assert_eq!(unc.figures_ci95["onset_t_h_k"], None, "{case}");
     let json = serde_json::to_value(&unc).unwrap();
-    assert!(json["sd"]["k_d"].is_null());
+    assert!(json["sd"][pair[0].as_str()].is_null(), "{case}");
 }
 
 #[test]

@@ -840,4 +840,80 @@ mod tests {
             assert_eq!(pm, s.margins.phase_margin_deg, "{}", preset.id);
         }
     }
+
+    fn fit_one(start: &Params, unknown: ParamName, targets: Targets) -> Fit {
+        fit_with(start, &[unknown], &targets, None, &Stop::never()).unwrap()
+    }
+
+    #[test]
+    fn a_zero_margin_is_the_onset() {
+        // At the onset the loop passes through −1: both margins are 0. Fitting T_h to either,
+        // from 400 K, finds the onset the critical search gives (a margin target's scale is one
+        // unit, so a target of 0 divides by nothing).
+        let b10b = crate::model::presets::b10b().params;
+        let onset = critical_value(&b10b, ParamName::TH, None)
+            .unwrap()
+            .value
+            .unwrap();
+        let start = b10b.with(ParamName::TH, 400.0).unwrap();
+        for targets in [
+            Targets {
+                gain_margin_db: Some(0.0),
+                ..Default::default()
+            },
+            Targets {
+                phase_margin_deg: Some(0.0),
+                ..Default::default()
+            },
+        ] {
+            let f = fit_one(&start, ParamName::TH, targets);
+            assert!(f.converged, "{f:#?}");
+            // Met to 1e-6 dB or degree: 0.18 dB and 0.07° per kelvin, so within 2e-5 K.
+            let t = f.params.t_h;
+            assert!((t - onset).abs() < 2e-5, "{t} against {onset}");
+        }
+    }
+
+    #[test]
+    fn targets_that_disagree_are_weighed_relative_to_themselves() {
+        // k_d alone cannot give an onset of 360 K and 14 Hz: the fit is the least squares of
+        // (T − 360)/360 and (f − 14)/14, so at its answer neither a step of k_d up nor down
+        // lowers that sum, and neither target is met.
+        let b10b = crate::model::presets::b10b().params;
+        let (t_want, f_want) = (360.0, 14.0);
+        let targets = Targets {
+            onset_t_h_k: Some(t_want),
+            frequency_hz: Some(f_want),
+            ..Default::default()
+        };
+        let f = fit_one(&b10b, ParamName::KD, targets);
+        assert!(!f.converged && f.targets.iter().all(|t| !t.met), "{f:#?}");
+        let sum = |k: f64| {
+            let [t, fr, _, _] = figures(&b10b.with(ParamName::KD, k).unwrap()).unwrap();
+            ((t.unwrap() - t_want) / t_want).powi(2) + ((fr.unwrap() - f_want) / f_want).powi(2)
+        };
+        let k = f.params.k_d;
+        for step in [1e-3, -1e-3] {
+            assert!(sum(k) <= sum(k * f64::exp(step)), "k_d {k}, step {step}");
+        }
+    }
+
+    #[test]
+    fn a_target_is_met_within_its_relative_tolerance() {
+        // b10b's own onset and frequency agree with k_d alone only to a few parts in 10⁷: the least
+        // squares leave 7e-5 K and 4e-6 Hz, both within 1e-6 of the target, so met.
+        let b10b = crate::model::presets::b10b().params;
+        let targets = Targets {
+            onset_t_h_k: Some(360.0),
+            frequency_hz: Some(12.87),
+            ..Default::default()
+        };
+        let f = fit_one(&b10b, ParamName::KD, targets);
+        assert!(f.converged, "{f:#?}");
+        for t in &f.targets {
+            let r = t.residual.unwrap().abs();
+            assert!(r <= 1e-6 * t.wanted, "{t:?}");
+            assert!(r > 1e-6, "the compromise is visible: {t:?}");
+        }
+    }
 }
