@@ -537,6 +537,217 @@ mod tests {
         assert!(compared > 250, "{compared}");
     }
 
+    /// Φ(x), the standard normal distribution function.
+    fn phi(x: f64) -> f64 {
+        0.5 * libm::erfc(-x / std::f64::consts::SQRT_2)
+    }
+
+    /// P(z ≥ x) for z standard normal truncated at ±`TRUNCATE_SIGMA`.
+    fn tail(x: f64) -> f64 {
+        let t = phi(-TRUNCATE_SIGMA);
+        (phi(-x) - t) / (1.0 - 2.0 * t)
+    }
+
+    /// The refusals of `n` samples, each refused with probability `q` (geometric), against
+    /// their mean within 5 standard deviations.
+    fn refusals_as_expected(refused: usize, n: usize, q: f64) {
+        let (mean, var) = (q / (1.0 - q), q / (1.0 - q).powi(2));
+        let (want, sd) = (n as f64 * mean, (n as f64 * var).sqrt());
+        assert!(
+            (refused as f64 - want).abs() < 5.0 * sd,
+            "{refused} refused, {want:.1} ± {sd:.1} expected"
+        );
+    }
+
+    #[test]
+    fn draws_are_truncated_at_the_stated_deviation() {
+        // Of 100,000 untruncated deviates some 6 would lie beyond ±4.
+        let p = presets::b10b().params;
+        let mut rng = generator(11, 0);
+        let mut widest = 0.0f64;
+        for _ in 0..100_000 {
+            let (q, refused) = draw(&p, &[(ParamName::KD, 0.2)], &mut rng).unwrap();
+            assert_eq!(refused, 0, "1 − 0.2·4 > 0: nothing out of range");
+            widest = widest.max(((q.k_d / p.k_d - 1.0) / 0.2).abs());
+        }
+        assert!(widest <= TRUNCATE_SIGMA, "{widest}");
+        assert!(widest > 3.5, "{widest}");
+    }
+
+    #[test]
+    fn a_value_out_of_its_range_is_drawn_again_and_counted() {
+        // k_d·(1 + 0.5 z) ≤ 0 for z ≤ −2: those deviates are refused and drawn again.
+        let p = presets::b10b().params;
+        let n = 4000;
+        let mut rng = generator(12, 0);
+        let mut refused = 0;
+        for _ in 0..n {
+            let (q, r) = draw(&p, &[(ParamName::KD, 0.5)], &mut rng).unwrap();
+            assert!(q.k_d > 0.0);
+            refused += r;
+        }
+        refusals_as_expected(refused, n, tail(2.0));
+    }
+
+    #[test]
+    fn an_invalid_engine_is_drawn_again_and_counted() {
+        // The rod area at 0.9 of the displacer's with a 20 % tolerance: a_r·(1 + 0.2 z) ≥ a for
+        // z ≥ 1/9/0.2, an engine Params refuses; the set is drawn again.
+        let b10b = presets::b10b().params;
+        let p = b10b.with(ParamName::AR, 0.9 * b10b.a).unwrap();
+        let n = 1000;
+        let mut rng = generator(13, 0);
+        let mut refused = 0;
+        for _ in 0..n {
+            let (q, r) = draw(&p, &[(ParamName::AR, 0.2)], &mut rng).unwrap();
+            assert!(q.a_r < q.a);
+            refused += r;
+        }
+        refusals_as_expected(refused, n, tail((1.0 / 0.9 - 1.0) / 0.2));
+    }
+
+    #[test]
+    fn a_seed_draws_the_same_engines_in_every_version() {
+        // A saved view's Monte Carlo must give the same numbers when opened later: the first
+        // draws of seed 42 (a regression pin: the values this code gave when written).
+        let p = presets::b10b().params;
+        let tol = [(ParamName::KD, 0.05), (ParamName::BP, 0.1)];
+        let got: Vec<(f64, f64)> = (0..3)
+            .map(|i| {
+                let (q, _) = draw(&p, &tol, &mut generator(42, i)).unwrap();
+                (q.k_d, q.b_p)
+            })
+            .collect();
+        let pinned = [
+            (590.0289914789286, 0.09886182231021906),
+            (637.8514665741206, 0.10277714958762652),
+            (571.6328171261326, 0.11371022339684012),
+        ];
+        assert_eq!(got, pinned);
+    }
+
+    #[test]
+    fn percentiles_interpolate_between_order_statistics() {
+        // Hyndman and Fan's type 7 (numpy's default): numpy.percentile([1, 2, 3, 4], q).
+        let v = [1.0, 2.0, 3.0, 4.0];
+        for (q, want) in [
+            (0.05, 1.15),
+            (0.5, 2.5),
+            (0.95, 3.85),
+            (0.0, 1.0),
+            (1.0, 4.0),
+        ] {
+            let got = percentile(&v, q);
+            assert!((got - want).abs() < 1e-12, "q {q}: {got}");
+        }
+        let p = percentiles(vec![4.0, 1.0, 3.0, 2.0]).unwrap();
+        assert_eq!((p.count, p.p50), (4, 2.5), "sorted first");
+        assert!(percentiles(Vec::new()).is_none());
+    }
+
+    #[test]
+    fn the_histogram_counts_each_value_in_its_bin() {
+        // From 0 to 40 in 40 bins of 1: 0.5 in the first, 10 and 10.5 in the eleventh, 39.9 and
+        // the end itself in the last.
+        let h = histogram(&[0.0, 0.5, 10.0, 10.5, 39.9, 40.0]).unwrap();
+        assert_eq!((h.from_k, h.to_k), (0.0, 40.0));
+        let mut want = vec![0; HISTOGRAM_BINS];
+        (want[0], want[10], want[39]) = (2, 2, 2);
+        assert_eq!(h.counts, want);
+        let one = histogram(&[5.0, 5.0]).unwrap();
+        assert_eq!((one.from_k, one.to_k, one.counts), (5.0, 5.0, vec![2]));
+        assert!(histogram(&[]).is_none());
+    }
+
+    #[test]
+    fn a_sample_s_pole_and_state_are_the_engine_s() {
+        // b10b, and b10b exactly at its onset, where the Routh fast path hands over to the
+        // poles (on the axis: not running). A tolerance of 0 draws the engine itself.
+        let b10b = presets::b10b().params;
+        let onset = critical_value(&b10b, ParamName::TH, None)
+            .unwrap()
+            .value
+            .unwrap();
+        let at_onset = b10b.with(ParamName::TH, onset).unwrap();
+        assert_eq!(running_by_routh(&at_onset).unwrap(), None);
+        for (p, runs) in [(b10b, true), (at_onset, false)] {
+            let poles = closed_loop(&Linear::new(&p)).unwrap();
+            let s = sample(&p, &[(ParamName::KD, 0.0)], 1, 0, &poles, Some(onset)).unwrap();
+            assert_eq!(s.running, runs);
+            let lead = dominant(&poles);
+            assert!(
+                (s.dominant - lead).norm() < 1e-9 * lead.norm(),
+                "{}",
+                s.dominant
+            );
+            assert!(s.dominant.im > 0.0);
+            assert_eq!(s.refused, 0);
+        }
+    }
+
+    fn run_on(p: &Params, tolerances: &[(ParamName, f64)], samples: usize) -> MonteCarlo {
+        let tol: Tolerances = tolerances.iter().copied().collect();
+        monte_carlo_on(p, &tol, samples, 5, &Stop::never(), 1).unwrap()
+    }
+
+    #[test]
+    fn the_nominal_and_the_figures_are_the_engine_s_where_nothing_varies() {
+        // A tolerance of 1e-12 on k_d: every sample is the engine itself to rounding, so each
+        // figure is the analysis's, the nominal exactly.
+        for preset in presets::all() {
+            let p = &preset.params;
+            let a = crate::analysis::analyze(p).unwrap();
+            let mc = run_on(p, &[(ParamName::KD, 1e-12)], 100);
+            let id = preset.id;
+            assert_eq!(mc.nominal.running, a.running, "{id}");
+            assert_eq!(mc.nominal.onset_t_h_k, a.onset_t_h_k, "{id}");
+            assert_eq!(mc.nominal.frequency_hz, a.frequency_hz, "{id}");
+            assert_eq!(mc.running, if a.running { 100 } else { 0 }, "{id}");
+            let close = |x: f64, y: f64| (x - y).abs() <= 1e-6 * y.abs();
+            match (mc.onset_t_h_k, a.onset_t_h_k) {
+                (Some(o), Some(t)) => {
+                    assert!(close(o.p05, t) && close(o.p95, t), "{id}: {o:?}");
+                    assert_eq!((o.count, mc.no_onset), (100, 0), "{id}");
+                    let h = mc.onset_histogram.unwrap();
+                    assert_eq!(h.counts.iter().sum::<usize>(), 100, "{id}");
+                }
+                (None, None) => assert_eq!(mc.no_onset, 100, "{id}"),
+                other => panic!("{id}: {other:?}"),
+            }
+            match mc.frequency_hz {
+                Some(f) => {
+                    assert!(a.running, "{id}");
+                    assert!(
+                        close(f.p05, a.frequency_hz) && close(f.p95, a.frequency_hz),
+                        "{id}"
+                    );
+                }
+                None => {
+                    assert!(!a.running, "{id}");
+                    assert!(mc.undefined.contains_key("frequency_hz"), "{id}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn a_zero_tolerance_is_the_same_as_none() {
+        // b is drawn before b_p and k_d: drawn at 0 it would still use deviates, and shift theirs.
+        let p = presets::b10b().params;
+        let with = run_on(
+            &p,
+            &[
+                (ParamName::KD, 0.05),
+                (ParamName::B, 0.0),
+                (ParamName::BP, 0.3),
+            ],
+            200,
+        );
+        let without = run_on(&p, &[(ParamName::KD, 0.05), (ParamName::BP, 0.3)], 200);
+        assert_eq!(with.poles, without.poles);
+        assert_eq!(with.onset_t_h_k, without.onset_t_h_k);
+    }
+
     #[test]
     fn the_wilson_interval_is_the_textbook_one() {
         // 8 of 10: 0.4902 to 0.9433 (Wilson 1927, as in Newcombe 1998's table).
