@@ -349,12 +349,21 @@ mod tests {
         // b = b_d = 0: the displacer's D_d = m_d s² + k_d has its poles at ±j√(k_d/m_d).
         let p = b10b.with(ParamName::B, 0.0).unwrap();
         let p = p.with(ParamName::BD, 0.0).unwrap();
-        let lin = Linear::new(&p);
-        let roots = LoopRoots::new(&lin).unwrap();
-        assert!(roots.pole_on_axis());
-        let n = nyquist(&lin, &roots, &lin.poles().unwrap(), 200);
-        assert!(!n.consistent);
-        assert!(n.note.unwrap().contains("indentation"));
+        // Not consistent even where N + P happens to equal the eigenvalues' count (the lossless
+        // engine at 290 K: 0 and 0; k_d = 100: 2 and 2).
+        let lossless = p.with(ParamName::BP, 0.0).unwrap();
+        for p in [
+            p,
+            p.with(ParamName::KD, 100.0).unwrap(),
+            lossless.with(ParamName::TH, 290.0).unwrap(),
+        ] {
+            let lin = Linear::new(&p);
+            let roots = LoopRoots::new(&lin).unwrap();
+            assert!(roots.pole_on_axis());
+            let n = nyquist(&lin, &roots, &lin.poles().unwrap(), 200);
+            assert!(!n.consistent);
+            assert!(n.note.unwrap().contains("indentation"));
+        }
         // On the axis is within `AXIS_REL` of the pole's size (|p| ≈ 90.8 rad/s, re = −b_d/2m_d):
         // 4.5e-9 is inside it, 6.7e-7 is not.
         for (b_d, on_axis) in [(6.75e-10, true), (1e-7, false)] {
@@ -408,6 +417,11 @@ mod tests {
         let near = |w: f64| C64::new(w - 1.0, 1e-14);
         let mut b = tolerance::NYQUIST_MAX_BISECTIONS;
         assert_eq!(angle_walk(&near, 0.0, 2.0, &mut b), None);
+        // The same with the near zero at either end: the depth counts on both sides.
+        for (a, b) in [(0.0, 1.0), (1.0, 0.0)] {
+            let mut budget = tolerance::NYQUIST_MAX_BISECTIONS;
+            assert_eq!(angle_walk(&near, a, b, &mut budget), None, "{a} to {b}");
+        }
         // 1e-9 from it: 35 halvings, within the depth; the half turn clockwise.
         let near = |w: f64| C64::new(w - 1.0, 1e-9);
         let mut b = tolerance::NYQUIST_MAX_BISECTIONS;

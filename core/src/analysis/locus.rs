@@ -406,6 +406,16 @@ mod tests {
     }
 
     #[test]
+    fn the_locus_ends_at_its_last_value_exactly() {
+        // 0.2 + (0.9 − 0.2)·1 is 0.8999999999999999: the last point is `to` itself.
+        let p = presets::b10b().params;
+        let req = Sweep::new(ParamName::BP, 0.2, 0.9, 3);
+        assert_ne!(req.value(1.0), 0.9);
+        let l = locus(&p, &req).unwrap();
+        assert_eq!(l.values.last(), Some(&0.9));
+    }
+
+    #[test]
     fn t_h_locus_crosses_into_the_rhp_at_the_onset_temperature() {
         let p = presets::b10b().params;
         let l = locus(&p, &Sweep::new(ParamName::TH, 290.0, 1500.0, 400)).unwrap();
