@@ -169,6 +169,36 @@ fn unbounded_with_one_target(pair: [ParamName; 2], sigma: f64) {
 }
 
 #[test]
+fn the_one_target_is_known_as_well_as_it_was_measured_whatever_its_scale() {
+    // The onset's gradient in ln(k_d), ln(k_p) is hundreds of kelvin: the part of its square
+    // along the unseen direction is rounding, far below 1e-6 of it, so the onset's interval is
+    // ± 1.96 σ however small or large σ and the gradient are.
+    for sigma in [3.0, 0.03] {
+        let t = Targets {
+            onset_t_h_k: Some(360.0),
+            ..Default::default()
+        };
+        let u = Uncertainties {
+            onset_t_h_k: Some(sigma),
+            ..Default::default()
+        };
+        let f = run(
+            &presets::b10b().params,
+            &[ParamName::KD, ParamName::KP],
+            t,
+            Some(u),
+        );
+        assert!(!f.identifiable);
+        let unc = f.uncertainty.unwrap();
+        let (lo, hi) = unc.figures_ci95["onset_t_h_k"].unwrap();
+        assert!(
+            ((hi - lo) / 2.0 - Z95 * sigma).abs() < 1e-3 * sigma,
+            "σ {sigma}: {lo} {hi}"
+        );
+    }
+}
+
+#[test]
 fn without_uncertainties_the_answer_is_unchanged() {
     let t = Targets {
         onset_t_h_k: Some(360.0),
