@@ -351,11 +351,10 @@ mod tests {
         let p = p.with(ParamName::BD, 0.0).unwrap();
         // Not consistent even where N + P happens to equal the eigenvalues' count (the lossless
         // engine at 290 K: 0 and 0; k_d = 100: 2 and 2).
-        let lossless = p.with(ParamName::BP, 0.0).unwrap();
         for p in [
             p,
             p.with(ParamName::KD, 100.0).unwrap(),
-            lossless.with(ParamName::TH, 290.0).unwrap(),
+            presets::b10b_lossless().with(ParamName::TH, 290.0).unwrap(),
         ] {
             let lin = Linear::new(&p);
             let roots = LoopRoots::new(&lin).unwrap();

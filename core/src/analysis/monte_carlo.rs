@@ -143,7 +143,7 @@ pub fn check(tolerances: &Tolerances, samples: usize) -> Vec<FieldError> {
 }
 
 /// The generator of sample `index`: its own ChaCha8 stream under the seed's key.
-fn generator(seed: u64, index: usize) -> ChaCha8Rng {
+pub(crate) fn generator(seed: u64, index: usize) -> ChaCha8Rng {
     let mut key = [0u8; 32];
     key[..8].copy_from_slice(&seed.to_le_bytes());
     let mut rng = ChaCha8Rng::from_seed(key);
@@ -152,7 +152,7 @@ fn generator(seed: u64, index: usize) -> ChaCha8Rng {
 }
 
 /// A uniform deviate in [0, 1) with 53 random bits.
-fn uniform(rng: &mut ChaCha8Rng) -> f64 {
+pub(crate) fn uniform(rng: &mut ChaCha8Rng) -> f64 {
     (rng.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
 }
 

@@ -334,12 +334,10 @@ mod tests {
         let mut b = m;
         balance(&mut b);
         assert_ne!(b, m, "the skewed matrix is rescaled");
+        diagonal_and_pair_products_unchanged(&m, &b);
         for i in 0..4 {
-            assert_eq!(b[(i, i)], m[(i, i)]);
             for j in 0..4 {
-                // D⁻¹ M D with D of powers of two: each pair's product exactly unchanged, each
-                // entry scaled by a power of two.
-                assert_eq!(b[(i, j)] * b[(j, i)], m[(i, j)] * m[(j, i)], "({i}, {j})");
+                // Each entry scaled by a power of two.
                 if m[(i, j)] != 0.0 {
                     let k = (b[(i, j)] / m[(i, j)]).log2();
                     assert_eq!(k, k.round(), "({i}, {j})");
@@ -351,6 +349,16 @@ mod tests {
         let mut again = b;
         balance(&mut again);
         assert_eq!(again, b);
+    }
+
+    /// D⁻¹ M D with D of powers of two: the diagonal and each pair's product exactly unchanged.
+    fn diagonal_and_pair_products_unchanged(m: &Matrix4<f64>, b: &Matrix4<f64>) {
+        for i in 0..4 {
+            assert_eq!(b[(i, i)], m[(i, i)]);
+            for j in 0..4 {
+                assert_eq!(b[(i, j)] * b[(j, i)], m[(i, j)] * m[(j, i)], "({i}, {j})");
+            }
+        }
     }
 
     /// The documented end state: scaling any row i up and column i down (or the other way) by any
@@ -374,15 +382,11 @@ mod tests {
 
     #[test]
     fn random_matrices_end_balanced_with_their_products_unchanged() {
-        // Entries of scales 1e-17 … 1e17 (SplitMix64, fixed seed), a fifth of them 0.
-        let mut state = 0x5eed_u64;
-        let mut next = move || {
-            state = state.wrapping_add(0x9e37_79b9_7f4a_7c15);
-            let mut z = state;
-            z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-            z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-            ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-        };
+        // Entries of scales 1e-17 … 1e17 (the Monte Carlo's generator, fixed seed), a fifth of
+        // them 0.
+        use crate::analysis::monte_carlo::{generator, uniform};
+        let mut rng = generator(0x5eed, 0);
+        let mut next = || uniform(&mut rng);
         for _ in 0..300 {
             let scale: Vec<f64> = (0..4).map(|_| 10f64.powf(16.0 * next() - 8.0)).collect();
             let overall = 10f64.powf(18.0 * next() - 9.0);
@@ -396,12 +400,7 @@ mod tests {
             });
             let mut b = m;
             balance(&mut b);
-            for i in 0..4 {
-                assert_eq!(b[(i, i)], m[(i, i)]);
-                for j in 0..4 {
-                    assert_eq!(b[(i, j)] * b[(j, i)], m[(i, j)] * m[(j, i)], "({i}, {j})");
-                }
-            }
+            diagonal_and_pair_products_unchanged(&m, &b);
             no_power_of_two_improves(&b);
         }
     }
