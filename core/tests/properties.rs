@@ -189,6 +189,11 @@ proptest! {
                 if v.a.is_finite() && v.a_r.is_finite() && v.a_r > 0.0 && v.a_r >= v.a {
                     want.push("a_r");
                 }
+                // The hot side not above the cold one (both valid temperatures): named t_h.
+                let temperature = |x: f64| x.is_finite() && x > 0.0;
+                if temperature(v.t_h) && temperature(v.t_k) && v.t_h <= v.t_k {
+                    want.push("t_h");
+                }
                 want.sort();
                 let mut got: Vec<&str> = e.0.iter().map(|f| f.field.as_str()).collect();
                 got.sort();

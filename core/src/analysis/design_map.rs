@@ -24,14 +24,18 @@ pub struct DesignMap {
     pub y_param: ParamName,
     pub x: Vec<f64>,
     pub y: Vec<f64>,
-    /// Real part of the dominant pole, 1/s, row by row (y outer, x inner): > 0 where it runs.
+    /// Real part of the dominant pole, 1/s, row by row (y outer, x inner): > 0 where it runs;
+    /// null where the two axes together leave the model's domain (T_h ≤ T_k, A_r ≥ A).
     #[serde(serialize_with = "crate::numeric::finite::plot_samples")]
     pub growth_rate_per_s: Vec<f64>,
     /// Frequency of the dominant pole pair, Hz, same layout.
     #[serde(serialize_with = "crate::numeric::finite::plot_samples")]
     pub frequency_hz: Vec<f64>,
-    /// Share of the cells where the engine runs.
+    /// Share of the cells with an engine where it runs.
     pub running_fraction: f64,
+    /// The axes' ends moved inside the model's domain (T_h above T_k), if any.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub clipped: Vec<super::locus::Clipped>,
 }
 impl_finite!(DesignMap {
     x,
@@ -70,18 +74,24 @@ pub fn design_map_until(
     let (xs, ys) = (x.values(), y.values());
     // Each cell: the leading pole's growth rate and frequency, and whether it runs — by the
     // axis tolerance, as everywhere else, so that a lossless engine's poles on the axis (a growth
-    // rate of ±1e-37 from rounding) are not counted as running.
-    type Cell = (f64, f64, bool);
+    // rate of ±1e-37 from rounding) are not counted as running. `None` where the two axes together
+    // leave the model's domain (T_h × T_k, A × A_r): no engine there.
+    type Cell = Option<(f64, f64, bool)>;
     let row = |yv: f64| -> Result<Vec<Cell>, AnalysisError> {
         AnalysisError::unless_stopped(stop)?;
-        let base = p.with(y.param, yv)?;
+        let Ok(base) = p.with(y.param, yv) else {
+            return Ok(vec![None; xs.len()]);
+        };
         let mut tracker = Tracker::new(&base, x.param);
         xs.iter()
             .map(|&xv| {
+                if base.with(x.param, xv).is_err() {
+                    return Ok(None);
+                }
                 let z = tracker.poles(xv)?;
                 let lead = z.iter().fold(z[0], |m, r| if r.re > m.re { *r } else { m });
                 let runs = rhp_count(&[lead]) > 0;
-                Ok((lead.re, lead.im.abs() / (2.0 * PI), runs))
+                Ok(Some((lead.re, lead.im.abs() / (2.0 * PI), runs)))
             })
             .collect()
     };
@@ -109,29 +119,38 @@ pub fn design_map_until(
     };
     let mut growth = Vec::with_capacity(xs.len() * ys.len());
     let mut freq = Vec::with_capacity(xs.len() * ys.len());
-    let mut running = 0;
+    let (mut running, mut engines) = (0, 0);
     for r in rows {
-        for (g, f, runs) in r? {
+        for cell in r? {
+            let (g, f, runs) = cell.unwrap_or((f64::NAN, f64::NAN, false));
+            if cell.is_some() && !(g.is_finite() && f.is_finite()) {
+                return Err(AnalysisError::ill(
+                    "the design map produced a non-finite pole",
+                ));
+            }
             growth.push(g);
             freq.push(f);
             running += usize::from(runs);
+            engines += usize::from(cell.is_some());
         }
     }
-    let map = DesignMap {
+    if engines == 0 {
+        AnalysisError::unless_any(vec![crate::model::FieldError::new(
+            "y.to",
+            y.to,
+            "no cell of the map is a valid engine (T_h above T_k, A_r below A)",
+        )])?;
+    }
+    Ok(DesignMap {
         x_param: x.param,
         y_param: y.param,
-        running_fraction: running as f64 / growth.len() as f64,
+        running_fraction: running as f64 / engines as f64,
         x: xs,
         y: ys,
         growth_rate_per_s: growth,
         frequency_hz: freq,
-    };
-    if !crate::numeric::finite::Finite::is_finite(&map) {
-        return Err(AnalysisError::ill(
-            "the design map produced a non-finite pole",
-        ));
-    }
-    Ok(map)
+        clipped: Vec::new(),
+    })
 }
 
 /// T_h against b_p over their shown ranges: the onset temperature for each piston friction.
@@ -158,6 +177,43 @@ mod tests {
         assert!(at(0, 0) < 0.0, "just above T_k: stalled");
         assert!(at(30, 59) < 0.0, "b_p = 20: stalled");
         assert!(m.running_fraction > 0.05 && m.running_fraction < 0.95);
+    }
+
+    #[test]
+    fn cells_outside_the_domain_are_no_engine_and_do_not_count() {
+        // Hot enough that every T_k of the axis is a valid engine with the base's T_h.
+        let p = presets::b10b().params.with(ParamName::TH, 1000.0).unwrap();
+        let x = Sweep::new(ParamName::TH, 300.0, 900.0, 7);
+        let y = Sweep::new(ParamName::TK, 250.0, 850.0, 7);
+        let m = design_map(&p, &x, &y).unwrap();
+        let (mut engines, mut running) = (0, 0);
+        for (j, &t_k) in m.y.iter().enumerate() {
+            for (i, &t_h) in m.x.iter().enumerate() {
+                let (g, f) = (m.growth_rate_per_s[j * 7 + i], m.frequency_hz[j * 7 + i]);
+                if t_h > t_k {
+                    assert!(g.is_finite() && f > 0.0, "{t_h} {t_k}");
+                    engines += 1;
+                    // The cell is the engine there: the leading pole of that engine on its own.
+                    let q = p.with(ParamName::TH, t_h).unwrap();
+                    let q = q.with(ParamName::TK, t_k).unwrap();
+                    let lin = super::super::poles::linear(&q).unwrap();
+                    let lead = super::super::poles::closed_loop(&lin)
+                        .unwrap()
+                        .iter()
+                        .map(|z| z.re)
+                        .fold(f64::NEG_INFINITY, f64::max);
+                    assert!((g - lead).abs() <= 1e-9 * lead.abs().max(1.0), "{g} {lead}");
+                    running += usize::from(g > 0.0);
+                } else {
+                    assert!(g.is_nan() && f.is_nan(), "{t_h} {t_k}: {g}");
+                }
+            }
+        }
+        assert_eq!(m.running_fraction, running as f64 / engines as f64);
+        assert!(engines > 10 && running > 0 && running < engines);
+        // Rows wholly outside give no engine at all: refused.
+        let hot_cold = Sweep::new(ParamName::TK, 950.0, 1000.0, 3);
+        assert!(design_map(&p, &x, &hot_cold).is_err());
     }
 
     #[test]

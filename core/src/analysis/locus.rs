@@ -27,6 +27,18 @@ pub struct Sweep {
     pub points: usize,
     #[serde(default)]
     pub spacing: Spacing,
+    /// The ends asked for that `within_domain` moved (from, to).
+    #[serde(skip)]
+    pub asked: [Option<f64>; 2],
+}
+
+/// A sweep's end moved inside the model's domain: the field, the value asked, the value used.
+#[derive(Debug, Clone, PartialEq, Serialize, ToSchema)]
+pub struct Clipped {
+    pub field: String,
+    pub asked: f64,
+    pub used: f64,
+    pub reason: String,
 }
 
 /// Most points a root locus may ask for.
@@ -42,6 +54,7 @@ impl Sweep {
             to,
             points,
             spacing: Spacing::Linear,
+            asked: [None; 2],
         }
     }
 
@@ -54,7 +67,49 @@ impl Sweep {
             to: r.to,
             points,
             spacing: r.spacing,
+            asked: [None; 2],
         }
+    }
+
+    /// The sweep with an end that crosses to the wrong side of the other temperature (T_h at or
+    /// below T_k, T_k at or above T_h) moved just inside (`ranges::hottest_cold_side`,
+    /// `coldest_hot_side`), the value asked kept. A range wholly outside is left for `check`.
+    pub fn within_domain(mut self, p: &Params) -> Self {
+        let (outside, edge): (fn(f64, &Params) -> bool, f64) = match self.param {
+            ParamName::TH => (|v, p| v <= p.t_k, ranges::hottest_cold_side(p)),
+            ParamName::TK => (|v, p| v >= p.t_h, ranges::coldest_hot_side(p)),
+            _ => return self,
+        };
+        let out = |v: f64| v.is_finite() && outside(v, p);
+        if out(self.from) != out(self.to) && self.from.is_finite() && self.to.is_finite() {
+            for (asked, end) in self.asked.iter_mut().zip([&mut self.from, &mut self.to]) {
+                if out(*end) {
+                    *asked = Some(*end);
+                    *end = edge;
+                }
+            }
+        }
+        self
+    }
+
+    /// The ends `within_domain` moved, each named `<prefix>.from` or `<prefix>.to`.
+    pub fn clipped(&self, prefix: &str, p: &Params) -> Vec<Clipped> {
+        let reason = match self.param {
+            ParamName::TK => format!("T_k must stay below T_h = {} K", p.t_h),
+            _ => format!("T_h must stay above T_k = {} K", p.t_k),
+        };
+        [("from", self.from), ("to", self.to)]
+            .into_iter()
+            .zip(self.asked)
+            .filter_map(|((end, used), asked)| {
+                Some(Clipped {
+                    field: format!("{prefix}.{end}"),
+                    asked: asked?,
+                    used,
+                    reason: reason.clone(),
+                })
+            })
+            .collect()
     }
 
     /// Every problem of the sweep, given the parameters it sweeps, each named `<prefix>.<field>`;
@@ -362,6 +417,65 @@ fn crossings(samples: &[Sample], tracker: &mut Tracker) -> Vec<AxisCrossing> {
 mod tests {
     use super::*;
     use crate::model::presets;
+
+    #[test]
+    fn a_temperature_sweep_is_clipped_to_the_domain_only_where_it_crosses() {
+        let p = presets::b10b().params; // T_h 600 K, T_k 288.15 K
+        let floor = 288.15 * (1.0 + 1e-9);
+        let ceiling = 600.0 * (1.0 - 1e-9);
+        let ends = |param, from, to| {
+            let s = Sweep::new(param, from, to, 10).within_domain(&p);
+            (s.from, s.to, s.asked)
+        };
+        use ParamName::{KD, TH, TK};
+        assert_eq!(ends(TH, 200.0, 700.0), (floor, 700.0, [Some(200.0), None]));
+        assert_eq!(
+            ends(TH, 700.0, 288.15),
+            (700.0, floor, [None, Some(288.15)])
+        );
+        assert_eq!(
+            ends(TK, 100.0, 600.0),
+            (100.0, ceiling, [None, Some(600.0)])
+        );
+        assert_eq!(
+            ends(TK, 900.0, 100.0),
+            (ceiling, 100.0, [Some(900.0), None])
+        );
+        // Inside, wholly outside, not a temperature, or not a number: left as asked.
+        for (param, from, to) in [
+            (TH, 300.0, 700.0),
+            (TH, 288.15 * (1.0 + 1e-12), 700.0),
+            (TH, 100.0, 200.0),
+            (TK, 700.0, 900.0),
+            (KD, -5.0, 100.0),
+            (TH, f64::NAN, 700.0),
+            (TH, 100.0, f64::INFINITY),
+        ] {
+            let (f, t, asked) = ends(param, from, to);
+            assert!(
+                (f == from || f.is_nan()) && t == to && asked == [None, None],
+                "{param} {from}..{to}"
+            );
+        }
+        let s = Sweep::new(TH, 200.0, 700.0, 10).within_domain(&p);
+        assert_eq!(
+            s.clipped("x", &p),
+            [Clipped {
+                field: "x.from".into(),
+                asked: 200.0,
+                used: floor,
+                reason: "T_h must stay above T_k = 288.15 K".into(),
+            }]
+        );
+        let s = Sweep::new(TK, 100.0, 650.0, 10).within_domain(&p);
+        assert_eq!(s.clipped("locus", &p)[0].field, "locus.to");
+        assert_eq!(
+            s.clipped("locus", &p)[0].reason,
+            "T_k must stay below T_h = 600 K"
+        );
+        assert!(Sweep::new(TH, 300.0, 700.0, 10).clipped("x", &p).is_empty());
+        assert!(s.check(&p, "locus", MAX_POINTS).is_ok());
+    }
 
     #[test]
     fn assignment_is_optimal_where_greedy_would_swap() {

@@ -9,7 +9,7 @@ use super::engine::{self, Overrides, PresetRef};
 use super::error::{ApiError, Problem};
 use super::{Context, Resolved};
 use crate::analysis::design_map::{DEFAULT_SIDE, DesignMap, MAX_SIDE, design_map_until};
-use crate::analysis::locus::{DEFAULT_POINTS, Locus, MAX_POINTS, Sweep};
+use crate::analysis::locus::{Clipped, DEFAULT_POINTS, Locus, MAX_POINTS, Sweep};
 use crate::analysis::poles::{closed_loop, linear};
 use crate::analysis::{AnalysisError, Bode, Pole, Summary, summarize};
 use crate::model::{ParamName, ParamValues, Params, PresetId, Range, Spacing, ranges};
@@ -98,7 +98,8 @@ fn sweep(
         to: to.unwrap_or(shown.to),
         spacing: spacing.unwrap_or(shown.spacing),
         ..shown
-    };
+    }
+    .within_domain(p);
     s.check(p, prefix, max_points)?;
     Ok(s)
 }
@@ -152,6 +153,9 @@ pub struct LocusResponse {
     #[serde(flatten)]
     pub locus: Arc<Locus>,
     pub operating: Operating,
+    /// The sweep's ends moved inside the model's domain (T_h above T_k), if any.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub clipped: Vec<Clipped>,
 }
 
 /// Everything one redraw of the dashboard needs.
@@ -192,7 +196,11 @@ pub fn analysis(r: Resolved<Sweep>, cx: &Context) -> Result<AnalysisResponse, Ap
         params: r.params.values(),
         preset: r.preset.into(),
         bode,
-        locus: LocusResponse { locus, operating },
+        locus: LocusResponse {
+            locus,
+            operating,
+            clipped: r.part.clipped("locus", &r.params),
+        },
         ranges: ranges::all_shown(&r.params),
     })
 }
@@ -206,6 +214,7 @@ pub fn locus(r: Resolved<Sweep>, cx: &Context) -> Result<LocusResponse, ApiError
             value: r.params.get(r.part.param),
             poles: poles.iter().map(|&z| Pole::new(z)).collect(),
         },
+        clipped: r.part.clipped("locus", &r.params),
     })
 }
 
@@ -229,7 +238,9 @@ pub fn resolve_design_map(
 
 pub fn map(r: Resolved<(Sweep, Sweep)>, stop: &Stop) -> Result<DesignMap, ApiError> {
     let (x, y) = r.part;
-    Ok(design_map_until(&r.params, &x, &y, stop)?)
+    let mut map = design_map_until(&r.params, &x, &y, stop)?;
+    map.clipped = [x.clipped("x", &r.params), y.clipped("y", &r.params)].concat();
+    Ok(map)
 }
 
 /// A locus memo for the redraw path. A locus over parameter q does not depend on q's own value,

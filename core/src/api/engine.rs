@@ -76,7 +76,14 @@ pub fn resolve(
     for (&name, &v) in &overrides.0 {
         values.set(name, v);
     }
-    match Params::new(values) {
+    // A hot side not above the cold one is named by the temperature the request set.
+    let set = |n| overrides.0.contains_key(&n);
+    let sides = if set(ParamName::TK) && !set(ParamName::TH) {
+        ParamName::TK
+    } else {
+        ParamName::TH
+    };
+    match Params::new_naming(values, sides) {
         Ok(p) => (preset, Some(p)),
         Err(e) => {
             problems.extend(e.0.into_iter().map(Problem::from));

@@ -376,13 +376,21 @@ impl ParamValues {
         }
     }
 
-    /// Every problem at once, each naming the field, its value and the reason.
+    /// Every problem at once, each naming the field, its value and the reason; a hot side not
+    /// hotter than the cold side is named as `t_h`.
     pub fn problems(&self) -> Vec<FieldError> {
+        self.problems_naming(ParamName::TH)
+    }
+
+    /// Every problem at once, a hot side not hotter than the cold side named as `sides` (t_h, or
+    /// t_k where that is the temperature a request set).
+    pub fn problems_naming(&self, sides: ParamName) -> Vec<FieldError> {
         let mut out: Vec<FieldError> = ParamName::ALL
             .into_iter()
             .filter_map(|name| self.problem(name))
             .collect();
         out.extend(self.rod_problem());
+        out.extend(self.sides_problem(sides));
         out.sort_by_key(|e| e.field.parse::<ParamName>().ok());
         out
     }
@@ -402,7 +410,7 @@ impl ParamValues {
         Some(FieldError::new(name.as_str(), v, reason))
     }
 
-    /// The rod area against the displacer's: the one check across two fields.
+    /// The rod area against the displacer's: one of the two checks across fields.
     fn rod_problem(&self) -> Option<FieldError> {
         (self.a.is_finite() && self.a_r.is_finite() && self.a_r >= self.a && self.a_r > 0.0).then(
             || {
@@ -416,6 +424,27 @@ impl ParamValues {
                 )
             },
         )
+    }
+    /// The model's domain: heat flows from the hot side to the cold one, so T_h must be above
+    /// T_k (eq. (12)'s gain (T_h − T_k) changes sign otherwise). Named as `name`, t_h or t_k.
+    fn sides_problem(&self, name: ParamName) -> Option<FieldError> {
+        let (t_h, t_k) = (self.t_h, self.t_k);
+        let checkable = t_h.is_finite() && t_k.is_finite() && t_h > 0.0 && t_k > 0.0;
+        (checkable && t_h <= t_k).then(|| {
+            if name == ParamName::TK {
+                FieldError::new(
+                    "t_k",
+                    t_k,
+                    format!("the cold side must be colder than the hot side T_h = {t_h} K"),
+                )
+            } else {
+                FieldError::new(
+                    "t_h",
+                    t_h,
+                    format!("the hot side must be hotter than the cold side T_k = {t_k} K"),
+                )
+            }
+        })
     }
 }
 
@@ -473,7 +502,12 @@ pub struct Params(ParamValues);
 
 impl Params {
     pub fn new(values: ParamValues) -> Result<Self, InvalidParams> {
-        let problems = values.problems();
+        Params::new_naming(values, ParamName::TH)
+    }
+
+    /// As `new`, a hot side not hotter than the cold side named as `sides` (t_h or t_k).
+    pub fn new_naming(values: ParamValues, sides: ParamName) -> Result<Self, InvalidParams> {
+        let problems = values.problems_naming(sides);
         if problems.is_empty() {
             Ok(Params(values))
         } else {
@@ -482,14 +516,17 @@ impl Params {
     }
 
     /// The same parameters with one changed, validated again: the others were valid, so only the
-    /// changed field, and the rod area against the displacer's, can be wrong (sweeps call this at
-    /// every point). The two checks give different reasons, in table order (a before a_r).
+    /// changed field, and its check across fields (the rod area against the displacer's, the hot
+    /// side against the cold), can be wrong (sweeps call this at every point). The checks give
+    /// different reasons, in table order (a before a_r); the temperature is named as the one changed.
     pub fn with(&self, name: ParamName, value: f64) -> Result<Self, InvalidParams> {
         let mut v = self.0;
         v.set(name, value);
         let mut problems: Vec<FieldError> = v.problem(name).into_iter().collect();
-        if matches!(name, ParamName::A | ParamName::AR) {
-            problems.extend(v.rod_problem());
+        match name {
+            ParamName::A | ParamName::AR => problems.extend(v.rod_problem()),
+            ParamName::TH | ParamName::TK => problems.extend(v.sides_problem(name)),
+            _ => {}
         }
         if problems.is_empty() {
             Ok(Params(v))
@@ -670,9 +707,46 @@ mod tests {
     }
 
     #[test]
-    fn a_cold_engine_is_still_a_valid_engine() {
-        let v = presets::b10b().params.with(ParamName::TH, 200.0);
-        assert!(v.is_ok());
+    fn the_hot_side_must_be_hotter_than_the_cold_side() {
+        let p = presets::b10b().params;
+        let t_k = p.t_k;
+        for t_h in [t_k, t_k - 1e-9, 250.0, 1.0] {
+            let e = p.with(ParamName::TH, t_h).unwrap_err();
+            assert_eq!(e.0.len(), 1, "{t_h}");
+            assert_eq!(e.0[0].field, "t_h");
+            assert_eq!(e.0[0].value, t_h);
+            assert_eq!(
+                e.0[0].reason,
+                "the hot side must be hotter than the cold side T_k = 288.15 K"
+            );
+            let mut v = p.values();
+            v.t_h = t_h;
+            assert_eq!(Params::new(v).unwrap_err(), e, "new and with agree");
+        }
+        // Just above T_k the engine is valid (and stalled); a changed T_k is named as t_k.
+        assert!(p.with(ParamName::TH, t_k * (1.0 + 1e-12)).is_ok());
+        let e = p.with(ParamName::TK, p.t_h).unwrap_err();
+        assert_eq!((e.0[0].field.as_str(), e.0[0].value), ("t_k", p.t_h));
+        assert_eq!(
+            e.0[0].reason,
+            format!(
+                "the cold side must be colder than the hot side T_h = {} K",
+                p.t_h
+            )
+        );
+        let mut v = p.values();
+        v.t_k = 2.0 * p.t_h;
+        assert_eq!(
+            Params::new_naming(v, ParamName::TK).unwrap_err().0[0].field,
+            "t_k"
+        );
+        assert_eq!(Params::new(v).unwrap_err().0[0].field, "t_h");
+        // A temperature that is itself refused is not also compared.
+        let e = p.with(ParamName::TH, -5.0).unwrap_err();
+        assert_eq!(e.0.len(), 1);
+        assert_eq!(e.0[0].reason, "must be greater than 0");
+        v.t_k = f64::NAN;
+        assert_eq!(Params::new(v).unwrap_err().0.len(), 1);
     }
 
     #[test]

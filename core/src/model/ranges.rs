@@ -6,6 +6,7 @@ use serde::{Deserialize, Serialize};
 use utoipa::ToSchema;
 
 use super::params::{ParamName, Params};
+use crate::numeric::tolerance;
 
 /// How the points of a sweep are spaced between its ends.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, ToSchema)]
@@ -35,7 +36,8 @@ pub const B_SHOWN_MAX: f64 = 300.0;
 pub const B_P_SHOWN_MAX: f64 = 20.0;
 
 /// The range `name` is shown over for the engine `p`: T_h from a kelvin above T_k to 1500 K, b to
-/// 300 and b_p to 20 N·s/m (the onset and both critical frictions of the B-10B inside), the other
+/// 300 and b_p to 20 N·s/m (the onset and both critical frictions of the B-10B inside), T_k from a
+/// third of it to three times it but below T_h, the other
 /// dampings and stiffnesses from zero to three times their value, everything else from a third to
 /// three times its value on a log scale (the rod area kept below the displacer's).
 pub fn shown(p: &Params, name: ParamName) -> Range {
@@ -48,6 +50,7 @@ pub fn shown(p: &Params, name: ParamName) -> Range {
         ),
         ParamName::B => (0.0, B_SHOWN_MAX, Spacing::Linear),
         ParamName::BP => (0.0, B_P_SHOWN_MAX, Spacing::Linear),
+        ParamName::TK => (v / 3.0, (3.0 * v).min(coldest_hot_side(p)), Spacing::Log),
         ParamName::AR => (
             p.a_r / 3.0,
             p.a_r.max(p.a * 0.9).min(3.0 * p.a_r),
@@ -64,18 +67,30 @@ pub fn shown(p: &Params, name: ParamName) -> Range {
     }
 }
 
+/// The lowest T_h the model takes for `p`'s T_k: just above it (`tolerance::SIDES_MARGIN_REL`).
+pub fn hottest_cold_side(p: &Params) -> f64 {
+    p.t_k * (1.0 + tolerance::SIDES_MARGIN_REL)
+}
+
+/// The highest T_k the model takes for `p`'s T_h: just below it.
+pub fn coldest_hot_side(p: &Params) -> f64 {
+    p.t_h * (1.0 - tolerance::SIDES_MARGIN_REL)
+}
+
 /// A power of ten near a thousandth of `span`.
 fn step(span: f64) -> f64 {
     10f64.powi((span / 1000.0).log10().floor() as i32)
 }
 
-/// Where a critical value of `name` is searched: temperatures from T_k up to twenty times T_k (or
-/// ten times T_h), dampings and stiffnesses from zero, other parameters three decades either side
-/// of their value. Wider than `shown`, so a critical value off the slider's track is still found.
+/// Where a critical value of `name` is searched: T_h from just above T_k up to twenty times T_k
+/// (or ten times T_h), T_k from a thousandth of it to just below T_h, dampings and stiffnesses
+/// from zero, other parameters three decades either side of their value. Wider than `shown`, so a
+/// critical value off the slider's track is still found.
 pub fn searched(p: &Params, name: ParamName) -> (f64, f64) {
     let v = p.get(name);
     match name {
-        ParamName::TH => (p.t_k * (1.0 + 1e-9), (20.0 * p.t_k).max(10.0 * p.t_h)),
+        ParamName::TH => (hottest_cold_side(p), (20.0 * p.t_k).max(10.0 * p.t_h)),
+        ParamName::TK => (v * 1e-3, coldest_hot_side(p)),
         _ if name.may_be_zero() => (0.0, (v * 1e4).max(1e4)),
         _ => (v * 1e-3, v * 1e3),
     }
@@ -154,11 +169,19 @@ mod tests {
             "{from} {to} {step}"
         );
         assert_eq!(spacing, Spacing::Log);
+        // T_k: a third to three times, log, but below T_h.
+        let hot = p.with(ParamName::TH, 1000.0).unwrap();
+        let (from, to, spacing, _) = range(&hot, ParamName::TK);
+        assert!(close(from, 96.05) && close(to, 864.45), "{from} {to}");
+        assert_eq!(spacing, Spacing::Log);
+        let cool = p.with(ParamName::TH, 400.0).unwrap();
+        let to = range(&cool, ParamName::TK).1;
+        assert!(close(to, 400.0 * (1.0 - 1e-9)) && to < 400.0, "{to}");
         // T_h with a hot cold side: up to twice T_k.
         let hot = p
-            .with(ParamName::TK, 800.0)
-            .unwrap()
             .with(ParamName::TH, 1200.0)
+            .unwrap()
+            .with(ParamName::TK, 800.0)
             .unwrap();
         assert_eq!(
             range(&hot, ParamName::TH).0..range(&hot, ParamName::TH).1,
@@ -181,6 +204,13 @@ mod tests {
         );
         let cool = p.with(ParamName::TH, 300.0).unwrap();
         assert!(close(searched(&cool, ParamName::TH).1, 20.0 * 288.15));
+        // T_k: a thousandth of it up to just below T_h, never onto it.
+        let (lo, hi) = searched(&p, ParamName::TK);
+        assert!(
+            close(lo, 0.28815) && close(hi, 600.0 * (1.0 - 1e-9)),
+            "{lo} {hi}"
+        );
+        assert!(hi < p.t_h && p.with(ParamName::TK, hi).is_ok());
         let (lo, hi) = searched(&p, ParamName::KD);
         assert!(lo == 0.0 && close(hi, 6_187_230.0), "{hi}");
         let soft = p.with(ParamName::KD, 0.2).unwrap();

@@ -19,6 +19,10 @@ pub const CROSSOVER_RESIDUAL: f64 = 1e-9;
 /// in the swept parameter.
 pub const CROSSING_PARAM_REL: f64 = 1e-9;
 
+/// How far inside the model's domain (T_h above T_k) a searched range or a clipped sweep starts:
+/// this fraction of the other side's temperature.
+pub const SIDES_MARGIN_REL: f64 = 1e-9;
+
 /// Iteration cap for any bracketing root finder (Brent halves at worst: 200 steps is far past f64).
 pub const ROOT_MAX_ITER: usize = 200;
 

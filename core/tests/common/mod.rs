@@ -45,14 +45,14 @@ pub fn routh_rhp_roots(c: &[f64]) -> usize {
 }
 
 /// A valid engine near the B-10B: every parameter within half a decade of the preset's, rod area a
-/// fraction of the displacer's, T_h from below T_k to five times it, dampings sometimes zero.
+/// fraction of the displacer's, T_h from just above T_k to five times it, dampings sometimes zero.
 #[allow(dead_code)]
 pub fn engine() -> impl Strategy<Value = Params> {
     let base = presets::b10b().params.values();
     (
         prop::collection::vec(-0.5f64..0.5, 14),
         0.02f64..0.9,
-        0.6f64..5.0,
+        1.0001f64..5.0,
         prop::collection::vec(prop::bool::weighted(0.1), 3),
     )
         .prop_map(move |(decades, rod, th, zero)| {
