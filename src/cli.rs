@@ -89,6 +89,30 @@ fn opt(v: Option<f64>, digits: usize, unit: &str) -> String {
     v.map_or("—".to_string(), |v| format!("{v:.digits$} {unit}"))
 }
 
+/// A critical value with its unit, or why there is none (the core's reason, as the JSON has it).
+fn critical(s: &Summary, param: ParamName, digits: usize, unit: &str) -> String {
+    let detail = s.critical.details.iter().find(|d| d.param == param);
+    match detail.and_then(|d| d.value) {
+        Some(v) => format!("{v:.digits$} {unit}"),
+        None => match detail.and_then(|d| d.reason.as_deref()) {
+            Some(reason) => format!("— ({reason})"),
+            None => "—".to_string(),
+        },
+    }
+}
+
+/// What scaling the loop gain by a phase crossover's margin does to this engine: a stalled one
+/// starts past a crossover that leaves right-half-plane poles, a running one stalls past one that
+/// leaves none.
+fn crossover_meaning(running: bool, stabilizing: bool) -> &'static str {
+    match (running, stabilizing) {
+        (true, true) => "this change of loop gain stalls the engine",
+        (true, false) => "the engine keeps running past it",
+        (false, false) => "this change of loop gain starts the engine",
+        (false, true) => "the engine stays stalled past it",
+    }
+}
+
 fn table(preset: &str, p: &Params, s: &Summary) -> String {
     let mut o = String::new();
     let state = if s.running { "RUNNING" } else { "STALLED" };
@@ -118,27 +142,38 @@ fn table(preset: &str, p: &Params, s: &Summary) -> String {
         s.frequency_hz, s.w_rad_s
     );
     let _ = writeln!(o, "  growth rate           {:.4} 1/s", s.growth_rate_per_s);
-    let _ = writeln!(o, "  onset T_h             {}", opt(s.onset_t_h_k, 3, "K"));
-    let _ = writeln!(
-        o,
-        "  critical b_p          {}",
-        opt(s.critical.b_p, 4, "N·s/m")
-    );
-    let _ = writeln!(
-        o,
-        "  critical b            {}",
-        opt(s.critical.b, 4, "N·s/m")
-    );
+    for (label, param, digits, unit) in [
+        ("onset T_h   ", ParamName::TH, 3, "K"),
+        ("critical b_p", ParamName::BP, 4, "N·s/m"),
+        ("critical b  ", ParamName::B, 4, "N·s/m"),
+    ] {
+        let _ = writeln!(o, "  {label}          {}", critical(s, param, digits, unit));
+    }
     let m = &s.margins;
+    let (gain_means, phase_means) = if s.running {
+        (
+            "the loop-gain change that stalls it",
+            "the loop phase change that stalls it",
+        )
+    } else {
+        (
+            "the loop-gain change that would start it",
+            "the loop phase change that would start it",
+        )
+    };
     let _ = writeln!(
         o,
-        "  gain margin           {}",
-        opt(m.gain_margin_db, 3, "dB")
+        "  gain margin           {}{}",
+        opt(m.gain_margin_db, 3, "dB"),
+        m.gain_margin_db
+            .map_or(String::new(), |_| format!("   ({gain_means})"))
     );
     let _ = writeln!(
         o,
-        "  phase margin          {}",
-        opt(m.phase_margin_deg, 3, "deg")
+        "  phase margin          {}{}",
+        opt(m.phase_margin_deg, 3, "deg"),
+        m.phase_margin_deg
+            .map_or(String::new(), |_| format!("   ({phase_means})"))
     );
     if let Some(r) = &m.running_gain_interval_db {
         let _ = writeln!(
@@ -159,11 +194,7 @@ fn table(preset: &str, p: &Params, s: &Summary) -> String {
             "    phase crossover     w = {:>10.4} rad/s   GM = {:>8.3} dB   {}",
             c.w_rad_s,
             c.gain_margin_db,
-            if c.stabilizing {
-                "stalls the engine past it"
-            } else {
-                "engine keeps running past it"
-            }
+            crossover_meaning(s.running, c.stabilizing)
         );
     }
     for c in &m.gain_crossovers {
