@@ -14,6 +14,8 @@ use clap::{Args, Parser, Subcommand};
 use std::net::SocketAddr;
 use std::path::PathBuf;
 use std::process::ExitCode;
+use tracing_subscriber::layer::SubscriberExt as _;
+use tracing_subscriber::util::SubscriberInitExt as _;
 
 #[derive(Parser)]
 #[command(
@@ -102,12 +104,20 @@ impl ServeArgs {
 }
 
 fn serve(args: ServeArgs) -> ExitCode {
+    // Colour only on a terminal, and never where NO_COLOR is set (no-color.org): a log written
+    // to a file or a journal stays plain text.
+    let colour = std::io::IsTerminal::is_terminal(&std::io::stderr())
+        && std::env::var_os("NO_COLOR").is_none_or(|v| v.is_empty());
+    // RUST_LOG as `level,target=level,…` (the targets filter: no regular expressions to build).
+    let filter: tracing_subscriber::filter::Targets = std::env::var("RUST_LOG")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or_else(|| "info,tower_http=warn".parse().expect("a valid filter"));
     tracing_subscriber::fmt()
+        .with_ansi(colour)
         .with_writer(std::io::stderr)
-        .with_env_filter(
-            tracing_subscriber::EnvFilter::try_from_default_env()
-                .unwrap_or_else(|_| "info,tower_http=warn".into()),
-        )
+        .finish()
+        .with(filter)
         .init();
     let runtime = match tokio::runtime::Runtime::new() {
         Ok(r) => r,

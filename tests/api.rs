@@ -434,3 +434,184 @@ fn json_endpoints_refuse_other_content_types_so_no_cross_site_form_can_save() {
     assert_eq!(res.status().as_u16(), 201);
     let _ = res.body_mut().read_to_string();
 }
+
+/// The reason a refused field was given, by its name.
+fn reason<'a>(v: &'a Value, field: &str) -> &'a str {
+    v["fields"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|f| f["field"] == field)
+        .and_then(|f| f["reason"].as_str())
+        .unwrap_or_else(|| panic!("{field} not named in {v}"))
+}
+
+#[test]
+fn the_hot_side_must_be_hotter_than_the_cold_side_wherever_parameters_enter() {
+    let s = Server::start();
+    let hotter = "the hot side must be hotter than the cold side T_k = 288.15 K";
+    for t_h in ["250", "1", "288.15"] {
+        let (status, v) = s.get_json(&format!("/api/analysis?t_h={t_h}"));
+        assert_eq!((status, fields(&v)), (422, vec!["t_h".to_string()]), "{v}");
+        assert_eq!(reason(&v, "t_h"), hotter);
+    }
+    // A cold side set above the preset's hot side is named as the field that was set.
+    let (status, v) = s.get_json("/api/analysis?t_k=700");
+    assert_eq!((status, fields(&v)), (422, vec!["t_k".to_string()]), "{v}");
+    assert_eq!(
+        reason(&v, "t_k"),
+        "the cold side must be colder than the hot side T_h = 600 K"
+    );
+    let (status, v) = s.get_json("/api/analysis?t_k=700&t_h=650");
+    assert_eq!((status, fields(&v)), (422, vec!["t_h".to_string()]));
+    // Every request that takes an engine refuses it the same way, saved views and live states too.
+    let cold = json!({"params": {"t_h": 250}});
+    let sampled = json!({"params": {"t_h": 250}, "tolerances": {"k_d": 0.05}});
+    for (path, body) in [
+        ("/api/analysis", &cold),
+        ("/api/locus", &cold),
+        ("/api/design-map", &cold),
+        ("/api/simulate", &cold),
+        ("/api/harmonic-balance", &cold),
+        ("/api/sensitivity", &cold),
+        ("/api/monte-carlo", &sampled),
+        ("/api/load-sweep", &cold),
+        ("/api/live", &cold),
+    ] {
+        let (status, v) = s.post_json(path, body);
+        assert_eq!(status, 422, "{path}: {v}");
+        assert_eq!(reason(&v, "t_h"), hotter, "{path}");
+    }
+    let (status, v) = s.post_json(
+        "/api/configs",
+        &json!({"name": "cold", "params": {"t_h": 250}}),
+    );
+    assert_eq!(status, 422, "{v}");
+    assert_eq!(reason(&v, "t_h"), hotter);
+    // Just above T_k is an engine (a stalled one).
+    let (status, v) = s.get_json("/api/analysis?t_h=288.2");
+    assert_eq!(status, 200);
+    assert_eq!(v["running"], false);
+}
+
+#[test]
+fn a_sweep_over_t_h_that_crosses_t_k_is_clipped_and_says_so() {
+    let s = Server::start();
+    let floor = 288.15 * (1.0 + 1e-9);
+    let (status, v) = s.get_json("/api/locus?param=t_h&from=200&to=700&points=50");
+    assert_eq!(status, 200, "{v}");
+    assert_eq!(
+        v["clipped"],
+        json!([{"field": "locus.from", "asked": 200.0, "used": floor,
+                "reason": "T_h must stay above T_k = 288.15 K"}])
+    );
+    let values = v["values"].as_array().unwrap();
+    // (Plotted values are sent to single precision.)
+    assert!((values[0].as_f64().unwrap() - floor).abs() < 1e-4 * floor);
+    assert_eq!(values.last().unwrap().as_f64().unwrap(), 700.0);
+    // The analysis's own locus, swept downwards, is clipped at its end.
+    let (status, v) = s.get_json("/api/analysis?locus_param=t_h&locus_from=700&locus_to=100");
+    assert_eq!(status, 200);
+    assert_eq!(v["locus"]["clipped"][0]["field"], "locus.to");
+    // A sweep of T_k past T_h is clipped below it.
+    let (status, v) = s.get_json("/api/locus?param=t_k&from=100&to=900&points=20");
+    assert_eq!(status, 200);
+    assert_eq!(v["clipped"][0]["field"], "locus.to");
+    assert_eq!(v["clipped"][0]["used"], 600.0 * (1.0 - 1e-9));
+    // Inside the domain nothing is said.
+    let (_, v) = s.get_json("/api/locus?param=t_h&from=300&to=700&points=20");
+    assert!(v.get("clipped").is_none(), "{v}");
+    // A range wholly on the wrong side is refused, both ends named.
+    let (status, v) = s.get_json("/api/locus?param=t_h&from=100&to=200");
+    assert_eq!(status, 422);
+    let mut f = fields(&v);
+    f.sort();
+    assert_eq!(f, ["from", "to"]);
+    // A map's axis is clipped the same way.
+    let (status, v) = s.get_json(
+        "/api/design-map?x_param=t_h&x_from=100&x_to=900&x_points=5&y_param=b_p&y_points=3",
+    );
+    assert_eq!(status, 200, "{v}");
+    assert_eq!(v["clipped"][0]["field"], "x.from");
+    assert_eq!(v["x"][0], floor);
+}
+
+#[test]
+fn a_map_over_both_temperatures_has_no_engine_where_t_h_is_not_above_t_k() {
+    let s = Server::start();
+    let (status, v) = s.get_json(
+        "/api/design-map?x_param=t_h&x_from=300&x_to=900&x_points=7&y_param=t_k&y_from=250&y_to=850&y_points=7",
+    );
+    assert_eq!(status, 200, "{v}");
+    let (xs, ys) = (v["x"].as_array().unwrap(), v["y"].as_array().unwrap());
+    let growth = v["growth_rate_per_s"].as_array().unwrap();
+    let (mut engines, mut running) = (0, 0);
+    for (j, y) in ys.iter().enumerate() {
+        for (i, x) in xs.iter().enumerate() {
+            let g = &growth[j * xs.len() + i];
+            let engine = x.as_f64().unwrap() > y.as_f64().unwrap();
+            assert_eq!(!g.is_null(), engine, "T_h {x}, T_k {y}: {g}");
+            engines += usize::from(engine);
+            running += usize::from(g.as_f64().is_some_and(|g| g > 0.0));
+        }
+    }
+    let share = v["running_fraction"].as_f64().unwrap();
+    assert!(
+        (share - running as f64 / engines as f64).abs() < 1e-12,
+        "{share}"
+    );
+    // No cell an engine at all: refused, not an empty map.
+    let (status, v) = s.get_json(
+        "/api/design-map?x_param=t_h&x_from=300&x_to=400&x_points=3&y_param=t_k&y_from=500&y_to=550&y_points=3",
+    );
+    assert_eq!(status, 422, "{v}");
+}
+
+#[test]
+fn a_post_with_no_body_at_all_needs_no_content_type() {
+    let s = Server::start();
+    let url = format!("{}/api/live", s.url);
+    let mut res = s.agent().post(&url).send_empty().unwrap();
+    assert_eq!(res.status().as_u16(), 201);
+    let v: Value = serde_json::from_str(&res.body_mut().read_to_string().unwrap()).unwrap();
+    assert!(v["presenter_token"].as_str().is_some(), "{v}");
+    // A body is still JSON or refused; an empty body saves nothing.
+    let res = s
+        .agent()
+        .post(&url)
+        .header("content-type", "text/plain")
+        .send("{}");
+    assert_eq!(res.unwrap().status().as_u16(), 415);
+    let res = s
+        .agent()
+        .post(&format!("{}/api/configs", s.url))
+        .send_empty();
+    assert_eq!(res.unwrap().status().as_u16(), 400);
+}
+
+#[test]
+fn the_log_written_to_a_file_is_plain_text() {
+    let dir = common::TempDir::new();
+    let log = dir.path().join("server.log");
+    let mut cmd = std::process::Command::new(env!("CARGO_BIN_EXE_stirling-lab"));
+    cmd.args(["serve", "--addr", "127.0.0.1:0", "--db"])
+        .arg(dir.path().join("db.sqlite"))
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::fs::File::create(&log).unwrap())
+        .env("RUST_LOG", "info")
+        .env_remove("NO_COLOR");
+    let mut child = cmd.spawn().unwrap();
+    let mut line = String::new();
+    std::io::BufRead::read_line(
+        &mut std::io::BufReader::new(child.stdout.take().unwrap()),
+        &mut line,
+    )
+    .unwrap();
+    let url = line.trim().rsplit(' ').next().unwrap().to_string();
+    assert!(ureq::get(&format!("{url}/api/health")).call().is_ok());
+    let _ = child.kill();
+    let _ = child.wait();
+    let text = std::fs::read_to_string(&log).unwrap();
+    assert!(text.contains("INFO"), "the log says something: {text:?}");
+    assert!(!text.contains('\u{1b}'), "no colour codes: {text:?}");
+}

@@ -22,7 +22,8 @@ pub async fn check(req: Request, next: Next) -> Response {
 }
 
 /// A request body sent as `application/json` (with parameters or without), as bytes for the
-/// core to read; any other content type is a 415.
+/// core to read; any other content type is a 415. No body at all needs no content type (it
+/// carries nothing a form could forge): the handler reads it as empty.
 pub struct JsonBody(pub Bytes);
 
 impl<S: Send + Sync> FromRequest<S> for JsonBody {
@@ -33,21 +34,24 @@ impl<S: Send + Sync> FromRequest<S> for JsonBody {
             .headers()
             .get(header::CONTENT_TYPE)
             .and_then(|v| v.to_str().ok())
-            .unwrap_or("none")
-            .to_string();
-        let json = given
-            .split(';')
-            .next()
-            .is_some_and(|t| t.trim().eq_ignore_ascii_case("application/json"));
-        if !json {
-            return Err(error_response(
-                StatusCode::UNSUPPORTED_MEDIA_TYPE,
-                format!("the body must be sent as Content-Type: application/json (not {given})"),
-            ));
-        }
-        Bytes::from_request(req, state)
+            .map(str::to_string);
+        let json = given.as_deref().is_some_and(|g| {
+            g.split(';')
+                .next()
+                .is_some_and(|t| t.trim().eq_ignore_ascii_case("application/json"))
+        });
+        let body = Bytes::from_request(req, state)
             .await
-            .map(JsonBody)
-            .map_err(IntoResponse::into_response)
+            .map_err(IntoResponse::into_response)?;
+        if json || (given.is_none() && body.is_empty()) {
+            return Ok(JsonBody(body));
+        }
+        Err(error_response(
+            StatusCode::UNSUPPORTED_MEDIA_TYPE,
+            format!(
+                "the body must be sent as Content-Type: application/json (not {})",
+                given.as_deref().unwrap_or("none")
+            ),
+        ))
     }
 }

@@ -278,7 +278,7 @@ enum StreamEventKind {
         ("Last-Event-ID" = Option<String>, Header, description = "The `id` of the last state received (a reconnecting client): it is not sent again if still the latest"),
     ),
     responses(
-        (status = 200, description = "`text/event-stream`: `state` events (id = the state's number, data = the state as JSON), the latest first and then each newer one (a slow reader skips to the newest); `end` when the session ends (data: its reason); a comment line as a heartbeat every 15 s", content_type = "text/event-stream", body = StreamEvent),
+        (status = 200, description = "`text/event-stream`: `state` events (id = the state's number, data = the state as JSON), the latest first and then each newer one (a slow reader skips to the newest); `end` when the session ends (data: a JSON object `{\"reason\": …}`, why it ended); a comment line as a heartbeat every 15 s", content_type = "text/event-stream", body = StreamEvent),
         (status = 404, description = "No session has this code", body = ErrorBody),
         (status = 503, description = "Too many followers now, or the store cannot answer", body = ErrorBody),
     ))]
