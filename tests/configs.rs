@@ -7,11 +7,33 @@ use common::Server;
 use serde_json::{Value, json};
 use std::collections::HashSet;
 
+/// A store to prove: a SQLite file in its own temporary folder, or a PostgreSQL URL.
+enum Db {
+    Sqlite(common::TempDb),
+    Postgres(String),
+}
+
+impl std::fmt::Display for Db {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self)
+    }
+}
+
+impl std::ops::Deref for Db {
+    type Target = str;
+    fn deref(&self) -> &str {
+        match self {
+            Db::Sqlite(db) => db,
+            Db::Postgres(url) => url,
+        }
+    }
+}
+
 /// The stores to prove: a fresh SQLite file always, PostgreSQL when the test command gave one.
-fn stores() -> Vec<String> {
-    let mut out = vec![common::temp_db()];
+fn stores() -> Vec<Db> {
+    let mut out = vec![Db::Sqlite(common::temp_db())];
     match std::env::var("STIRLING_TEST_PG_URL") {
-        Ok(url) => out.push(url),
+        Ok(url) => out.push(Db::Postgres(url)),
         Err(_) if std::env::var("CI").is_ok() => {
             panic!("CI must prove PostgreSQL too: STIRLING_TEST_PG_URL is not set")
         }

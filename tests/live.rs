@@ -374,7 +374,7 @@ fn every_refusal_has_its_status_and_names_what_is_wrong() {
 
 #[test]
 fn a_reconnecting_follower_gets_the_latest_state_and_nothing_it_has() {
-    let s = Server::start_args(&common::temp_db(), &["--live-heartbeat-secs", "0.3"]);
+    let s = Server::start_flags(&["--live-heartbeat-secs", "0.3"]);
     let (code, _, token) = start(&s, "{}");
     let f = Follower::connect(&s, &code, None);
     assert_eq!(f.next(5.0).unwrap().id.as_deref(), Some("0"));
@@ -479,7 +479,7 @@ fn a_follower_that_does_not_read_slows_no_one_and_a_slow_one_skips_to_the_newest
 
 #[test]
 fn a_session_nobody_publishes_to_ends_after_its_idle_time() {
-    let s = Server::start_args(&common::temp_db(), &["--live-idle-secs", "1"]);
+    let s = Server::start_flags(&["--live-idle-secs", "1"]);
     let (code, _, token) = start(&s, "{}");
     let f = Follower::connect(&s, &code, None);
     assert_eq!(f.next(5.0).unwrap().event, "state");

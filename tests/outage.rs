@@ -120,16 +120,15 @@ fn a_postgresql_outage_is_a_quick_json_503_and_the_server_recovers_without_resta
     assert_eq!(ask(&s, "POST", "/api/configs", Some(&config)).0, 201);
 }
 
-/// A tmpfs of `size` mounted at a fresh folder, unmounted when dropped; `None` where this test
-/// may not mount (not root, or no tmpfs).
-struct SmallDisk(std::path::PathBuf);
+/// A tmpfs of `size` mounted at a fresh folder, unmounted when dropped (and the folder then
+/// removed, with the temporary folder it is in); `None` where this test may not mount (not
+/// root, or no tmpfs).
+struct SmallDisk(std::path::PathBuf, #[allow(dead_code)] common::TempDir);
 
 impl SmallDisk {
     fn mount(size: &str) -> Option<SmallDisk> {
-        let dir = std::path::PathBuf::from(common::temp_db())
-            .parent()
-            .unwrap()
-            .join("small-disk");
+        let tmp = common::TempDir::new();
+        let dir = tmp.path().join("small-disk");
         std::fs::create_dir_all(&dir).ok()?;
         let ok = Command::new("mount")
             .args(["-t", "tmpfs", "-o", &format!("size={size}"), "tmpfs"])
@@ -137,7 +136,7 @@ impl SmallDisk {
             .status()
             .ok()?
             .success();
-        ok.then_some(SmallDisk(dir))
+        ok.then_some(SmallDisk(dir, tmp))
     }
 }
 

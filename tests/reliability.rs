@@ -42,7 +42,7 @@ fn a_stopped_server_closes_its_sqlite_file_cleanly() {
 
 #[test]
 fn a_client_that_never_finishes_its_headers_is_disconnected() {
-    let s = Server::start_args(&common::temp_db(), &["--header-timeout-secs", "1"]);
+    let s = Server::start_flags(&["--header-timeout-secs", "1"]);
     let addr = s.url.trim_start_matches("http://");
     let mut c = TcpStream::connect(addr).unwrap();
     c.write_all(b"GET /api/health HTTP/1.1\r\nHost: x\r\nX-Slow: ")
@@ -144,9 +144,9 @@ fn the_server_runs_as_an_unprivileged_user() {
         return;
     }
     // As root: the same binary as `nobody`, with a data folder only that user may write.
-    let dir = std::env::temp_dir().join(format!("stirling-nobody-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    std::os::unix::fs::chown(&dir, Some(NOBODY), Some(NOBODY)).unwrap();
+    let tmp = common::TempDir::new();
+    let dir = tmp.path();
+    std::os::unix::fs::chown(dir, Some(NOBODY), Some(NOBODY)).unwrap();
     use std::os::unix::process::CommandExt;
     let mut cmd = std::process::Command::new(env!("CARGO_BIN_EXE_stirling-lab"));
     cmd.args(["serve", "--addr", "127.0.0.1:0", "--db"])
@@ -187,7 +187,7 @@ fn burst(s: &Server, n: usize, path: &'static str, body: serde_json::Value) -> V
 #[test]
 fn work_whose_request_timed_out_stops_instead_of_running_on() {
     let _alone = alone();
-    let s = Server::start_args(&common::temp_db(), &["--request-timeout-secs", "1"]);
+    let s = Server::start_flags(&["--request-timeout-secs", "1"]);
     // Load sweeps on stiff stops: seconds of work each.
     let heavy = json!({"sweep": {"points": 100}, "sim": {"stop_stiffness_n_per_m": 1e7}});
     let answers = burst(&s, 4, "/api/load-sweep", heavy);
@@ -206,7 +206,8 @@ fn work_whose_request_timed_out_stops_instead_of_running_on() {
 #[test]
 fn heavy_work_does_not_starve_the_server_and_beyond_its_bound_is_a_503() {
     let _alone = alone();
-    let s = Server::start();
+    // The default request limit, so that the load's threads end soon after they are told to.
+    let s = Server::start_flags(&["--request-timeout-secs", "10"]);
     let stop = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
     let load: Vec<_> = (0..40)
         .map(|i| {

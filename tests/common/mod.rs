@@ -4,30 +4,93 @@
 #![allow(dead_code)]
 
 use std::io::{BufRead, BufReader};
+use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::time::Duration;
 
 pub struct Server {
     pub url: String,
     child: Child,
+    /// The folder of the server's own SQLite file, removed after the server is killed.
+    _dir: Option<TempDb>,
+}
+
+/// A fresh folder under the system's temporary folder, removed with all it holds when dropped —
+/// also when the test fails, as unwinding drops it. Named `stirling-lab-test-<pid>-<n>`.
+pub struct TempDir(PathBuf);
+
+impl TempDir {
+    pub fn new() -> TempDir {
+        use std::sync::atomic::{AtomicUsize, Ordering};
+        static N: AtomicUsize = AtomicUsize::new(0);
+        let dir = std::env::temp_dir().join(format!(
+            "stirling-lab-test-{}-{}",
+            std::process::id(),
+            N.fetch_add(1, Ordering::SeqCst)
+        ));
+        std::fs::create_dir_all(&dir).expect("the temporary folder is writable");
+        TempDir(dir)
+    }
+
+    pub fn path(&self) -> &Path {
+        &self.0
+    }
+}
+
+impl Drop for TempDir {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
+}
+
+/// A SQLite file path in a fresh temporary folder, which goes when this is dropped: keep it for
+/// as long as a server uses the file.
+pub struct TempDb {
+    dir: TempDir,
+    path: String,
+}
+
+impl TempDb {
+    pub fn dir(&self) -> &Path {
+        self.dir.path()
+    }
+}
+
+impl std::ops::Deref for TempDb {
+    type Target = str;
+    fn deref(&self) -> &str {
+        &self.path
+    }
+}
+
+impl std::fmt::Display for TempDb {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.path)
+    }
 }
 
 /// A fresh SQLite file path under the system's temporary folder.
-pub fn temp_db() -> String {
-    use std::sync::atomic::{AtomicUsize, Ordering};
-    static N: AtomicUsize = AtomicUsize::new(0);
-    let dir = std::env::temp_dir().join(format!(
-        "stirling-lab-test-{}-{}",
-        std::process::id(),
-        N.fetch_add(1, Ordering::SeqCst)
-    ));
-    dir.join("test.db").to_string_lossy().into_owned()
+pub fn temp_db() -> TempDb {
+    let dir = TempDir::new();
+    let path = dir.path().join("test.db").to_string_lossy().into_owned();
+    TempDb { dir, path }
 }
 
 impl Server {
-    /// A server on a fresh SQLite file.
+    /// A server on a fresh SQLite file, removed with the server. Its request limit is three
+    /// times the default: a debug build computes some thirty times slower than the release one,
+    /// and a test's heavy request (a default load sweep, 8 s here) must not meet the limit when
+    /// other tests share the two cores. The limit itself is tested with its own flag.
     pub fn start() -> Server {
-        Server::start_with(&temp_db())
+        Server::start_flags(&["--request-timeout-secs", "30"])
+    }
+
+    /// A server on a fresh SQLite file (removed with the server) with extra `serve` flags.
+    pub fn start_flags(extra: &[&str]) -> Server {
+        let db = temp_db();
+        let mut s = Server::start_args(&db, extra);
+        s._dir = Some(db);
+        s
     }
 
     /// A server on the given store (a SQLite path or a postgres:// URL).
@@ -66,13 +129,17 @@ impl Server {
             url.starts_with("http://127.0.0.1:"),
             "unexpected line {line:?}"
         );
-        Server { url, child }
+        Server {
+            url,
+            child,
+            _dir: None,
+        }
     }
 
     pub fn agent(&self) -> ureq::Agent {
         ureq::Agent::config_builder()
             .http_status_as_error(false)
-            .timeout_global(Some(Duration::from_secs(30)))
+            .timeout_global(Some(Duration::from_secs(60)))
             .build()
             .into()
     }
