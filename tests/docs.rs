@@ -1,6 +1,7 @@
-//! The commands README.md and docs/ quote still run as written: each `cargo test` names test
-//! targets that exist in the package it names and a filter that matches one of their tests; each
-//! `cargo bench` a bench that exists; each script exists and is executable; each browser test
+//! The commands README.md and docs/ quote still run as written: each `cargo test` is one cargo
+//! and the test binary accept (every option checked against their own `--help`, one test name
+//! before `--`), names test targets that exist in the package it names and filters that match
+//! their tests; each `cargo bench` a bench that exists; each script exists and is executable; each browser test
 //! file exists; the command-line examples run and exit 0; and every flag the documents give the
 //! server is one it takes.
 
@@ -97,28 +98,134 @@ fn walk(dir: &Path) -> Vec<PathBuf> {
     out
 }
 
-/// What is wrong with a `cargo test` or `cargo bench` command, if anything.
+/// The options a command's `--help` lists, each with whether it takes a value: cargo's
+/// (`--test [<NAME>]`, `-j, --jobs <N>`) and libtest's (`--skip FILTER`, getopts' hint after one
+/// space). Read from the tools themselves, so a flag either does not know is refused here too.
+fn options(help: &str) -> Vec<(String, bool)> {
+    let mut out = Vec::new();
+    for line in help.lines() {
+        let line = line.trim_start();
+        if !line.starts_with('-') {
+            continue;
+        }
+        // "-p, --package [<SPEC>]  Package…": the names before the first gap of two spaces.
+        let head = line.split("  ").next().unwrap_or("").trim_end();
+        let mut words = head.split([' ', ',']).filter(|w| !w.is_empty());
+        let mut names = Vec::new();
+        let mut valued = false;
+        for w in words.by_ref() {
+            if w.starts_with('-') {
+                names.push(w.trim_end_matches("...").to_string());
+            } else {
+                valued = true;
+                break;
+            }
+        }
+        out.extend(names.into_iter().map(|n| (n, valued)));
+    }
+    out
+}
+
+fn help_of(cmd: &mut Command) -> String {
+    let out = cmd.output().expect("the tool runs");
+    String::from_utf8_lossy(&out.stdout).into_owned()
+}
+
+/// Criterion's own options after `--` (a bench binary does not take libtest's).
+const CRITERION: &[(&str, bool)] = &[
+    ("--bench", false),
+    ("--save-baseline", true),
+    ("--baseline", true),
+    ("--sample-size", true),
+    ("--measurement-time", true),
+    ("--warm-up-time", true),
+    ("--noplot", false),
+    ("--quick", false),
+    ("--list", false),
+    ("--exact", false),
+    ("--verbose", false),
+];
+
+/// Positional arguments, and the options given with their values.
+type Parsed<'a> = (Vec<&'a str>, Vec<(String, Option<&'a str>)>);
+
+/// Splits `words` into positional arguments, refusing an option `known` does not list and taking
+/// each valued option's value (`--test api`, `--test=api`); the options given, with their values.
+fn parse<'a>(words: &[&'a str], known: &[(String, bool)]) -> Result<Parsed<'a>, String> {
+    let (mut positional, mut given) = (Vec::new(), Vec::new());
+    let mut it = words.iter();
+    while let Some(&w) = it.next() {
+        if w == "…" {
+            continue;
+        }
+        if !w.starts_with('-') || w == "-" {
+            positional.push(w);
+            continue;
+        }
+        let (name, inline) = match w.split_once('=') {
+            Some((n, v)) => (n, Some(v)),
+            None => (w, None),
+        };
+        let Some(valued) = known.iter().find(|(k, _)| k == name).map(|(_, v)| *v) else {
+            return Err(format!("unexpected option {name}"));
+        };
+        let value = match (valued, inline) {
+            (true, Some(v)) => Some(v),
+            (true, None) => Some(*it.next().ok_or(format!("{name} needs a value"))?),
+            (false, Some(_)) => return Err(format!("{name} takes no value")),
+            (false, None) => None,
+        };
+        given.push((name.to_string(), value));
+    }
+    Ok((positional, given))
+}
+
+/// What is wrong with a `cargo test` or `cargo bench` command, if anything: every option is one
+/// cargo lists in its help, at most one test name before `--`, every option after `--` one the
+/// test binary (libtest, or criterion for a bench) takes, each test and bench target exists in
+/// the package named, and each filter matches a test there.
 fn check_cargo(words: &[&str]) -> Option<String> {
     let sub = *words.get(1)?;
     if !["test", "bench"].contains(&sub) {
         return None;
     }
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+    let cargo_opts = options(&help_of(Command::new(&cargo).args([sub, "--help"])));
+    let split = words.iter().position(|w| *w == "--").unwrap_or(words.len());
+    let (names, given) = match parse(&words[2..split], &cargo_opts) {
+        Ok(p) => p,
+        Err(e) => return Some(format!("cargo refuses it: {e}")),
+    };
+    if names.len() > 1 {
+        return Some(format!(
+            "cargo refuses it: one test name at most before `--`, not {names:?}"
+        ));
+    }
+    let binary_opts: Vec<(String, bool)> = if sub == "bench" {
+        CRITERION.iter().map(|(n, v)| (n.to_string(), *v)).collect()
+    } else {
+        let me = std::env::current_exe().expect("this test's own binary");
+        let mut listed = options(&help_of(Command::new(me).arg("--help")));
+        // Taken but no longer listed: the old spelling of --no-capture.
+        listed.push(("--nocapture".into(), false));
+        listed
+    };
+    let after = words.get(split + 1..).unwrap_or(&[]);
+    let (more, binary_given) = match parse(after, &binary_opts) {
+        Ok(p) => p,
+        Err(e) => return Some(format!("the test binary refuses it: {e}")),
+    };
     let mut dir = root();
-    let (mut targets, mut filters, mut lib) = (Vec::new(), Vec::new(), false);
-    let mut it = words[2..].iter().take_while(|w| **w != "--");
-    while let Some(w) = it.next() {
-        match *w {
-            "-p" => match *it.next()? {
-                "stirling-lab-core" => dir = root().join("core"),
-                "stirling-lab" => {}
-                other => return Some(format!("no package {other}")),
-            },
-            "--test" => targets.push(("tests", *it.next()?)),
-            "--bench" => targets.push(("benches", *it.next()?)),
-            "--lib" => lib = true,
-            "--release" | "--workspace" | "--all-targets" | "--locked" | "…" => {}
-            w if w.starts_with('-') => return Some(format!("unexpected flag {w}")),
-            w => filters.push(w),
+    let (mut targets, mut lib) = (Vec::new(), false);
+    for (name, value) in &given {
+        match (name.as_str(), *value) {
+            ("-p" | "--package", Some("stirling-lab-core")) => dir = root().join("core"),
+            ("-p" | "--package", Some("stirling-lab")) => {}
+            ("-p" | "--package", other) => return Some(format!("no package {other:?}")),
+            ("--test", Some(t)) => targets.push(("tests", t)),
+            ("--bench", Some(b)) => targets.push(("benches", b)),
+            ("--lib", _) => lib = true,
+            _ => {}
         }
     }
     let mut fns = Vec::new();
@@ -132,12 +239,57 @@ fn check_cargo(words: &[&str]) -> Option<String> {
     if lib || targets.is_empty() {
         fns.extend(functions(&dir.join("src")));
     }
-    for f in filters {
+    let skipped = binary_given
+        .iter()
+        .filter(|(n, _)| n == "--skip")
+        .filter_map(|(_, v)| *v);
+    for f in names.iter().chain(&more).copied().chain(skipped) {
         if !fns.iter().any(|n| n.contains(f)) {
             return Some(format!("the filter {f} matches no test there"));
         }
     }
     None
+}
+
+#[test]
+fn the_check_refuses_what_cargo_or_the_test_binary_refuses() {
+    let check = |cmd: &str| check_cargo(&cmd.split_whitespace().collect::<Vec<_>>());
+    for ok in [
+        "cargo test --test api -- liveness healthcheck",
+        "cargo test --test docs the_check --no-fail-fast",
+        "cargo test -p stirling-lab-core --release --test properties margins -- --nocapture",
+        "cargo test --test=docs -- --skip every_server --test-threads 1",
+        "cargo bench -p stirling-lab-core --bench api -- --save-baseline before",
+    ] {
+        assert_eq!(check(ok), None, "{ok}");
+    }
+    for (bad, why) in [
+        (
+            "cargo test --test api liveness --test api healthcheck",
+            "one test name at most",
+        ),
+        (
+            "cargo test --test docs --frobnicate",
+            "unexpected option --frobnicate",
+        ),
+        (
+            "cargo test --test docs -- --frobnicate",
+            "the test binary refuses it",
+        ),
+        ("cargo test --test docs -- --test-threads", "needs a value"),
+        ("cargo test --test", "needs a value"),
+        ("cargo test --release=yes --test docs", "takes no value"),
+        ("cargo test --test docs no_such_test", "matches no test"),
+        (
+            "cargo test --test docs -- --skip no_such_test",
+            "matches no test",
+        ),
+        ("cargo test --test no_such_target", "no tests target"),
+        ("cargo test -p no-such-package", "no package"),
+    ] {
+        let got = check(bad).unwrap_or_default();
+        assert!(got.contains(why), "{bad}: {got:?}");
+    }
 }
 
 #[test]
