@@ -4,7 +4,7 @@ FROM rust:1-bookworm AS build
 # The core's WebAssembly module, which build.rs builds and the binary embeds.
 RUN rustup target add wasm32-unknown-unknown
 WORKDIR /src
-COPY Cargo.toml Cargo.lock build.rs ./
+COPY Cargo.toml Cargo.lock build.rs rust-toolchain.toml ./
 COPY core core
 COPY wasm wasm
 COPY src src

@@ -1,4 +1,4 @@
-// The core's WebAssembly module inside Chromium, on the same requests as `cargo bench --bench api`
+// The core's WebAssembly modules inside Chromium, on the same requests as `cargo bench --bench api`
 // (native): the redraw while T_h is dragged (the T_h locus from the memo) and while b_p is dragged
 // (everything computed), on the page's main thread as the page runs it; and in a Web Worker as
 // the page runs them, the 200 × 200 design map and 2 s of the nonlinear engine (each timed from
@@ -15,9 +15,9 @@ try {
   await redraws(page);
   const out = await page.evaluate(async (rounds) => {
     const { instantiate } = await import("/static/js/core.js");
-    const url = document.getElementById("boot").dataset.core;
-    const module = await WebAssembly.compileStreaming(fetch(url));
-    const core = await instantiate(module);
+    const modules = JSON.parse(document.getElementById("boot").dataset.core);
+    const compile = (name) => WebAssembly.compileStreaming(fetch(modules[name].url));
+    const core = await instantiate(await compile("redraw"));
     const q = (xs, p) => {
       const s = xs.slice().sort((a, b) => a - b);
       return +s[Math.min(s.length - 1, Math.floor(p * s.length))].toFixed(3);
@@ -35,11 +35,16 @@ try {
     };
     drag("t_h", 400, 800); // warm-up: tier-up of the module's code
     const th = drag("t_h", 400, 800), bp = drag("b_p", 0.05, 5);
-    const worker = new Worker("/static/js/worker.js", { type: "module" });
-    const reply = () => new Promise((r) => { worker.onmessage = (e) => r(e.data); });
-    worker.postMessage({ module });
-    await reply();
-    const inWorker = async (op, body, n) => {
+    const start = async (name) => {
+      const worker = new Worker("/static/js/worker.js", { type: "module" });
+      const reply = () => new Promise((r) => { worker.onmessage = (e) => r(e.data); });
+      worker.postMessage({ module: await compile(name) });
+      await reply();
+      return { worker, reply };
+    };
+    const workers = { linear: await start("linear"), nonlinear: await start("nonlinear") };
+    const inWorker = async (name, op, body, n) => {
+      const { worker, reply } = workers[name];
       const ms = [];
       for (let i = 0; i < n; i++) {
         const t = performance.now();
@@ -50,15 +55,16 @@ try {
       }
       return ms.slice(1);
     };
-    const map = await inWorker("design-map", { x: { param: "t_h", points: 200 }, y: { param: "b_p", points: 200 } }, 11);
-    const sim = await inWorker("simulate", { sim: { duration_s: 2 } }, 21);
-    worker.terminate();
+    const map = await inWorker("linear", "design-map", { x: { param: "t_h", points: 200 }, y: { param: "b_p", points: 200 } }, 11);
+    const sim = await inWorker("nonlinear", "simulate", { sim: { duration_s: 2 } }, 21);
+    for (const { worker } of Object.values(workers)) worker.terminate();
+    const bytes = async (name) => (await (await fetch(modules[name].url)).arrayBuffer()).byteLength;
     return {
       analysis_t_h_drag_median_ms: q(th, 0.5), analysis_t_h_drag_p95_ms: q(th, 0.95),
       analysis_b_p_drag_median_ms: q(bp, 0.5), analysis_b_p_drag_p95_ms: q(bp, 0.95),
       design_map_200x200_worker_median_ms: q(map, 0.5),
       simulate_2s_worker_median_ms: q(sim, 0.5),
-      module_bytes: (await (await fetch(url)).arrayBuffer()).byteLength,
+      module_bytes: Object.fromEntries(await Promise.all(Object.keys(modules).map(async (n) => [n, await bytes(n)]))),
     };
   }, rounds);
   console.log(JSON.stringify(out));

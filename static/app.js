@@ -4,7 +4,7 @@
 // figure that no longer matches the inputs says so until they are valid again.
 
 import { createRequester, describeError } from "./js/api.js";
-import { CORE_URL, MAIN_PARAMS, META, PARAMS, PARAM_NAMES, PRESETS } from "./js/boot.js";
+import { CORE_MODULES, MAIN_PARAMS, META, PARAMS, PARAM_NAMES, PRESETS } from "./js/boot.js";
 import { createCompute } from "./js/compute.js";
 import { numberField } from "./js/dom.js";
 import { downloadCsv, downloadJson, pngBlob, save } from "./js/export.js";
@@ -1405,7 +1405,7 @@ async function start() {
   if (state.present.length) applyPresent();
   else makePlots();
   const forceServer = new URLSearchParams(location.search).get("compute") === "server";
-  compute = await createCompute(CORE_URL, forceServer);
+  compute = await createCompute(CORE_MODULES, forceServer);
   showComputeMode();
   if (!compute.now) {
     Object.assign(analyzer, createRequester((b) => compute.call("analysis", b), showAnalysis, showError));

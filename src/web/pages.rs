@@ -5,19 +5,40 @@ use axum::extract::{Path, State};
 use axum::http::{HeaderMap, StatusCode, header};
 use axum::response::{Html, IntoResponse, Response};
 
+use stirling_lab::api;
 use stirling_lab::api::meta::{Choice, MAIN_PARAMS, meta};
 use stirling_lab::model::{ParamName, presets};
 
 use super::AppState;
 
-/// The core built for wasm32 by build.rs (empty when it could not be built here), and gzipped.
-static CORE_WASM: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/core.wasm"));
-static CORE_WASM_GZ: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/core.wasm.gz"));
+/// The core's modules built for wasm32 by build.rs (none when they could not be built here): each
+/// its name (one of `api::MODULES`), a tag that changes with its bytes, the bytes, and gzipped.
+type Built = (&'static str, &'static str, &'static [u8], &'static [u8]);
+static BUILT: &[Built] = include!(concat!(env!("OUT_DIR"), "/modules.rs"));
 
-/// Where the page loads the module from: a name that changes with its bytes, so it is cached for
-/// good. `None` without a module.
-pub fn core_url() -> Option<String> {
-    (!CORE_WASM.is_empty()).then(|| format!("/core/stirling-{}.wasm", env!("STIRLING_WASM_TAG")))
+/// The module called `name`, if it was built.
+fn built(name: &str) -> Option<&'static Built> {
+    BUILT.iter().find(|m| m.0 == name)
+}
+
+/// Where the page loads a module from: a name that changes with its bytes, so it is cached for
+/// good.
+fn module_url(m: &Built) -> String {
+    format!("/core/{}-{}.wasm", m.0, m.1)
+}
+
+/// The page's modules as the boot data gives them — `{name: {"url", "ops": [names]}}` for each of
+/// `api::MODULES` — or `None` when this server was built without them.
+pub fn modules_json() -> Option<String> {
+    let modules: Option<serde_json::Map<String, serde_json::Value>> = api::MODULES
+        .iter()
+        .map(|&(name, ops)| {
+            let m = built(name)?;
+            let entry = serde_json::json!({"url": module_url(m), "ops": api::op_names(ops)});
+            Some((name.to_string(), entry))
+        })
+        .collect();
+    modules.map(|m| serde_json::Value::Object(m).to_string())
 }
 
 pub struct PresetOption {
@@ -50,7 +71,8 @@ pub struct Index {
     /// What the page needs to know, as the core says it: `/api/meta` and `/api/presets`.
     pub meta_json: String,
     pub presets_json: String,
-    pub core_url: String,
+    /// The core's WebAssembly modules (`modules_json`), empty without them.
+    pub core_modules: String,
     /// A saved configuration to open with, as JSON (escaped by the template into an attribute).
     pub saved: Option<SavedView>,
     /// A live session this page follows.
@@ -201,17 +223,20 @@ fn dashboard(saved: Option<SavedView>, live: Option<LiveView>) -> Index {
             .collect(),
         meta_json: serde_json::to_string(&m).expect("meta serializes"),
         presets_json: serde_json::to_string(presets::all()).expect("presets serialize"),
-        core_url: core_url().unwrap_or_default(),
+        core_modules: modules_json().unwrap_or_default(),
         saved,
         live,
     }
 }
 
-/// The core's module, under the name `core_url` gives it (any other name is not found): gzipped
-/// when the client takes gzip, cached for good.
+/// One of the core's modules, under the name `module_url` gives it (any other name is not found):
+/// gzipped when the client takes gzip, cached for good.
 pub async fn core_module(Path(file): Path<String>, headers: HeaderMap) -> Response {
-    match core_url() {
-        Some(url) if url.ends_with(&format!("/{file}")) => {
+    match BUILT
+        .iter()
+        .find(|m| module_url(m).ends_with(&format!("/{file}")))
+    {
+        Some(&(_, _, wasm, gz)) => {
             let gzip = headers
                 .get_all(header::ACCEPT_ENCODING)
                 .iter()
@@ -223,12 +248,12 @@ pub async fn core_module(Path(file): Path<String>, headers: HeaderMap) -> Respon
                 (header::VARY, "accept-encoding"),
             ];
             if gzip {
-                (common, [(header::CONTENT_ENCODING, "gzip")], CORE_WASM_GZ).into_response()
+                (common, [(header::CONTENT_ENCODING, "gzip")], gz).into_response()
             } else {
-                (common, CORE_WASM).into_response()
+                (common, wasm).into_response()
             }
         }
-        _ => not_found().await,
+        None => not_found().await,
     }
 }
 

@@ -1,6 +1,6 @@
 // What the server wrote into the page for it (#boot): the core's description of the model — every
 // parameter's symbol, label and units, the choices of each view, the simulation's fields, the
-// fit's targets, the limits — the presets, and where the core's WebAssembly module is. The page
+// fit's targets, the limits — the presets, and where the core's WebAssembly modules are. The page
 // keeps no copy of the model's knowledge: it reads it from here.
 
 const el = document.getElementById("boot");
@@ -9,8 +9,9 @@ const el = document.getElementById("boot");
 export const META = JSON.parse(el.dataset.meta);
 /** `GET /api/presets`. */
 export const PRESETS = JSON.parse(el.dataset.presets);
-/** The module's URL, or null when the server was built without it. */
-export const CORE_URL = el.dataset.core || null;
+/** The core's modules, `{name: {url, ops}}` (`api::MODULES`), or null when the server was built
+ * without them. */
+export const CORE_MODULES = el.dataset.core ? JSON.parse(el.dataset.core) : null;
 
 /** Each parameter's description by name. */
 export const PARAMS = Object.fromEntries(META.params.map((p) => [p.name, p]));

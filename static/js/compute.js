@@ -1,14 +1,18 @@
-// Where the page's numbers are computed. In this browser, by the core's WebAssembly module: the
-// analysis on the main thread, synchronously on every input (a few milliseconds: the plots are
-// drawn before the frame that shows the input), and everything heavier in Web Workers, one per
-// lane so that a long load sweep never holds up the design map — "map", "sim" (time domain),
-// "jobs" (load sweep, fit, checking a file), "uncertainty" (sensitivities, Monte Carlo). Or on the server: the same requests to /api/{op},
-// the same answers. The page falls back to the server when the module cannot run here (and says
-// why); `?compute=server` chooses the server.
+// Where the page's numbers are computed. In this browser, by the core's WebAssembly modules: the
+// analysis on the main thread by the small `redraw` module, synchronously on every input (a few
+// milliseconds: the plots are drawn before the frame that shows the input), and everything
+// heavier in Web Workers, one per lane so that a long load sweep never holds up the design map —
+// "map", "sim" (time domain), "jobs" (load sweep, fit, checking a file), "uncertainty"
+// (sensitivities, Monte Carlo) — each running the workers' modules (`nonlinear`, `linear`: each
+// operation in the one that holds it). The workers' modules are fetched and compiled once the
+// page has drawn, so the first paint waits only for the redraw module; the workers start with
+// the page, so it keeps working offline once loaded. Or on the server: the same requests to
+// /api/{op}, the same answers. The page falls back to the server when the redraw module cannot
+// run here (and says why), and a lane whose modules cannot start sends its work to the server;
+// `?compute=server` chooses the server.
 
 import { instantiate, parse } from "./core.js";
 
-const LANES = ["map", "sim", "jobs", "uncertainty"];
 const READY_TIMEOUT_MS = 15000;
 
 /** The server's answer to `op` on `body`: {ok, status, body}; rejects when it cannot be reached. */
@@ -21,15 +25,17 @@ async function viaServer(op, body) {
   return { ok: res.ok, status: res.status, body: await res.json() };
 }
 
-/** One worker: requests answered in order. */
-function lane(module) {
-  const worker = new Worker("/static/js/worker.js", { type: "module" });
+const LANES = ["map", "sim", "jobs", "uncertainty"];
+
+/** One worker, given the workers' modules (a promise of `{name: compiled}`) and which module
+ * answers each operation: requests answered in order. */
+function lane(modules, moduleOf) {
   const pending = new Map();
   let next = 0;
-  const ready = new Promise((resolve, reject) => {
+  const worker = new Worker("/static/js/worker.js", { type: "module" });
+  const started = new Promise((resolve, reject) => {
     worker.onmessage = (e) => {
       if (!e.data.ready) return reject(new Error(e.data.error));
-      resolve();
       worker.onmessage = (m) => {
         const { id, status, bytes, error } = m.data;
         const p = pending.get(id);
@@ -38,13 +44,16 @@ function lane(module) {
         if (error) p.reject(new Error(error));
         else p.resolve(parse({ status, bytes }));
       };
+      resolve();
     };
     worker.onerror = (e) => reject(new Error(e.message || "the worker did not start"));
   });
-  worker.postMessage({ module });
+  modules.then((compiled) => worker.postMessage({ modules: compiled, moduleOf }), () => {});
+  const ready = Promise.race([modules.then(() => started), timeout(READY_TIMEOUT_MS)]).then(() => true, () => false);
   return {
-    ready,
-    call(op, body) {
+    async call(op, body) {
+      // A worker (or a module) that cannot start: this request goes to the server instead.
+      if (!(await ready)) return viaServer(op, body);
       const id = next++;
       return new Promise((resolve, reject) => {
         pending.set(id, { resolve, reject });
@@ -59,12 +68,13 @@ function timeout(ms) {
 }
 
 /**
- * @param {string|null} coreUrl the module's URL (null: the server has none)
+ * @param {object|null} modules the core's modules, `{name: {url, ops}}` (null: the server has none)
  * @param {boolean} forceServer `?compute=server`
  * @returns {Promise<{local, forced, reason, now, call}>} `now(op, body)` answers at once on this
- *   thread ({ok, status, body}; local only); `call(op, body, lane)` resolves to the same.
+ *   thread ({ok, status, body}; local only, the redraw module's operations); `call(op, body,
+ *   lane)` resolves to the same.
  */
-export async function createCompute(coreUrl, forceServer) {
+export async function createCompute(modules, forceServer) {
   const server = (reason) => ({
     local: false,
     forced: forceServer,
@@ -73,15 +83,19 @@ export async function createCompute(coreUrl, forceServer) {
     call: (op, body) => viaServer(op, body),
   });
   if (forceServer) return server("chosen in the address (compute=server)");
-  if (!coreUrl) return server("this server was built without the in-browser module");
+  if (!modules) return server("this server was built without the in-browser module");
   if (typeof WebAssembly === "undefined" || typeof Worker === "undefined") {
     return server("this browser cannot run WebAssembly in workers");
   }
   try {
-    const module = await WebAssembly.compileStreaming(fetch(coreUrl));
-    let here = await instantiate(module);
-    const lanes = Object.fromEntries(LANES.map((name) => [name, lane(module)]));
-    await Promise.race([Promise.all(Object.values(lanes).map((l) => l.ready)), timeout(READY_TIMEOUT_MS)]);
+    const redraw = await WebAssembly.compileStreaming(fetch(modules.redraw.url));
+    let here = await instantiate(redraw);
+    // The workers' modules, fetched and compiled once the page has drawn (cached for good).
+    const heavy = Object.keys(modules).filter((name) => name !== "redraw");
+    const compiled = new Promise((resolve) => setTimeout(resolve, 0)).then(async () =>
+      Object.fromEntries(await Promise.all(heavy.map(async (name) => [name, await WebAssembly.compileStreaming(fetch(modules[name].url))]))));
+    const moduleOf = Object.fromEntries(heavy.flatMap((name) => modules[name].ops.map((op) => [op, name])));
+    const lanes = Object.fromEntries(LANES.map((name) => [name, lane(compiled, moduleOf)]));
     return {
       local: true,
       forced: false,
@@ -91,7 +105,7 @@ export async function createCompute(coreUrl, forceServer) {
           return parse(here.raw(op, JSON.stringify(body)));
         } catch (err) {
           // A trap (a bug in the core) leaves the instance unusable: a fresh one for next time.
-          instantiate(module).then((c) => { here = c; });
+          instantiate(redraw).then((c) => { here = c; });
           return { ok: false, status: 500, body: { error: `the in-browser core failed: ${err}`, fields: [] } };
         }
       },

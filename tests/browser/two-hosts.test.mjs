@@ -81,10 +81,20 @@ function requests(seed, base) {
 
 test("the module in the page and the server send the same bytes for the same request", async () => {
   const page = await (await fetch(`${app.base}/`)).text();
-  const coreUrl = /data-core="([^"]+)"/.exec(page)?.[1];
-  assert.ok(coreUrl, "the server embeds the module");
-  const bytes = await (await fetch(app.base + coreUrl)).arrayBuffer();
-  const core = await instantiate(await WebAssembly.compile(bytes));
+  const boot = /data-core="([^"]+)"/.exec(page)?.[1];
+  assert.ok(boot, "the server embeds the modules");
+  const named = { quot: '"', amp: "&", lt: "<", gt: ">", apos: "'" };
+  const unescaped = boot.replace(/&(#x[0-9a-f]+|#[0-9]+|[a-z]+);/gi, (_, e) =>
+    e[0] !== "#" ? named[e] : String.fromCodePoint(e[1] === "x" ? parseInt(e.slice(2), 16) : Number(e.slice(1))));
+  const modules = JSON.parse(unescaped);
+  // Each operation answered by the module the page runs it in.
+  const instances = {};
+  for (const [name, m] of Object.entries(modules)) {
+    const bytes = await (await fetch(app.base + m.url)).arrayBuffer();
+    instances[name] = await instantiate(await WebAssembly.compile(bytes));
+  }
+  const moduleOf = Object.fromEntries(Object.entries(modules).flatMap(([n, m]) => m.ops.map((op) => [op, n])));
+  const core = { raw: (op, text) => instances[moduleOf[op] ?? "redraw"].raw(op, text) };
   const presets = await (await fetch(`${app.base}/api/presets`)).json();
   const base = Object.fromEntries(presets.map((p) => [p.id, p.params]));
   const cases = requests(20081124, base);
@@ -109,9 +119,12 @@ test("the module in the page and the server send the same bytes for the same req
     assert.ok(n.ok + n.refused >= 50, `${op}: ${JSON.stringify(n)}`);
     assert.ok(n.ok > n.refused, `${op}: ${JSON.stringify(n)}`);
   }
-  // A malformed body and an unknown operation are answered alike too.
+  // A malformed body and an unknown operation are answered alike too; a module refuses the
+  // operations it does not hold.
   assert.equal(core.raw("analysis", "{bad").status, 400);
   assert.equal(parse(core.raw("nothing", "{}")).status, 404);
+  assert.equal(parse(instances.redraw.raw("simulate", "{}")).status, 404);
+  assert.deepEqual(Object.keys(modules).sort(), ["linear", "nonlinear", "redraw"]);
 });
 
 test("without the module the page computes on the server and says so", async () => {

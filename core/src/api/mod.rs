@@ -140,6 +140,51 @@ impl Op {
     }
 }
 
+/// A set of operations, one bit each (`Op::bit`): what a host serves. The page's main thread
+/// loads a module built for the redraw alone, so the rest of the core is left out of it; the
+/// workers' module and the server serve every operation.
+pub type Ops = u32;
+
+impl Op {
+    pub const fn bit(self) -> Ops {
+        1 << self as u32
+    }
+}
+
+/// Every operation.
+pub const ALL_OPS: Ops = !0;
+/// What the page's main thread asks on every input (the analysis, a locus of its own), and the
+/// page's description of the model.
+pub const REDRAW_OPS: Ops =
+    Op::Meta.bit() | Op::Presets.bit() | Op::Analysis.bit() | Op::Locus.bit();
+/// The nonlinear engine's work: the time domain, the load sweep, the harmonic balance.
+pub const NONLINEAR_OPS: Ops = Op::Simulate.bit() | Op::LoadSweep.bit() | Op::HarmonicBalance.bit();
+/// The linear model's heavier work: the design map, the fit, the sensitivities, the Monte Carlo,
+/// checking a configuration file.
+pub const LINEAR_OPS: Ops = Op::DesignMap.bit()
+    | Op::Fit.bit()
+    | Op::CheckConfig.bit()
+    | Op::Sensitivity.bit()
+    | Op::MonteCarlo.bit();
+
+/// The page's WebAssembly modules, by name, with the operations each serves. The main thread
+/// loads `redraw` to start; the workers load the others once the page has drawn. Each stays
+/// small (a module holds the code of its own operations only), and every operation is in one.
+pub const MODULES: [(&str, Ops); 3] = [
+    ("redraw", REDRAW_OPS),
+    ("nonlinear", NONLINEAR_OPS),
+    ("linear", LINEAR_OPS),
+];
+
+/// The names of the operations in `ops`, in `Op::ALL` order.
+pub fn op_names(ops: Ops) -> Vec<&'static str> {
+    Op::ALL
+        .into_iter()
+        .filter(|op| ops & op.bit() != 0)
+        .map(Op::name)
+        .collect()
+}
+
 /// An answer: the HTTP status and the JSON body.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Reply {
@@ -171,6 +216,15 @@ fn json<T: Serialize>(v: &T) -> Vec<u8> {
 
 /// `op` on a JSON body; long work gives up once `stop` is requested.
 pub fn call(op: Op, body: &[u8], cx: &Context, stop: &Stop) -> Reply {
+    call_in::<ALL_OPS>(op, body, cx, stop)
+}
+
+/// `call` in a host that serves only the operations of `OPS` (404 for the others): the code of
+/// the others is not reached, so a module built with it leaves them out.
+pub fn call_in<const OPS: Ops>(op: Op, body: &[u8], cx: &Context, stop: &Stop) -> Reply {
+    if OPS & op.bit() == 0 {
+        return Reply::of(Err(not_here(op)));
+    }
     let value = if op.takes_request() {
         match decode::json_object(body) {
             Ok(v) => v,
@@ -179,13 +233,18 @@ pub fn call(op: Op, body: &[u8], cx: &Context, stop: &Stop) -> Reply {
     } else {
         Value::Null
     };
-    Reply::of(run(op, value, Vec::new(), cx, stop))
+    Reply::of(run::<OPS>(op, value, Vec::new(), cx, stop))
 }
 
 /// The operation named `name` on a JSON body (404 for a name no operation has).
 pub fn call_named(name: &str, body: &[u8], cx: &Context, stop: &Stop) -> Reply {
+    call_named_in::<ALL_OPS>(name, body, cx, stop)
+}
+
+/// `call_named` in a host that serves only the operations of `OPS`.
+pub fn call_named_in<const OPS: Ops>(name: &str, body: &[u8], cx: &Context, stop: &Stop) -> Reply {
     match Op::from_name(name) {
-        Some(op) => call(op, body, cx, stop),
+        Some(op) => call_in::<OPS>(op, body, cx, stop),
         None => Reply::of(Err(ApiError::NotFound(format!("no operation '{name}'")))),
     }
 }
@@ -194,10 +253,12 @@ pub fn call_named(name: &str, body: &[u8], cx: &Context, stop: &Stop) -> Reply {
 pub fn call_query(op: Op, query: &str, cx: &Context, stop: &Stop) -> Reply {
     let shape = op.shape();
     let (value, problems) = query::to_json(query, shape);
-    Reply::of(run(op, value, problems, cx, stop).map_err(|e| match e {
-        ApiError::Invalid(p) => ApiError::Invalid(query::rename(p, shape)),
-        e => e,
-    }))
+    Reply::of(
+        run::<ALL_OPS>(op, value, problems, cx, stop).map_err(|e| match e {
+            ApiError::Invalid(p) => ApiError::Invalid(query::rename(p, shape)),
+            e => e,
+        }),
+    )
 }
 
 /// Reads `value` as `Req`, resolves it and runs it; every problem of reading and of resolving
@@ -224,7 +285,9 @@ fn invalid(mut problems: Vec<Problem>) -> ApiError {
     ApiError::Invalid(problems)
 }
 
-fn run(
+/// Runs `op`, one of `OPS` (each arm is kept only where its bit is set, so a host serving fewer
+/// operations carries none of the others' code).
+fn run<const OPS: Ops>(
     op: Op,
     value: Value,
     problems: Vec<Problem>,
@@ -234,31 +297,105 @@ fn run(
     use self::analysis as a;
     use self::nonlinear as n;
     use self::uncertainty as u;
+    let on = |o: Op| OPS & o.bit() != 0;
     match op {
-        Op::Meta => Ok(json(&meta::meta())),
-        Op::Presets => Ok(json(&presets::all())),
-        Op::Analysis => serve(value, problems, a::resolve_analysis, |r| a::analysis(r, cx)),
-        Op::Locus => serve(value, problems, a::resolve_analysis, |r| a::locus(r, cx)),
-        Op::DesignMap => serve(value, problems, a::resolve_design_map, |r| a::map(r, stop)),
-        Op::Simulate => serve(value, problems, n::resolve_simulate, |r| {
+        Op::Meta if on(Op::Meta) => Ok(json(&meta::meta())),
+        Op::Presets if on(Op::Presets) => Ok(json(&presets::all())),
+        Op::Analysis if on(Op::Analysis) => {
+            serve(value, problems, a::resolve_analysis, |r| a::analysis(r, cx))
+        }
+        Op::Locus if on(Op::Locus) => {
+            serve(value, problems, a::resolve_analysis, |r| a::locus(r, cx))
+        }
+        Op::DesignMap if on(Op::DesignMap) => {
+            serve(value, problems, a::resolve_design_map, |r| a::map(r, stop))
+        }
+        Op::Simulate if on(Op::Simulate) => serve(value, problems, n::resolve_simulate, |r| {
             n::simulate_run(r, stop)
         }),
-        Op::LoadSweep => serve(value, problems, n::resolve_load_sweep, |r| {
+        Op::LoadSweep if on(Op::LoadSweep) => serve(value, problems, n::resolve_load_sweep, |r| {
             n::load_sweep_run(r, stop)
         }),
-        Op::Fit => serve(value, problems, n::resolve_fit, |r| n::fit_run(r, stop)),
-        Op::Sensitivity => serve(value, problems, u::resolve_sensitivity, u::sensitivity_run),
-        Op::MonteCarlo => serve(value, problems, u::resolve_monte_carlo, |r| {
-            u::monte_carlo_run(r, stop)
-        }),
-        Op::HarmonicBalance => serve(value, problems, u::resolve_harmonic_balance, |r| {
-            u::harmonic_balance_run(r, stop)
-        }),
-        Op::CheckConfig => configs::check(value)
-            .map(|c| json(&c))
-            .map_err(|e| match e {
-                ApiError::Invalid(p) => invalid(p),
-                e => e,
-            }),
+        Op::Fit if on(Op::Fit) => serve(value, problems, n::resolve_fit, |r| n::fit_run(r, stop)),
+        Op::Sensitivity if on(Op::Sensitivity) => {
+            serve(value, problems, u::resolve_sensitivity, u::sensitivity_run)
+        }
+        Op::MonteCarlo if on(Op::MonteCarlo) => {
+            serve(value, problems, u::resolve_monte_carlo, |r| {
+                u::monte_carlo_run(r, stop)
+            })
+        }
+        Op::HarmonicBalance if on(Op::HarmonicBalance) => {
+            serve(value, problems, u::resolve_harmonic_balance, |r| {
+                u::harmonic_balance_run(r, stop)
+            })
+        }
+        Op::CheckConfig if on(Op::CheckConfig) => {
+            configs::check(value)
+                .map(|c| json(&c))
+                .map_err(|e| match e {
+                    ApiError::Invalid(p) => invalid(p),
+                    e => e,
+                })
+        }
+        _ => Err(not_here(op)),
+    }
+}
+
+/// The refusal of an operation a host does not serve.
+fn not_here(op: Op) -> ApiError {
+    ApiError::NotFound(format!(
+        "the operation '{}' is not in this module",
+        op.name()
+    ))
+}
+
+#[cfg(test)]
+mod module_tests {
+    use super::*;
+
+    #[test]
+    fn every_operation_is_in_exactly_one_page_module() {
+        for op in Op::ALL {
+            let holders: Vec<&str> = MODULES
+                .iter()
+                .filter(|(_, ops)| ops & op.bit() != 0)
+                .map(|(name, _)| *name)
+                .collect();
+            assert_eq!(holders.len(), 1, "{op:?} is in {holders:?}");
+        }
+        assert_eq!(
+            op_names(REDRAW_OPS),
+            ["meta", "presets", "analysis", "locus"]
+        );
+        assert_eq!(
+            op_names(NONLINEAR_OPS),
+            ["simulate", "load-sweep", "harmonic-balance"]
+        );
+    }
+
+    #[test]
+    fn a_module_refuses_what_it_does_not_serve_and_answers_what_it_does() {
+        let cx = Context::default();
+        let stop = Stop::never();
+        let here = call_named_in::<REDRAW_OPS>("simulate", b"{}", &cx, &stop);
+        assert_eq!(here.status, 404);
+        let body: Value = serde_json::from_slice(&here.body).unwrap();
+        assert_eq!(
+            body["error"],
+            "the operation 'simulate' is not in this module"
+        );
+        let everywhere = call_named("analysis", b"{}", &cx, &stop);
+        let redraw = call_named_in::<REDRAW_OPS>("analysis", b"{}", &cx, &stop);
+        assert_eq!((redraw.status, &redraw.body), (200, &everywhere.body));
+        assert_eq!(
+            call_named_in::<NONLINEAR_OPS>("nothing", b"{}", &cx, &stop).status,
+            404
+        );
+        // The server's query path serves every operation.
+        assert_eq!(
+            call_query(Op::DesignMap, "x_points=2&y_points=2", &cx, &stop).status,
+            200
+        );
     }
 }
