@@ -2,8 +2,11 @@
 //! and the test binary accept (every option checked against their own `--help`, one test name
 //! before `--`), names test targets that exist in the package it names and filters that match
 //! their tests; each `cargo bench` a bench that exists; each script exists and is executable; each browser test
-//! file exists; the command-line examples run and exit 0; and every flag the documents give the
-//! server is one it takes.
+//! file exists; the command-line examples run and exit 0; every flag the documents give the
+//! server is one it takes; and the sizes they give (the page's modules, the release binary) are
+//! the sizes the build makes.
+
+mod common;
 
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
@@ -406,5 +409,129 @@ fn every_server_flag_the_documents_give_is_one_it_takes() {
     assert!(
         wrong.is_empty(),
         "flags the server does not take: {wrong:?}"
+    );
+}
+
+/// How far a size in the documents may be from the built one: they round, and small changes to
+/// the code move the sizes a little; a stale figure is further off.
+const SIZE_REL: f64 = 0.03;
+
+/// The number before `unit` in the first line of `text` that contains `key` and then the number.
+fn figure(text: &str, key: &str, unit: &str) -> f64 {
+    let at = text
+        .find(key)
+        .unwrap_or_else(|| panic!("the documents no longer say {key:?}"));
+    let rest = &text[at + key.len()..];
+    let end = rest
+        .find(unit)
+        .unwrap_or_else(|| panic!("no {unit} after {key:?}"));
+    let number: String = rest[..end]
+        .chars()
+        .rev()
+        .skip_while(|c| !c.is_ascii_digit())
+        .take_while(|c| c.is_ascii_digit() || *c == '.' || *c == ',')
+        .collect::<String>()
+        .chars()
+        .rev()
+        .filter(|c| *c != ',')
+        .collect();
+    number
+        .parse()
+        .unwrap_or_else(|_| panic!("no number before {unit} after {key:?}"))
+}
+
+fn near(claimed: f64, actual: f64) -> bool {
+    (claimed - actual).abs() <= SIZE_REL * actual
+}
+
+#[test]
+fn the_module_sizes_the_documents_give_are_the_modules_the_server_sends() {
+    // The README's figures as one line of text (its sentences wrap).
+    let readme = std::fs::read_to_string(root().join("README.md")).unwrap();
+    let readme = readme.split_whitespace().collect::<Vec<_>>().join(" ");
+    let sizes = &readme[readme
+        .find("As sent (gzipped): ")
+        .expect("the README's module sizes")..];
+    let bench = std::fs::read_to_string(root().join("docs/BENCHMARKS.md")).unwrap();
+    let s = common::Server::start();
+    let (_, page, _) = s.get("/");
+    let boot = page
+        .split("data-core=\"")
+        .nth(1)
+        .unwrap()
+        .split('"')
+        .next()
+        .unwrap();
+    let boot = boot.replace("&quot;", "\"").replace("&#34;", "\"");
+    let modules: serde_json::Value = serde_json::from_str(&boot).expect("the modules' JSON");
+    let mut wrong = Vec::new();
+    for (name, m) in modules.as_object().expect("modules by name") {
+        let url = format!("{}{}", s.url, m["url"].as_str().unwrap());
+        let size = |gzip: bool| {
+            let mut req = s.agent().get(&url);
+            if gzip {
+                req = req.header("accept-encoding", "gzip");
+            }
+            let mut res = req.call().unwrap();
+            res.body_mut()
+                .with_config()
+                .limit(10 << 20)
+                .read_to_vec()
+                .unwrap()
+                .len() as f64
+                / 1e3
+        };
+        let (built, sent) = (size(false), size(true));
+        let row = format!("| {name} |");
+        let line = bench
+            .lines()
+            .find(|l| l.starts_with(&row))
+            .unwrap_or_default();
+        let cells: Vec<&str> = line.split('|').map(str::trim).collect();
+        let kb = |cell: &str| {
+            cell.trim_matches('*')
+                .trim_end_matches(" kB")
+                .parse::<f64>()
+                .ok()
+        };
+        match (
+            cells.get(3).and_then(|c| kb(c)),
+            cells.get(4).and_then(|c| kb(c)),
+        ) {
+            (Some(b), Some(g)) if near(b, built) && near(g, sent) => {}
+            got => wrong.push(format!(
+                "BENCHMARKS {name}: {got:?}, built {built:.0} kB, sent {sent:.0} kB"
+            )),
+        }
+        let said = figure(sizes, &format!(" {name} "), " kB");
+        if !near(said, sent) {
+            wrong.push(format!("README {name}: {said} kB, sent {sent:.0} kB"));
+        }
+    }
+    assert!(!modules.as_object().unwrap().is_empty());
+    assert!(wrong.is_empty(), "stale sizes: {wrong:#?}");
+}
+
+#[test]
+fn the_release_binary_is_the_size_the_readme_gives() {
+    let bin = root().join("target/release/stirling-lab");
+    let Ok(meta) = std::fs::metadata(&bin) else {
+        // The test command builds the release binary before the tests; elsewhere it may not be.
+        assert!(
+            std::env::var("CI").is_err(),
+            "CI builds {} first",
+            bin.display()
+        );
+        eprintln!("no release binary: its size not checked in this run");
+        return;
+    };
+    let readme = std::fs::read_to_string(root().join("README.md")).unwrap();
+    let readme = readme.split_whitespace().collect::<Vec<_>>().join(" ");
+    let said = figure(&readme, "The release binary is ", " MB");
+    let actual = meta.len() as f64 / 1e6;
+    // Whole megabytes: within half of one.
+    assert!(
+        (said - actual).abs() <= 0.5,
+        "README: {said} MB, built {actual:.1} MB"
     );
 }
