@@ -48,6 +48,7 @@ function lane(modules, moduleOf) {
     };
     worker.onerror = (e) => reject(new Error(e.message || "the worker did not start"));
   });
+  started.catch(() => {}); // a worker that fails is answered by `ready` below, not left unhandled
   modules.then((compiled) => worker.postMessage({ modules: compiled, moduleOf }), () => {});
   const ready = Promise.race([modules.then(() => started), timeout(READY_TIMEOUT_MS)]).then(() => true, () => false);
   return {
