@@ -2,6 +2,7 @@
 //! (`wasm/host` is their shared glue) — so that the server embeds them and serves them to the
 //! page. They are built by one nested cargo in its own target folder (`target/wasm`), for
 //! wasm32-unknown-unknown with the `wasm` profile, so the core is compiled once for all of them.
+//! Under rustup a missing target is added first (even where rustup's own auto-install is off).
 //! Without that target the server is built with no module, says so in one line, and the page
 //! computes on the server. Each module is also written gzipped (best level), as the server sends
 //! it, and `modules.rs` lists them for the server: name, tag, bytes, gzipped bytes.
@@ -73,6 +74,20 @@ fn gzip(bytes: &[u8]) -> Vec<u8> {
     z.finish().expect("writing to memory")
 }
 
+/// Under rustup, adds the target to the toolchain this build runs on, as rustup itself does on
+/// first use where its auto-install is on (`rust-toolchain.toml` names the target): true if it
+/// did. A toolchain without rustup, or rustup offline, gets the warning instead.
+fn rustup_adds_target() -> bool {
+    let Some(toolchain) = env::var_os("RUSTUP_TOOLCHAIN") else {
+        return false;
+    };
+    Command::new("rustup")
+        .args(["target", "add", TARGET, "--toolchain"])
+        .arg(toolchain)
+        .output()
+        .is_ok_and(|o| o.status.success())
+}
+
 /// Each module's name and bytes, or `None` (with a warning saying why) when they cannot be
 /// built here.
 fn build(root: &Path, names: &[String]) -> Option<Vec<(String, Vec<u8>)>> {
@@ -82,11 +97,13 @@ fn build(root: &Path, names: &[String]) -> Option<Vec<(String, Vec<u8>)>> {
         .output()
         .ok()
         .map(|o| String::from_utf8_lossy(&o.stdout).trim().to_string())?;
-    if !Path::new(&sysroot)
-        .join("lib/rustlib")
-        .join(TARGET)
-        .is_dir()
-    {
+    let installed = || {
+        Path::new(&sysroot)
+            .join("lib/rustlib")
+            .join(TARGET)
+            .is_dir()
+    };
+    if !installed() && !(rustup_adds_target() && installed()) {
         println!(
             "cargo:warning=no in-browser module: the {TARGET} target is not installed (rustup target add {TARGET}); the page will compute on the server"
         );

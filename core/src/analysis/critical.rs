@@ -4,6 +4,7 @@
 //! change on a sampled range brackets the critical value and Brent's method refines it.
 
 use serde::Serialize;
+#[cfg(feature = "openapi")]
 use utoipa::ToSchema;
 
 use super::error::AnalysisError;
@@ -13,7 +14,8 @@ use crate::model::{ParamName, Params, ranges};
 use crate::numeric::{C64, LogScale, roots, tolerance};
 
 /// The outcome of a search for one parameter's critical value.
-#[derive(Debug, Clone, PartialEq, Serialize, ToSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[cfg_attr(feature = "openapi", derive(ToSchema))]
 pub struct CriticalValue {
     pub param: ParamName,
     /// The critical value, or `None` when the running state does not change in the range.
@@ -23,7 +25,7 @@ pub struct CriticalValue {
     /// Why there is no value.
     pub reason: Option<String>,
     /// The range searched, [from, to].
-    #[schema(value_type = Vec<f64>)]
+    #[cfg_attr(feature = "openapi", schema(value_type = Vec<f64>))]
     pub range: (f64, f64),
 }
 impl_finite!(CriticalValue { value, range });
@@ -41,7 +43,8 @@ impl Default for CriticalValue {
 }
 
 /// The paper's three critical values.
-#[derive(Debug, Clone, PartialEq, Serialize, ToSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[cfg_attr(feature = "openapi", derive(ToSchema))]
 pub struct Critical {
     pub t_h: Option<f64>,
     pub b: Option<f64>,

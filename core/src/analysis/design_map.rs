@@ -4,6 +4,7 @@
 
 use serde::Serialize;
 use std::f64::consts::PI;
+#[cfg(feature = "openapi")]
 use utoipa::ToSchema;
 
 use super::error::AnalysisError;
@@ -18,7 +19,8 @@ pub const MAX_SIDE: usize = 400;
 /// Grid side when none is asked for.
 pub const DEFAULT_SIDE: usize = 200;
 
-#[derive(Debug, Clone, PartialEq, Serialize, ToSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[cfg_attr(feature = "openapi", derive(ToSchema))]
 pub struct DesignMap {
     pub x_param: ParamName,
     pub y_param: ParamName,

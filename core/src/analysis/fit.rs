@@ -8,6 +8,7 @@ use nalgebra::{DMatrix, DVector, Dyn, Owned};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::f64::consts::PI;
+#[cfg(feature = "openapi")]
 use utoipa::ToSchema;
 
 use super::critical::critical_value;
@@ -20,7 +21,8 @@ use crate::model::{FieldError, ParamName, ParamValues, Params};
 use crate::numeric::{Stop, tolerance};
 
 /// What was measured. At least one target; each left out is not fitted.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize, ToSchema)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(ToSchema))]
 #[serde(deny_unknown_fields, default)]
 pub struct Targets {
     /// The hot-side temperature at which the engine starts, K.
@@ -55,7 +57,8 @@ impl Targets {
 /// One standard deviation of each measured target, in the target's unit: with them the fit also
 /// says how sure it is (`Fit::uncertainty`). Each target given needs one; none for a target not
 /// given.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize, ToSchema)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(ToSchema))]
 #[serde(deny_unknown_fields, default)]
 pub struct Uncertainties {
     /// K.
@@ -83,25 +86,26 @@ impl Uncertainties {
 /// the targets against ln(parameter) (the fit's own variables) and W = diag(1/σ²) of the targets'
 /// standard deviations. A direction the targets do not see has no bound: each parameter and figure
 /// along it is null, with the reason in `unbounded`.
-#[derive(Debug, Clone, PartialEq, Serialize, ToSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[cfg_attr(feature = "openapi", derive(ToSchema))]
 pub struct FitUncertainty {
     /// Standard deviation of each fitted parameter in its SI unit: value × sd(ln value), to first
     /// order.
-    #[schema(value_type = BTreeMap<String, Option<f64>>)]
+    #[cfg_attr(feature = "openapi", schema(value_type = BTreeMap<String, Option<f64>>))]
     pub sd: BTreeMap<ParamName, Option<f64>>,
     /// Standard deviation of ln(value): the relative uncertainty.
-    #[schema(value_type = BTreeMap<String, Option<f64>>)]
+    #[cfg_attr(feature = "openapi", schema(value_type = BTreeMap<String, Option<f64>>))]
     pub sd_ln: BTreeMap<ParamName, Option<f64>>,
     /// 95 % interval, formed where the fit works, in ln(value): value·exp(∓1.96 sd(ln value)),
     /// so it stays positive and is not symmetric.
-    #[schema(value_type = BTreeMap<String, Option<Vec<f64>>>)]
+    #[cfg_attr(feature = "openapi", schema(value_type = BTreeMap<String, Option<Vec<f64>>>))]
     pub ci95: BTreeMap<ParamName, Option<(f64, f64)>>,
     /// Correlations of the fitted ln(values), rows and columns in the order of `fitted`; null
     /// where a parameter is unbounded.
     pub correlation: Vec<Vec<Option<f64>>>,
     /// The four figures of the fitted model, ± 1.96 standard deviations (linearised); null where
     /// a figure is unbounded or does not exist.
-    #[schema(value_type = BTreeMap<String, Option<Vec<f64>>>)]
+    #[cfg_attr(feature = "openapi", schema(value_type = BTreeMap<String, Option<Vec<f64>>>))]
     pub figures_ci95: BTreeMap<String, Option<(f64, f64)>>,
     /// Why a parameter or figure has no bound, by its name.
     pub unbounded: BTreeMap<String, String>,
@@ -280,7 +284,8 @@ pub fn figures(p: &Params) -> Result<[Option<f64>; 4], AnalysisError> {
 }
 
 /// One fitted unknown.
-#[derive(Debug, Clone, PartialEq, Serialize, ToSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[cfg_attr(feature = "openapi", derive(ToSchema))]
 pub struct Fitted {
     pub param: ParamName,
     pub start: f64,
@@ -289,7 +294,8 @@ pub struct Fitted {
 impl_finite!(Fitted { start, value });
 
 /// One target, as wanted and as the fitted model gives it.
-#[derive(Debug, Clone, PartialEq, Serialize, ToSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[cfg_attr(feature = "openapi", derive(ToSchema))]
 pub struct TargetFit {
     pub target: String,
     pub wanted: f64,
@@ -308,7 +314,8 @@ impl_finite!(TargetFit {
 });
 
 /// The outcome of a fit.
-#[derive(Debug, Clone, PartialEq, Serialize, ToSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[cfg_attr(feature = "openapi", derive(ToSchema))]
 pub struct Fit {
     pub fitted: Vec<Fitted>,
     /// The whole parameter set with the fitted values.

@@ -3,6 +3,7 @@
 
 use serde::Serialize;
 use std::f64::consts::PI;
+#[cfg(feature = "openapi")]
 use utoipa::ToSchema;
 
 use super::error::AnalysisError;
@@ -87,7 +88,8 @@ pub fn log_grid((lo, hi): (f64, f64), n: usize) -> Vec<f64> {
 }
 
 /// Bode data of the open loop.
-#[derive(Debug, Clone, PartialEq, Serialize, ToSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[cfg_attr(feature = "openapi", derive(ToSchema))]
 pub struct Bode {
     #[serde(serialize_with = "crate::numeric::finite::plot_samples")]
     pub w_rad_s: Vec<f64>,
@@ -152,7 +154,8 @@ fn continuous_phase(lin: &Linear, roots: &LoopRoots, w: &[f64]) -> Vec<f64> {
 }
 
 /// The Nyquist curve of L(jw) for w from −∞ to ∞ and what it says.
-#[derive(Debug, Clone, PartialEq, Serialize, ToSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[cfg_attr(feature = "openapi", derive(ToSchema))]
 pub struct Nyquist {
     /// Clockwise encirclements of −1 (N).
     pub encirclements_cw: i64,

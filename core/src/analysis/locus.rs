@@ -7,6 +7,7 @@
 
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
+#[cfg(feature = "openapi")]
 use utoipa::ToSchema;
 
 use super::error::AnalysisError;
@@ -18,7 +19,8 @@ use crate::numeric::{roots, tolerance};
 
 /// Which parameter to sweep, over what range, with how many points: a root locus, or one axis of
 /// a design map.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, ToSchema)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(ToSchema))]
 #[serde(deny_unknown_fields)]
 pub struct Sweep {
     pub param: ParamName,
@@ -33,7 +35,8 @@ pub struct Sweep {
 }
 
 /// A sweep's end moved inside the model's domain: the field, the value asked, the value used.
-#[derive(Debug, Clone, PartialEq, Serialize, ToSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[cfg_attr(feature = "openapi", derive(ToSchema))]
 pub struct Clipped {
     pub field: String,
     pub asked: f64,
@@ -172,7 +175,8 @@ impl Sweep {
 }
 
 /// A branch of the locus: one pole's path, aligned with `Locus::values`.
-#[derive(Debug, Clone, PartialEq, Serialize, ToSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[cfg_attr(feature = "openapi", derive(ToSchema))]
 pub struct Branch {
     #[serde(serialize_with = "crate::numeric::finite::plot_samples")]
     pub re: Vec<f64>,
@@ -182,7 +186,8 @@ pub struct Branch {
 impl_finite!(Branch { re, im });
 
 /// Where a branch crosses the imaginary axis.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, ToSchema)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[cfg_attr(feature = "openapi", derive(ToSchema))]
 pub struct AxisCrossing {
     /// The swept parameter's value at the crossing.
     pub value: f64,
@@ -197,7 +202,8 @@ impl_finite!(AxisCrossing {
     frequency_hz
 });
 
-#[derive(Debug, Clone, PartialEq, Serialize, ToSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[cfg_attr(feature = "openapi", derive(ToSchema))]
 pub struct Locus {
     pub param: ParamName,
     pub spacing: Spacing,

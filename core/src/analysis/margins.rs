@@ -6,6 +6,7 @@
 //! Im L(jw) = 0 ⇔ Im(N(jw)·conj D(jw)) = 0, and |L(jw)| = 1 ⇔ |N(jw)|² − |D(jw)|² = 0.
 
 use serde::Serialize;
+#[cfg(feature = "openapi")]
 use utoipa::ToSchema;
 
 use super::error::AnalysisError;
@@ -16,7 +17,8 @@ use crate::numeric::{C64, Poly};
 use crate::numeric::{roots, tolerance};
 
 /// A phase crossover: L(jw) on the negative real axis.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, ToSchema)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[cfg_attr(feature = "openapi", derive(ToSchema))]
 pub struct PhaseCrossover {
     pub w_rad_s: f64,
     /// −20·log10 |L(jw)|: the loop-gain change in dB that puts a closed-loop pole pair on the axis.
@@ -31,7 +33,8 @@ impl_finite!(PhaseCrossover {
 });
 
 /// A gain crossover: |L(jw)| = 1.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, ToSchema)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[cfg_attr(feature = "openapi", derive(ToSchema))]
 pub struct GainCrossover {
     pub w_rad_s: f64,
     /// 180° + arg L(jw), wrapped to (−180°, 180°].
@@ -43,7 +46,8 @@ impl_finite!(GainCrossover {
 });
 
 /// An interval of loop-gain scaling in dB; `None` is unbounded (−∞ or +∞ dB).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, ToSchema)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[cfg_attr(feature = "openapi", derive(ToSchema))]
 pub struct GainInterval {
     pub lower_db: Option<f64>,
     pub upper_db: Option<f64>,
@@ -56,7 +60,8 @@ impl_finite!(GainInterval {
     rhp_poles
 });
 
-#[derive(Debug, Clone, PartialEq, Serialize, ToSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[cfg_attr(feature = "openapi", derive(ToSchema))]
 pub struct Margins {
     /// The headline gain margin, dB. For a running engine: the loop-gain reduction that stalls it
     /// (negative, as the paper reads it), or the increase where no reduction does. For a stalled

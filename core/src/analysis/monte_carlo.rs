@@ -8,6 +8,7 @@ use rand_core::{Rng, SeedableRng};
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::f64::consts::PI;
+#[cfg(feature = "openapi")]
 use utoipa::ToSchema;
 
 use super::critical::critical_value;
@@ -41,7 +42,8 @@ const Z95: f64 = 1.959_963_984_540_054;
 pub type Tolerances = BTreeMap<ParamName, f64>;
 
 /// The 5th, 50th and 95th percentiles of a figure over the samples that have it.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, ToSchema)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[cfg_attr(feature = "openapi", derive(ToSchema))]
 pub struct Percentiles {
     pub p05: f64,
     pub p50: f64,
@@ -52,7 +54,8 @@ pub struct Percentiles {
 impl_finite!(Percentiles { p05, p50, p95 });
 
 /// Counts of the onset samples in equal bins from `from_k` to `to_k` (one bin when all are equal).
-#[derive(Debug, Clone, PartialEq, Serialize, ToSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[cfg_attr(feature = "openapi", derive(ToSchema))]
 pub struct Histogram {
     pub from_k: f64,
     pub to_k: f64,
@@ -61,7 +64,8 @@ pub struct Histogram {
 impl_finite!(Histogram { from_k, to_k });
 
 /// The dominant pole of each of the first `MAX_CLOUD` samples, and whether that sample runs.
-#[derive(Debug, Clone, PartialEq, Default, Serialize, ToSchema)]
+#[derive(Debug, Clone, PartialEq, Default, Serialize)]
+#[cfg_attr(feature = "openapi", derive(ToSchema))]
 pub struct PoleCloud {
     pub re: Vec<f64>,
     pub im: Vec<f64>,
@@ -70,7 +74,8 @@ pub struct PoleCloud {
 impl_finite!(PoleCloud { re, im });
 
 /// The nominal engine's figures, for reference.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, ToSchema)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[cfg_attr(feature = "openapi", derive(ToSchema))]
 pub struct Nominal {
     pub running: bool,
     pub onset_t_h_k: Option<f64>,
@@ -82,18 +87,19 @@ impl_finite!(Nominal {
 });
 
 /// The outcome of a Monte Carlo run.
-#[derive(Debug, Clone, PartialEq, Serialize, ToSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[cfg_attr(feature = "openapi", derive(ToSchema))]
 pub struct MonteCarlo {
     pub samples: usize,
     pub seed: u64,
-    #[schema(value_type = BTreeMap<String, f64>)]
+    #[cfg_attr(feature = "openapi", schema(value_type = BTreeMap<String, f64>))]
     pub tolerances: Tolerances,
     /// Samples that run at their T_h.
     pub running: usize,
     /// running / samples.
     pub p_running: f64,
     /// Wilson score interval, 95 %.
-    #[schema(value_type = Vec<f64>)]
+    #[cfg_attr(feature = "openapi", schema(value_type = Vec<f64>))]
     pub p_running_ci95: (f64, f64),
     /// Over the samples with an onset in the searched range (null when none has one).
     pub onset_t_h_k: Option<Percentiles>,

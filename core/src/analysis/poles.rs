@@ -3,6 +3,7 @@
 
 use serde::Serialize;
 use std::f64::consts::PI;
+#[cfg(feature = "openapi")]
 use utoipa::ToSchema;
 
 use super::error::AnalysisError;
@@ -16,7 +17,8 @@ use crate::numeric::poly::{aberth, aberth_pairs};
 use crate::numeric::{C64, Real};
 
 /// One closed-loop pole.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, ToSchema)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[cfg_attr(feature = "openapi", derive(ToSchema))]
 pub struct Pole {
     pub re: f64,
     pub im: f64,

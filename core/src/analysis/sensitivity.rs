@@ -10,6 +10,7 @@
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::f64::consts::PI;
+#[cfg(feature = "openapi")]
 use utoipa::ToSchema;
 
 use super::critical::critical_value;
@@ -25,18 +26,20 @@ pub type Elasticity = BTreeMap<ParamName, f64>;
 
 /// The three figures' elasticities; each null where its figure is undefined (the reason is in
 /// `Sensitivity::undefined` under the same key).
-#[derive(Debug, Clone, PartialEq, Serialize, ToSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[cfg_attr(feature = "openapi", derive(ToSchema))]
 pub struct Elasticities {
-    #[schema(value_type = Option<BTreeMap<String, f64>>)]
+    #[cfg_attr(feature = "openapi", schema(value_type = Option<BTreeMap<String, f64>>))]
     pub onset_t_h_k: Option<Elasticity>,
-    #[schema(value_type = Option<BTreeMap<String, f64>>)]
+    #[cfg_attr(feature = "openapi", schema(value_type = Option<BTreeMap<String, f64>>))]
     pub frequency_hz: Option<Elasticity>,
-    #[schema(value_type = Option<BTreeMap<String, f64>>)]
+    #[cfg_attr(feature = "openapi", schema(value_type = Option<BTreeMap<String, f64>>))]
     pub critical_b_p: Option<Elasticity>,
 }
 
 /// The figures differentiated, at the parameters given.
-#[derive(Debug, Clone, PartialEq, Serialize, ToSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[cfg_attr(feature = "openapi", derive(ToSchema))]
 pub struct Figures {
     /// The onset T_h nearest the current one, K (null: none in the searched range).
     pub onset_t_h_k: Option<f64>,
@@ -49,14 +52,15 @@ pub struct Figures {
 }
 
 /// Every sensitivity of one parameter set.
-#[derive(Debug, Clone, PartialEq, Serialize, ToSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[cfg_attr(feature = "openapi", derive(ToSchema))]
 pub struct Sensitivity {
     pub figures: Figures,
     pub elasticities: Elasticities,
     /// ∂σ/∂ln p = p·∂σ/∂p of the dominant pole's real part σ, 1/s: the change of the growth rate
     /// per unit relative change of each parameter (σ passes through zero, so no elasticity).
     /// Null when the dominant pole is not simple (reason under `growth_rate_per_s`).
-    #[schema(value_type = Option<BTreeMap<String, f64>>)]
+    #[cfg_attr(feature = "openapi", schema(value_type = Option<BTreeMap<String, f64>>))]
     pub growth_per_log_param: Option<BTreeMap<ParamName, f64>>,
     /// Why a figure has no sensitivities, by the figure's key.
     pub undefined: BTreeMap<String, String>,

@@ -2,6 +2,7 @@
 //! the redraw bundle the dashboard asks for on every slider move.
 
 use serde::Serialize;
+#[cfg(feature = "openapi")]
 use utoipa::ToSchema;
 
 use super::critical::{Critical, paper_critical_values};
@@ -16,7 +17,8 @@ use crate::model::{ParamName, Params};
 use crate::numeric::finite::Finite;
 use crate::numeric::tolerance;
 
-#[derive(Debug, Clone, PartialEq, Serialize, ToSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[cfg_attr(feature = "openapi", derive(ToSchema))]
 pub struct Summary {
     /// Right-half-plane poles: the engine runs (the linear model's oscillation grows until the real
     /// device's limits bound it).

@@ -3,6 +3,7 @@
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::sync::Arc;
+#[cfg(feature = "openapi")]
 use utoipa::ToSchema;
 
 use super::engine::{self, Overrides, PresetRef};
@@ -21,7 +22,8 @@ pub const DEFAULT_LOCUS_PARAM: ParamName = ParamName::TH;
 pub const DEFAULT_MAP_AXES: (ParamName, ParamName) = (ParamName::TH, ParamName::BP);
 
 /// `POST /api/analysis` and `POST /api/locus` (a GET writes the same in its query string).
-#[derive(Debug, Clone, Default, Deserialize, ToSchema)]
+#[derive(Debug, Clone, Default, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(ToSchema))]
 #[serde(deny_unknown_fields)]
 pub struct AnalysisRequest {
     /// Preset to start from (default b10b).
@@ -36,7 +38,8 @@ pub struct AnalysisRequest {
 
 /// A root locus: every field may be left out (T_h, over the parameter's shown range with its
 /// spacing, 400 points).
-#[derive(Debug, Clone, Copy, Default, Deserialize, ToSchema)]
+#[derive(Debug, Clone, Copy, Default, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(ToSchema))]
 #[serde(deny_unknown_fields)]
 pub struct LocusOptions {
     /// The parameter swept (default t_h).
@@ -46,14 +49,15 @@ pub struct LocusOptions {
     /// End of the sweep, SI units.
     pub to: Option<f64>,
     /// Points of the sweep (default 400).
-    #[schema(minimum = 2, maximum = 5000)]
+    #[cfg_attr(feature = "openapi", schema(minimum = 2, maximum = 5000))]
     pub points: Option<usize>,
     pub spacing: Option<Spacing>,
 }
 
 /// One axis of a design map: every field may be left out (the parameter's shown range with its
 /// spacing, 200 cells).
-#[derive(Debug, Clone, Copy, Default, Deserialize, ToSchema)]
+#[derive(Debug, Clone, Copy, Default, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(ToSchema))]
 #[serde(deny_unknown_fields)]
 pub struct AxisOptions {
     /// The parameter along the axis (default t_h along x, b_p along y).
@@ -61,13 +65,14 @@ pub struct AxisOptions {
     pub from: Option<f64>,
     pub to: Option<f64>,
     /// Cells along the axis (default 200).
-    #[schema(minimum = 2, maximum = 400)]
+    #[cfg_attr(feature = "openapi", schema(minimum = 2, maximum = 400))]
     pub points: Option<usize>,
     pub spacing: Option<Spacing>,
 }
 
 /// `POST /api/design-map` (a GET writes the same in its query string: `x_param=t_h&y_points=100`).
-#[derive(Debug, Clone, Default, Deserialize, ToSchema)]
+#[derive(Debug, Clone, Default, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(ToSchema))]
 #[serde(deny_unknown_fields)]
 pub struct DesignMapRequest {
     #[serde(default)]
@@ -140,14 +145,16 @@ impl AxisOptions {
 }
 
 /// Where the swept parameter's current value sits on the locus, and the poles there.
-#[derive(Debug, Clone, Serialize, ToSchema)]
+#[derive(Debug, Clone, Serialize)]
+#[cfg_attr(feature = "openapi", derive(ToSchema))]
 pub struct Operating {
     pub value: f64,
     pub poles: Vec<Pole>,
 }
 
 /// A root locus with the operating point marked.
-#[derive(Debug, Clone, Serialize, ToSchema)]
+#[derive(Debug, Clone, Serialize)]
+#[cfg_attr(feature = "openapi", derive(ToSchema))]
 pub struct LocusResponse {
     /// Shared with the memo: a drag of the swept parameter sends the same locus each time.
     #[serde(flatten)]
@@ -159,7 +166,8 @@ pub struct LocusResponse {
 }
 
 /// Everything one redraw of the dashboard needs.
-#[derive(Debug, Clone, Serialize, ToSchema)]
+#[derive(Debug, Clone, Serialize)]
+#[cfg_attr(feature = "openapi", derive(ToSchema))]
 pub struct AnalysisResponse {
     #[serde(flatten)]
     pub summary: Summary,

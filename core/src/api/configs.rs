@@ -3,6 +3,7 @@
 
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
+#[cfg(feature = "openapi")]
 use utoipa::ToSchema;
 
 use super::engine::{self, Overrides};
@@ -19,22 +20,26 @@ pub const NAME_MAX_CHARS: usize = 120;
 pub const NOTE_MAX_CHARS: usize = 2000;
 
 /// `POST /api/configs` and `POST /api/configs/check` (an exported file).
-#[derive(Debug, Clone, Default, Deserialize, ToSchema)]
+#[derive(Debug, Clone, Default, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(ToSchema))]
 #[serde(deny_unknown_fields)]
 pub struct SaveRequest {
     /// 1 to 120 characters, not only spaces.
-    #[schema(required = true, min_length = 1, max_length = 120)]
+    #[cfg_attr(
+        feature = "openapi",
+        schema(required = true, min_length = 1, max_length = 120)
+    )]
     #[serde(default)]
     pub name: Option<String>,
     /// At most 2,000 characters.
-    #[schema(max_length = 2000)]
+    #[cfg_attr(feature = "openapi", schema(max_length = 2000))]
     #[serde(default)]
     pub note: Option<String>,
     /// Preset the parameters start from (default b10b).
     #[serde(default)]
     pub preset: Option<PresetId>,
     /// Parameters in SI units, validated as an analysis validates them.
-    #[schema(required = true)]
+    #[cfg_attr(feature = "openapi", schema(required = true))]
     #[serde(default)]
     pub params: Option<Overrides>,
     #[serde(default)]
@@ -42,7 +47,8 @@ pub struct SaveRequest {
 }
 
 /// The page's view: which plots show what. Every field may be left out.
-#[derive(Debug, Clone, Default, Deserialize, ToSchema)]
+#[derive(Debug, Clone, Default, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(ToSchema))]
 #[serde(deny_unknown_fields)]
 pub struct View {
     /// The parameter the root locus sweeps.
@@ -53,7 +59,7 @@ pub struct View {
     pub map_y: Option<ParamName>,
     pub map_color: Option<MapColor>,
     /// The piston stroke the linear power figure is given for, m.
-    #[schema(exclusive_minimum = 0)]
+    #[cfg_attr(feature = "openapi", schema(exclusive_minimum = 0))]
     pub lin_y_m: Option<f64>,
     /// The time domain's simulation options.
     pub sim: Option<SimOptions>,
@@ -72,7 +78,8 @@ pub struct View {
 /// The figure a tornado chart ranks the parameters by: its elasticity (the relative change per
 /// relative change of a parameter), or for the growth rate, which passes through zero, its change
 /// per relative change of a parameter.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, ToSchema)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(ToSchema))]
 #[serde(rename_all = "snake_case")]
 pub enum SensitivityFigure {
     OnsetTHK,
@@ -82,17 +89,19 @@ pub enum SensitivityFigure {
 }
 
 /// The Monte Carlo form as the page keeps it.
-#[derive(Debug, Clone, Default, Deserialize, ToSchema)]
+#[derive(Debug, Clone, Default, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(ToSchema))]
 #[serde(deny_unknown_fields)]
 pub struct MonteCarloView {
     #[serde(default)]
     pub tolerances: ToleranceMap,
-    #[schema(minimum = 1, maximum = 20000)]
+    #[cfg_attr(feature = "openapi", schema(minimum = 1, maximum = 20000))]
     pub samples: Option<usize>,
 }
 
 /// The unit every frequency on the page is shown in.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, ToSchema)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(ToSchema))]
 #[serde(rename_all = "snake_case")]
 pub enum FreqUnit {
     Hz,
@@ -100,7 +109,8 @@ pub enum FreqUnit {
 }
 
 /// The engine pinned for a comparison: its preset and parameter overrides.
-#[derive(Debug, Clone, Default, Deserialize, ToSchema)]
+#[derive(Debug, Clone, Default, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(ToSchema))]
 #[serde(deny_unknown_fields)]
 pub struct CompareWith {
     #[serde(default)]
@@ -110,7 +120,8 @@ pub struct CompareWith {
 }
 
 /// How the Nyquist plot is framed.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, ToSchema)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(ToSchema))]
 #[serde(rename_all = "snake_case")]
 pub enum NyquistView {
     /// Around −1, where the encirclements are read.
@@ -120,7 +131,8 @@ pub enum NyquistView {
 }
 
 /// What colours the design map.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, ToSchema)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(ToSchema))]
 #[serde(rename_all = "snake_case")]
 pub enum MapColor {
     /// The dominant pole's real part, 1/s: orange where it runs, blue where it stalls.
@@ -131,7 +143,8 @@ pub enum MapColor {
 
 /// The fit form as the page keeps it: the unknowns ticked and the targets typed (either may be
 /// empty while the user is still filling it in).
-#[derive(Debug, Clone, Default, Deserialize, ToSchema)]
+#[derive(Debug, Clone, Default, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(ToSchema))]
 #[serde(deny_unknown_fields)]
 pub struct FitView {
     #[serde(default)]
@@ -144,14 +157,15 @@ pub struct FitView {
 }
 
 /// A configuration checked and normalized (every parameter filled in from the preset).
-#[derive(Debug, Clone, Serialize, ToSchema)]
+#[derive(Debug, Clone, Serialize)]
+#[cfg_attr(feature = "openapi", derive(ToSchema))]
 pub struct CheckedConfig {
     pub name: String,
     pub note: Option<String>,
     pub preset: PresetId,
     pub params: ParamValues,
     /// The view as sent.
-    #[schema(value_type = Option<Object>)]
+    #[cfg_attr(feature = "openapi", schema(value_type = Option<Object>))]
     pub view: Option<Value>,
 }
 

@@ -3,11 +3,15 @@
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
 use std::collections::BTreeMap;
+#[cfg(feature = "openapi")]
 use utoipa::ToSchema;
+#[cfg(feature = "openapi")]
 use utoipa::openapi::RefOr;
+#[cfg(feature = "openapi")]
 use utoipa::openapi::schema::{AdditionalProperties, ObjectBuilder, Schema, Type};
 
 use super::error::Problem;
+#[cfg(feature = "openapi")]
 use crate::model::params::Constraint;
 use crate::model::{ParamName, Params, Preset, PresetId};
 
@@ -17,6 +21,7 @@ use crate::model::{ParamName, Params, Preset, PresetId};
 pub struct Overrides(pub BTreeMap<ParamName, f64>);
 
 /// Every parameter with its unit and bound, from the parameter table.
+#[cfg(feature = "openapi")]
 impl utoipa::PartialSchema for Overrides {
     fn schema() -> RefOr<Schema> {
         let mut o = ObjectBuilder::new()
@@ -41,10 +46,12 @@ impl utoipa::PartialSchema for Overrides {
     }
 }
 
+#[cfg(feature = "openapi")]
 impl ToSchema for Overrides {}
 
 /// The preset a request started from, as a response names it.
-#[derive(Debug, Clone, Serialize, ToSchema)]
+#[derive(Debug, Clone, Serialize)]
+#[cfg_attr(feature = "openapi", derive(ToSchema))]
 pub struct PresetRef {
     pub id: PresetId,
     pub name: String,

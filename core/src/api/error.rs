@@ -3,17 +3,19 @@
 
 use serde::Serialize;
 use serde_json::Value;
+#[cfg(feature = "openapi")]
 use utoipa::ToSchema;
 
 use crate::analysis::AnalysisError;
 use crate::model::{FieldError, InvalidParams};
 
 /// One refused field: its name as the client sent it, what was sent, and why it is refused.
-#[derive(Debug, Clone, PartialEq, Serialize, ToSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[cfg_attr(feature = "openapi", derive(ToSchema))]
 pub struct Problem {
     pub field: String,
     /// Any JSON value: what was sent (null when the field is missing).
-    #[schema(value_type = Value)]
+    #[cfg_attr(feature = "openapi", schema(value_type = Value))]
     pub value: Value,
     pub reason: String,
 }
@@ -39,7 +41,8 @@ impl From<FieldError> for Problem {
 }
 
 /// The body of every failing call.
-#[derive(Debug, Clone, PartialEq, Serialize, ToSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[cfg_attr(feature = "openapi", derive(ToSchema))]
 pub struct ErrorBody {
     pub error: String,
     pub fields: Vec<Problem>,

@@ -5,6 +5,7 @@
 
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
+#[cfg(feature = "openapi")]
 use utoipa::ToSchema;
 
 use super::configs::{View, engine_and_view};
@@ -16,7 +17,8 @@ use crate::model::{ParamValues, PresetId};
 pub const STATE_MAX_BYTES: usize = 16 * 1024;
 
 /// `PUT /api/live/{code}` (and, optionally, `POST /api/live`): the state to show every follower.
-#[derive(Debug, Clone, Default, Deserialize, ToSchema)]
+#[derive(Debug, Clone, Default, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(ToSchema))]
 #[serde(deny_unknown_fields)]
 pub struct LiveState {
     /// Preset the parameters start from (default b10b).
@@ -32,12 +34,13 @@ pub struct LiveState {
 
 /// A live state checked and normalized (every parameter filled in from the preset): what the
 /// followers receive.
-#[derive(Debug, Clone, PartialEq, Serialize, ToSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[cfg_attr(feature = "openapi", derive(ToSchema))]
 pub struct CheckedState {
     pub preset: PresetId,
     pub params: ParamValues,
     /// The view as sent.
-    #[schema(value_type = Option<Object>)]
+    #[cfg_attr(feature = "openapi", schema(value_type = Option<Object>))]
     pub view: Option<Value>,
 }
 

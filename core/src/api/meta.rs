@@ -3,6 +3,7 @@
 //! the checks enforce. Served to the page by both hosts; the page keeps no copy of its own.
 
 use serde::Serialize;
+#[cfg(feature = "openapi")]
 use utoipa::ToSchema;
 
 use super::analysis::{DEFAULT_LOCUS_PARAM, DEFAULT_MAP_AXES};
@@ -21,7 +22,8 @@ use crate::nonlinear::power::MAX_SWEEP_POINTS;
 use std::collections::BTreeMap;
 
 /// One parameter.
-#[derive(Debug, Clone, Serialize, ToSchema)]
+#[derive(Debug, Clone, Serialize)]
+#[cfg_attr(feature = "openapi", derive(ToSchema))]
 pub struct ParamInfo {
     pub name: ParamName,
     /// As the paper writes it: T_h, A_r, P_0.
@@ -37,7 +39,8 @@ pub struct ParamInfo {
 }
 
 /// A field of the simulation's options, the alternator's or a fit's targets.
-#[derive(Debug, Clone, Serialize, ToSchema)]
+#[derive(Debug, Clone, Serialize)]
+#[cfg_attr(feature = "openapi", derive(ToSchema))]
 pub struct FieldInfo {
     pub name: &'static str,
     pub label: &'static str,
@@ -47,7 +50,8 @@ pub struct FieldInfo {
 }
 
 /// One value of a choice: its label on a button, and what it means.
-#[derive(Debug, Clone, Serialize, ToSchema)]
+#[derive(Debug, Clone, Serialize)]
+#[cfg_attr(feature = "openapi", derive(ToSchema))]
 pub struct Choice<T> {
     pub id: T,
     pub label: &'static str,
@@ -55,7 +59,8 @@ pub struct Choice<T> {
 }
 
 /// The limits the checks enforce, for the page's inputs.
-#[derive(Debug, Clone, Serialize, ToSchema)]
+#[derive(Debug, Clone, Serialize)]
+#[cfg_attr(feature = "openapi", derive(ToSchema))]
 pub struct Limits {
     pub locus_points_max: usize,
     pub map_side_max: usize,
@@ -74,7 +79,8 @@ pub struct Limits {
 }
 
 /// The view a page opens with when nothing else is asked for.
-#[derive(Debug, Clone, Serialize, ToSchema)]
+#[derive(Debug, Clone, Serialize)]
+#[cfg_attr(feature = "openapi", derive(ToSchema))]
 pub struct DefaultView {
     pub freq_unit: FreqUnit,
     pub locus: ParamName,
@@ -86,7 +92,8 @@ pub struct DefaultView {
 }
 
 /// `GET /api/meta`.
-#[derive(Debug, Clone, Serialize, ToSchema)]
+#[derive(Debug, Clone, Serialize)]
+#[cfg_attr(feature = "openapi", derive(ToSchema))]
 pub struct Meta {
     pub version: &'static str,
     pub params: Vec<ParamInfo>,
@@ -95,17 +102,17 @@ pub struct Meta {
     pub sim_fields: Vec<FieldInfo>,
     pub alternator_fields: Vec<FieldInfo>,
     pub fit_targets: Vec<FieldInfo>,
-    #[schema(value_type = Vec<Object>)]
+    #[cfg_attr(feature = "openapi", schema(value_type = Vec<Object>))]
     pub map_colors: Vec<Choice<MapColor>>,
-    #[schema(value_type = Vec<Object>)]
+    #[cfg_attr(feature = "openapi", schema(value_type = Vec<Object>))]
     pub nyquist_views: Vec<Choice<NyquistView>>,
-    #[schema(value_type = Vec<Object>)]
+    #[cfg_attr(feature = "openapi", schema(value_type = Vec<Object>))]
     pub freq_units: Vec<Choice<FreqUnit>>,
     /// The figures a tornado chart can rank the parameters by.
-    #[schema(value_type = Vec<Object>)]
+    #[cfg_attr(feature = "openapi", schema(value_type = Vec<Object>))]
     pub sensitivity_figures: Vec<Choice<SensitivityFigure>>,
     /// The tolerances the Monte Carlo form starts with (relative standard deviations).
-    #[schema(value_type = Object)]
+    #[cfg_attr(feature = "openapi", schema(value_type = Object))]
     pub monte_carlo_tolerances: BTreeMap<ParamName, f64>,
     pub default_view: DefaultView,
     pub limits: Limits,

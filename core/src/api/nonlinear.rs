@@ -1,6 +1,7 @@
 //! Beyond the linear paper over the API: the nonlinear simulation, the load sweep and the fit.
 
 use serde::{Deserialize, Serialize};
+#[cfg(feature = "openapi")]
 use utoipa::ToSchema;
 
 use super::Resolved;
@@ -15,17 +16,19 @@ use crate::nonlinear::{
 use crate::numeric::Stop;
 
 /// What the linear model's power figures are given for.
-#[derive(Debug, Clone, Copy, Default, Deserialize, ToSchema)]
+#[derive(Debug, Clone, Copy, Default, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(ToSchema))]
 #[serde(deny_unknown_fields, default)]
 pub struct LinearOptions {
     /// Piston amplitude for the linear power, m (default: the simulated last cycle's, or the
     /// piston's stop when there is no cycle).
-    #[schema(exclusive_minimum = 0)]
+    #[cfg_attr(feature = "openapi", schema(exclusive_minimum = 0))]
     pub y_amplitude_m: Option<f64>,
 }
 
 /// `POST /api/simulate`.
-#[derive(Debug, Clone, Default, Deserialize, ToSchema)]
+#[derive(Debug, Clone, Default, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(ToSchema))]
 #[serde(deny_unknown_fields)]
 pub struct SimulateRequest {
     #[serde(default)]
@@ -39,7 +42,8 @@ pub struct SimulateRequest {
 }
 
 /// A simulated start-up with what the linear model says about its load.
-#[derive(Debug, Clone, Serialize, ToSchema)]
+#[derive(Debug, Clone, Serialize)]
+#[cfg_attr(feature = "openapi", derive(ToSchema))]
 pub struct SimulateResponse {
     pub params: ParamValues,
     pub preset: PresetRef,
@@ -85,21 +89,23 @@ pub fn simulate_run(
 
 /// The loads of a sweep: every field may be left out (from 0 to 1.2 × the linear model's largest
 /// carriable load, 25 points).
-#[derive(Debug, Clone, Copy, Default, Deserialize, ToSchema)]
+#[derive(Debug, Clone, Copy, Default, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(ToSchema))]
 #[serde(deny_unknown_fields, default)]
 pub struct SweepRange {
     /// N·s/m (default 0).
-    #[schema(minimum = 0)]
+    #[cfg_attr(feature = "openapi", schema(minimum = 0))]
     pub from: Option<f64>,
     /// N·s/m (default 1.2 × the linear model's largest carriable load).
     pub to: Option<f64>,
     /// 3 to 100 (default 25).
-    #[schema(minimum = 3, maximum = 100)]
+    #[cfg_attr(feature = "openapi", schema(minimum = 3, maximum = 100))]
     pub points: Option<usize>,
 }
 
 /// `POST /api/load-sweep`.
-#[derive(Debug, Clone, Default, Deserialize, ToSchema)]
+#[derive(Debug, Clone, Default, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(ToSchema))]
 #[serde(deny_unknown_fields)]
 pub struct LoadSweepRequest {
     #[serde(default)]
@@ -145,7 +151,8 @@ pub fn load_sweep_run(
 }
 
 /// The unknowns and targets of a fit.
-#[derive(Debug, Clone, Default, Deserialize, ToSchema)]
+#[derive(Debug, Clone, Default, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(ToSchema))]
 #[serde(deny_unknown_fields)]
 pub struct FitFields {
     /// Parameters to fit (1 to 8), starting from their values in `params`.
@@ -157,7 +164,8 @@ pub struct FitFields {
 }
 
 /// `POST /api/fit`.
-#[derive(Debug, Clone, Deserialize, ToSchema)]
+#[derive(Debug, Clone, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(ToSchema))]
 #[serde(deny_unknown_fields)]
 pub struct FitRequest {
     #[serde(default)]

@@ -3,8 +3,11 @@
 
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
+#[cfg(feature = "openapi")]
 use utoipa::ToSchema;
+#[cfg(feature = "openapi")]
 use utoipa::openapi::RefOr;
+#[cfg(feature = "openapi")]
 use utoipa::openapi::schema::{AdditionalProperties, ObjectBuilder, Schema, Type};
 
 use super::Resolved;
@@ -20,7 +23,8 @@ use crate::nonlinear::{Engine, SimConfig, SimOptions};
 use crate::numeric::Stop;
 
 /// `POST /api/sensitivity`.
-#[derive(Debug, Clone, Default, Deserialize, ToSchema)]
+#[derive(Debug, Clone, Default, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(ToSchema))]
 #[serde(deny_unknown_fields)]
 pub struct SensitivityRequest {
     #[serde(default)]
@@ -30,7 +34,8 @@ pub struct SensitivityRequest {
 }
 
 /// Every figure's sensitivity to every parameter.
-#[derive(Debug, Clone, Serialize, ToSchema)]
+#[derive(Debug, Clone, Serialize)]
+#[cfg_attr(feature = "openapi", derive(ToSchema))]
 pub struct SensitivityResponse {
     pub params: ParamValues,
     pub preset: PresetRef,
@@ -63,6 +68,7 @@ pub fn sensitivity_run(r: Resolved<()>) -> Result<SensitivityResponse, ApiError>
 #[serde(transparent)]
 pub struct ToleranceMap(pub BTreeMap<ParamName, f64>);
 
+#[cfg(feature = "openapi")]
 impl utoipa::PartialSchema for ToleranceMap {
     fn schema() -> RefOr<Schema> {
         let mut o = ObjectBuilder::new()
@@ -87,10 +93,12 @@ impl utoipa::PartialSchema for ToleranceMap {
     }
 }
 
+#[cfg(feature = "openapi")]
 impl ToSchema for ToleranceMap {}
 
 /// `POST /api/monte-carlo`.
-#[derive(Debug, Clone, Default, Deserialize, ToSchema)]
+#[derive(Debug, Clone, Default, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(ToSchema))]
 #[serde(deny_unknown_fields)]
 pub struct MonteCarloRequest {
     #[serde(default)]
@@ -101,15 +109,16 @@ pub struct MonteCarloRequest {
     /// Normal, truncated at ±4 standard deviations and at each parameter's valid range.
     pub tolerances: ToleranceMap,
     /// Engines drawn (default 2000, at most 20000).
-    #[schema(minimum = 1, maximum = 20000)]
+    #[cfg_attr(feature = "openapi", schema(minimum = 1, maximum = 20000))]
     pub samples: Option<usize>,
     /// The generator's seed (default 1): the same seed gives the same answer on every host.
-    #[schema(minimum = 0)]
+    #[cfg_attr(feature = "openapi", schema(minimum = 0))]
     pub seed: Option<u64>,
 }
 
 /// A Monte Carlo run over the engine's tolerances.
-#[derive(Debug, Clone, Serialize, ToSchema)]
+#[derive(Debug, Clone, Serialize)]
+#[cfg_attr(feature = "openapi", derive(ToSchema))]
 pub struct MonteCarloResponse {
     pub params: ParamValues,
     pub preset: PresetRef,
@@ -170,7 +179,8 @@ pub fn monte_carlo_run(
 }
 
 /// The limit cycle predicted by harmonic balance, for the engine and options of `/api/simulate`.
-#[derive(Debug, Clone, Serialize, ToSchema)]
+#[derive(Debug, Clone, Serialize)]
+#[cfg_attr(feature = "openapi", derive(ToSchema))]
 pub struct HarmonicBalanceResponse {
     pub params: ParamValues,
     pub preset: PresetRef,
@@ -183,7 +193,8 @@ pub struct HarmonicBalanceResponse {
 
 /// `POST /api/harmonic-balance`: the body of `/api/simulate` (its `linear` part and the run's
 /// duration and samples do not matter here) and how many harmonics to balance.
-#[derive(Debug, Clone, Default, Deserialize, ToSchema)]
+#[derive(Debug, Clone, Default, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(ToSchema))]
 #[serde(deny_unknown_fields)]
 pub struct HarmonicBalanceRequest {
     #[serde(default)]
@@ -198,7 +209,7 @@ pub struct HarmonicBalanceRequest {
     /// describing functions alone; more carry the short, sharp contact with the stops, which one
     /// harmonic sees as too stiff (b10b: the frequency 7–20 % high with 1, within 0.03 % of the
     /// simulation with 32).
-    #[schema(minimum = 1, maximum = 64)]
+    #[cfg_attr(feature = "openapi", schema(minimum = 1, maximum = 64))]
     pub harmonics: Option<usize>,
 }
 

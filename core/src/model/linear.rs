@@ -4,6 +4,7 @@
 
 use nalgebra::{Matrix4, linalg::Schur};
 use serde::Serialize;
+#[cfg(feature = "openapi")]
 use utoipa::ToSchema;
 
 use super::params::{ParamName, Params};
@@ -132,7 +133,8 @@ pub fn characteristic_of<R: Real>(q: &[R; 14]) -> [R; 5] {
 }
 
 /// The constants of eqs. (12), (13), for the serialized model.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, ToSchema)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[cfg_attr(feature = "openapi", derive(ToSchema))]
 pub struct Coefficients {
     pub c1_pa_per_m3: f64,
     pub c2_pa_per_m3: f64,

@@ -7,10 +7,12 @@ use serde::{Deserialize, Serialize, Serializer};
 use std::fmt;
 use std::ops::Deref;
 use std::str::FromStr;
+#[cfg(feature = "openapi")]
 use utoipa::ToSchema;
 
 /// The 14 parameters of eqs. (5), (6), (12), (13), in SI units.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, ToSchema)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(ToSchema))]
 #[serde(deny_unknown_fields)]
 pub struct ParamValues {
     /// Displacer area A, m².
@@ -44,7 +46,8 @@ pub struct ParamValues {
 }
 
 /// What a parameter must satisfy.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, ToSchema)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[cfg_attr(feature = "openapi", derive(ToSchema))]
 #[serde(rename_all = "snake_case")]
 pub enum Constraint {
     /// Strictly positive (masses, areas, volumes, pressure, temperatures).
@@ -301,6 +304,7 @@ impl fmt::Display for UnknownParam {
 impl std::error::Error for UnknownParam {}
 
 /// In the OpenAPI schema a parameter name is a string from the fixed list.
+#[cfg(feature = "openapi")]
 impl utoipa::PartialSchema for ParamName {
     fn schema() -> utoipa::openapi::RefOr<utoipa::openapi::schema::Schema> {
         utoipa::openapi::ObjectBuilder::new()
@@ -311,6 +315,7 @@ impl utoipa::PartialSchema for ParamName {
     }
 }
 
+#[cfg(feature = "openapi")]
 impl utoipa::ToSchema for ParamName {}
 
 impl From<ParamName> for &'static str {

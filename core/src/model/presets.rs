@@ -3,6 +3,7 @@
 
 use serde::{Deserialize, Serialize};
 use std::sync::LazyLock;
+#[cfg(feature = "openapi")]
 use utoipa::ToSchema;
 
 use super::params::{ParamName, ParamValues, Params};
@@ -12,19 +13,9 @@ const B10B_JSON: &str = include_str!("b10b-reconstructed.json");
 
 /// The presets, by id as the API and the URL write them.
 #[derive(
-    Debug,
-    Clone,
-    Copy,
-    PartialEq,
-    Eq,
-    Hash,
-    PartialOrd,
-    Ord,
-    Default,
-    Serialize,
-    Deserialize,
-    ToSchema,
+    Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Default, Serialize, Deserialize,
 )]
+#[cfg_attr(feature = "openapi", derive(ToSchema))]
 pub enum PresetId {
     #[default]
     #[serde(rename = "b10b")]
@@ -70,7 +61,8 @@ impl std::str::FromStr for PresetId {
     }
 }
 
-#[derive(Debug, Clone, Serialize, ToSchema)]
+#[derive(Debug, Clone, Serialize)]
+#[cfg_attr(feature = "openapi", derive(ToSchema))]
 pub struct Preset {
     pub id: PresetId,
     pub name: String,
@@ -80,9 +72,9 @@ pub struct Preset {
     pub summary: String,
     pub description: String,
     /// "reconstructed" where parameters the paper does not publish were solved for.
-    #[schema(value_type = String)]
+    #[cfg_attr(feature = "openapi", schema(value_type = String))]
     pub provenance: &'static str,
-    #[schema(value_type = ParamValues)]
+    #[cfg_attr(feature = "openapi", schema(value_type = ParamValues))]
     pub params: Params,
     /// Parameters the paper publishes; the others are reconstructed.
     pub given_in_paper: Vec<ParamName>,

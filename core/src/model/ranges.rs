@@ -3,13 +3,15 @@
 //! parameter, here only: the page, the API's defaults and the searches all read it.
 
 use serde::{Deserialize, Serialize};
+#[cfg(feature = "openapi")]
 use utoipa::ToSchema;
 
 use super::params::{ParamName, Params};
 use crate::numeric::tolerance;
 
 /// How the points of a sweep are spaced between its ends.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, ToSchema)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(ToSchema))]
 #[serde(rename_all = "snake_case")]
 pub enum Spacing {
     #[default]
@@ -18,7 +20,8 @@ pub enum Spacing {
 }
 
 /// A parameter's default range, SI units.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, ToSchema)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[cfg_attr(feature = "openapi", derive(ToSchema))]
 pub struct Range {
     pub from: f64,
     pub to: f64,

@@ -3,6 +3,7 @@
 //! piston and optionally a linear alternator (motor constant K into R in series with L).
 
 use serde::{Deserialize, Serialize};
+#[cfg(feature = "openapi")]
 use utoipa::ToSchema;
 
 use nalgebra::DMatrix;
@@ -68,7 +69,8 @@ pub const ALTERNATOR_FIELDS: [(&str, &str, &str, &str, f64); 3] = [
 ];
 
 /// A linear alternator on the piston: force −K·i, circuit L di/dt + R i = K ẏ.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, ToSchema)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(ToSchema))]
 #[serde(deny_unknown_fields)]
 pub struct Alternator {
     /// Motor constant K, N/A (= V·s/m).
@@ -81,7 +83,8 @@ pub struct Alternator {
 }
 
 /// What the nonlinear model adds to the 14 parameters. Every field may be left out.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize, ToSchema)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(ToSchema))]
 #[serde(deny_unknown_fields, default)]
 pub struct SimOptions {
     /// Cold-side dead volume V_c of eq. (7), m³ (default 0).
@@ -112,7 +115,8 @@ pub struct SimOptions {
 }
 
 /// The options with every default filled in and every value checked.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, ToSchema)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[cfg_attr(feature = "openapi", derive(ToSchema))]
 pub struct SimConfig {
     pub v_c: f64,
     pub v_r: f64,
@@ -511,7 +515,8 @@ pub fn reference_w(e: &Engine) -> f64 {
 }
 
 /// The linearization of the nonlinear model at rest: its poles.
-#[derive(Debug, Clone, PartialEq, Serialize, ToSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[cfg_attr(feature = "openapi", derive(ToSchema))]
 pub struct Linearized {
     pub running: bool,
     pub growth_rate_per_s: f64,

@@ -16,6 +16,7 @@
 use nalgebra::{DMatrix, DVector, SVector};
 use serde::Serialize;
 use std::f64::consts::PI;
+#[cfg(feature = "openapi")]
 use utoipa::ToSchema;
 
 use super::engine::{Engine, linearize};
@@ -348,7 +349,8 @@ fn equivalent_loop(b: &Balance, m: &Motion) -> C64 {
 
 /// −1/N(A) over the piston amplitudes of the continuation, with the feedback gain g(A) and the
 /// frequency at which the engine balances at that amplitude.
-#[derive(Debug, Clone, PartialEq, Default, Serialize, ToSchema)]
+#[derive(Debug, Clone, PartialEq, Default, Serialize)]
+#[cfg_attr(feature = "openapi", derive(ToSchema))]
 pub struct DescribingCurve {
     pub y_amplitude_m: Vec<f64>,
     /// g(A): the factor on the pressure feedback with which the engine balances at amplitude A
@@ -371,7 +373,8 @@ impl_finite!(DescribingCurve {
 });
 
 /// Where −1/N(A) meets L(jω): L at the predicted frequency.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, ToSchema)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[cfg_attr(feature = "openapi", derive(ToSchema))]
 pub struct Intersection {
     pub re: f64,
     pub im: f64,
@@ -380,7 +383,8 @@ pub struct Intersection {
 impl_finite!(Intersection { re, im, w_rad_s });
 
 /// What the first-harmonic describing functions alone predict.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, ToSchema)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[cfg_attr(feature = "openapi", derive(ToSchema))]
 pub struct FirstHarmonic {
     pub frequency_hz: f64,
     /// |X|, |Y|, m.
@@ -404,7 +408,8 @@ impl_finite!(FirstHarmonic {
 
 /// The harmonic-balance prediction of the limit cycle. The figures are null, and `reason` says
 /// why, when there is no limit cycle (the engine stalls) or none was found.
-#[derive(Debug, Clone, PartialEq, Serialize, ToSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[cfg_attr(feature = "openapi", derive(ToSchema))]
 pub struct HarmonicBalance {
     pub converged: bool,
     pub reason: Option<String>,

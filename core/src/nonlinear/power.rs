@@ -4,6 +4,7 @@
 
 use serde::Serialize;
 use std::f64::consts::PI;
+#[cfg(feature = "openapi")]
 use utoipa::ToSchema;
 
 use super::engine::{Engine, SimConfig, State};
@@ -24,7 +25,8 @@ pub const SETTLE_MAX_S: f64 = 30.0;
 const CHUNK_PERIODS: f64 = 20.0;
 
 /// One load of a sweep, on its limit cycle (or as far as it got).
-#[derive(Debug, Clone, PartialEq, Serialize, ToSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[cfg_attr(feature = "openapi", derive(ToSchema))]
 pub struct LoadPoint {
     pub b_load: f64,
     pub outcome: Outcome,
@@ -50,7 +52,8 @@ impl_finite!(LoadPoint {
 
 /// The linear model's answer: what load keeps the engine running, and the power it then takes at
 /// a given piston amplitude (dead volumes and the coil's inductance are not in the linear model).
-#[derive(Debug, Clone, PartialEq, Serialize, ToSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[cfg_attr(feature = "openapi", derive(ToSchema))]
 pub struct LinearLoad {
     /// b_load + K²/R: the load as the linear model sees it, N·s/m.
     pub effective_b_load: f64,
@@ -135,7 +138,8 @@ impl LinearLoad {
 }
 
 /// A sweep of b_load with the maximum-power point.
-#[derive(Debug, Clone, PartialEq, Serialize, ToSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[cfg_attr(feature = "openapi", derive(ToSchema))]
 pub struct LoadSweep {
     pub points: Vec<LoadPoint>,
     /// The maximum of load power, refined between the grid's best neighbours; null when no load

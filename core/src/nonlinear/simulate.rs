@@ -8,6 +8,7 @@ use ode_solvers::dop_shared::{IntegrationError, OutputType, System};
 use serde::Serialize;
 use std::cell::Cell;
 use std::f64::consts::PI;
+#[cfg(feature = "openapi")]
 use utoipa::ToSchema;
 
 pub use super::engine::reference_w;
@@ -26,7 +27,8 @@ pub struct Trajectory {
     pub steps: Steps,
 }
 
-#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, ToSchema)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
+#[cfg_attr(feature = "openapi", derive(ToSchema))]
 pub struct Steps {
     pub accepted: u64,
     pub rejected: u64,
@@ -155,7 +157,8 @@ pub fn integrate(
 }
 
 /// The start-up as measured from the run, against the linearization.
-#[derive(Debug, Clone, PartialEq, Serialize, ToSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[cfg_attr(feature = "openapi", derive(ToSchema))]
 pub struct Startup {
     /// Slope of ln|extremum of x| against time, 1/s.
     pub growth_rate_per_s: f64,
@@ -168,7 +171,7 @@ pub struct Startup {
     pub frequency_error_rel: f64,
     /// The window measured, s: after the faster modes died out, before the displacer reached
     /// `STARTUP_LINEAR_FRACTION` of its stop (or the run ended, or the motion died out).
-    #[schema(value_type = Vec<f64>)]
+    #[cfg_attr(feature = "openapi", schema(value_type = Vec<f64>))]
     pub window_s: (f64, f64),
     pub half_cycles: usize,
 }
@@ -269,7 +272,8 @@ pub fn startup(e: &Engine, run: &Trajectory, lin: &Linearized) -> Option<Startup
 }
 
 /// How the run ended.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, ToSchema)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[cfg_attr(feature = "openapi", derive(ToSchema))]
 #[serde(rename_all = "snake_case")]
 pub enum Outcome {
     /// It settled on a periodic orbit: cycle to cycle, amplitude and period agree to
@@ -287,10 +291,11 @@ pub enum Outcome {
 impl_finite!(Outcome {});
 
 /// The last full cycle of the piston and what it carries.
-#[derive(Debug, Clone, PartialEq, Serialize, ToSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[cfg_attr(feature = "openapi", derive(ToSchema))]
 pub struct Cycle {
     /// The cycle runs between two successive maxima of the piston, s.
-    #[schema(value_type = Vec<f64>)]
+    #[cfg_attr(feature = "openapi", schema(value_type = Vec<f64>))]
     pub span_s: (f64, f64),
     pub period_s: f64,
     pub frequency_hz: f64,
@@ -553,7 +558,8 @@ fn cycle(e: &Engine, run: &Trajectory, t0: f64, t1: f64, change: f64) -> Cycle {
 }
 
 /// A simulated start-up, as the API returns it.
-#[derive(Debug, Clone, PartialEq, Serialize, ToSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[cfg_attr(feature = "openapi", derive(ToSchema))]
 pub struct Simulation {
     pub config: SimConfig,
     pub linearized: Linearized,
