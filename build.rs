@@ -103,7 +103,8 @@ fn build(root: &Path, names: &[String]) -> Option<Vec<(String, Vec<u8>)>> {
             .join(TARGET)
             .is_dir()
     };
-    if !installed() && !(rustup_adds_target() && installed()) {
+    let ready = installed() || (rustup_adds_target() && installed());
+    if !ready {
         println!(
             "cargo:warning=no in-browser module: the {TARGET} target is not installed (rustup target add {TARGET}); the page will compute on the server"
         );
