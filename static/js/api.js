@@ -5,8 +5,9 @@
 
 /**
  * @param {(body: object) => Promise<{ok: boolean, body: object}>} send computes one request
- * @param {(result: object, tag: number) => void} onResult called with the answer for the newest state
- * @param {(err: {error: string, fields: object[]}, tag: number) => void} onError
+ * @param {(result: object, tag: number, body: object) => void} onResult called with the answer for
+ *   the newest state (and the body it answers)
+ * @param {(err: {error: string, fields: object[]}, tag: number, body: object) => void} onError
  */
 export function createRequester(send, onResult, onError) {
   let inFlight = false;
@@ -23,11 +24,11 @@ export function createRequester(send, onResult, onError) {
       const res = await send(body);
       const current = tag === latestTag || (gesture !== null && gesture === latestGesture);
       if (current) {
-        if (res.ok) onResult(res.body, tag);
-        else onError(res.body, tag);
+        if (res.ok) onResult(res.body, tag, body);
+        else onError(res.body, tag, body);
       }
     } catch (e) {
-      if (tag === latestTag) onError({ error: `The server did not answer (${e.message}).`, fields: [] }, tag);
+      if (tag === latestTag) onError({ error: `The server did not answer (${e.message}).`, fields: [] }, tag, body);
     } finally {
       inFlight = false;
       pump();

@@ -16,3 +16,10 @@ export function numberField(id, labelText, unit) {
   box.setAttribute("aria-label", `${labelText}${unit ? ` in ${unit}` : ""}`);
   return { label, num, box };
 }
+
+export const $ = (id) => document.getElementById(id);
+
+/** Sets an element's text only when it differs: an unchanged text costs no style or layout. */
+export function setText(el, s) {
+  if (el.textContent !== s) el.textContent = s;
+}

@@ -14,8 +14,6 @@ const SENSITIVITY_FIGURES = META.sensitivity_figures.map((c) => c.id);
 const MC_SAMPLES_MAX = META.limits.monte_carlo_samples_max;
 /** A relative standard deviation the core takes: at least 0, below its limit. */
 const okTolerance = (x) => Number.isFinite(x) && x >= 0 && x < META.limits.tolerance_below;
-/** The plots presentation mode may show large, in the page's order. */
-export const PLOTS = ["locus", "bode", "nyquist", "map", "traces", "pv", "load"];
 export const DEFAULT_VIEW = META.default_view;
 const VIEW_KEYS = Object.keys(DEFAULT_VIEW);
 const CHOICES = {
@@ -114,8 +112,11 @@ export function setParam(state, name, value) {
   }
 }
 
-/** Reads the URL query into the state; unknown keys are ignored. */
-export function fromQuery(state, search, presetIds) {
+/**
+ * Reads the URL query into the state; unknown keys are ignored. `plots`: the charts presentation
+ * mode may show (the panels' registry says which).
+ */
+export function fromQuery(state, search, presetIds, plots) {
   const q = new URLSearchParams(search);
   const preset = q.get("preset");
   if (preset && presetIds.includes(preset)) state.preset = preset;
@@ -171,7 +172,7 @@ export function fromQuery(state, search, presetIds) {
     state.compare = { preset: pin, params };
   }
   const present = q.get("present");
-  if (present !== null) state.present = present.split(",").filter((k) => PLOTS.includes(k)).slice(0, 2);
+  if (present !== null) state.present = present.split(",").filter((k) => plots.includes(k)).slice(0, 2);
 }
 
 /**
@@ -224,3 +225,12 @@ export function engineOf(state) {
 export function analysisBody(state) {
   return { ...engineOf(state), locus: { param: state.locus } };
 }
+
+/** The load sweep's body: the engine and the simulation options. */
+export const sweepBody = (state) => ({ ...engineOf(state), sim: simOptions(state) });
+
+/** The simulation's: the same, and the stroke for the linear power when one is chosen. */
+export const simBody = (state) => ({
+  ...sweepBody(state),
+  ...(state.lin_y != null ? { linear: { y_amplitude_m: state.lin_y } } : {}),
+});

@@ -1,0 +1,33 @@
+// The Bode plot of the loop L(jω), A's beside it when one is pinned; a frequency hovered here is
+// marked on the Nyquist plot.
+
+import { $, setText } from "../dom.js";
+import { createBode, describeBode } from "../plot/bode.js";
+
+export default function bode({ store, tip, freqUnit, panel }) {
+  const chart = {
+    ids: ["plot-mag", "plot-phase"],
+    title: () => "Bode plot of L(jω)",
+    make: ([mag, phase]) => createBode(mag, phase, { tooltip: tip, freqUnit, onHover: (w) => panel("nyquist").highlight(w) }),
+    fill(plot) {
+      const a = store.result("analysis");
+      if (a) plot.update(a, store.result("pinned"));
+    },
+  };
+  return {
+    key: "bode",
+    element: "panel-bode",
+    uses: "analysis",
+    charts: { bode: chart },
+    present: { bode: "Bode" },
+    watch: (s) => [s.entry("analysis"), s.entry("pinned"), s.inputs.freq_unit],
+    render(a) {
+      if (!a) return;
+      chart.fill(chart.plot);
+      setText($("bode-summary"), describeBode(a, store.inputs.freq_unit));
+    },
+    highlight: (w) => chart.plot.highlight(w),
+    hold: () => chart.plot.hold(),
+    release: () => chart.plot.release(),
+  };
+}

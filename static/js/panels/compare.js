@@ -1,0 +1,62 @@
+// A against B: a configuration pinned as A, analysed with the locus sweep of B's, drawn dashed on
+// the plots and compared figure by figure in the readouts.
+
+import { $ } from "../dom.js";
+import { currentParams } from "../state.js";
+import { units } from "../units.js";
+
+const ROWS = [
+  ["Frequency", (a, f) => f.freq(a.w_rad_s), (f) => f.unit, 3],
+  ["Growth rate", (a) => a.growth_rate_per_s, () => "1/s", 3],
+  ["Gain margin", (a) => a.margins.gain_margin_db, () => "dB", 2],
+  ["Phase margin", (a) => a.margins.phase_margin_deg, () => "°", 2],
+  ["Onset T_h", (a) => a.onset_t_h_k, () => "K", 2],
+  ["Critical b_p", (a) => a.critical.b_p, () => "N·s/m", 3],
+  ["Critical b", (a) => a.critical.b, () => "N·s/m", 2],
+];
+
+const row = (label, cells) => {
+  const tr = document.createElement("tr");
+  tr.append(Object.assign(document.createElement("th"), { scope: "row", textContent: label }),
+    ...cells.map((s) => Object.assign(document.createElement("td"), { textContent: s })));
+  return tr;
+};
+
+export default function compare({ store }) {
+  const state = store.inputs;
+  $("pin").addEventListener("click", () => store.change((s) => {
+    s.compare = { preset: s.preset, params: currentParams(s) };
+  }));
+  $("unpin").addEventListener("click", () => {
+    store.forget("pinned");
+    store.change((s) => {
+      s.compare = null;
+    });
+  });
+  return {
+    key: "pinned",
+    request: (inputs) => inputs.compare && {
+      op: "analysis",
+      when: "input",
+      body: { preset: inputs.compare.preset, params: inputs.compare.params, locus: { param: inputs.locus } },
+    },
+    watch: (s) => [s.entry("pinned"), s.entry("analysis"), s.inputs.compare, s.inputs.freq_unit],
+    render(pinned) {
+      $("pin").setAttribute("aria-pressed", String(state.compare !== null));
+      $("pin").textContent = state.compare ? "Pin again as A" : "Pin as A";
+      const last = store.result("analysis");
+      const box = $("compare");
+      box.hidden = !(state.compare && pinned && last);
+      if (box.hidden) return;
+      const f = units(state.freq_unit);
+      const rows = ROWS.map(([label, get, unit, d]) => {
+        const [va, vb] = [get(pinned, f), get(last, f)];
+        const cell = (v) => (v == null ? "—" : `${v.toFixed(d)} ${unit(f)}`);
+        const diff = va == null || vb == null ? "—" : `${vb - va >= 0 ? "+" : "−"}${Math.abs(vb - va).toFixed(d)} ${unit(f)}`;
+        return row(label, [cell(va), cell(vb), diff]);
+      });
+      const runs = (a) => (a.running ? "runs" : "stalls");
+      $("compare-rows").replaceChildren(row("Engine", [runs(pinned), runs(last), pinned.running === last.running ? "same" : "changed"]), ...rows);
+    },
+  };
+}

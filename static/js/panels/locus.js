@@ -1,0 +1,57 @@
+// The root locus over the parameter chosen: the analysis's sweep, A's beside it when one is pinned,
+// and the Monte Carlo's pole cloud when it is of the engine drawn. A click on a branch moves the
+// parameter there.
+
+import { PARAMS } from "../boot.js";
+import { $, setText } from "../dom.js";
+import { createLocus, describeLocus } from "../plot/locus.js";
+import { toStep } from "../units.js";
+
+export default function locus({ store, tip, freqUnit, change }) {
+  const grid = () => $("locus-grid").getAttribute("aria-pressed") === "true";
+  /** The Monte Carlo's poles, when they are of the engine the locus shows. */
+  const cloud = () => (store.sameEngine("mc", "analysis") ? store.result("mc").poles : null);
+  const chart = {
+    ids: ["plot-locus"],
+    title: () => `Root locus over ${PARAMS[store.inputs.locus].symbol}`,
+    make: ([el]) => createLocus(el, {
+      tooltip: tip,
+      legend: el === $("plot-locus") ? $("locus-legend") : null,
+      freqUnit,
+      grid,
+      onPick: (name, value) => change(name, toStep(name, value, store.result("analysis")?.ranges)),
+    }),
+    fill(plot) {
+      const a = store.result("analysis");
+      if (a) plot.update(a, store.result("pinned"));
+      plot.cloud(cloud());
+    },
+  };
+  $("locus-fit").addEventListener("click", () => chart.plot.fitDominant());
+  $("locus-grid").addEventListener("click", () => {
+    $("locus-grid").setAttribute("aria-pressed", String(!grid()));
+    chart.plot.redraw();
+  });
+  $("locus-param").addEventListener("change", () => store.change((s) => {
+    s.locus = $("locus-param").value;
+  }));
+  // The controls follow the inputs wherever the panel is (the plot may wait for the screen).
+  store.subscribe((s) => s.inputs.locus, (v) => {
+    $("locus-param").value = v;
+  });
+  return {
+    key: "locus",
+    element: "panel-locus",
+    uses: "analysis",
+    charts: { locus: chart },
+    present: { locus: "Root locus" },
+    watch: (s) => [s.entry("analysis"), s.entry("pinned"), s.entry("mc"), s.inputs.freq_unit, s.inputs.locus],
+    render(a) {
+      if (!a) return;
+      chart.fill(chart.plot);
+      setText($("locus-summary"), describeLocus(a, store.inputs.freq_unit));
+    },
+    hold: () => chart.plot.view.hold(),
+    release: () => chart.plot.view.release(),
+  };
+}

@@ -1,0 +1,167 @@
+// What leaves the page: Save & share (the server stores the configuration and gives its link and
+// QR code), the configuration as a JSON file and back (checked by the core like any input), and
+// each panel's exports — a chart drawn again off screen at a chosen scale as a PNG with a caption
+// of the parameters, its data or a panel's table as CSV.
+
+import { describeError } from "./api.js";
+import { MAIN_PARAMS, META, PRESETS } from "./boot.js";
+import { $ } from "./dom.js";
+import { downloadCsv, downloadJson, pngBlob, save } from "./export.js";
+import { atScale } from "./plot/kit.js";
+import { qrSvg } from "./qr.js";
+import { createState, currentParams, setParam, applyView, viewOf } from "./state.js";
+import { paramText } from "./units.js";
+
+/** The state a checked configuration (a file, a live session's state) describes. */
+export function importedState(c) {
+  const s = createState();
+  s.preset = c.preset;
+  s.presetParams = PRESETS.find((p) => p.id === c.preset).params;
+  for (const [k, v] of Object.entries(c.params)) setParam(s, k, v);
+  applyView(s, c.view);
+  return s;
+}
+
+/** The configuration as the server saves it and a file keeps it. */
+const record = (state) => ({ preset: state.preset, params: currentParams(state), view: viewOf(state) });
+
+/**
+ * @param {object} o {store, registry, compute, saved (the record the page was opened with, or
+ *   null), load(state) (replaces the inputs: one step of history), leave(state) (opens the page
+ *   for a state that leaves the saved record behind), showError(message)}
+ */
+export function createSharing({ store, registry, compute, saved, load, leave, showError }) {
+  const state = store.inputs;
+  const dialog = $("save-dialog");
+
+  $("save").addEventListener("click", () => {
+    $("save-form").hidden = false;
+    $("save-done").hidden = true;
+    $("save-error").hidden = true;
+    if (!$("save-name").value && saved) $("save-name").value = saved.name;
+    dialog.showModal();
+    $("save-name").focus();
+  });
+  $("save-cancel").addEventListener("click", () => dialog.close());
+  $("save-close").addEventListener("click", () => dialog.close());
+  $("save-form").addEventListener("submit", async (e) => {
+    e.preventDefault();
+    $("save-submit").disabled = true;
+    try {
+      const res = await fetch("/api/configs", {
+        method: "POST",
+        headers: { "content-type": "application/json", accept: "application/json" },
+        body: JSON.stringify({ name: $("save-name").value, note: $("save-note").value || null, ...record(state) }),
+      });
+      const body = await res.json();
+      if (!res.ok) {
+        const fields = (body.fields ?? []).map((x) => `${x.field}: ${x.reason}`).join("; ");
+        $("save-error").textContent = res.status === 503
+          ? "Saving is unavailable right now (the server's store does not answer). Nothing is lost: the address bar still holds this view; try again in a moment."
+          : fields || body.error;
+        $("save-error").hidden = false;
+        return;
+      }
+      const link = new URL(body.url, location.origin).href;
+      $("share-url").value = link;
+      $("share-qr").replaceChildren(qrSvg(link, 300));
+      $("save-form").hidden = true;
+      $("save-done").hidden = false;
+      $("share-copied").hidden = true;
+      $("share-url").select();
+    } catch {
+      $("save-error").textContent = "Saving and sharing need the server, which cannot be reached right now. Nothing is lost: the plots keep working here, and the address bar still holds this view.";
+      $("save-error").hidden = false;
+    } finally {
+      $("save-submit").disabled = false;
+    }
+  });
+  copyButton("share-copy", "share-url", "share-copied");
+
+  $("export-config").addEventListener("click", () => {
+    downloadJson("stirling-lab-config.json", { name: saved?.name ?? `${state.preset} configuration`, note: saved?.note ?? null, ...record(state) });
+  });
+  $("import").addEventListener("click", () => $("import-config").click());
+  $("import-config").addEventListener("change", async () => {
+    const file = $("import-config").files[0];
+    $("import-config").value = "";
+    if (!file) return;
+    let body;
+    try {
+      body = JSON.parse(await file.text());
+    } catch (err) {
+      return showError(`${file.name} is not JSON (${err.message}).`);
+    }
+    // Checked by the core like any input: the same rules as saving.
+    const { ok, body: checked } = await compute.call("configs/check", body, "jobs");
+    if (!ok) return showError(`${file.name} cannot be imported: ${describeError(checked)}`);
+    // An imported file leaves a saved record behind, like another preset does.
+    if (saved) leave(importedState(checked));
+    else load(importedState(checked));
+  });
+
+  /** The parameters a figure is drawn for, in one line under it. */
+  function caption() {
+    const p = currentParams(state);
+    const changed = MAIN_PARAMS.map((n) => paramText(n, p[n]));
+    const others = Object.keys(state.overrides).filter((n) => !MAIN_PARAMS.includes(n)).map((n) => paramText(n, p[n]));
+    const preset = PRESETS.find((x) => x.id === state.preset);
+    const base = saved ? `the saved configuration “${saved.name}”` : `the preset ${preset?.short_name ?? state.preset}`;
+    return `${[...changed, ...others].join(", ")}; every other parameter as ${base} — stirling-lab ${META.version}, ${new Date().toISOString().slice(0, 10)}`;
+  }
+
+  /** A chart drawn again `scale` times larger, off screen, as a PNG. */
+  async function renderPng(chart, scale) {
+    const box = document.createElement("div");
+    box.className = "render-box";
+    const copies = chart.ids.map((id) => {
+      const el = $(id), c = document.createElement("div");
+      c.style.width = `${el.clientWidth * scale}px`;
+      c.style.height = `${el.clientHeight * scale}px`;
+      box.append(c);
+      return c;
+    });
+    document.body.append(box);
+    let uplots = [];
+    try {
+      uplots = atScale(scale, () => {
+        const plot = chart.make(copies);
+        chart.fill(plot);
+        const us = plot.uplots();
+        for (const u of us) u.batch(() => {});
+        return us;
+      });
+      return await pngBlob(chart.title(), caption(), uplots, scale);
+    } finally {
+      for (const u of uplots) u.destroy();
+      box.remove();
+    }
+  }
+
+  for (const group of document.querySelectorAll(".exports")) {
+    const key = group.dataset.plot;
+    const { panel, chart } = registry.exporter(key);
+    for (const btn of group.querySelectorAll("button")) {
+      btn.addEventListener("click", async () => {
+        const file = `stirling-lab-${key}`;
+        if (btn.dataset.kind === "png") return save(`${file}.png`, await renderPng(chart, Number($("png-scale").value)));
+        // A chart's data, or a panel drawn as a table or bars (CSV only).
+        const rows = chart ? chart.plot.csv() : panel.csv();
+        if (rows) downloadCsv(`${file}.csv`, rows);
+      });
+    }
+  }
+}
+
+/** A button that copies a link from its box (selected, for a browser that refuses the clipboard). */
+export function copyButton(button, input, done) {
+  $(button).addEventListener("click", async () => {
+    $(input).select();
+    try {
+      await navigator.clipboard.writeText($(input).value);
+    } catch {
+      document.execCommand("copy");
+    }
+    $(done).hidden = false;
+  });
+}
