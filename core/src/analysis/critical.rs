@@ -8,9 +8,9 @@ use serde::Serialize;
 use utoipa::ToSchema;
 
 use super::error::AnalysisError;
-use super::poles::{Tracker, hurwitz, running_by_routh};
+use super::poles::{Tracker, hurwitz, leading_pole, running_by_routh};
 use crate::impl_finite;
-use crate::model::{ParamName, Params, ranges};
+use crate::model::{Load, ParamName, Params, ranges};
 use crate::numeric::{C64, LogScale, roots, tolerance};
 
 /// The outcome of a search for one parameter's critical value.
@@ -93,15 +93,6 @@ pub fn critical_value(
         let z = tracker.poles(v)?;
         Ok(z.iter().fold(z[0], |m, z| if z.re > m.re { *z } else { m }))
     };
-    // For the running/stalled test it is snapped to exactly 0 when the leading pole is on the
-    // axis to within rounding (a lossless engine), so that marginal points neither run nor stall.
-    let snapped = |lead: C64| {
-        if lead.re.abs() <= tolerance::AXIS_REL * lead.norm() {
-            0.0
-        } else {
-            lead.re
-        }
-    };
     // Only values that make a valid engine (a above a_r, a_r below a) are searched.
     let mut g = grid(lo, hi, current);
     g.retain(|&v| p.with(name, v).is_ok());
@@ -125,56 +116,11 @@ pub fn critical_value(
             None => snapped(abscissa(v)?),
         });
     }
-    let mut best: Option<(usize, f64)> = None;
-    for i in 0..g.len() - 1 {
-        if (s[i] > 0.0) != (s[i + 1] > 0.0) {
-            // Distance in decades (or linear for a bracket at zero).
-            let mid = 0.5 * (g[i] + g[i + 1]);
-            let d = if current > 0.0 && mid > 0.0 {
-                (mid / current).ln().abs()
-            } else {
-                (mid - current).abs()
-            };
-            if best.is_none_or(|(_, bd)| d < bd) {
-                best = Some((i, d));
-            }
-        }
-    }
-    let Some((i, _)) = best else {
-        let state = if s[0] > 0.0 { "runs" } else { "is stalled" };
-        return Ok(CriticalValue {
-            param: name,
-            reason: Some(format!(
-                "the engine {state} for every {name} from {} to {} {}",
-                plain(lo),
-                plain(hi),
-                name.unit()
-            )),
-            range: (lo, hi),
-            ..Default::default()
-        });
+    let Some(i) = nearest_change(&g, &s, current) else {
+        return Ok(no_change(name, s[0] > 0.0, (lo, hi), ""));
     };
     let (a, b) = (g[i], g[i + 1]);
-    let running_at_a = s[i] > 0.0;
-    let bisect = |abscissa: &mut dyn FnMut(f64) -> Result<C64, AnalysisError>| {
-        roots::bisect(
-            |v| abscissa(v).is_ok_and(|z| (snapped(z) > 0.0) == running_at_a),
-            a,
-            b,
-        )
-    };
-    // Refined on the abscissa itself, not snapped: a snapped zero would stop Brent's method as
-    // soon as the growth rate is below the axis tolerance, short of the root. Where an end is
-    // marginal (a lossless engine's poles on the axis), the abscissa there is zero to rounding
-    // and Brent would take that end for the root: bisect on running/stalled instead.
-    let value = if s[i] == 0.0 || s[i + 1] == 0.0 {
-        bisect(&mut abscissa)
-    } else {
-        match roots::brent(|v| abscissa(v).map_or(f64::NAN, |z| z.re), a, b, b) {
-            Some(v) => v,
-            None => bisect(&mut abscissa),
-        }
-    };
+    let value = refine(&mut abscissa, (a, b), (s[i], s[i + 1]));
     let value = polish(p, name, value, (a, b)).unwrap_or(value);
     Ok(CriticalValue {
         param: name,
@@ -210,6 +156,174 @@ fn polish(p: &Params, name: ParamName, v: f64, (a, b): (f64, f64)) -> Option<f64
         half *= 10.0;
     }
     None
+}
+
+/// The leading pole's real part for the running/stalled test, snapped to exactly 0 when the pole
+/// is on the axis to within rounding (a lossless engine), so that marginal points neither run nor
+/// stall.
+fn snapped(lead: C64) -> f64 {
+    if lead.re.abs() <= tolerance::AXIS_REL * lead.norm() {
+        0.0
+    } else {
+        lead.re
+    }
+}
+
+/// The bracket of grid `g` where the sign `s` (running > 0) changes nearest `current` (in
+/// decades, or linearly for a bracket at zero): the index of its lower end.
+fn nearest_change(g: &[f64], s: &[f64], current: f64) -> Option<usize> {
+    let mut best: Option<(usize, f64)> = None;
+    for i in 0..g.len() - 1 {
+        if (s[i] > 0.0) != (s[i + 1] > 0.0) {
+            let mid = 0.5 * (g[i] + g[i + 1]);
+            let d = if current > 0.0 && mid > 0.0 {
+                (mid / current).ln().abs()
+            } else {
+                (mid - current).abs()
+            };
+            if best.is_none_or(|(_, bd)| d < bd) {
+                best = Some((i, d));
+            }
+        }
+    }
+    best.map(|(i, _)| i)
+}
+
+/// The answer where the running state does not change over the range searched.
+fn no_change(name: ParamName, runs: bool, (lo, hi): (f64, f64), with: &str) -> CriticalValue {
+    let state = if runs { "runs" } else { "is stalled" };
+    CriticalValue {
+        param: name,
+        reason: Some(format!(
+            "the engine {state}{with} for every {name} from {} to {} {}",
+            plain(lo),
+            plain(hi),
+            name.unit()
+        )),
+        range: (lo, hi),
+        ..Default::default()
+    }
+}
+
+/// The change of the running state inside the bracket (a, b), whose ends have the signs
+/// `(sa, sb)` (one of them running): refined on the abscissa itself, not snapped — a snapped zero
+/// would stop Brent's method as soon as the growth rate is below the axis tolerance, short of the
+/// root. Where an end is marginal (a lossless engine's poles on the axis), the abscissa there is
+/// zero to rounding and Brent would take that end for the root: bisection on running/stalled
+/// instead.
+fn refine(
+    abscissa: &mut dyn FnMut(f64) -> Result<C64, AnalysisError>,
+    (a, b): (f64, f64),
+    (sa, sb): (f64, f64),
+) -> f64 {
+    let running_at_a = sa > 0.0;
+    let bisect = |abscissa: &mut dyn FnMut(f64) -> Result<C64, AnalysisError>| {
+        roots::bisect(
+            |v| abscissa(v).is_ok_and(|z| (snapped(z) > 0.0) == running_at_a),
+            a,
+            b,
+        )
+    };
+    if sa == 0.0 || sb == 0.0 {
+        return bisect(abscissa);
+    }
+    match roots::brent(|v| abscissa(v).map_or(f64::NAN, |z| z.re), a, b, b) {
+        Some(v) => v,
+        None => bisect(abscissa),
+    }
+}
+
+/// Where the loaded machine's running state changes along one quantity.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Crossing {
+    /// At `value`; the machine runs above it when `runs_above`.
+    At { value: f64, runs_above: bool },
+    /// Nowhere in the range: the machine runs throughout, or is stalled throughout.
+    Never { runs: bool },
+}
+
+/// Where the leading pole of the loaded machine (the load's states included) crosses the
+/// imaginary axis as one quantity — a parameter, or a field of the load — goes over `(lo, hi)`,
+/// nearest its current value. `at(v)` is the machine with the quantity at `v`, or `None` where
+/// that value is not valid. Without the bare engine's Routh array and Hurwitz polish: the
+/// crossing is located on the leading pole's real part to `tolerance::ROOT_REL`.
+pub fn crossing_loaded(
+    what: &str,
+    current: f64,
+    (lo, hi): (f64, f64),
+    at: impl Fn(f64) -> Option<(Params, Load)>,
+) -> Result<Crossing, AnalysisError> {
+    let mut g = grid(lo, hi, current);
+    g.retain(|&v| at(v).is_some());
+    if g.len() < 2 {
+        return Err(AnalysisError::field(
+            "range",
+            lo,
+            format!(
+                "no valid value of {what} between {} and {}",
+                plain(lo),
+                plain(hi)
+            ),
+        ));
+    }
+    let mut abscissa = |v: f64| -> Result<C64, AnalysisError> {
+        let (p, load) =
+            at(v).ok_or_else(|| AnalysisError::ill("a value outside the model's domain"))?;
+        leading_pole(&p, &load)
+    };
+    let mut s = Vec::with_capacity(g.len());
+    for &v in &g {
+        s.push(snapped(abscissa(v)?));
+    }
+    let Some(i) = nearest_change(&g, &s, current) else {
+        return Ok(Crossing::Never { runs: s[0] > 0.0 });
+    };
+    Ok(Crossing::At {
+        value: refine(&mut abscissa, (g[i], g[i + 1]), (s[i], s[i + 1])),
+        runs_above: s[i + 1] > 0.0,
+    })
+}
+
+/// The critical value of parameter `name` for the engine with its load, searched as
+/// `critical_value` searches it (its default range); the bare engine's without a load.
+pub fn critical_value_loaded(
+    p: &Params,
+    load: &Load,
+    name: ParamName,
+) -> Result<CriticalValue, AnalysisError> {
+    if load.is_none() {
+        return critical_value(p, name, None);
+    }
+    let range = ranges::searched(p, name);
+    let found = crossing_loaded(name.as_str(), p.get(name), range, |v| {
+        Some((p.with(name, v).ok()?, *load))
+    })?;
+    Ok(match found {
+        Crossing::At { value, runs_above } => CriticalValue {
+            param: name,
+            value: Some(value),
+            runs_above: Some(runs_above),
+            reason: None,
+            range,
+        },
+        Crossing::Never { runs } => no_change(name, runs, range, " with its load"),
+    })
+}
+
+/// Onset T_h, critical b and critical b_p of the engine with its load.
+pub fn critical_values_loaded(p: &Params, load: &Load) -> Result<Critical, AnalysisError> {
+    if load.is_none() {
+        return paper_critical_values(p);
+    }
+    let [t_h, b, b_p] =
+        [ParamName::TH, ParamName::B, ParamName::BP].map(|n| critical_value_loaded(p, load, n));
+    let (t_h, b, b_p) = (t_h?, b?, b_p?);
+    Ok(Critical {
+        t_h: t_h.value,
+        b: b.value,
+        b_p: b_p.value,
+        details: vec![t_h, b, b_p],
+    })
 }
 
 /// Onset T_h, critical b and critical b_p.

@@ -13,7 +13,7 @@ use utoipa::ToSchema;
 use super::error::AnalysisError;
 use super::poles::Tracker;
 use crate::impl_finite;
-use crate::model::{ParamName, Params, Spacing, ranges};
+use crate::model::{Load, ParamName, Params, Spacing, ranges};
 use crate::numeric::{C64, LogScale};
 use crate::numeric::{roots, tolerance};
 
@@ -220,15 +220,30 @@ impl_finite!(Locus {
     crossings
 });
 
-type Sample = (f64, [C64; 4]);
+type Sample<const N: usize> = (f64, [C64; N]);
 
 /// The root locus of `p` as `req.param` sweeps `req.from..req.to`.
 pub fn locus(p: &Params, req: &Sweep) -> Result<Locus, AnalysisError> {
+    locus_loaded(p, &Load::None, req)
+}
+
+/// The root locus of the engine with `load`: a branch for each of the machine's poles, the
+/// load's included.
+pub fn locus_loaded(p: &Params, load: &Load, req: &Sweep) -> Result<Locus, AnalysisError> {
     req.check(p, "locus", MAX_POINTS)?;
-    let mut tracker = Tracker::new(p, req.param);
+    match load.states() {
+        0 => locus_of(Tracker::<4>::loaded(p, req.param, *load), req),
+        1 => locus_of(Tracker::<5>::loaded(p, req.param, *load), req),
+        2 => locus_of(Tracker::<6>::loaded(p, req.param, *load), req),
+        n => unreachable!("no load adds {n} states"),
+    }
+}
+
+fn locus_of<const N: usize>(mut tracker: Tracker<N>, req: &Sweep) -> Result<Locus, AnalysisError> {
+    let perms = permutations::<N>();
     let n = req.points;
     let budget = tolerance::LOCUS_REFINE_BUDGET * n;
-    let mut samples: Vec<Sample> = Vec::with_capacity(n + budget / 4);
+    let mut samples: Vec<Sample<N>> = Vec::with_capacity(n + budget / 4);
     let first = tracker.poles(req.from)?;
     samples.push((req.from, first));
     let mut extra = 0usize;
@@ -245,13 +260,13 @@ pub fn locus(p: &Params, req: &Sweep) -> Result<Locus, AnalysisError> {
             raw,
             0,
             &mut extra,
-            budget,
+            (budget, &perms),
             &mut tracker,
         )?;
     }
 
     let values: Vec<f64> = samples.iter().map(|s| s.0).collect();
-    let branches = (0..4)
+    let branches = (0..N)
         .map(|k| Branch {
             re: samples.iter().map(|s| s.1[k].re).collect(),
             im: samples.iter().map(|s| s.1[k].im).collect(),
@@ -270,19 +285,19 @@ pub fn locus(p: &Params, req: &Sweep) -> Result<Locus, AnalysisError> {
 /// Appends the sample at `v1` (poles `raw`, in any order) after the last one, bisecting the step
 /// while some pole would jump too far.
 #[allow(clippy::too_many_arguments)]
-fn extend(
-    samples: &mut Vec<Sample>,
+fn extend<const N: usize>(
+    samples: &mut Vec<Sample<N>>,
     req: &Sweep,
     (t0, t1): (f64, f64),
     v1: f64,
-    raw: [C64; 4],
+    raw: [C64; N],
     depth: u32,
     extra: &mut usize,
-    budget: usize,
-    tracker: &mut Tracker,
+    (budget, perms): (usize, &[[usize; N]]),
+    tracker: &mut Tracker<N>,
 ) -> Result<(), AnalysisError> {
     let prev = samples.last().expect("the first sample is pushed before").1;
-    let next = assign(&prev, &raw);
+    let next = assign_by(&prev, &raw, perms);
     let scale_sq = prev
         .iter()
         .chain(next.iter())
@@ -306,7 +321,7 @@ fn extend(
             mid,
             depth + 1,
             extra,
-            budget,
+            (budget, perms),
             tracker,
         )?;
         extend(
@@ -317,7 +332,7 @@ fn extend(
             raw,
             depth + 1,
             extra,
-            budget,
+            (budget, perms),
             tracker,
         )?;
     } else {
@@ -327,53 +342,53 @@ fn extend(
 }
 
 /// `next` reordered so that `next[k]` continues branch `k` of `prev`: the permutation of least total
-/// squared displacement (all 24 pairings of four poles are compared: exact, and cheap).
-pub fn assign(prev: &[C64; 4], next: &[C64; 4]) -> [C64; 4] {
-    let mut cost = [[0.0; 4]; 4];
+/// squared displacement (all N! pairings are compared: exact, and cheap for the machine's four to
+/// six poles).
+pub fn assign<const N: usize>(prev: &[C64; N], next: &[C64; N]) -> [C64; N] {
+    assign_by(prev, next, &permutations::<N>())
+}
+
+/// `assign` over the permutations `perms` (`permutations::<N>()`, made once per locus).
+fn assign_by<const N: usize>(prev: &[C64; N], next: &[C64; N], perms: &[[usize; N]]) -> [C64; N] {
+    let mut cost = [[0.0; N]; N];
     for (i, row) in cost.iter_mut().enumerate() {
         for (j, c) in row.iter_mut().enumerate() {
             *c = (prev[i] - next[j]).norm_sqr();
         }
     }
     let mut best = (f64::INFINITY, 0);
-    for (k, p) in PERMUTATIONS.iter().enumerate() {
-        let c = cost[0][p[0]] + cost[1][p[1]] + cost[2][p[2]] + cost[3][p[3]];
+    for (k, p) in perms.iter().enumerate() {
+        let c = (1..N).fold(cost[0][p[0]], |sum, i| sum + cost[i][p[i]]);
         if c < best.0 {
             best = (c, k);
         }
     }
-    let p = PERMUTATIONS[best.1];
-    [next[p[0]], next[p[1]], next[p[2]], next[p[3]]]
+    let p = perms[best.1];
+    std::array::from_fn(|k| next[p[k]])
 }
 
-/// The 24 permutations of four, identity first (so ties keep the order).
-const PERMUTATIONS: [[usize; 4]; 24] = {
-    let mut out = [[0; 4]; 24];
-    let mut n = 0;
-    let mut a = 0;
-    while a < 4 {
-        let mut b = 0;
-        while b < 4 {
-            let mut c = 0;
-            while c < 4 {
-                if a != b && a != c && b != c {
-                    out[n] = [a, b, c, 6 - a - b - c];
-                    n += 1;
-                }
-                c += 1;
-            }
-            b += 1;
-        }
-        a += 1;
+/// The N! permutations of N in lexicographic order, identity first (so ties keep the order).
+fn permutations<const N: usize>() -> Vec<[usize; N]> {
+    let mut p: [usize; N] = std::array::from_fn(|k| k);
+    let mut out = vec![p];
+    // The next permutation in lexicographic order, until the last (descending) one.
+    while let Some(i) = (0..N.saturating_sub(1)).rev().find(|&i| p[i] < p[i + 1]) {
+        let j = (i + 1..N)
+            .rev()
+            .find(|&j| p[j] > p[i])
+            .expect("p[i + 1] is one");
+        p.swap(i, j);
+        p[i + 1..].reverse();
+        out.push(p);
     }
     out
-};
+}
 
 /// Sign changes of each branch's real part, refined by Brent's method on the real part of the pole
 /// nearest the branch.
-fn crossings(samples: &[Sample], tracker: &mut Tracker) -> Vec<AxisCrossing> {
+fn crossings<const N: usize>(samples: &[Sample<N>], tracker: &mut Tracker<N>) -> Vec<AxisCrossing> {
     let mut out = Vec::new();
-    for k in 0..4 {
+    for k in 0..N {
         for w in samples.windows(2) {
             let (v0, z0) = (w[0].0, w[0].1[k]);
             let (v1, z1) = (w[1].0, w[1].1[k]);

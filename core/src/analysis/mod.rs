@@ -12,6 +12,7 @@ pub mod monte_carlo;
 pub mod poles;
 pub mod sensitivity;
 pub mod summary;
+pub mod transfer;
 
 pub use critical::{Critical, CriticalValue};
 pub use error::AnalysisError;
@@ -19,4 +20,4 @@ pub use frequency::{Bode, Nyquist};
 pub use locus::{Locus, Sweep};
 pub use margins::Margins;
 pub use poles::Pole;
-pub use summary::{Analysis, Summary, analyze, redraw, summarize};
+pub use summary::{Analysis, Summary, analyze, redraw, summarize, summarize_loaded};

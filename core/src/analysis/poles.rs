@@ -9,10 +9,12 @@ use utoipa::ToSchema;
 use super::error::AnalysisError;
 use crate::impl_finite;
 use crate::numeric::tolerance;
-use nalgebra::Matrix4;
+use nalgebra::{Dim, Matrix, Storage};
 
-use crate::model::linear::{characteristic, state_matrix};
-use crate::model::{Linear, ParamName, Params};
+use crate::model::linear::{
+    characteristic, eigenvalues, loaded_characteristic, loaded_state_matrix, state_matrix,
+};
+use crate::model::{Linear, Load, ParamName, Params};
 use crate::numeric::poly::{aberth, aberth_pairs};
 use crate::numeric::{C64, Real};
 
@@ -56,7 +58,42 @@ pub fn linear(p: &Params) -> Result<Linear, AnalysisError> {
     Ok(Linear::new(p))
 }
 
-fn check_state(state: &Matrix4<f64>) -> Result<(), AnalysisError> {
+/// The loaded machine's model, checked as `linear` on its whole state matrix; the bare engine's
+/// without a load.
+pub fn linear_loaded(p: &Params, load: &Load) -> Result<Linear, AnalysisError> {
+    if load.is_none() {
+        return linear(p);
+    }
+    check_state(&loaded_state_matrix(p, load))?;
+    Ok(Linear::loaded(p, load))
+}
+
+/// Every closed-loop pole of the machine (the load's included), sorted as `closed_loop`.
+pub fn machine_closed_loop(lin: &Linear) -> Result<Vec<C64>, AnalysisError> {
+    let mut poles = lin
+        .machine_poles()
+        .ok_or_else(|| AnalysisError::ill("the eigenvalue iteration did not converge"))?;
+    poles.sort_by(|a, b| b.re.total_cmp(&a.re).then(b.im.total_cmp(&a.im)));
+    Ok(poles)
+}
+
+/// The loaded machine's leading pole (largest real part), from its state matrix alone: what a
+/// search over a parameter or a load field asks at each value.
+pub fn leading_pole(p: &Params, load: &Load) -> Result<C64, AnalysisError> {
+    let m = loaded_state_matrix(p, load);
+    check_state(&m)?;
+    let z = eigenvalues(m)
+        .or_else(|| Linear::loaded(p, load).characteristic.roots())
+        .filter(|z| !z.is_empty())
+        .ok_or_else(|| AnalysisError::ill("the eigenvalue iteration did not converge"))?;
+    Ok(z.iter()
+        .copied()
+        .fold(z[0], |m, z| if z.re > m.re { z } else { m }))
+}
+
+fn check_state<R: Dim, C: Dim, S: Storage<f64, R, C>>(
+    state: &Matrix<f64, R, C, S>,
+) -> Result<(), AnalysisError> {
     if state.iter().any(|v| v.is_nan()) {
         return Err(AnalysisError::ill(
             "a state-matrix entry is not a number; rescale the parameters",
@@ -83,41 +120,69 @@ fn check_state(state: &Matrix4<f64>) -> Result<(), AnalysisError> {
 /// Closed-loop poles along a sweep of one parameter, each step started from the last step's
 /// poles (Aberth–Ehrlich on the characteristic polynomial, a few hundred nanoseconds), falling
 /// back to the state matrix's eigenvalues at the first step or when the iteration does not
-/// converge. The order of the poles returned is arbitrary.
-pub struct Tracker<'a> {
+/// converge. The order of the poles returned is arbitrary. `N` is the machine's order: 4 for
+/// the bare engine (and a load that adds no state), 4 + the load's states otherwise.
+pub struct Tracker<'a, const N: usize = 4> {
     base: &'a Params,
     name: ParamName,
-    last: Option<[C64; 4]>,
+    load: Load,
+    last: Option<[C64; N]>,
 }
 
-impl<'a> Tracker<'a> {
+impl<'a> Tracker<'a, 4> {
+    /// Along `name` for the bare engine.
     pub fn new(base: &'a Params, name: ParamName) -> Self {
+        Tracker::loaded(base, name, Load::None)
+    }
+}
+
+impl<'a, const N: usize> Tracker<'a, N> {
+    /// Along `name` for the engine with `load`, whose order must be `N`.
+    pub fn loaded(base: &'a Params, name: ParamName, load: Load) -> Self {
+        debug_assert_eq!(4 + load.states(), N);
         Tracker {
             base,
             name,
+            load,
             last: None,
         }
     }
 
-    pub fn poles(&mut self, v: f64) -> Result<[C64; 4], AnalysisError> {
+    pub fn poles(&mut self, v: f64) -> Result<[C64; N], AnalysisError> {
         let p = self.base.with(self.name, v)?;
-        check_state(&state_matrix(&p))?;
+        let (bare, loaded);
+        let c: &[f64] = if self.load.is_none() {
+            check_state(&state_matrix(&p))?;
+            bare = characteristic(&p);
+            &bare
+        } else {
+            check_state(&loaded_state_matrix(&p, &self.load))?;
+            loaded = loaded_characteristic(&p, &self.load);
+            loaded.coef()
+        };
         if let Some(mut z) = self.last {
-            let c = characteristic(&p);
-            // Two conjugate pairs (the usual case): iterate only the upper members.
+            // Conjugate pairs only (the usual case): iterate only the upper members.
             if let Some(mut u) = upper_pairs(&z)
-                && aberth_pairs(&c, &mut u)
+                && aberth_pairs(c, &mut u)
             {
-                let z = [u[0], u[0].conj(), u[1], u[1].conj()];
+                let z = std::array::from_fn(|k| {
+                    if k % 2 == 0 {
+                        u[k / 2]
+                    } else {
+                        u[k / 2].conj()
+                    }
+                });
                 self.last = Some(z);
                 return Ok(z);
             }
-            if aberth(&c, &mut z) {
+            if aberth(c, &mut z) {
                 self.last = Some(z);
                 return Ok(z);
             }
         }
-        let z = closed_loop(&Linear::new(&p))?;
+        let z: [C64; N] = machine_closed_loop(&Linear::loaded(&p, &self.load))?
+            .try_into()
+            .map_err(|_| AnalysisError::ill("the machine's order changed along the sweep"))?;
         self.last = Some(z);
         Ok(z)
     }
@@ -149,16 +214,16 @@ pub fn marginal(poles: &[C64]) -> bool {
 }
 
 /// The dominant pole: the largest real part, the upper one of a conjugate pair.
-pub fn dominant(poles: &[C64; 4]) -> C64 {
+pub fn dominant(poles: &[C64]) -> C64 {
     let top = poles[0];
     // Sorted by real part then imaginary part, so a pair's upper member comes first.
     C64::new(top.re, top.im.abs())
 }
 
-/// The upper members of two conjugate pairs, if the four roots are two such pairs.
-fn upper_pairs(z: &[C64; 4]) -> Option<[C64; 2]> {
+/// The upper members of the conjugate pairs, by real part, if the roots are all such pairs.
+fn upper_pairs(z: &[C64]) -> Option<Vec<C64>> {
     let mut up: Vec<C64> = z.iter().copied().filter(|r| r.im > 0.0).collect();
-    if up.len() != 2 {
+    if 2 * up.len() != z.len() {
         return None;
     }
     // Each upper root must have its mirror among the lower ones.
@@ -173,7 +238,7 @@ fn upper_pairs(z: &[C64; 4]) -> Option<[C64; 2]> {
         }
     }
     up.sort_by(|a, b| a.re.total_cmp(&b.re));
-    Some([up[0], up[1]])
+    Some(up)
 }
 
 /// The Hurwitz determinant Δ3 = a1·a2·a3 − a0·a3² − a4·a1² of the characteristic quartic: zero
@@ -275,7 +340,7 @@ mod tests {
     #[test]
     fn two_conjugate_pairs_give_their_upper_members_by_real_part() {
         let pairs = [c(3.0, 5.0), c(-1.0, -2.0), c(3.0, -5.0), c(-1.0, 2.0)];
-        assert_eq!(upper_pairs(&pairs), Some([c(-1.0, 2.0), c(3.0, 5.0)]));
+        assert_eq!(upper_pairs(&pairs), Some(vec![c(-1.0, 2.0), c(3.0, 5.0)]));
         // A mirror within the conjugate tolerance (1e-6 of the root's size) is a mirror.
         let size = 5f64.sqrt(); // |−1 + 2j|
         let near = |rel: f64| {
@@ -286,7 +351,10 @@ mod tests {
                 c(3.0, -5.0),
             ]
         };
-        assert_eq!(upper_pairs(&near(5e-7)), Some([c(-1.0, 2.0), c(3.0, 5.0)]));
+        assert_eq!(
+            upper_pairs(&near(5e-7)),
+            Some(vec![c(-1.0, 2.0), c(3.0, 5.0)])
+        );
         assert_eq!(upper_pairs(&near(1e-4)), None);
         for (what, z) in [
             (

@@ -5,15 +5,15 @@ use serde::Serialize;
 #[cfg(feature = "openapi")]
 use utoipa::ToSchema;
 
-use super::critical::{Critical, paper_critical_values};
+use super::critical::{Critical, critical_values_loaded};
 use super::error::AnalysisError;
 use super::frequency::{Bode, LoopRoots, Nyquist, bode, nyquist};
 use super::locus::{Locus, Sweep, locus};
 use super::margins::{Margins, margins};
-use super::poles::{Pole, closed_loop, dominant, linear, marginal, rhp_count};
+use super::poles::{Pole, dominant, linear_loaded, machine_closed_loop, marginal, rhp_count};
 use crate::impl_finite;
 use crate::model::linear::Coefficients;
-use crate::model::{ParamName, Params};
+use crate::model::{Load, ParamName, Params};
 use crate::numeric::finite::Finite;
 use crate::numeric::tolerance;
 
@@ -83,8 +83,19 @@ pub struct Analysis {
 
 /// The operating summary (with the Nyquist curve) and the Bode data of one parameter set.
 pub fn summarize(p: &Params, bode_points: usize) -> Result<(Summary, Bode), AnalysisError> {
-    let lin = linear(p)?;
-    let poles = closed_loop(&lin)?;
+    summarize_loaded(p, &Load::None, bode_points)
+}
+
+/// The same of the machine with its load: every figure of the loaded machine — its poles (the
+/// load's included), the open loop with the load inside the piston block, the critical values
+/// with the load on.
+pub fn summarize_loaded(
+    p: &Params,
+    load: &Load,
+    bode_points: usize,
+) -> Result<(Summary, Bode), AnalysisError> {
+    let lin = linear_loaded(p, load)?;
+    let poles = machine_closed_loop(&lin)?;
     let rhp_poles = rhp_count(&poles);
     let running = rhp_poles > 0;
     let dom = dominant(&poles);
@@ -92,7 +103,7 @@ pub fn summarize(p: &Params, bode_points: usize) -> Result<(Summary, Bode), Anal
     let margins = margins(&lin, &roots, running)?;
     let nyq = nyquist(&lin, &roots, &poles, tolerance::NYQUIST_POINTS);
     let bode = bode(&lin, &roots, bode_points);
-    let critical = paper_critical_values(p)?;
+    let critical = critical_values_loaded(p, load)?;
     let summary = Summary {
         running,
         marginal: marginal(&poles),

@@ -8,13 +8,16 @@ use utoipa::ToSchema;
 
 use super::engine::{self, Overrides, PresetRef};
 use super::error::{ApiError, Problem};
+use super::nonlinear::LinearOptions;
 use super::{Context, Resolved};
 use crate::analysis::design_map::{DEFAULT_SIDE, DesignMap, MAX_SIDE, design_map_until};
 use crate::analysis::locus::{Clipped, DEFAULT_POINTS, Locus, MAX_POINTS, Sweep};
-use crate::analysis::poles::{closed_loop, linear};
-use crate::analysis::{AnalysisError, Bode, Pole, Summary, summarize};
-use crate::model::{ParamName, ParamValues, Params, PresetId, Range, Spacing, ranges};
-use crate::numeric::{Stop, tolerance};
+use crate::analysis::poles::{linear_loaded, machine_closed_loop};
+use crate::analysis::transfer::{Power, power};
+use crate::analysis::{AnalysisError, Bode, Pole, Summary, summarize_loaded};
+use crate::model::{Load, ParamName, ParamValues, Params, PresetId, Range, Spacing, ranges};
+use crate::nonlinear::engine::default_stop_m;
+use crate::numeric::{C64, Stop, tolerance};
 
 /// The parameter a root locus sweeps when none is named.
 pub const DEFAULT_LOCUS_PARAM: ParamName = ParamName::TH;
@@ -34,6 +37,21 @@ pub struct AnalysisRequest {
     /// The root locus (default: T_h over its shown range).
     #[serde(default)]
     pub locus: LocusOptions,
+    /// What the piston drives (default: nothing, the bare engine of the paper). Every figure is
+    /// then of the machine with its load.
+    #[serde(default)]
+    pub load: Load,
+    /// The stroke the load's power is given for (default: the piston's default end stop).
+    #[serde(default)]
+    pub linear: LinearOptions,
+}
+
+/// What an analysis or locus request asks beyond the engine: the sweep, the load, the stroke.
+#[derive(Debug, Clone, Copy)]
+pub struct Asked {
+    pub locus: Sweep,
+    pub load: Load,
+    pub y_amplitude_m: Option<f64>,
 }
 
 /// A root locus: every field may be left out (T_h, over the parameter's shown range with its
@@ -177,27 +195,57 @@ pub struct AnalysisResponse {
     pub locus: LocusResponse,
     /// Each parameter's shown range for this engine: the page's sliders and the default sweeps.
     pub ranges: BTreeMap<ParamName, Range>,
+    /// The load the figures are of (left out for the bare engine).
+    #[serde(skip_serializing_if = "Load::is_none")]
+    pub load: Load,
+    /// The load's power at the stroke, and the matched load (left out for the bare engine).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub power: Option<Power>,
 }
 
 pub fn resolve_analysis(
     req: AnalysisRequest,
     problems: &mut Vec<Problem>,
-) -> Option<Resolved<Sweep>> {
+) -> Option<Resolved<Asked>> {
     let (preset, params) = engine::resolve(req.preset, &req.params, problems);
     let locus = engine::check(params.as_ref(), preset, problems, |p| req.locus.resolve(p));
+    let load_problems = req.load.problems();
+    let load_ok = load_problems.is_empty();
+    problems.extend(load_problems.into_iter().map(Problem::from));
+    let y = req.linear.y_amplitude_m;
+    engine::positive("linear.y_amplitude_m", y, "metres", problems);
+    if !load_ok {
+        return None;
+    }
     Some(Resolved {
         preset,
         params: params?,
-        part: locus?,
+        part: Asked {
+            locus: locus?,
+            load: req.load,
+            y_amplitude_m: y,
+        },
     })
 }
 
-pub fn analysis(r: Resolved<Sweep>, cx: &Context) -> Result<AnalysisResponse, ApiError> {
-    let (summary, bode) = summarize(&r.params, tolerance::BODE_POINTS)?;
-    let locus = cx.loci.locus(&r.params, &r.part)?;
+pub fn analysis(r: Resolved<Asked>, cx: &Context) -> Result<AnalysisResponse, ApiError> {
+    let Asked {
+        locus: sweep,
+        load,
+        y_amplitude_m,
+    } = r.part;
+    let (summary, bode) = summarize_loaded(&r.params, &load, tolerance::BODE_POINTS)?;
+    let locus = cx.loci.locus(&r.params, &load, &sweep)?;
     let operating = Operating {
-        value: r.params.get(r.part.param),
+        value: r.params.get(sweep.param),
         poles: summary.poles.clone(),
+    };
+    let power = if load.is_none() {
+        None
+    } else {
+        let y = y_amplitude_m.unwrap_or_else(|| default_stop_m(&r.params));
+        let dominant = C64::new(summary.growth_rate_per_s, summary.w_rad_s);
+        Some(power(&r.params, &load, dominant, y)?)
     };
     Ok(AnalysisResponse {
         summary,
@@ -207,22 +255,27 @@ pub fn analysis(r: Resolved<Sweep>, cx: &Context) -> Result<AnalysisResponse, Ap
         locus: LocusResponse {
             locus,
             operating,
-            clipped: r.part.clipped("locus", &r.params),
+            clipped: sweep.clipped("locus", &r.params),
         },
         ranges: ranges::all_shown(&r.params),
+        load,
+        power,
     })
 }
 
-pub fn locus(r: Resolved<Sweep>, cx: &Context) -> Result<LocusResponse, ApiError> {
-    let l = cx.loci.locus(&r.params, &r.part)?;
-    let poles = closed_loop(&linear(&r.params)?)?;
+pub fn locus(r: Resolved<Asked>, cx: &Context) -> Result<LocusResponse, ApiError> {
+    let Asked {
+        locus: sweep, load, ..
+    } = r.part;
+    let l = cx.loci.locus(&r.params, &load, &sweep)?;
+    let poles = machine_closed_loop(&linear_loaded(&r.params, &load)?)?;
     Ok(LocusResponse {
         locus: l,
         operating: Operating {
-            value: r.params.get(r.part.param),
+            value: r.params.get(sweep.param),
             poles: poles.iter().map(|&z| Pole::new(z)).collect(),
         },
-        clipped: r.part.clipped("locus", &r.params),
+        clipped: sweep.clipped("locus", &r.params),
     })
 }
 
@@ -266,6 +319,8 @@ const LOCUS_CACHE_CAPACITY: usize = 256;
 struct LocusKey {
     /// Every parameter's bits, the swept one zeroed.
     params: [u64; 14],
+    /// The load's kind and its fields' bits.
+    load: (&'static str, Vec<Option<u64>>),
     param: ParamName,
     from: u64,
     to: u64,
@@ -274,7 +329,7 @@ struct LocusKey {
 }
 
 impl LocusCache {
-    pub fn locus(&self, p: &Params, req: &Sweep) -> Result<Arc<Locus>, AnalysisError> {
+    pub fn locus(&self, p: &Params, load: &Load, req: &Sweep) -> Result<Arc<Locus>, AnalysisError> {
         let mut params = [0u64; 14];
         for (slot, name) in params.iter_mut().zip(ParamName::ALL) {
             if name != req.param {
@@ -283,6 +338,13 @@ impl LocusCache {
         }
         let key = LocusKey {
             params,
+            load: (
+                load.kind().kind,
+                load.values()
+                    .iter()
+                    .map(|(_, v)| v.map(f64::to_bits))
+                    .collect(),
+            ),
             param: req.param,
             from: req.from.to_bits(),
             to: req.to.to_bits(),
@@ -292,7 +354,7 @@ impl LocusCache {
         if let Some(hit) = self.map.lock().unwrap_or_else(|e| e.into_inner()).get(&key) {
             return Ok(hit.clone());
         }
-        let l = Arc::new(crate::analysis::locus::locus(p, req)?);
+        let l = Arc::new(crate::analysis::locus::locus_loaded(p, load, req)?);
         let mut map = self.map.lock().unwrap_or_else(|e| e.into_inner());
         if map.len() >= LOCUS_CACHE_CAPACITY {
             map.clear();

@@ -15,6 +15,7 @@ use crate::analysis::fit::{MAX_UNKNOWNS, TARGETS};
 use crate::analysis::locus::MAX_POINTS;
 use crate::analysis::monte_carlo;
 use crate::model::ParamName;
+use crate::model::load::{self, LoadKind};
 use crate::model::params::Constraint;
 use crate::nonlinear::engine::{ALTERNATOR_FIELDS, MAX_DURATION_S, MAX_SAMPLES, SIM_FIELDS};
 use crate::nonlinear::multi_harmonic::{DEFAULT_HARMONICS, MAX_HARMONICS};
@@ -101,6 +102,8 @@ pub struct Meta {
     pub main_params: Vec<ParamName>,
     pub sim_fields: Vec<FieldInfo>,
     pub alternator_fields: Vec<FieldInfo>,
+    /// The loads the linear views and the analysis take (`load`), each with its fields.
+    pub load_kinds: Vec<LoadKind>,
     pub fit_targets: Vec<FieldInfo>,
     #[cfg_attr(feature = "openapi", schema(value_type = Vec<Object>))]
     pub map_colors: Vec<Choice<MapColor>>,
@@ -159,6 +162,7 @@ pub fn meta() -> Meta {
         main_params: MAIN_PARAMS.to_vec(),
         sim_fields: fields(&SIM_FIELDS),
         alternator_fields: fields(&ALTERNATOR_FIELDS),
+        load_kinds: load::KINDS.to_vec(),
         fit_targets: TARGETS
             .iter()
             .map(|&(name, label, unit)| FieldInfo {

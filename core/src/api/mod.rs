@@ -102,20 +102,38 @@ impl Op {
     /// How its GET query string maps onto its body.
     pub fn shape(self) -> &'static Shape {
         const SWEEP: &[&str] = &["param", "from", "to", "points", "spacing"];
+        // The load and the stroke of its power: `load_kind=damper&load_b_load=2`.
+        const LOAD: Part = Part {
+            prefix: "load_",
+            key: "load",
+            fields: &crate::model::load::KEYS,
+        };
+        const LINEAR: Part = Part {
+            prefix: "linear_",
+            key: "linear",
+            fields: &["y_amplitude_m"],
+        };
         static NONE: Shape = Shape { parts: &[] };
         static ANALYSIS: Shape = Shape {
-            parts: &[Part {
-                prefix: "locus_",
-                key: "locus",
-                fields: SWEEP,
-            }],
+            parts: &[
+                Part {
+                    prefix: "locus_",
+                    key: "locus",
+                    fields: SWEEP,
+                },
+                LOAD,
+                LINEAR,
+            ],
         };
         static LOCUS: Shape = Shape {
-            parts: &[Part {
-                prefix: "",
-                key: "locus",
-                fields: SWEEP,
-            }],
+            parts: &[
+                LOAD,
+                Part {
+                    prefix: "",
+                    key: "locus",
+                    fields: SWEEP,
+                },
+            ],
         };
         static MAP: Shape = Shape {
             parts: &[

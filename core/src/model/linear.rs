@@ -2,11 +2,12 @@
 //! eqs. (5), (6), (12), and the transfer functions of the block diagram (Fig. 3) as ratios of
 //! polynomials in s.
 
-use nalgebra::{Matrix4, linalg::Schur};
+use nalgebra::{DMatrix, Dim, Matrix, Matrix4, StorageMut, linalg::Schur};
 use serde::Serialize;
 #[cfg(feature = "openapi")]
 use utoipa::ToSchema;
 
+use super::load::Load;
 use super::params::{ParamName, Params};
 use crate::numeric::Real;
 use crate::numeric::poly::{C64, Poly, Rational, aberth_cold};
@@ -36,8 +37,12 @@ pub struct Linear {
     /// The displacer's own dynamics D_d = m_d s² + (b + b_d) s + k_d (eq. (14)), which multiplies
     /// the 4th-order characteristic polynomial in the numerator of 1 + L.
     pub d_d: Poly,
-    /// det(sI − A)·m_d·m_p: the closed-loop characteristic polynomial of eqs. (14)-(16).
+    /// det(sI − A)·m_d·m_p: the closed-loop characteristic polynomial of eqs. (14)-(16); with a
+    /// load, of the loaded machine (times the leading coefficient of the load's D).
     pub characteristic: Poly,
+    /// The loaded machine's state matrix, when a load is driven (`Linear::loaded`): `state`
+    /// then stays the engine's own block, and the poles are this matrix's eigenvalues.
+    pub loaded_state: Option<DMatrix<f64>>,
 }
 
 /// The linearized pressure of eqs. (12), (13), in any `Real` (f64 for the model, `Dual` for its
@@ -132,6 +137,19 @@ pub fn characteristic_of<R: Real>(q: &[R; 14]) -> [R; 5] {
     ]
 }
 
+/// The loaded machine's characteristic polynomial, ascending: D·det₀ + N·(D_d + A_r·∂P/∂x) for
+/// the load's dynamic stiffness N/D (`Load::stiffness`) — the determinant of eqs. (14)-(16) with
+/// the piston's D_p grown by N/D, times D. The bare engine's without a load.
+pub fn loaded_characteristic(p: &Params, load: &Load) -> Poly {
+    let det = Poly::new(characteristic(p).to_vec());
+    let Some((n, d)) = load.stiffness() else {
+        return det;
+    };
+    let pr = Pressure::new(p);
+    let displacer = Poly::quadratic(p.m_d, p.b + p.b_d, p.k_d + pr.dp_dx * p.a_r);
+    &(&d * &det) + &(&n * &displacer)
+}
+
 /// The constants of eqs. (12), (13), for the serialized model.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 #[cfg_attr(feature = "openapi", derive(ToSchema))]
@@ -184,7 +202,23 @@ impl Linear {
             open_loop,
             d_d,
             characteristic,
+            loaded_state: None,
         }
+    }
+
+    /// The machine with its load: the load's force −(N/D)·Y joins the piston block, so in G1 the
+    /// piston's D_p becomes D_p + N/D (G2, the gas, is unchanged), the characteristic polynomial
+    /// becomes D·det₀ + N·(D_d + A_r·∂P/∂x), and the state matrix gains the load's states.
+    /// No load: `Linear::new`, to the bit.
+    pub fn loaded(p: &Params, load: &Load) -> Self {
+        let mut lin = Linear::new(p);
+        if let Some((n, d)) = load.stiffness() {
+            lin.g1 = Rational::new(&lin.g1.num * &d, &(&lin.g1.den * &d) + &(&n * &lin.d_d));
+            lin.open_loop = &lin.g1 * &lin.g2;
+            lin.characteristic = loaded_characteristic(p, load);
+            lin.loaded_state = Some(loaded_state_matrix(p, load));
+        }
+        lin
     }
 
     pub fn coefficients(&self) -> Coefficients {
@@ -196,14 +230,28 @@ impl Linear {
         }
     }
 
-    /// The closed-loop poles: eigenvalues of the state matrix, or where the QR iteration stalls,
-    /// the roots of the characteristic polynomial by Aberth–Ehrlich. `None` when neither converges
-    /// or the matrix is not finite.
+    /// The bare engine's closed-loop poles: eigenvalues of the state matrix, or where the QR
+    /// iteration stalls, the roots of the characteristic polynomial by Aberth–Ehrlich. `None` when
+    /// neither converges or the matrix is not finite, and for a loaded machine, whose poles are
+    /// more than four (`machine_poles`).
     pub fn poles(&self) -> Option<[C64; 4]> {
+        if self.loaded_state.is_some() {
+            return None;
+        }
         state_eigenvalues(&self.state).or_else(|| {
             let z = aberth_cold(&self.characteristic)?;
             z.try_into().ok()
         })
+    }
+
+    /// Every closed-loop pole of the machine, the load's included: the loaded state matrix's
+    /// eigenvalues (balanced), or the roots of its characteristic polynomial where the QR
+    /// iteration stalls; the bare engine's four without a load.
+    pub fn machine_poles(&self) -> Option<Vec<C64>> {
+        let Some(m) = &self.loaded_state else {
+            return self.poles().map(|z| z.to_vec());
+        };
+        eigenvalues(m.clone()).or_else(|| self.characteristic.roots())
     }
 
     /// L(jw).
@@ -229,14 +277,98 @@ pub fn state_eigenvalues(m: &Matrix4<f64>) -> Option<[C64; 4]> {
     Some(out)
 }
 
+/// Eigenvalues of a square real matrix of any size, balanced first as `state_eigenvalues`.
+pub fn eigenvalues(mut m: DMatrix<f64>) -> Option<Vec<C64>> {
+    if m.iter().any(|v| !v.is_finite()) {
+        return None;
+    }
+    balance(&mut m);
+    let schur = Schur::try_new(m, f64::EPSILON, tolerance::EIGEN_MAX_ITER)?;
+    let out: Vec<C64> = schur.complex_eigenvalues().iter().copied().collect();
+    if out.iter().any(|z| !z.re.is_finite() || !z.im.is_finite()) {
+        return None;
+    }
+    Some(out)
+}
+
+/// The loaded machine's state matrix: the engine's (x, ẋ, y, ẏ) of eqs. (5), (6), (12), then the
+/// load's own states — an alternator's charge q (with a capacitor) and current i (with an
+/// inductance; without one the current follows the velocity), a coupled mass's position z and
+/// velocity ż. A damper adds no state: its b_load joins the piston's damping.
+pub fn loaded_state_matrix(p: &Params, load: &Load) -> DMatrix<f64> {
+    let engine = state_matrix(p);
+    let n = 4 + load.states();
+    let mut m = DMatrix::from_fn(
+        n,
+        n,
+        |i, j| if i < 4 && j < 4 { engine[(i, j)] } else { 0.0 },
+    );
+    let m_p = p.m_p;
+    const VY: usize = 3;
+    const Y: usize = 2;
+    match *load {
+        Load::None => {}
+        Load::Damper { b_load } => m[(VY, VY)] -= b_load / m_p,
+        Load::Alternator {
+            motor_constant_n_per_a: k,
+            coil_resistance_ohm: r_c,
+            inductance_h: l,
+            load_resistance_ohm: r_l,
+            capacitance_f,
+        } => {
+            let r = r_c + r_l;
+            match (l > 0.0, capacitance_f) {
+                // L di/dt = K ẏ − R i; the piston feels −K i.
+                (true, None) => {
+                    m[(VY, 4)] = -k / m_p;
+                    m[(4, VY)] = k / l;
+                    m[(4, 4)] = -r / l;
+                }
+                // q at 4, i at 5: dq/dt = i, L di/dt = K ẏ − R i − q/C.
+                (true, Some(c)) => {
+                    m[(VY, 5)] = -k / m_p;
+                    m[(4, 5)] = 1.0;
+                    m[(5, VY)] = k / l;
+                    m[(5, 4)] = -1.0 / (l * c);
+                    m[(5, 5)] = -r / l;
+                }
+                // i = K ẏ / R: a damper of K²/R.
+                (false, None) => m[(VY, VY)] -= k * k / (r * m_p),
+                // i = (K ẏ − q/C) / R = dq/dt.
+                (false, Some(c)) => {
+                    m[(VY, VY)] -= k * k / (r * m_p);
+                    m[(VY, 4)] = k / (r * c * m_p);
+                    m[(4, VY)] = k / r;
+                    m[(4, 4)] = -1.0 / (r * c);
+                }
+            }
+        }
+        Load::SpringMassDamper {
+            mass_kg: ml,
+            stiffness_n_per_m: k,
+            damping_n_s_per_m: c,
+        } => {
+            // The spring pulls the piston by −k (y − z), the load mass by k (y − z) − c ż.
+            m[(VY, Y)] -= k / m_p;
+            m[(VY, 4)] = k / m_p;
+            m[(4, 5)] = 1.0;
+            m[(5, Y)] = k / ml;
+            m[(5, 4)] = -k / ml;
+            m[(5, 5)] = -c / ml;
+        }
+    }
+    m
+}
+
 /// Diagonal similarity scaling by powers of two (Parlett–Reinsch), which leaves the eigenvalues
 /// exactly unchanged.
-fn balance(m: &mut Matrix4<f64>) {
+fn balance<D: Dim, S: StorageMut<f64, D, D>>(m: &mut Matrix<f64, D, D, S>) {
+    let n = m.nrows();
     for _ in 0..tolerance::BALANCE_MAX_ITER {
         let mut done = true;
-        for i in 0..4 {
+        for i in 0..n {
             let (mut c, mut r) = (0.0, 0.0);
-            for j in 0..4 {
+            for j in 0..n {
                 if j != i {
                     c += m[(j, i)].abs();
                     r += m[(i, j)].abs();
@@ -260,7 +392,7 @@ fn balance(m: &mut Matrix4<f64>) {
             }
             if (cc + rr) < 0.95 * s {
                 done = false;
-                for j in 0..4 {
+                for j in 0..n {
                     m[(i, j)] /= f;
                     m[(j, i)] *= f;
                 }

@@ -152,6 +152,14 @@ impl_finite!(SimConfig {
     samples
 });
 
+/// The end stops' default |x| and |y|: 0.45 of the travel that would close a gas space, m (the
+/// stroke the linear model's power is given for when none is asked).
+pub fn default_stop_m(p: &Params) -> f64 {
+    let hot_travel = p.v_h0 / p.a;
+    let cold_travel = p.v_k0 / (p.a - p.a_r);
+    STOP_FRACTION * hot_travel.min(cold_travel)
+}
+
 impl SimOptions {
     /// Fills in the defaults for `p` and checks everything, naming each bad field as `sim.<name>`.
     pub fn resolve(&self, p: &Params) -> Result<SimConfig, AnalysisError> {
@@ -191,7 +199,7 @@ impl SimOptions {
         }
         let hot_travel = p.v_h0 / p.a;
         let cold_travel = p.v_k0 / (p.a - p.a_r);
-        let default_stop = STOP_FRACTION * hot_travel.min(cold_travel);
+        let default_stop = default_stop_m(p);
         let x_stop = self.x_stop_m.unwrap_or(default_stop);
         check(
             "x_stop_m",

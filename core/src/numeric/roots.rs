@@ -38,6 +38,34 @@ pub fn brent(f: impl FnMut(f64) -> f64, a: f64, b: f64, scale: f64) -> Option<f6
     roots::find_root_brent(a, b, f, &mut conv).ok()
 }
 
+/// The maximum of a unimodal `f` on [a, b] by golden-section search, to `tol` (at most
+/// `tolerance::GOLDEN_MAX_ITER` steps): the middle of the last bracket. NaN counts as lowest.
+pub fn golden_max(f: impl Fn(f64) -> f64, a: f64, b: f64, tol: f64) -> f64 {
+    let g = (5f64.sqrt() - 1.0) / 2.0;
+    let val = |x: f64| {
+        let y = f(x);
+        if y.is_nan() { f64::NEG_INFINITY } else { y }
+    };
+    let (mut a, mut b) = (a.min(b), a.max(b));
+    let (mut c, mut d) = (b - g * (b - a), a + g * (b - a));
+    let (mut fc, mut fd) = (val(c), val(d));
+    for _ in 0..tolerance::GOLDEN_MAX_ITER {
+        if b - a <= tol {
+            break;
+        }
+        if fc >= fd {
+            (b, d, fd) = (d, c, fc);
+            c = b - g * (b - a);
+            fc = val(c);
+        } else {
+            (a, c, fc) = (c, d, fd);
+            d = a + g * (b - a);
+            fd = val(d);
+        }
+    }
+    0.5 * (a + b)
+}
+
 /// Where `on_a_side` stops holding between `a` (where it is taken to hold, unevaluated: the end may
 /// be marginal) and `b`, by bisection to `tolerance::ROOT_REL` of the larger end.
 pub fn bisect(mut on_a_side: impl FnMut(f64) -> bool, mut a: f64, mut b: f64) -> f64 {

@@ -105,6 +105,16 @@ pub const LOCUS_REFINE_BUDGET: usize = 3;
 /// Number of samples of a parameter range when bracketing a critical value.
 pub const CRITICAL_GRID: usize = 96;
 
+/// The matched load: samples of the load's main field over its range before the best is refined.
+pub const MATCH_SCAN_POINTS: usize = 64;
+
+/// The matched load: the golden-section search stops at this fraction of its bracket (the power
+/// is flat at its maximum, so the value is known to about the square root of rounding anyway).
+pub const MATCH_REL: f64 = 1e-7;
+
+/// The golden-section search: iterations at most (each cuts the bracket by 0.618).
+pub const GOLDEN_MAX_ITER: usize = 200;
+
 /// Frequency grid of the Bode plot spans from this fraction of the smallest pole/zero magnitude
 /// to this multiple of the largest.
 pub const BODE_DECADES_MARGIN: f64 = 1.0;

@@ -1,0 +1,618 @@
+//! The load the engine drives, as the linear model sees it: "matching the power output of the
+//! device with any given load ... is subsumed as simply including more dynamics in the loop"
+//! (the paper's conclusion). Every kind acts on the piston alone, with a force that is a linear
+//! function of the piston's motion, F = −(N(s)/D(s))·Y: its dynamic stiffness. The loaded
+//! machine's characteristic polynomial is then D·det₀ + N·(D_d + A_r·∂P/∂x) (the piston's
+//! diagonal entry D_p grows by N/D), of degree 4 + deg D: one state for an alternator's current,
+//! one more for its tuning capacitor's charge, two for a coupled load mass.
+
+use serde::{Deserialize, Serialize};
+#[cfg(feature = "openapi")]
+use utoipa::ToSchema;
+
+use super::params::FieldError;
+use crate::numeric::C64;
+use crate::numeric::poly::Poly;
+
+/// What the piston drives. Absent or `{"kind": "none"}`: the bare engine of the paper.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(ToSchema))]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum Load {
+    #[default]
+    None,
+    /// A dashpot on the piston: force −b_load·ẏ.
+    Damper {
+        /// N·s/m.
+        b_load: f64,
+    },
+    /// A linear alternator: force −K·i on the piston, and its circuit
+    /// L di/dt + (R_c + R_l)·i + q/C = K·ẏ, dq/dt = i (no capacitor: no q/C term).
+    Alternator {
+        /// Motor constant K, N/A (= V·s/m).
+        motor_constant_n_per_a: f64,
+        /// The coil's own resistance R_c, Ω: a loss, not the load.
+        coil_resistance_ohm: f64,
+        /// The coil's inductance L, H.
+        inductance_h: f64,
+        /// The load resistance R_l, Ω: where the power goes.
+        load_resistance_ohm: f64,
+        /// A series tuning capacitor C, F (left out: none).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        capacitance_f: Option<f64>,
+    },
+    /// A load mass coupled to the piston by a spring and damped to ground (a pump, a
+    /// flexure-coupled load): its damper takes the load's power.
+    SpringMassDamper {
+        mass_kg: f64,
+        stiffness_n_per_m: f64,
+        damping_n_s_per_m: f64,
+    },
+}
+
+/// One field of a load kind as a request names it and the page shows it: name, label, SI unit,
+/// the unit shown and the factor from SI to it, the range a slider spans (SI), and whether zero
+/// is allowed (else the value must be positive).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[cfg_attr(feature = "openapi", derive(ToSchema))]
+pub struct LoadField {
+    pub name: &'static str,
+    pub label: &'static str,
+    pub unit: &'static str,
+    pub shown_unit: &'static str,
+    pub shown_factor: f64,
+    /// The range a slider spans and a search covers, SI.
+    pub from: f64,
+    pub to: f64,
+    /// Zero is a valid value (else only positive values are).
+    pub zero_allowed: bool,
+    /// May be left out (the tuning capacitor).
+    pub optional: bool,
+}
+
+/// One kind of load: its name in `"kind"`, a label, its fields, and the field whose value
+/// decides how much power the load takes (the one the matched load is given for).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[cfg_attr(feature = "openapi", derive(ToSchema))]
+pub struct LoadKind {
+    pub kind: &'static str,
+    pub label: &'static str,
+    #[cfg_attr(feature = "openapi", schema(value_type = Vec<LoadField>))]
+    pub fields: &'static [LoadField],
+    pub main_field: Option<&'static str>,
+}
+
+const fn field(
+    name: &'static str,
+    label: &'static str,
+    unit: &'static str,
+    shown: (&'static str, f64),
+    range: (f64, f64),
+    zero_allowed: bool,
+) -> LoadField {
+    LoadField {
+        name,
+        label,
+        unit,
+        shown_unit: shown.0,
+        shown_factor: shown.1,
+        from: range.0,
+        to: range.1,
+        zero_allowed,
+        optional: false,
+    }
+}
+
+const DAMPER_FIELDS: [LoadField; 1] = [field(
+    "b_load",
+    "Load damping b_load",
+    "N·s/m",
+    ("N·s/m", 1.0),
+    (0.0, 50.0),
+    true,
+)];
+
+const ALTERNATOR_FIELDS: [LoadField; 5] = [
+    field(
+        "motor_constant_n_per_a",
+        "Motor constant K",
+        "N/A",
+        ("N/A", 1.0),
+        (0.1, 20.0),
+        false,
+    ),
+    field(
+        "coil_resistance_ohm",
+        "Coil resistance R_c",
+        "Ω",
+        ("Ω", 1.0),
+        (0.0, 10.0),
+        true,
+    ),
+    field(
+        "inductance_h",
+        "Coil inductance L",
+        "H",
+        ("mH", 1e3),
+        (0.0, 0.1),
+        true,
+    ),
+    field(
+        "load_resistance_ohm",
+        "Load resistance R_l",
+        "Ω",
+        ("Ω", 1.0),
+        (0.01, 100.0),
+        true,
+    ),
+    LoadField {
+        optional: true,
+        ..field(
+            "capacitance_f",
+            "Tuning capacitor C",
+            "F",
+            ("mF", 1e3),
+            (1e-4, 1.0),
+            false,
+        )
+    },
+];
+
+const SPRING_MASS_DAMPER_FIELDS: [LoadField; 3] = [
+    field(
+        "mass_kg",
+        "Load mass",
+        "kg",
+        ("kg", 1.0),
+        (0.01, 50.0),
+        false,
+    ),
+    field(
+        "stiffness_n_per_m",
+        "Coupling stiffness",
+        "N/m",
+        ("kN/m", 1e-3),
+        (10.0, 1e5),
+        false,
+    ),
+    field(
+        "damping_n_s_per_m",
+        "Load damping",
+        "N·s/m",
+        ("N·s/m", 1.0),
+        (0.0, 200.0),
+        true,
+    ),
+];
+
+/// Every kind, in the order the page offers them.
+pub const KINDS: [LoadKind; 4] = [
+    LoadKind {
+        kind: "none",
+        label: "No load (the bare engine)",
+        fields: &[],
+        main_field: None,
+    },
+    LoadKind {
+        kind: "damper",
+        label: "Damper",
+        fields: &DAMPER_FIELDS,
+        main_field: Some("b_load"),
+    },
+    LoadKind {
+        kind: "alternator",
+        label: "Linear alternator",
+        fields: &ALTERNATOR_FIELDS,
+        main_field: Some("load_resistance_ohm"),
+    },
+    LoadKind {
+        kind: "spring_mass_damper",
+        label: "Spring-coupled mass with damper",
+        fields: &SPRING_MASS_DAMPER_FIELDS,
+        main_field: Some("damping_n_s_per_m"),
+    },
+];
+
+/// Every key a load may carry, its kind's and every kind's fields: a GET query writes each as
+/// `load_<key>`.
+pub const KEYS: [&str; 10] = [
+    "kind",
+    "b_load",
+    "motor_constant_n_per_a",
+    "coil_resistance_ohm",
+    "inductance_h",
+    "load_resistance_ohm",
+    "capacitance_f",
+    "mass_kg",
+    "stiffness_n_per_m",
+    "damping_n_s_per_m",
+];
+
+/// The power at one operating point: into the load, and lost on the way (the coil's resistance).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LoadPower {
+    pub load_w: f64,
+    pub lost_w: f64,
+}
+
+impl Load {
+    /// The kind's description in `KINDS`.
+    pub fn kind(&self) -> &'static LoadKind {
+        let i = match self {
+            Load::None => 0,
+            Load::Damper { .. } => 1,
+            Load::Alternator { .. } => 2,
+            Load::SpringMassDamper { .. } => 3,
+        };
+        &KINDS[i]
+    }
+
+    pub fn is_none(&self) -> bool {
+        matches!(self, Load::None)
+    }
+
+    /// Each field's value, in the kind's field order (`None` for a capacitor left out).
+    pub fn values(&self) -> Vec<(&'static str, Option<f64>)> {
+        let v: Vec<Option<f64>> = match *self {
+            Load::None => vec![],
+            Load::Damper { b_load } => vec![Some(b_load)],
+            Load::Alternator {
+                motor_constant_n_per_a,
+                coil_resistance_ohm,
+                inductance_h,
+                load_resistance_ohm,
+                capacitance_f,
+            } => vec![
+                Some(motor_constant_n_per_a),
+                Some(coil_resistance_ohm),
+                Some(inductance_h),
+                Some(load_resistance_ohm),
+                capacitance_f,
+            ],
+            Load::SpringMassDamper {
+                mass_kg,
+                stiffness_n_per_m,
+                damping_n_s_per_m,
+            } => vec![
+                Some(mass_kg),
+                Some(stiffness_n_per_m),
+                Some(damping_n_s_per_m),
+            ],
+        };
+        self.kind().fields.iter().map(|f| f.name).zip(v).collect()
+    }
+
+    /// The value of `name`, a field of this kind.
+    pub fn get(&self, name: &str) -> Option<f64> {
+        self.values()
+            .into_iter()
+            .find(|(n, _)| *n == name)
+            .and_then(|(_, v)| v)
+    }
+
+    /// The same load with field `name` set to `v`, checked again; an unknown field or a bad value
+    /// is refused naming `load.<name>`.
+    pub fn with(&self, name: &str, v: f64) -> Result<Load, FieldError> {
+        let mut out = *self;
+        let slot: Option<&mut f64> = match &mut out {
+            Load::None => None,
+            Load::Damper { b_load } => (name == "b_load").then_some(b_load),
+            Load::Alternator {
+                motor_constant_n_per_a,
+                coil_resistance_ohm,
+                inductance_h,
+                load_resistance_ohm,
+                capacitance_f,
+            } => match name {
+                "motor_constant_n_per_a" => Some(motor_constant_n_per_a),
+                "coil_resistance_ohm" => Some(coil_resistance_ohm),
+                "inductance_h" => Some(inductance_h),
+                "load_resistance_ohm" => Some(load_resistance_ohm),
+                "capacitance_f" => Some(capacitance_f.insert(v)),
+                _ => None,
+            },
+            Load::SpringMassDamper {
+                mass_kg,
+                stiffness_n_per_m,
+                damping_n_s_per_m,
+            } => match name {
+                "mass_kg" => Some(mass_kg),
+                "stiffness_n_per_m" => Some(stiffness_n_per_m),
+                "damping_n_s_per_m" => Some(damping_n_s_per_m),
+                _ => None,
+            },
+        };
+        let Some(slot) = slot else {
+            return Err(FieldError::new(
+                format!("load.{name}"),
+                v,
+                format!("is not a field of the {} load", self.kind().kind),
+            ));
+        };
+        *slot = v;
+        match out.problems().into_iter().next() {
+            Some(e) => Err(e),
+            None => Ok(out),
+        }
+    }
+
+    /// Every problem of the load, each named `load.<field>`: values must be finite, positive or
+    /// (where the field says so) zero, and an alternator's circuit needs a resistance or an
+    /// inductance to carry a current.
+    pub fn problems(&self) -> Vec<FieldError> {
+        let fields = self.kind().fields;
+        let mut out: Vec<FieldError> = self
+            .values()
+            .into_iter()
+            .zip(fields)
+            .filter_map(|((name, v), f)| {
+                let v = v?;
+                let reason = if !v.is_finite() {
+                    Some("must be a finite number")
+                } else if f.zero_allowed && v < 0.0 {
+                    Some("must be zero or positive")
+                } else if !f.zero_allowed && v <= 0.0 {
+                    Some("must be positive")
+                } else {
+                    None
+                }?;
+                Some(FieldError::new(format!("load.{name}"), v, reason))
+            })
+            .collect();
+        if let Load::Alternator {
+            coil_resistance_ohm: r_c,
+            inductance_h: l,
+            load_resistance_ohm: r_l,
+            ..
+        } = *self
+            && out.is_empty()
+            && r_c + r_l == 0.0
+            && l == 0.0
+        {
+            out.push(FieldError::new(
+                "load.load_resistance_ohm",
+                r_l,
+                "a circuit with no resistance and no inductance carries no defined current",
+            ));
+        }
+        out
+    }
+
+    /// The load's dynamic stiffness N(s)/D(s): the force on the piston is −(N/D)·Y. `None` for
+    /// no load. D's degree is the number of states the load adds.
+    pub fn stiffness(&self) -> Option<(Poly, Poly)> {
+        match *self {
+            Load::None => None,
+            Load::Damper { b_load } => Some((Poly::new(vec![0.0, b_load]), Poly::constant(1.0))),
+            Load::Alternator {
+                motor_constant_n_per_a: k,
+                coil_resistance_ohm: r_c,
+                inductance_h: l,
+                load_resistance_ohm: r_l,
+                capacitance_f,
+            } => {
+                // I = K s Y / Z(s), Z = L s + R + 1/(C s); the force K·I per Y.
+                let r = r_c + r_l;
+                Some(match capacitance_f {
+                    None => (Poly::new(vec![0.0, k * k]), Poly::new(vec![r, l])),
+                    Some(c) => (
+                        Poly::new(vec![0.0, 0.0, k * k * c]),
+                        Poly::new(vec![1.0, r * c, l * c]),
+                    ),
+                })
+            }
+            Load::SpringMassDamper {
+                mass_kg: m,
+                stiffness_n_per_m: k,
+                damping_n_s_per_m: c,
+            } => {
+                // The load mass's position Z = k Y / (m s² + c s + k); the spring's force on the
+                // piston is −k (Y − Z) = −k (m s² + c s) / (m s² + c s + k) · Y.
+                Some((Poly::new(vec![0.0, k * c, k * m]), Poly::new(vec![k, c, m])))
+            }
+        }
+    }
+
+    /// States the load adds to the engine's four.
+    pub fn states(&self) -> usize {
+        self.stiffness().map_or(0, |(_, d)| d.degree())
+    }
+
+    /// Power into the load and power lost on the way, with the piston in steady oscillation
+    /// y = Y cos ωt (time averages, W).
+    pub fn power(&self, w: f64, y_amplitude_m: f64) -> LoadPower {
+        let v = w * y_amplitude_m; // the piston's velocity amplitude
+        match *self {
+            Load::None => LoadPower {
+                load_w: 0.0,
+                lost_w: 0.0,
+            },
+            Load::Damper { b_load } => LoadPower {
+                load_w: 0.5 * b_load * v * v,
+                lost_w: 0.0,
+            },
+            Load::Alternator {
+                motor_constant_n_per_a: k,
+                coil_resistance_ohm: r_c,
+                inductance_h: l,
+                load_resistance_ohm: r_l,
+                capacitance_f,
+            } => {
+                let reactance = w * l - capacitance_f.map_or(0.0, |c| 1.0 / (w * c));
+                let z = C64::new(r_c + r_l, reactance).norm();
+                let i = if z > 0.0 { k * v / z } else { 0.0 };
+                LoadPower {
+                    load_w: 0.5 * r_l * i * i,
+                    lost_w: 0.5 * r_c * i * i,
+                }
+            }
+            Load::SpringMassDamper {
+                mass_kg: m,
+                stiffness_n_per_m: k,
+                damping_n_s_per_m: c,
+            } => {
+                let z = k * y_amplitude_m / C64::new(k - m * w * w, c * w).norm();
+                LoadPower {
+                    load_w: 0.5 * c * (w * z).powi(2),
+                    lost_w: 0.0,
+                }
+            }
+        }
+    }
+
+    /// The load's main field's shown range, for the matched-load search.
+    pub fn main_range(&self) -> Option<(&'static str, f64, f64)> {
+        let kind = self.kind();
+        let name = kind.main_field?;
+        let f = kind.fields.iter().find(|f| f.name == name)?;
+        Some((name, f.from, f.to))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::f64::consts::PI;
+
+    fn alternator(c: Option<f64>) -> Load {
+        Load::Alternator {
+            motor_constant_n_per_a: 2.0,
+            coil_resistance_ohm: 0.5,
+            inductance_h: 0.01,
+            load_resistance_ohm: 4.0,
+            capacitance_f: c,
+        }
+    }
+
+    #[test]
+    fn every_kind_reads_as_the_issue_writes_it_and_writes_back_the_same() {
+        for (json, states) in [
+            (r#"{"kind":"none"}"#, 0),
+            (r#"{"kind":"damper","b_load":2.0}"#, 0),
+            (
+                r#"{"kind":"alternator","motor_constant_n_per_a":2.0,"coil_resistance_ohm":0.5,"inductance_h":0.01,"load_resistance_ohm":4.0}"#,
+                1,
+            ),
+            (
+                r#"{"kind":"alternator","motor_constant_n_per_a":2.0,"coil_resistance_ohm":0.5,"inductance_h":0.01,"load_resistance_ohm":4.0,"capacitance_f":0.01}"#,
+                2,
+            ),
+            (
+                r#"{"kind":"spring_mass_damper","mass_kg":1.0,"stiffness_n_per_m":1000.0,"damping_n_s_per_m":5.0}"#,
+                2,
+            ),
+        ] {
+            let load: Load = serde_json::from_str(json).unwrap();
+            assert_eq!(serde_json::to_string(&load).unwrap(), json);
+            assert_eq!(load.states(), states, "{json}");
+            assert!(load.problems().is_empty(), "{json}");
+        }
+        for bad in [
+            r#"{"kind":"damper"}"#,
+            r#"{"kind":"damper","b_load":1,"extra":2}"#,
+            r#"{"kind":"pump"}"#,
+        ] {
+            assert!(serde_json::from_str::<Load>(bad).is_err(), "{bad}");
+        }
+    }
+
+    #[test]
+    fn the_query_keys_are_the_kinds_fields() {
+        let mut from_kinds = vec!["kind"];
+        for k in KINDS {
+            from_kinds.extend(k.fields.iter().map(|f| f.name));
+        }
+        assert_eq!(from_kinds, KEYS);
+        for k in KINDS {
+            assert_eq!(
+                k.main_field.is_some(),
+                !k.fields.is_empty(),
+                "{}: a load with fields has a main one",
+                k.kind
+            );
+            assert!(
+                k.main_field
+                    .is_none_or(|m| k.fields.iter().any(|f| f.name == m))
+            );
+        }
+    }
+
+    #[test]
+    fn bad_values_are_named_with_their_reason() {
+        let named = |l: Load| {
+            l.problems()
+                .into_iter()
+                .map(|e| (e.field, e.reason))
+                .collect::<Vec<_>>()
+        };
+        assert_eq!(
+            named(Load::Damper { b_load: -1.0 }),
+            [("load.b_load".into(), "must be zero or positive".into())]
+        );
+        let bad = alternator(Some(0.0)).with("motor_constant_n_per_a", f64::NAN);
+        assert_eq!(bad.unwrap_err().field, "load.motor_constant_n_per_a");
+        assert_eq!(
+            named(alternator(Some(0.0))),
+            [("load.capacitance_f".into(), "must be positive".into())]
+        );
+        let open = Load::Alternator {
+            motor_constant_n_per_a: 2.0,
+            coil_resistance_ohm: 0.0,
+            inductance_h: 0.0,
+            load_resistance_ohm: 0.0,
+            capacitance_f: None,
+        };
+        assert_eq!(named(open)[0].0, "load.load_resistance_ohm");
+        let e = Load::Damper { b_load: 1.0 }
+            .with("mass_kg", 1.0)
+            .unwrap_err();
+        assert_eq!(
+            (e.field.as_str(), e.reason.as_str()),
+            ("load.mass_kg", "is not a field of the damper load")
+        );
+        assert_eq!(
+            alternator(None).with("capacitance_f", 0.02).unwrap(),
+            alternator(Some(0.02))
+        );
+    }
+
+    #[test]
+    fn the_alternator_takes_the_most_power_where_its_load_matches_the_coil() {
+        // Written out: |I| = K ω Y / |R_c + R_l + jX|, P = ½ R_l |I|², X = ωL − 1/(ωC).
+        let (w, y) = (2.0 * PI * 13.0, 0.004);
+        let p = alternator(None).power(w, y);
+        let x: f64 = w * 0.01;
+        let i = 2.0 * w * y / (4.5f64.powi(2) + x * x).sqrt();
+        assert!((p.load_w - 0.5 * 4.0 * i * i).abs() <= 1e-15);
+        assert!((p.lost_w - 0.5 * 0.5 * i * i).abs() <= 1e-15);
+        // A capacitor that cancels the reactance at ω: the current of the resistances alone.
+        let tuned = alternator(Some(1.0 / (w * w * 0.01))).power(w, y);
+        let i0 = 2.0 * w * y / 4.5;
+        assert!((tuned.load_w - 0.5 * 4.0 * i0 * i0).abs() <= 1e-12 * tuned.load_w);
+    }
+
+    #[test]
+    fn the_stiffness_is_the_force_per_displacement_each_kind_writes() {
+        let s = C64::new(-3.0, 70.0);
+        let at = |l: Load| {
+            let (n, d) = l.stiffness().unwrap();
+            n.eval(s) / d.eval(s)
+        };
+        assert_eq!(at(Load::Damper { b_load: 2.5 }), s * 2.5);
+        let z = s * 0.01 + 4.5;
+        assert!((at(alternator(None)) - s * 4.0 / z).norm() <= 1e-12 * (s * 4.0 / z).norm());
+        let zc = s * 0.01 + 4.5 + 1.0 / (s * 0.02);
+        let want = s * 4.0 / zc;
+        assert!((at(alternator(Some(0.02))) - want).norm() <= 1e-12 * want.norm());
+        let (m, k, c) = (1.5, 2000.0, 7.0);
+        let smd = Load::SpringMassDamper {
+            mass_kg: m,
+            stiffness_n_per_m: k,
+            damping_n_s_per_m: c,
+        };
+        let zl = k / (s * s * m + s * c + k);
+        let want = (C64::new(1.0, 0.0) - zl) * k;
+        assert!((at(smd) - want).norm() <= 1e-12 * want.norm());
+        assert!(Load::None.stiffness().is_none());
+    }
+}

@@ -1,0 +1,360 @@
+//! The load is part of the loop: every figure of the loaded machine checked against state
+//! matrices written out here from the paper's eqs. (5), (6), (12) and each load's own equations,
+//! their eigenvalues by nalgebra, and searches (bisection, scans) written here too.
+
+use nalgebra::DMatrix;
+use serde_json::{Value, json};
+use stirling_lab::api::{Context, Op, call_named, call_query};
+use stirling_lab::model::presets;
+use stirling_lab::numeric::{C64, Stop};
+
+/// How close the core's poles are to the eigenvalues computed here, relative to their size.
+const POLE_REL: f64 = 1e-8;
+
+fn call(op: &str, body: Value) -> (u16, Value) {
+    let r = call_named(
+        op,
+        body.to_string().as_bytes(),
+        &Context::default(),
+        &Stop::never(),
+    );
+    (r.status, serde_json::from_slice(&r.body).unwrap())
+}
+
+fn analysis(body: Value) -> Value {
+    let (status, v) = call("analysis", body);
+    assert_eq!(status, 200, "{v}");
+    v
+}
+
+/// The b10b engine's parameters, SI, as a name → value map.
+fn b10b() -> serde_json::Map<String, Value> {
+    let v = serde_json::to_value(presets::b10b().params.values()).unwrap();
+    v.as_object().unwrap().clone()
+}
+
+/// The load a test writes: the piston's force and the load's own states.
+#[derive(Clone, Copy)]
+enum TestLoad {
+    None,
+    Damper(f64),
+    /// K, R_c, L, R_l, C.
+    Alternator(f64, f64, f64, f64, Option<f64>),
+    /// mass, stiffness, damping.
+    Smd(f64, f64, f64),
+}
+
+impl TestLoad {
+    fn json(self) -> Value {
+        match self {
+            TestLoad::None => json!({"kind": "none"}),
+            TestLoad::Damper(b) => json!({"kind": "damper", "b_load": b}),
+            TestLoad::Alternator(k, rc, l, rl, c) => {
+                let mut v = json!({"kind": "alternator", "motor_constant_n_per_a": k,
+                    "coil_resistance_ohm": rc, "inductance_h": l, "load_resistance_ohm": rl});
+                if let Some(c) = c {
+                    v["capacitance_f"] = json!(c);
+                }
+                v
+            }
+            TestLoad::Smd(m, k, c) => json!({"kind": "spring_mass_damper", "mass_kg": m,
+                "stiffness_n_per_m": k, "damping_n_s_per_m": c}),
+        }
+    }
+}
+
+/// The loaded machine's state matrix, written out: the engine's states (x, ẋ, y, ẏ) by eqs. (5),
+/// (6) with the linearized pressure of eqs. (12), (13), then the load's.
+fn state_matrix(p: &serde_json::Map<String, Value>, load: TestLoad) -> DMatrix<f64> {
+    let g = |k: &str| p[k].as_f64().unwrap();
+    let (a, a_r, b, b_d, b_p) = (g("a"), g("a_r"), g("b"), g("b_d"), g("b_p"));
+    let (k_d, k_p, m_d, m_p) = (g("k_d"), g("k_p"), g("m_d"), g("m_p"));
+    let (p0, t_h, t_k, v_h0, v_k0) = (g("p0"), g("t_h"), g("t_k"), g("v_h0"), g("v_k0"));
+    // Eq. (8) at equilibrium: mR = P0·S, S = V_h0/T_h + V_k0/T_k; eq. (13): C_i = mR/(S² T_i).
+    let s = v_h0 / t_h + v_k0 / t_k;
+    let (c1, c2) = (p0 / (s * t_h), p0 / (s * t_k));
+    // Eq. (12): P − P0 = (C1 A − C2 (A − A_r)) x + C2 (A − A_r) y.
+    let dp_dx = c1 * a - c2 * (a - a_r);
+    let dp_dy = c2 * (a - a_r);
+    let extra = match load {
+        TestLoad::None | TestLoad::Damper(_) => 0,
+        TestLoad::Alternator(_, _, l, _, c) => usize::from(l > 0.0) + usize::from(c.is_some()),
+        TestLoad::Smd(..) => 2,
+    };
+    let n = 4 + extra;
+    let mut m = DMatrix::zeros(n, n);
+    // m_d ẍ = −k_d x − (b + b_d) ẋ + b ẏ − A_r ΔP
+    m[(0, 1)] = 1.0;
+    m[(1, 0)] = (-k_d - a_r * dp_dx) / m_d;
+    m[(1, 1)] = -(b + b_d) / m_d;
+    m[(1, 2)] = -a_r * dp_dy / m_d;
+    m[(1, 3)] = b / m_d;
+    // m_p ÿ = −k_p y − (b + b_p) ẏ + b ẋ − (A − A_r) ΔP + F_load
+    m[(2, 3)] = 1.0;
+    m[(3, 0)] = -(a - a_r) * dp_dx / m_p;
+    m[(3, 1)] = b / m_p;
+    m[(3, 2)] = (-k_p - (a - a_r) * dp_dy) / m_p;
+    m[(3, 3)] = -(b + b_p) / m_p;
+    match load {
+        TestLoad::None => {}
+        TestLoad::Damper(bl) => m[(3, 3)] -= bl / m_p,
+        TestLoad::Alternator(k, rc, l, rl, c) => {
+            let r = rc + rl;
+            assert!(l > 0.0, "the tests' alternators have a coil");
+            // The current i is the last state; with a capacitor its charge q comes before it.
+            let i = n - 1;
+            m[(3, i)] = -k / m_p;
+            m[(i, 3)] = k / l;
+            m[(i, i)] = -r / l;
+            if let Some(c) = c {
+                let q = n - 2;
+                m[(q, i)] = 1.0;
+                m[(i, q)] = -1.0 / (l * c);
+            }
+        }
+        TestLoad::Smd(ml, k, c) => {
+            // z at 4, ż at 5: the spring k (y − z) pulls both ways, the damper c ż to ground.
+            m[(3, 2)] -= k / m_p;
+            m[(3, 4)] = k / m_p;
+            m[(4, 5)] = 1.0;
+            m[(5, 2)] = k / ml;
+            m[(5, 4)] = -k / ml;
+            m[(5, 5)] = -c / ml;
+        }
+    }
+    m
+}
+
+fn eigen(p: &serde_json::Map<String, Value>, load: TestLoad) -> Vec<C64> {
+    state_matrix(p, load)
+        .complex_eigenvalues()
+        .iter()
+        .copied()
+        .collect()
+}
+
+/// The leading eigenvalue (largest real part).
+fn leading(z: &[C64]) -> C64 {
+    *z.iter().max_by(|a, b| a.re.total_cmp(&b.re)).unwrap()
+}
+
+fn with(mut p: serde_json::Map<String, Value>, k: &str, v: f64) -> serde_json::Map<String, Value> {
+    p.insert(k.into(), json!(v));
+    p
+}
+
+/// Where `runs(v)` changes between `lo` and `hi`, by bisection to 1e-12 of the bracket.
+fn bisect(mut runs: impl FnMut(f64) -> bool, mut lo: f64, mut hi: f64) -> f64 {
+    let at_lo = runs(lo);
+    assert_ne!(at_lo, runs(hi), "no change in [{lo}, {hi}]");
+    while hi - lo > 1e-12 * hi.abs() {
+        let mid = 0.5 * (lo + hi);
+        if runs(mid) == at_lo {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    0.5 * (lo + hi)
+}
+
+fn poles_of(v: &Value) -> Vec<C64> {
+    v["poles"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|z| C64::new(z["re"].as_f64().unwrap(), z["im"].as_f64().unwrap()))
+        .collect()
+}
+
+/// Each of `want` has a pole of `got` within `POLE_REL`, one for one.
+fn same_poles(got: &[C64], want: &[C64], what: &str) {
+    assert_eq!(got.len(), want.len(), "{what}: {got:?} against {want:?}");
+    let mut left = got.to_vec();
+    for w in want {
+        let (i, d) = left
+            .iter()
+            .enumerate()
+            .map(|(i, g)| (i, (g - w).norm()))
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+            .unwrap();
+        assert!(
+            d <= POLE_REL * w.norm().max(1.0),
+            "{what}: {w} nearest {}",
+            left[i]
+        );
+        left.remove(i);
+    }
+}
+
+const ALTERNATOR: TestLoad = TestLoad::Alternator(2.0, 0.5, 0.01, 4.0, None);
+
+#[test]
+fn every_kind_s_poles_are_the_eigenvalues_of_its_state_matrix_written_out() {
+    let p = b10b();
+    for (load, states) in [
+        (TestLoad::None, 4),
+        (TestLoad::Damper(2.0), 4),
+        (ALTERNATOR, 5),
+        (TestLoad::Alternator(2.0, 0.5, 0.01, 4.0, Some(0.02)), 6),
+        (TestLoad::Smd(1.5, 2000.0, 7.0), 6),
+    ] {
+        let v = analysis(json!({"load": load.json()}));
+        let got = poles_of(&v);
+        assert_eq!(got.len(), states, "{}", load.json());
+        same_poles(&got, &eigen(&p, load), &load.json().to_string());
+        // The locus has a branch for each pole.
+        assert_eq!(v["locus"]["branches"].as_array().unwrap().len(), states);
+    }
+}
+
+#[test]
+fn a_damper_is_the_piston_s_own_damping_made_larger() {
+    let b_p = b10b()["b_p"].as_f64().unwrap();
+    let loaded =
+        analysis(json!({"params": {"t_h": 400}, "load": {"kind": "damper", "b_load": 0.3}}));
+    let bare = analysis(json!({"params": {"t_h": 400, "b_p": b_p + 0.3}}));
+    same_poles(&poles_of(&loaded), &poles_of(&bare), "damper");
+    let onset = |v: &Value| v["onset_t_h_k"].as_f64().unwrap();
+    assert!((onset(&loaded) / onset(&bare) - 1.0).abs() < 1e-9);
+}
+
+#[test]
+fn the_onset_under_load_is_where_the_written_out_machine_starts_to_run() {
+    let runs = |load| move |t: f64| leading(&eigen(&with(b10b(), "t_h", t), load)).re > 0.0;
+    let bare = bisect(runs(TestLoad::None), 300.0, 600.0);
+    let loaded = bisect(runs(ALTERNATOR), 300.0, 600.0);
+    // The issue's figures: 360.0 K bare, 386.8 K with the alternator.
+    assert!((bare - 360.0).abs() < 0.05, "{bare}");
+    assert!((loaded - 386.8).abs() < 0.05, "{loaded}");
+    let v = analysis(json!({"load": ALTERNATOR.json()}));
+    let core = v["onset_t_h_k"].as_f64().unwrap();
+    assert!(
+        (core / loaded - 1.0).abs() < 1e-9,
+        "{core} against {loaded}"
+    );
+    assert_eq!(v["critical"]["t_h"], v["onset_t_h_k"]);
+}
+
+#[test]
+fn a_strong_alternator_stalls_the_engine_below_a_load_resistance() {
+    let strong = |rl| TestLoad::Alternator(4.0, 0.5, 0.01, rl, None);
+    let edge = bisect(
+        |rl| leading(&eigen(&b10b(), strong(rl))).re > 0.0,
+        0.01,
+        10.0,
+    );
+    assert!((edge - 1.87).abs() < 0.005, "the issue's 1.87 Ω: {edge}");
+    for (rl, running) in [(0.95 * edge, false), (1.05 * edge, true)] {
+        let v = analysis(json!({"load": strong(rl).json()}));
+        assert_eq!(v["running"], running, "R_l = {rl}");
+    }
+}
+
+#[test]
+fn the_matched_load_is_the_most_power_of_a_scan_at_the_stroke() {
+    // P = ½ R_l |I|², |I| = K ω Y / |R_c + R_l + jωL| at the dominant pole's ω, over R_l where
+    // the machine runs.
+    let (k, rc, l, y) = (2.0, 0.5, 0.01, 0.004);
+    let p = b10b();
+    let power = |rl: f64| -> Option<f64> {
+        let z = leading(&eigen(&p, TestLoad::Alternator(k, rc, l, rl, None)));
+        let w = z.im.abs();
+        (z.re > 0.0).then(|| 0.5 * rl * (k * w * y).powi(2) / ((rc + rl).powi(2) + (w * l).powi(2)))
+    };
+    let (mut best, mut best_p) = (0.0, 0.0);
+    for i in 0..=4000 {
+        let rl = 0.2 + 2.0 * i as f64 / 4000.0;
+        if let Some(pw) = power(rl)
+            && pw > best_p
+        {
+            (best, best_p) = (rl, pw);
+        }
+    }
+    let v = analysis(json!({"load": ALTERNATOR.json(), "linear": {"y_amplitude_m": y}}));
+    let m = &v["power"]["matched"];
+    assert_eq!(m["field"], "load.load_resistance_ohm");
+    let value = m["value"].as_f64().unwrap();
+    // The power is flat at its top: the value to the scan's step, the power far closer.
+    assert!((value - best).abs() <= 2e-3, "{value} against {best}");
+    let core_p = m["load_power_w"].as_f64().unwrap();
+    assert!(
+        core_p >= best_p * (1.0 - 1e-9) && core_p <= best_p * (1.0 + 1e-5),
+        "{core_p} {best_p}"
+    );
+    // The issue's figures: about 1 Ω and 0.073 W.
+    assert!(
+        (value - 1.0).abs() < 0.1 && (core_p - 0.073).abs() < 0.001,
+        "{value} {core_p}"
+    );
+    assert!(m["reason"].is_null());
+    // The power at the configured load, from the same formula.
+    let here = v["power"]["load_power_w"].as_f64().unwrap();
+    let want = power(4.0).unwrap();
+    assert!((here / want - 1.0).abs() < 1e-9, "{here} against {want}");
+}
+
+#[test]
+fn a_damper_s_best_is_at_the_edge_where_the_engine_stalls_and_says_so() {
+    // ½ b ω² Y² grows with b until the engine stops: the edge is the critical load.
+    let p = b10b();
+    let edge = bisect(
+        |b| leading(&eigen(&p, TestLoad::Damper(b))).re > 0.0,
+        0.0,
+        50.0,
+    );
+    let v = analysis(json!({"load": {"kind": "damper", "b_load": 0.1}}));
+    let m = &v["power"]["matched"];
+    let value = m["value"].as_f64().unwrap();
+    assert!((value / edge - 1.0).abs() < 1e-6, "{value} against {edge}");
+    assert!(m["reason"].as_str().unwrap().contains("stalls"), "{m}");
+}
+
+#[test]
+fn no_load_is_the_bare_engine_byte_for_byte_and_a_query_carries_the_load() {
+    let cx = Context::default();
+    let stop = Stop::never();
+    let bare = call_named("analysis", b"{}", &cx, &stop);
+    let none = call_named("analysis", br#"{"load": {"kind": "none"}}"#, &cx, &stop);
+    assert_eq!(bare.body, none.body);
+    let body: Value = serde_json::from_slice(&bare.body).unwrap();
+    assert!(body.get("load").is_none() && body.get("power").is_none());
+    let get = call_query(
+        Op::Analysis,
+        "load_kind=damper&load_b_load=2&linear_y_amplitude_m=0.003",
+        &cx,
+        &stop,
+    );
+    let post = call_named(
+        "analysis",
+        br#"{"load": {"kind": "damper", "b_load": 2}, "linear": {"y_amplitude_m": 0.003}}"#,
+        &cx,
+        &stop,
+    );
+    assert_eq!((get.status, &get.body), (200, &post.body));
+}
+
+#[test]
+fn a_bad_load_is_refused_naming_the_field_and_the_reason() {
+    for (load, field, says) in [
+        (
+            json!({"kind": "damper", "b_load": -1}),
+            "load.b_load",
+            "zero or positive",
+        ),
+        (
+            json!({"kind": "alternator", "motor_constant_n_per_a": 0, "coil_resistance_ohm": 0.5,
+                   "inductance_h": 0.01, "load_resistance_ohm": 4}),
+            "load.motor_constant_n_per_a",
+            "positive",
+        ),
+        (json!({"kind": "pump"}), "load", "pump"),
+        (json!({"kind": "damper"}), "load", "b_load"),
+    ] {
+        let (status, v) = call("analysis", json!({"load": load}));
+        assert_eq!(status, 422, "{v}");
+        let p = &v["fields"][0];
+        assert!(p["field"].as_str().unwrap().starts_with(field), "{v}");
+        assert!(v.to_string().contains(says), "{v}");
+    }
+}
