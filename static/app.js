@@ -123,8 +123,9 @@ function mount() {
   }
 }
 
-// During a drag a panel off screen is not drawn: it is drawn when it comes near or the drag ends.
-// Its work that waits for the screen runs only once it is near.
+// During a drag a panel off screen is not drawn: it is drawn when it comes near (within a screen's
+// height, so that a plot scrolled to is already current) or the drag ends. Its work that waits
+// for the screen runs only once it is near.
 const nearScreen = new Map();
 const near = (p) => !p.element || nearScreen.get(p.element) === true;
 const renders = new Map();
@@ -149,7 +150,7 @@ for (const id of new Set(registry.panels.map((p) => p.element).filter(Boolean)))
     if (!e.isIntersecting) return;
     repay((p) => p.element === id);
     work?.run();
-  }, { rootMargin: "300px" }).observe($(id));
+  }, { rootMargin: "100% 0px" }).observe($(id));
 }
 let work = null;
 // The print forms (the handout's list of every parameter) follow each settled change.

@@ -144,13 +144,22 @@ export function createControls(store, on) {
     }
   }
 
+  /** What each parameter's controls show: a drag of one leaves the others untouched. */
+  const shown = new Map();
+
   function sync() {
     applyRanges();
     const params = currentParams(state);
+    const focus = document.activeElement;
     for (const name of PARAM_NAMES) {
       const v = params[name] * PARAMS[name].display_scale;
-      const box = boxFor(name);
       const refused = store.refused[name];
+      const now = `${v} ${refused?.reason} ${name in state.overrides} ${Boolean(ranges())}`;
+      if (shown.get(name) === now) continue;
+      // A focused control is not written under the user's hand: it is looked at again next time.
+      if (focus?.id?.endsWith(`-${name}`)) shown.delete(name);
+      else shown.set(name, now);
+      const box = boxFor(name);
       if (refused) markInvalid(box, refused.reason);
       else clearInvalid(box);
       // A refused value stays in its box, as typed, until it is corrected.
@@ -161,7 +170,7 @@ export function createControls(store, on) {
         setText(range.closest(".slider").querySelector(".hint"), name in state.overrides ? "changed" : "");
       }
     }
-    $("preset").value = state.preset;
+    setValue($("preset"), state.preset);
     syncDock();
     const p = PRESETS.find((x) => x.id === state.preset);
     setText($("preset-summary"), p ? p.summary : "");

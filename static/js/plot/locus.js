@@ -188,12 +188,22 @@ export function createLocus(el, o) {
     ];
     if (ghost) items.push(["mark-ghost", "dashed: A, the pinned configuration"]);
     if (poleCloud) items.push(["mark-cloud", `the dominant poles of ${poleCloud.re.length} Monte Carlo engines (green: they run; red: they stall)`]);
+    // The same marks: only the words that changed are written (a drag changes "the poles now").
+    const marks = items.map(([cls]) => cls).join(" ");
+    if (o.legend.dataset.marks === marks) {
+      items.forEach(([, s], i) => {
+        const words = o.legend.children[i].lastChild;
+        if (words.data !== s) words.data = s;
+      });
+      return;
+    }
+    o.legend.dataset.marks = marks;
     o.legend.replaceChildren(...items.map(([cls, s]) => {
       const li = document.createElement("li");
       const m = document.createElement("span");
       m.className = `mark ${cls}`;
       m.setAttribute("aria-hidden", "true");
-      li.append(m, s);
+      li.append(m, document.createTextNode(s));
       return li;
     }));
   }
