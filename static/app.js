@@ -25,6 +25,7 @@ import { createWork } from "./js/work.js";
 const store = createStore(createState(), perFrame(requestAnimationFrame, queueMicrotask));
 const state = store.inputs;
 let compute = null; // compute.js: where the numbers come from
+let work = null; // work.js: the panels' work, once compute is there
 let follower = null; // livebar.js: this page following a live session
 let presenter = null; // livebar.js: this page presenting one
 let lastChanged = null; // the parameter changed last: the one a refusal without a field is about
@@ -152,7 +153,6 @@ for (const id of new Set(registry.panels.map((p) => p.element).filter(Boolean)))
     work?.run();
   }, { rootMargin: "100% 0px" }).observe($(id));
 }
-let work = null;
 // The print forms (the handout's list of every parameter) follow each settled change.
 store.subscribe((s) => (s.gesture ? null : [currentParams(s.inputs), s.inputs.overrides]), (settled) => {
   if (settled) for (const p of registry.panels) p.print?.();
