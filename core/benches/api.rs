@@ -40,6 +40,15 @@ fn bench(c: &mut Criterion) {
             )
         })
     });
+    // The same drag of T_h with the issue's alternator on the piston: a 5th-order machine, its
+    // critical values, its power and the matched load computed at every step.
+    let alternator = r#""load":{"kind":"alternator","motor_constant_n_per_a":2,"coil_resistance_ohm":0.5,"inductance_h":0.01,"load_resistance_ohm":4}"#;
+    c.bench_function("api_analysis_t_h_drag_alternator", |b| {
+        b.iter(|| {
+            let body = next("t_h", 400.0, 800.0).replacen('{', &format!("{{{alternator},"), 1);
+            call(Op::Analysis, body.as_bytes(), black_box(&cx))
+        })
+    });
     let map = br#"{"x":{"param":"t_h","points":200},"y":{"param":"b_p","points":200}}"#;
     c.bench_function("api_design_map_200x200", |b| {
         b.iter(|| call(Op::DesignMap, black_box(map), &cx))

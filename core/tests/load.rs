@@ -358,3 +358,83 @@ fn a_bad_load_is_refused_naming_the_field_and_the_reason() {
         assert!(v.to_string().contains(says), "{v}");
     }
 }
+
+#[test]
+fn the_root_locus_over_the_load_resistance_crosses_where_the_written_out_machine_starts() {
+    let strong = |rl| TestLoad::Alternator(4.0, 0.5, 0.01, rl, None);
+    let edge = bisect(
+        |rl| leading(&eigen(&b10b(), strong(rl))).re > 0.0,
+        0.01,
+        10.0,
+    );
+    let v = analysis(json!({
+        "load": strong(4.0).json(),
+        "locus": {"param": "load.load_resistance_ohm", "from": 0.1, "to": 10, "points": 120}
+    }));
+    let l = &v["locus"];
+    assert_eq!(l["param"], "load.load_resistance_ohm");
+    assert_eq!(v["locus"]["operating"]["value"], 4.0);
+    let branches = l["branches"].as_array().unwrap();
+    assert_eq!(branches.len(), 5);
+    // Every sample's poles are the written-out machine's at that resistance.
+    let values = l["values"].as_array().unwrap();
+    for i in (0..values.len()).step_by(17) {
+        let rl = values[i].as_f64().unwrap();
+        let got: Vec<C64> = branches
+            .iter()
+            .map(|b| C64::new(b["re"][i].as_f64().unwrap(), b["im"][i].as_f64().unwrap()))
+            .collect();
+        // The plot samples are single precision.
+        let want = eigen(&b10b(), strong(rl));
+        for w in &want {
+            let d = got
+                .iter()
+                .map(|g| (g - w).norm())
+                .fold(f64::INFINITY, f64::min);
+            assert!(
+                d <= 1e-6 * w.norm().max(1.0),
+                "R_l {rl}: {w} against {got:?}"
+            );
+        }
+    }
+    let crossings: Vec<&Value> = l["crossings"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|c| c["into_rhp"] == true)
+        .collect();
+    assert_eq!(crossings.len(), 1, "{}", l["crossings"]);
+    let at = crossings[0]["value"].as_f64().unwrap();
+    assert!((at / edge - 1.0).abs() < 1e-9, "{at} against {edge}");
+}
+
+#[test]
+fn a_locus_over_a_field_the_load_lacks_or_that_changes_its_order_is_refused() {
+    for (body, field, says) in [
+        (
+            json!({"load": {"kind": "damper", "b_load": 1},
+                   "locus": {"param": "load.mass_kg", "from": 1, "to": 2}}),
+            "locus.param",
+            "not a field of the damper load",
+        ),
+        (
+            json!({"load": ALTERNATOR.json(),
+                   "locus": {"param": "load.inductance_h", "from": 0, "to": 0.05}}),
+            "locus.from",
+            "states",
+        ),
+        (
+            json!({"locus": {"param": "load.b_load", "from": 0, "to": 2}}),
+            "locus.param",
+            "not a field of the none load",
+        ),
+    ] {
+        let (status, v) = call("analysis", body);
+        assert_eq!(status, 422, "{v}");
+        assert_eq!(v["fields"][0]["field"], field, "{v}");
+        assert!(
+            v["fields"][0]["reason"].as_str().unwrap().contains(says),
+            "{v}"
+        );
+    }
+}

@@ -11,6 +11,7 @@ use super::error::AnalysisError;
 use super::locus::Sweep;
 use super::poles::{Tracker, rhp_count};
 use crate::impl_finite;
+use crate::model::Load;
 use crate::model::{ParamName, Params};
 use crate::numeric::Stop;
 
@@ -61,7 +62,7 @@ pub fn design_map_until(
 ) -> Result<DesignMap, AnalysisError> {
     let mut problems = Vec::new();
     for (name, axis) in [("x", x), ("y", y)] {
-        if let Err(AnalysisError::Invalid { fields }) = axis.check(p, name, MAX_SIDE) {
+        if let Err(AnalysisError::Invalid { fields }) = axis.check(p, &Load::None, name, MAX_SIDE) {
             problems.extend(fields);
         }
     }
@@ -73,6 +74,9 @@ pub fn design_map_until(
         ));
     }
     AnalysisError::unless_any(problems)?;
+    let (Some(x_param), Some(y_param)) = (x.param.param(), y.param.param()) else {
+        return Err(AnalysisError::ill("a design map's axes are parameters"));
+    };
     let (xs, ys) = (x.values(), y.values());
     // Each cell: the leading pole's growth rate and frequency, and whether it runs — by the
     // axis tolerance, as everywhere else, so that a lossless engine's poles on the axis (a growth
@@ -81,13 +85,13 @@ pub fn design_map_until(
     type Cell = Option<(f64, f64, bool)>;
     let row = |yv: f64| -> Result<Vec<Cell>, AnalysisError> {
         AnalysisError::unless_stopped(stop)?;
-        let Ok(base) = p.with(y.param, yv) else {
+        let Ok(base) = p.with(y_param, yv) else {
             return Ok(vec![None; xs.len()]);
         };
-        let mut tracker = Tracker::new(&base, x.param);
+        let mut tracker = Tracker::new(&base, x_param);
         xs.iter()
             .map(|&xv| {
-                if base.with(x.param, xv).is_err() {
+                if base.with(x_param, xv).is_err() {
                     return Ok(None);
                 }
                 let z = tracker.poles(xv)?;
@@ -144,8 +148,8 @@ pub fn design_map_until(
         )])?;
     }
     Ok(DesignMap {
-        x_param: x.param,
-        y_param: y.param,
+        x_param,
+        y_param,
         running_fraction: running as f64 / engines as f64,
         x: xs,
         y: ys,

@@ -13,7 +13,7 @@ use utoipa::ToSchema;
 use super::error::AnalysisError;
 use super::poles::Tracker;
 use crate::impl_finite;
-use crate::model::{Load, ParamName, Params, Spacing, ranges};
+use crate::model::{Field, Load, ParamName, Params, Spacing, ranges};
 use crate::numeric::{C64, LogScale};
 use crate::numeric::{roots, tolerance};
 
@@ -23,7 +23,7 @@ use crate::numeric::{roots, tolerance};
 #[cfg_attr(feature = "openapi", derive(ToSchema))]
 #[serde(deny_unknown_fields)]
 pub struct Sweep {
-    pub param: ParamName,
+    pub param: Field,
     pub from: f64,
     pub to: f64,
     pub points: usize,
@@ -52,7 +52,7 @@ pub const DEFAULT_POINTS: usize = 400;
 impl Sweep {
     pub fn new(param: ParamName, from: f64, to: f64, points: usize) -> Self {
         Sweep {
-            param,
+            param: param.into(),
             from,
             to,
             points,
@@ -65,11 +65,36 @@ impl Sweep {
     pub fn shown(p: &Params, param: ParamName, points: usize) -> Self {
         let r = ranges::shown(p, param);
         Sweep {
-            param,
+            param: param.into(),
             from: r.from,
             to: r.to,
             points,
             spacing: r.spacing,
+            asked: [None; 2],
+        }
+    }
+
+    /// `field` over its shown range: a parameter's (`shown`), or a load field's slider range
+    /// (log-spaced where it starts above zero).
+    pub fn shown_of(p: &Params, field: Field, points: usize) -> Self {
+        let Field::Load(name) = field else {
+            return Sweep::shown(p, field.param().expect("a parameter"), points);
+        };
+        let f = crate::model::load::KINDS
+            .iter()
+            .flat_map(|k| k.fields.iter())
+            .find(|f| f.name == name)
+            .expect("a load field is one of some kind's");
+        Sweep {
+            param: field,
+            from: f.from,
+            to: f.to,
+            points,
+            spacing: if f.from > 0.0 {
+                Spacing::Log
+            } else {
+                Spacing::Linear
+            },
             asked: [None; 2],
         }
     }
@@ -79,8 +104,8 @@ impl Sweep {
     /// `coldest_hot_side`), the value asked kept. A range wholly outside is left for `check`.
     pub fn within_domain(mut self, p: &Params) -> Self {
         let (outside, edge): (fn(f64, &Params) -> bool, f64) = match self.param {
-            ParamName::TH => (|v, p| v <= p.t_k, ranges::hottest_cold_side(p)),
-            ParamName::TK => (|v, p| v >= p.t_h, ranges::coldest_hot_side(p)),
+            Field::Param(ParamName::TH) => (|v, p| v <= p.t_k, ranges::hottest_cold_side(p)),
+            Field::Param(ParamName::TK) => (|v, p| v >= p.t_h, ranges::coldest_hot_side(p)),
             _ => return self,
         };
         let out = |v: f64| v.is_finite() && outside(v, p);
@@ -98,7 +123,7 @@ impl Sweep {
     /// The ends `within_domain` moved, each named `<prefix>.from` or `<prefix>.to`.
     pub fn clipped(&self, prefix: &str, p: &Params) -> Vec<Clipped> {
         let reason = match self.param {
-            ParamName::TK => format!("T_k must stay below T_h = {} K", p.t_h),
+            Field::Param(ParamName::TK) => format!("T_k must stay below T_h = {} K", p.t_h),
             _ => format!("T_h must stay above T_k = {} K", p.t_k),
         };
         [("from", self.from), ("to", self.to)]
@@ -115,9 +140,16 @@ impl Sweep {
             .collect()
     }
 
-    /// Every problem of the sweep, given the parameters it sweeps, each named `<prefix>.<field>`;
-    /// at most `max_points` points.
-    pub fn check(&self, p: &Params, prefix: &str, max_points: usize) -> Result<(), AnalysisError> {
+    /// Every problem of the sweep, given the machine it sweeps, each named `<prefix>.<field>`;
+    /// at most `max_points` points. A load field must be one of the load's, and the load's
+    /// states the same at both ends (an inductance of 0 takes the current's state away).
+    pub fn check(
+        &self,
+        p: &Params,
+        load: &Load,
+        prefix: &str,
+        max_points: usize,
+    ) -> Result<(), AnalysisError> {
         let mut fields = Vec::new();
         let mut bad = |field: &str, value: f64, reason: String| {
             fields.push(crate::model::FieldError::new(
@@ -126,17 +158,44 @@ impl Sweep {
                 reason,
             ))
         };
+        if !self.param.is_of(load) {
+            bad(
+                "param",
+                f64::NAN,
+                format!(
+                    "{} is not a field of the {} load",
+                    self.param,
+                    load.kind().kind
+                ),
+            );
+            return AnalysisError::unless_any(fields);
+        }
+        let mut states = Vec::new();
         for (field, v) in [("from", self.from), ("to", self.to)] {
             if !v.is_finite() {
                 bad(field, v, "must be a finite number".into());
-            } else if let Err(e) = p.with(self.param, v) {
-                let reason = e.0.iter().find(|f| f.field == self.param.as_str());
-                if let Some(r) = reason {
+            } else if let Err(e) = self.param.apply(p, load, v) {
+                if let Some(r) = self.param.reason_in(&e) {
                     bad(field, v, format!("{} {}", self.param, r.reason));
                 }
             } else if self.spacing == Spacing::Log && v <= 0.0 {
                 bad(field, v, "must be greater than 0 for log spacing".into());
             }
+        }
+        for v in [self.from, self.to] {
+            if let Ok((_, l)) = self.param.apply(p, load, v) {
+                states.push(l.states());
+            }
+        }
+        if states.len() == 2 && states[0] != states[1] {
+            bad(
+                "from",
+                self.from,
+                format!(
+                    "the load has {} states at one end and {} at the other: sweep from above 0",
+                    states[0], states[1]
+                ),
+            );
         }
         if self.from.is_finite() && self.from == self.to {
             bad("to", self.to, "must differ from `from`".into());
@@ -205,7 +264,7 @@ impl_finite!(AxisCrossing {
 #[derive(Debug, Clone, PartialEq, Serialize)]
 #[cfg_attr(feature = "openapi", derive(ToSchema))]
 pub struct Locus {
-    pub param: ParamName,
+    pub param: Field,
     pub spacing: Spacing,
     /// Parameter values of the samples: the requested grid plus refinements, in sweep order.
     #[serde(serialize_with = "crate::numeric::finite::plot_samples")]
@@ -230,8 +289,9 @@ pub fn locus(p: &Params, req: &Sweep) -> Result<Locus, AnalysisError> {
 /// The root locus of the engine with `load`: a branch for each of the machine's poles, the
 /// load's included.
 pub fn locus_loaded(p: &Params, load: &Load, req: &Sweep) -> Result<Locus, AnalysisError> {
-    req.check(p, "locus", MAX_POINTS)?;
-    match load.states() {
+    req.check(p, load, "locus", MAX_POINTS)?;
+    // The order along the sweep: `check` made it the same at both ends.
+    match req.param.apply(p, load, req.from)?.1.states() {
         0 => locus_of(Tracker::<4>::loaded(p, req.param, *load), req),
         1 => locus_of(Tracker::<5>::loaded(p, req.param, *load), req),
         2 => locus_of(Tracker::<6>::loaded(p, req.param, *load), req),
@@ -495,7 +555,7 @@ mod tests {
             "T_k must stay below T_h = 600 K"
         );
         assert!(Sweep::new(TH, 300.0, 700.0, 10).clipped("x", &p).is_empty());
-        assert!(s.check(&p, "locus", MAX_POINTS).is_ok());
+        assert!(s.check(&p, &Load::None, "locus", MAX_POINTS).is_ok());
     }
 
     #[test]
@@ -658,7 +718,8 @@ mod tests {
         let p = presets::b10b().params;
         let mut r = Sweep::new(ParamName::BP, 0.0, 20.0, 10);
         r.spacing = Spacing::Log;
-        let AnalysisError::Invalid { fields } = r.check(&p, "locus", MAX_POINTS).unwrap_err()
+        let AnalysisError::Invalid { fields } =
+            r.check(&p, &Load::None, "locus", MAX_POINTS).unwrap_err()
         else {
             panic!()
         };
@@ -668,6 +729,6 @@ mod tests {
             ("locus.from", "must be greater than 0 for log spacing")
         );
         r.from = 0.1;
-        assert!(r.check(&p, "locus", MAX_POINTS).is_ok());
+        assert!(r.check(&p, &Load::None, "locus", MAX_POINTS).is_ok());
     }
 }

@@ -14,7 +14,7 @@ use nalgebra::{Dim, Matrix, Storage};
 use crate::model::linear::{
     characteristic, eigenvalues, loaded_characteristic, loaded_state_matrix, state_matrix,
 };
-use crate::model::{Linear, Load, ParamName, Params};
+use crate::model::{Field, Linear, Load, ParamName, Params};
 use crate::numeric::poly::{aberth, aberth_pairs};
 use crate::numeric::{C64, Real};
 
@@ -124,7 +124,7 @@ fn check_state<R: Dim, C: Dim, S: Storage<f64, R, C>>(
 /// the bare engine (and a load that adds no state), 4 + the load's states otherwise.
 pub struct Tracker<'a, const N: usize = 4> {
     base: &'a Params,
-    name: ParamName,
+    name: Field,
     load: Load,
     last: Option<[C64; N]>,
 }
@@ -132,14 +132,14 @@ pub struct Tracker<'a, const N: usize = 4> {
 impl<'a> Tracker<'a, 4> {
     /// Along `name` for the bare engine.
     pub fn new(base: &'a Params, name: ParamName) -> Self {
-        Tracker::loaded(base, name, Load::None)
+        Tracker::loaded(base, name.into(), Load::None)
     }
 }
 
 impl<'a, const N: usize> Tracker<'a, N> {
-    /// Along `name` for the engine with `load`, whose order must be `N`.
-    pub fn loaded(base: &'a Params, name: ParamName, load: Load) -> Self {
-        debug_assert_eq!(4 + load.states(), N);
+    /// Along `name` (a parameter or a field of the load) for the engine with `load`; the
+    /// machine's order along it must be `N`.
+    pub fn loaded(base: &'a Params, name: Field, load: Load) -> Self {
         Tracker {
             base,
             name,
@@ -149,15 +149,15 @@ impl<'a, const N: usize> Tracker<'a, N> {
     }
 
     pub fn poles(&mut self, v: f64) -> Result<[C64; N], AnalysisError> {
-        let p = self.base.with(self.name, v)?;
+        let (p, load) = self.name.apply(self.base, &self.load, v)?;
         let (bare, loaded);
-        let c: &[f64] = if self.load.is_none() {
+        let c: &[f64] = if load.is_none() {
             check_state(&state_matrix(&p))?;
             bare = characteristic(&p);
             &bare
         } else {
-            check_state(&loaded_state_matrix(&p, &self.load))?;
-            loaded = loaded_characteristic(&p, &self.load);
+            check_state(&loaded_state_matrix(&p, &load))?;
+            loaded = loaded_characteristic(&p, &load);
             loaded.coef()
         };
         if let Some(mut z) = self.last {
@@ -180,7 +180,7 @@ impl<'a, const N: usize> Tracker<'a, N> {
                 return Ok(z);
             }
         }
-        let z: [C64; N] = machine_closed_loop(&Linear::loaded(&p, &self.load))?
+        let z: [C64; N] = machine_closed_loop(&Linear::loaded(&p, &load))?
             .try_into()
             .map_err(|_| AnalysisError::ill("the machine's order changed along the sweep"))?;
         self.last = Some(z);

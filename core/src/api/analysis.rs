@@ -15,7 +15,7 @@ use crate::analysis::locus::{Clipped, DEFAULT_POINTS, Locus, MAX_POINTS, Sweep};
 use crate::analysis::poles::{linear_loaded, machine_closed_loop};
 use crate::analysis::transfer::{Power, power};
 use crate::analysis::{AnalysisError, Bode, Pole, Summary, summarize_loaded};
-use crate::model::{Load, ParamName, ParamValues, Params, PresetId, Range, Spacing, ranges};
+use crate::model::{Field, Load, ParamName, ParamValues, Params, PresetId, Range, Spacing, ranges};
 use crate::nonlinear::engine::default_stop_m;
 use crate::numeric::{C64, Stop, tolerance};
 
@@ -60,8 +60,8 @@ pub struct Asked {
 #[cfg_attr(feature = "openapi", derive(ToSchema))]
 #[serde(deny_unknown_fields)]
 pub struct LocusOptions {
-    /// The parameter swept (default t_h).
-    pub param: Option<ParamName>,
+    /// The parameter or load field swept (default t_h): `b_p`, `load.load_resistance_ohm`.
+    pub param: Option<Field>,
     /// Start of the sweep, SI units.
     pub from: Option<f64>,
     /// End of the sweep, SI units.
@@ -107,15 +107,16 @@ pub struct DesignMapRequest {
 #[allow(clippy::too_many_arguments)]
 fn sweep(
     p: &Params,
+    load: &Load,
     prefix: &str,
     max_points: usize,
-    param: ParamName,
+    param: Field,
     from: Option<f64>,
     to: Option<f64>,
     points: usize,
     spacing: Option<Spacing>,
 ) -> Result<Sweep, AnalysisError> {
-    let shown = Sweep::shown(p, param, points);
+    let shown = Sweep::shown_of(p, param, points);
     let s = Sweep {
         from: from.unwrap_or(shown.from),
         to: to.unwrap_or(shown.to),
@@ -123,17 +124,18 @@ fn sweep(
         ..shown
     }
     .within_domain(p);
-    s.check(p, prefix, max_points)?;
+    s.check(p, load, prefix, max_points)?;
     Ok(s)
 }
 
 impl LocusOptions {
-    pub fn resolve(&self, p: &Params) -> Result<Sweep, AnalysisError> {
+    pub fn resolve(&self, p: &Params, load: &Load) -> Result<Sweep, AnalysisError> {
         sweep(
             p,
+            load,
             "locus",
             MAX_POINTS,
-            self.param.unwrap_or(DEFAULT_LOCUS_PARAM),
+            self.param.unwrap_or(DEFAULT_LOCUS_PARAM.into()),
             self.from,
             self.to,
             self.points.unwrap_or(DEFAULT_POINTS),
@@ -151,9 +153,10 @@ impl AxisOptions {
     ) -> Result<Sweep, AnalysisError> {
         sweep(
             p,
+            &Load::None,
             name,
             MAX_SIDE,
-            self.param.unwrap_or(default),
+            self.param.unwrap_or(default).into(),
             self.from,
             self.to,
             self.points.unwrap_or(DEFAULT_SIDE),
@@ -166,7 +169,8 @@ impl AxisOptions {
 #[derive(Debug, Clone, Serialize)]
 #[cfg_attr(feature = "openapi", derive(ToSchema))]
 pub struct Operating {
-    pub value: f64,
+    /// Null for a load field the load leaves out (a tuning capacitor swept onto a load without).
+    pub value: Option<f64>,
     pub poles: Vec<Pole>,
 }
 
@@ -208,7 +212,9 @@ pub fn resolve_analysis(
     problems: &mut Vec<Problem>,
 ) -> Option<Resolved<Asked>> {
     let (preset, params) = engine::resolve(req.preset, &req.params, problems);
-    let locus = engine::check(params.as_ref(), preset, problems, |p| req.locus.resolve(p));
+    let locus = engine::check(params.as_ref(), preset, problems, |p| {
+        req.locus.resolve(p, &req.load)
+    });
     let load_problems = req.load.problems();
     let load_ok = load_problems.is_empty();
     problems.extend(load_problems.into_iter().map(Problem::from));
@@ -237,7 +243,7 @@ pub fn analysis(r: Resolved<Asked>, cx: &Context) -> Result<AnalysisResponse, Ap
     let (summary, bode) = summarize_loaded(&r.params, &load, tolerance::BODE_POINTS)?;
     let locus = cx.loci.locus(&r.params, &load, &sweep)?;
     let operating = Operating {
-        value: r.params.get(sweep.param),
+        value: sweep.param.value(&r.params, &load),
         poles: summary.poles.clone(),
     };
     let power = if load.is_none() {
@@ -272,7 +278,7 @@ pub fn locus(r: Resolved<Asked>, cx: &Context) -> Result<LocusResponse, ApiError
     Ok(LocusResponse {
         locus: l,
         operating: Operating {
-            value: r.params.get(sweep.param),
+            value: sweep.param.value(&r.params, &load),
             poles: poles.iter().map(|&z| Pole::new(z)).collect(),
         },
         clipped: sweep.clipped("locus", &r.params),
@@ -319,9 +325,9 @@ const LOCUS_CACHE_CAPACITY: usize = 256;
 struct LocusKey {
     /// Every parameter's bits, the swept one zeroed.
     params: [u64; 14],
-    /// The load's kind and its fields' bits.
+    /// The load's kind and its fields' bits, the swept one zeroed.
     load: (&'static str, Vec<Option<u64>>),
-    param: ParamName,
+    param: Field,
     from: u64,
     to: u64,
     points: usize,
@@ -332,7 +338,7 @@ impl LocusCache {
     pub fn locus(&self, p: &Params, load: &Load, req: &Sweep) -> Result<Arc<Locus>, AnalysisError> {
         let mut params = [0u64; 14];
         for (slot, name) in params.iter_mut().zip(ParamName::ALL) {
-            if name != req.param {
+            if Field::Param(name) != req.param {
                 *slot = p.get(name).to_bits();
             }
         }
@@ -342,7 +348,7 @@ impl LocusCache {
                 load.kind().kind,
                 load.values()
                     .iter()
-                    .map(|(_, v)| v.map(f64::to_bits))
+                    .map(|&(n, v)| v.filter(|_| Field::Load(n) != req.param).map(f64::to_bits))
                     .collect(),
             ),
             param: req.param,
