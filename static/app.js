@@ -102,6 +102,8 @@ const registry = createRegistry(PANELS, {
   panel: (key) => registry.get(key),
   choice: (attr, key) => choice(store, attr, key),
   lastChanged: () => lastChanged,
+  /** The work of `key` runs again at the next change, however alike its inputs. */
+  again: (key) => work?.again(key),
   markInvalid,
   clearInvalid,
   boxFor,

@@ -66,7 +66,7 @@ export function createWork(registry, store, compute, near) {
 
   return {
     run,
-    /** Forgets what `key` asked for: its work runs again however alike (a form submitted again). */
+    /** Forgets what `key` asked for: its work runs again however alike (its answer forgotten). */
     again(key) {
       asked.delete(key);
     },

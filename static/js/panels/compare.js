@@ -22,13 +22,15 @@ const row = (label, cells) => {
   return tr;
 };
 
-export default function compare({ store }) {
+export default function compare({ store, again }) {
   const state = store.inputs;
   $("pin").addEventListener("click", () => store.change((s) => {
     s.compare = { preset: s.preset, params: currentParams(s) };
   }));
   $("unpin").addEventListener("click", () => {
+    // Pinned again later, the same configuration is asked for again.
     store.forget("pinned");
+    again("pinned");
     store.change((s) => {
       s.compare = null;
     });
