@@ -16,7 +16,7 @@ import { PANELS } from "./js/panels/index.js";
 import { hide } from "./js/plot/kit.js";
 import { createPresentation } from "./js/present.js";
 import { createRegistry } from "./js/registry.js";
-import { createSharing, importedState } from "./js/share.js";
+import { createSharing, importedState, savedBanner } from "./js/share.js";
 import { applyView, createState, currentParams, fromQuery, setParam, toQuery, viewOf } from "./js/state.js";
 import { createStore } from "./js/store.js";
 import { paramText } from "./js/units.js";
@@ -36,6 +36,12 @@ const saved = savedEl ? JSON.parse(savedEl.dataset.json) : null;
 // The live session this page follows (/live/{code}), or null.
 const liveEl = $("live-session");
 const liveSession = liveEl ? { code: liveEl.dataset.code, ended: liveEl.dataset.ended } : null;
+
+/** What went wrong that no box is to blame for, under the readouts. */
+function showError(message) {
+  $("error").textContent = message;
+  $("error").hidden = false;
+}
 
 function applyTheme(theme) {
   document.documentElement.dataset.theme = theme;
@@ -90,6 +96,11 @@ function replace(next) {
 const controls = createControls(store, { change, settle });
 const tip = $("tooltip");
 const calls = { call: (op, body, lane) => compute.call(op, body, lane) };
+// What a panel's factory is given (`ctx`): the store, the plots' tooltip, `compute.call(op, body,
+// lane)` for work run on demand, the frequency unit, the user's changes (`change(name, si)` of a
+// parameter, `edit(mutate)` of the engine: a step of history; `touched()`: a form edited the
+// inputs in place), another panel by key, a choice's buttons, the parameter changed last, `again`,
+// and the refused boxes' marking.
 const registry = createRegistry(PANELS, {
   store,
   tip,
@@ -97,7 +108,6 @@ const registry = createRegistry(PANELS, {
   freqUnit: () => state.freq_unit,
   change,
   edit,
-  /** A form changed the inputs in place. */
   touched: () => store.change(() => {}),
   panel: (key) => registry.get(key),
   choice: (attr, key) => choice(store, attr, key),
@@ -185,22 +195,9 @@ store.subscribe((s) => (s.gesture ? null : [query(), follower?.exploring]), (q) 
 addEventListener("pagehide", writeAddress);
 store.subscribe((s) => s.changes, () => presenter?.publish());
 
-function showSavedBanner() {
-  const banner = $("saved-banner");
-  banner.hidden = false;
-  banner.replaceChildren();
-  const strong = Object.assign(document.createElement("strong"), { textContent: saved.name });
-  const date = new Date(saved.created_at);
-  const variant = Object.keys(state.overrides).length > 0 || query() !== "";
-  banner.append(
-    variant ? "Unsaved variant of the saved configuration " : "Saved configuration ",
-    strong,
-    `, saved ${date.toLocaleString(undefined, { dateStyle: "medium", timeStyle: "short" })}.`,
-  );
-  if (saved.note) banner.append(Object.assign(document.createElement("span"), { className: "note", textContent: ` ${saved.note}` }));
-  if (variant) banner.append(" The saved record is unchanged; Save & share to keep this variant.");
+if (saved) {
+  store.subscribe((s) => (s.gesture ? null : query()), (q) => q !== null && savedBanner(saved, Object.keys(state.overrides).length > 0 || q !== ""));
 }
-if (saved) store.subscribe((s) => (s.gesture ? null : query()), (q) => q !== null && showSavedBanner());
 
 // ------------------------------------------------------------------ the page's own controls
 
@@ -250,10 +247,7 @@ createSharing({
   leave: (next) => {
     location.href = `/?${toQuery(next)}`;
   },
-  showError: (message) => {
-    $("error").textContent = message;
-    $("error").hidden = false;
-  },
+  showError,
 });
 const presentation = createPresentation(store, registry, mount);
 
@@ -294,7 +288,4 @@ async function start() {
   }
 }
 
-start().catch((e) => {
-  $("error").textContent = `Could not start the page: ${e.message}`;
-  $("error").hidden = false;
-});
+start().catch((e) => showError(`Could not start the page: ${e.message}`));

@@ -22,6 +22,23 @@ export function importedState(c) {
   return s;
 }
 
+/** The banner of a page opened on a saved record: its name, date and note, and whether what the
+ * page shows is an unsaved `variant` of it. */
+export function savedBanner(saved, variant) {
+  const banner = $("saved-banner");
+  banner.hidden = false;
+  banner.replaceChildren();
+  const strong = Object.assign(document.createElement("strong"), { textContent: saved.name });
+  const date = new Date(saved.created_at);
+  banner.append(
+    variant ? "Unsaved variant of the saved configuration " : "Saved configuration ",
+    strong,
+    `, saved ${date.toLocaleString(undefined, { dateStyle: "medium", timeStyle: "short" })}.`,
+  );
+  if (saved.note) banner.append(Object.assign(document.createElement("span"), { className: "note", textContent: ` ${saved.note}` }));
+  if (variant) banner.append(" The saved record is unchanged; Save & share to keep this variant.");
+}
+
 /** The configuration as the server saves it and a file keeps it. */
 const record = (state) => ({ preset: state.preset, params: currentParams(state), view: viewOf(state) });
 
