@@ -7,7 +7,7 @@ use serde::Serialize;
 #[cfg(feature = "openapi")]
 use utoipa::ToSchema;
 
-use super::load::Load;
+use super::load::{Circuit, Coupled, Load, Parts};
 use super::params::{ParamName, Params};
 use crate::numeric::Real;
 use crate::numeric::poly::{C64, Poly, Rational, aberth_cold};
@@ -306,18 +306,12 @@ pub fn loaded_state_matrix(p: &Params, load: &Load) -> DMatrix<f64> {
     let m_p = p.m_p;
     const VY: usize = 3;
     const Y: usize = 2;
-    match *load {
-        Load::None => {}
-        Load::Damper { b_load } => m[(VY, VY)] -= b_load / m_p,
-        Load::Alternator {
-            motor_constant_n_per_a: k,
-            coil_resistance_ohm: r_c,
-            inductance_h: l,
-            load_resistance_ohm: r_l,
-            capacitance_f,
-        } => {
+    match load.parts() {
+        Parts::None => {}
+        Parts::Damper(b_load) => m[(VY, VY)] -= b_load / m_p,
+        Parts::Alternator(Circuit { k, r_c, l, r_l, c }) => {
             let r = r_c + r_l;
-            match (l > 0.0, capacitance_f) {
+            match (l > 0.0, c) {
                 // L di/dt = K ẏ − R i; the piston feels −K i.
                 (true, None) => {
                     m[(VY, 4)] = -k / m_p;
@@ -343,11 +337,7 @@ pub fn loaded_state_matrix(p: &Params, load: &Load) -> DMatrix<f64> {
                 }
             }
         }
-        Load::SpringMassDamper {
-            mass_kg: ml,
-            stiffness_n_per_m: k,
-            damping_n_s_per_m: c,
-        } => {
+        Parts::Coupled(Coupled { m: ml, k, c }) => {
             // The spring pulls the piston by −k (y − z), the load mass by k (y − z) − c ż.
             m[(VY, Y)] -= k / m_p;
             m[(VY, 4)] = k / m_p;

@@ -228,6 +228,32 @@ pub const KEYS: [&str; 10] = [
     "damping_n_s_per_m",
 ];
 
+/// A load by its symbols, for the formulas: the alternator's K, R_c, L, R_l, C and the coupled
+/// mass's m, k, c.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Parts {
+    None,
+    Damper(f64),
+    Alternator(Circuit),
+    Coupled(Coupled),
+}
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Circuit {
+    pub k: f64,
+    pub r_c: f64,
+    pub l: f64,
+    pub r_l: f64,
+    pub c: Option<f64>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Coupled {
+    pub m: f64,
+    pub k: f64,
+    pub c: f64,
+}
+
 /// The power at one operating point: into the load, and lost on the way (the coil's resistance).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LoadPower {
@@ -247,37 +273,39 @@ impl Load {
         &KINDS[i]
     }
 
+    /// The load by its symbols.
+    pub fn parts(&self) -> Parts {
+        match *self {
+            Load::None => Parts::None,
+            Load::Damper { b_load } => Parts::Damper(b_load),
+            Load::Alternator {
+                motor_constant_n_per_a: k,
+                coil_resistance_ohm: r_c,
+                inductance_h: l,
+                load_resistance_ohm: r_l,
+                capacitance_f: c,
+            } => Parts::Alternator(Circuit { k, r_c, l, r_l, c }),
+            Load::SpringMassDamper {
+                mass_kg: m,
+                stiffness_n_per_m: k,
+                damping_n_s_per_m: c,
+            } => Parts::Coupled(Coupled { m, k, c }),
+        }
+    }
+
     pub fn is_none(&self) -> bool {
         matches!(self, Load::None)
     }
 
     /// Each field's value, in the kind's field order (`None` for a capacitor left out).
     pub fn values(&self) -> Vec<(&'static str, Option<f64>)> {
-        let v: Vec<Option<f64>> = match *self {
-            Load::None => vec![],
-            Load::Damper { b_load } => vec![Some(b_load)],
-            Load::Alternator {
-                motor_constant_n_per_a,
-                coil_resistance_ohm,
-                inductance_h,
-                load_resistance_ohm,
-                capacitance_f,
-            } => vec![
-                Some(motor_constant_n_per_a),
-                Some(coil_resistance_ohm),
-                Some(inductance_h),
-                Some(load_resistance_ohm),
-                capacitance_f,
-            ],
-            Load::SpringMassDamper {
-                mass_kg,
-                stiffness_n_per_m,
-                damping_n_s_per_m,
-            } => vec![
-                Some(mass_kg),
-                Some(stiffness_n_per_m),
-                Some(damping_n_s_per_m),
-            ],
+        let v: Vec<Option<f64>> = match self.parts() {
+            Parts::None => vec![],
+            Parts::Damper(b_load) => vec![Some(b_load)],
+            Parts::Alternator(Circuit { k, r_c, l, r_l, c }) => {
+                vec![Some(k), Some(r_c), Some(l), Some(r_l), c]
+            }
+            Parts::Coupled(Coupled { m, k, c }) => vec![Some(m), Some(k), Some(c)],
         };
         self.kind().fields.iter().map(|f| f.name).zip(v).collect()
     }
@@ -359,12 +387,7 @@ impl Load {
                 Some(FieldError::new(format!("load.{name}"), v, reason))
             })
             .collect();
-        if let Load::Alternator {
-            coil_resistance_ohm: r_c,
-            inductance_h: l,
-            load_resistance_ohm: r_l,
-            ..
-        } = *self
+        if let Parts::Alternator(Circuit { r_c, l, r_l, .. }) = self.parts()
             && out.is_empty()
             && r_c + r_l == 0.0
             && l == 0.0
@@ -381,19 +404,13 @@ impl Load {
     /// The load's dynamic stiffness N(s)/D(s): the force on the piston is −(N/D)·Y. `None` for
     /// no load. D's degree is the number of states the load adds.
     pub fn stiffness(&self) -> Option<(Poly, Poly)> {
-        match *self {
-            Load::None => None,
-            Load::Damper { b_load } => Some((Poly::new(vec![0.0, b_load]), Poly::constant(1.0))),
-            Load::Alternator {
-                motor_constant_n_per_a: k,
-                coil_resistance_ohm: r_c,
-                inductance_h: l,
-                load_resistance_ohm: r_l,
-                capacitance_f,
-            } => {
+        match self.parts() {
+            Parts::None => None,
+            Parts::Damper(b_load) => Some((Poly::new(vec![0.0, b_load]), Poly::constant(1.0))),
+            Parts::Alternator(Circuit { k, r_c, l, r_l, c }) => {
                 // I = K s Y / Z(s), Z = L s + R + 1/(C s); the force K·I per Y.
                 let r = r_c + r_l;
-                Some(match capacitance_f {
+                Some(match c {
                     None => (Poly::new(vec![0.0, k * k]), Poly::new(vec![r, l])),
                     Some(c) => (
                         Poly::new(vec![0.0, 0.0, k * k * c]),
@@ -401,11 +418,7 @@ impl Load {
                     ),
                 })
             }
-            Load::SpringMassDamper {
-                mass_kg: m,
-                stiffness_n_per_m: k,
-                damping_n_s_per_m: c,
-            } => {
+            Parts::Coupled(Coupled { m, k, c }) => {
                 // The load mass's position Z = k Y / (m s² + c s + k); the spring's force on the
                 // piston is −k (Y − Z) = −k (m s² + c s) / (m s² + c s + k) · Y.
                 Some((Poly::new(vec![0.0, k * c, k * m]), Poly::new(vec![k, c, m])))
@@ -422,23 +435,17 @@ impl Load {
     /// y = Y cos ωt (time averages, W).
     pub fn power(&self, w: f64, y_amplitude_m: f64) -> LoadPower {
         let v = w * y_amplitude_m; // the piston's velocity amplitude
-        match *self {
-            Load::None => LoadPower {
+        match self.parts() {
+            Parts::None => LoadPower {
                 load_w: 0.0,
                 lost_w: 0.0,
             },
-            Load::Damper { b_load } => LoadPower {
+            Parts::Damper(b_load) => LoadPower {
                 load_w: 0.5 * b_load * v * v,
                 lost_w: 0.0,
             },
-            Load::Alternator {
-                motor_constant_n_per_a: k,
-                coil_resistance_ohm: r_c,
-                inductance_h: l,
-                load_resistance_ohm: r_l,
-                capacitance_f,
-            } => {
-                let reactance = w * l - capacitance_f.map_or(0.0, |c| 1.0 / (w * c));
+            Parts::Alternator(Circuit { k, r_c, l, r_l, c }) => {
+                let reactance = w * l - c.map_or(0.0, |c| 1.0 / (w * c));
                 let z = C64::new(r_c + r_l, reactance).norm();
                 let i = if z > 0.0 { k * v / z } else { 0.0 };
                 LoadPower {
@@ -446,11 +453,7 @@ impl Load {
                     lost_w: 0.5 * r_c * i * i,
                 }
             }
-            Load::SpringMassDamper {
-                mass_kg: m,
-                stiffness_n_per_m: k,
-                damping_n_s_per_m: c,
-            } => {
+            Parts::Coupled(Coupled { m, k, c }) => {
                 let z = k * y_amplitude_m / C64::new(k - m * w * w, c * w).norm();
                 LoadPower {
                     load_w: 0.5 * c * (w * z).powi(2),
