@@ -97,15 +97,7 @@ pub fn critical_value(
     let mut g = grid(lo, hi, current);
     g.retain(|&v| p.with(name, v).is_ok());
     if g.len() < 2 {
-        return Err(AnalysisError::field(
-            "range",
-            lo,
-            format!(
-                "no valid value of {name} between {} and {}",
-                plain(lo),
-                plain(hi)
-            ),
-        ));
+        return Err(no_valid(name.as_str(), (lo, hi)));
     }
     // Running or stalled at each grid point: the Routh array where it is clear, the poles where not.
     let mut s = Vec::with_capacity(g.len());
@@ -189,6 +181,19 @@ fn nearest_change(g: &[f64], s: &[f64], current: f64) -> Option<usize> {
     best.map(|(i, _)| i)
 }
 
+/// The refusal of a search range in which no value makes a valid machine.
+fn no_valid(what: &str, (lo, hi): (f64, f64)) -> AnalysisError {
+    AnalysisError::field(
+        "range",
+        lo,
+        format!(
+            "no valid value of {what} between {} and {}",
+            plain(lo),
+            plain(hi)
+        ),
+    )
+}
+
 /// The answer where the running state does not change over the range searched.
 fn no_change(name: ParamName, runs: bool, (lo, hi): (f64, f64), with: &str) -> CriticalValue {
     let state = if runs { "runs" } else { "is stalled" };
@@ -256,15 +261,7 @@ pub fn crossing_loaded(
     let mut g = grid(lo, hi, current);
     g.retain(|&v| at(v).is_some());
     if g.len() < 2 {
-        return Err(AnalysisError::field(
-            "range",
-            lo,
-            format!(
-                "no valid value of {what} between {} and {}",
-                plain(lo),
-                plain(hi)
-            ),
-        ));
+        return Err(no_valid(what, (lo, hi)));
     }
     let mut abscissa = |v: f64| -> Result<C64, AnalysisError> {
         let (p, load) =

@@ -83,7 +83,7 @@ pub fn leading_pole(p: &Params, load: &Load) -> Result<C64, AnalysisError> {
     let m = loaded_state_matrix(p, load);
     check_state(&m)?;
     let z = eigenvalues(m)
-        .or_else(|| Linear::loaded(p, load).characteristic.roots())
+        .or_else(|| loaded_characteristic(p, load).roots())
         .filter(|z| !z.is_empty())
         .ok_or_else(|| AnalysisError::ill("the eigenvalue iteration did not converge"))?;
     Ok(z.iter()

@@ -13,6 +13,7 @@ use super::critical::{Crossing, crossing_loaded};
 use super::error::AnalysisError;
 use super::poles::leading_pole;
 use crate::impl_finite;
+use crate::model::linear::Coefficients;
 use crate::model::{Load, Params};
 use crate::numeric::{C64, LogScale, roots, tolerance};
 
@@ -63,14 +64,22 @@ impl_finite!(Matched {
 });
 
 /// The power figures of the machine `p` with `load` (not `Load::None`), its dominant pole
-/// `dominant` (upper member), at piston amplitude `y`.
-pub fn power(p: &Params, load: &Load, dominant: C64, y: f64) -> Result<Power, AnalysisError> {
+/// `dominant` (upper member) and its pressure coefficients (eq. (12), from the summary), at
+/// piston amplitude `y`.
+pub fn power(
+    p: &Params,
+    load: &Load,
+    dominant: C64,
+    pressure: &Coefficients,
+    y: f64,
+) -> Result<Power, AnalysisError> {
     let w = dominant.im.abs();
     let at = load.power(w, y);
     // The displacer's motion per piston motion at s = jω: (D_d + A_r ∂P/∂x) X = (b s − A_r ∂P/∂y) Y.
-    let lin = crate::model::Linear::new(p);
+    let (dp_dx, dp_dy) = (pressure.dp_dx_pa_per_m, pressure.dp_dy_pa_per_m);
     let s = C64::new(0.0, w);
-    let x_per_y = (s * p.b - lin.dp_dy * p.a_r) / (lin.d_d.eval(s) + lin.dp_dx * p.a_r);
+    let d_d = s * s * p.m_d + s * (p.b + p.b_d) + p.k_d;
+    let x_per_y = (s * p.b - dp_dy * p.a_r) / (d_d + dp_dx * p.a_r);
     let v = w * y;
     let friction = 0.5 * p.b_p * v * v + 0.5 * p.b * v * v * (x_per_y - 1.0).norm_sqr();
     let spent = at.load_w + at.lost_w + friction;

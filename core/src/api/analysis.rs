@@ -251,7 +251,7 @@ pub fn analysis(r: Resolved<Asked>, cx: &Context) -> Result<AnalysisResponse, Ap
     } else {
         let y = y_amplitude_m.unwrap_or_else(|| default_stop_m(&r.params));
         let dominant = C64::new(summary.growth_rate_per_s, summary.w_rad_s);
-        Some(power(&r.params, &load, dominant, y)?)
+        Some(power(&r.params, &load, dominant, &summary.coefficients, y)?)
     };
     Ok(AnalysisResponse {
         summary,
