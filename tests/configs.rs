@@ -287,6 +287,34 @@ fn every_view_of_the_page_is_saved_and_checked() {
 }
 
 #[test]
+fn a_view_keeps_its_load_controller_and_t_h_steps_and_names_their_problems() {
+    let s = Server::start();
+    let view = json!({
+        "load": {"kind": "alternator", "motor_constant_n_per_a": 2.0, "coil_resistance_ohm": 0.5,
+            "inductance_h": 0.01, "load_resistance_ohm": 4.0, "capacitance_f": 0.02},
+        "sim": {"duration_s": 20.0, "t_h_steps": [{"at_s": 8.0, "t_h": 700.0}],
+            "controller": {"kind": "stroke", "y_amplitude_m": 0.003, "acts_on": "load.motor_constant_n_per_a"}}
+    });
+    let (status, v) = s.post_json(
+        "/api/configs",
+        &json!({"name": "held", "params": {}, "view": view}),
+    );
+    assert_eq!(status, 201, "{v}");
+    let (_, c) = s.get_json(&format!("/api/configs/{}", v["id"].as_str().unwrap()));
+    assert_eq!(c["view"], view);
+    let bad = json!({"name": "x", "params": {}, "view": {
+        "load": {"kind": "damper", "b_load": -1.0},
+        "sim": {"t_h_steps": [{"at_s": 1.0, "t_h": 700.0}]}}});
+    let (status, v) = s.post_json("/api/configs", &bad);
+    assert_eq!(status, 422, "{v}");
+    assert_eq!(fields(&v), ["view.load.b_load"]);
+    let bad = json!({"name": "x", "params": {}, "view": {"load": {"kind": "pump"}}});
+    let (status, v) = s.post_json("/api/configs", &bad);
+    assert_eq!(status, 422, "{v}");
+    assert_eq!(fields(&v), ["view.load.kind"]);
+}
+
+#[test]
 fn an_exported_file_is_checked_without_being_stored() {
     let s = Server::start();
     let file = json!({"name": "exported", "note": null, "preset": "b10b", "params": {"t_h": 650.0},

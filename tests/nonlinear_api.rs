@@ -14,7 +14,7 @@ fn simulate_grows_at_the_linear_rate_and_settles_with_power() {
     let s = Server::start();
     let (status, v) = s.post_json(
         "/api/simulate",
-        &json!({"sim": {"b_load": 2.0, "duration_s": 4.0, "samples": 1500}}),
+        &json!({"load": {"kind": "damper", "b_load": 2.0}, "sim": {"duration_s": 4.0, "samples": 1500}}),
     );
     assert_eq!(status, 200, "{v}");
     let sim = &v["simulation"];
@@ -34,7 +34,9 @@ fn simulate_grows_at_the_linear_rate_and_settles_with_power() {
     assert!(c["pv_volume_m3"].as_array().unwrap().len() > 20);
     assert_eq!(v["preset"]["provenance"], "reconstructed");
     let ll = &v["linear_load"];
-    assert!((num(&ll["b_load_max"]) - 6.604252).abs() < 1e-4, "{ll}");
+    assert_eq!(ll["field"], "load.b_load");
+    assert!((num(&ll["critical"]) - 6.604252).abs() < 1e-4, "{ll}");
+    assert_eq!(ll["runs_above"], false);
     // The defaults are echoed, resolved.
     assert!(num(&sim["config"]["x_stop_m"]) > 0.0);
 }
@@ -91,11 +93,12 @@ fn load_sweep_has_its_maximum_power_inside_the_range() {
     let pts = v["points"].as_array().unwrap();
     assert_eq!(pts.len(), 12);
     // Default range: 0 to 1.2 × the linear model's largest load, so the last loads stall.
-    assert!((num(&pts[11]["b_load"]) - 1.2 * 6.604252).abs() < 1e-3);
+    assert_eq!(v["field"], "load.b_load");
+    assert!((num(&pts[11]["value"]) - 1.2 * 6.604252).abs() < 1e-3);
     assert_eq!(num(&pts[0]["load_power_w"]), 0.0);
     assert_eq!(num(&pts[11]["load_power_w"]), 0.0);
     let best = &v["best"];
-    let b = num(&best["b_load"]);
+    let b = num(&best["value"]);
     assert!(b > 0.0 && b < 6.604252, "{best}");
     for p in pts {
         assert!(num(&p["load_power_w"]) <= num(&best["load_power_w"]) + 1e-12);
@@ -109,13 +112,13 @@ fn load_sweep_has_its_maximum_power_inside_the_range() {
         format!(
             "{:.2} W at {:.1}",
             num(&best["load_power_w"]),
-            num(&best["b_load"])
+            num(&best["value"])
         ),
         "1.48 W at 5.7",
         "{best}"
     );
     assert!(
-        (num(&v["linear"]["b_load_max"]) - 6.60).abs() < 0.005,
+        (num(&v["linear"]["critical"]) - 6.60).abs() < 0.005,
         "the README's 6.60 N·s/m"
     );
     let (status, v) = s.post_json(
@@ -195,14 +198,20 @@ fn the_linear_power_is_given_at_the_stroke_asked_for() {
     let s = Server::start();
     let (status, v) = s.post_json(
         "/api/simulate",
-        &json!({"linear": {"y_amplitude_m": 0.004}}),
+        &json!({"load": {"kind": "damper", "b_load": 2.0}, "linear": {"y_amplitude_m": 0.004}}),
     );
     assert_eq!(status, 200, "{v}");
     let l = &v["linear_load"];
     assert_eq!(num(&l["y_amplitude_m"]), 0.004);
-    let w = 2.0 * std::f64::consts::PI * num(&l["frequency_hz_at_max"]);
-    let want = 0.5 * num(&l["b_load_max"]) * w * w * 0.004f64.powi(2);
-    assert!((num(&l["power_at_max_w"]) - want).abs() < 1e-9 * want);
+    // ½ b ω² Y² at the loaded machine's frequency.
+    let w = 2.0 * std::f64::consts::PI * num(&l["frequency_hz"]);
+    let want = 0.5 * 2.0 * w * w * 0.004f64.powi(2);
+    assert!((num(&l["power_at_load_w"]) - want).abs() < 1e-9 * want);
+    // A damper's best is the edge where the engine stalls.
+    assert!(
+        (num(&l["matched"]["value"]) / num(&l["critical"]) - 1.0).abs() < 1e-6,
+        "{l}"
+    );
     let (status, v) = s.post_json("/api/simulate", &json!({"linear": {"y_amplitude_m": -1}}));
     assert_eq!(status, 422);
     assert_eq!(fields(&v), ["linear.y_amplitude_m"]);

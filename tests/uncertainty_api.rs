@@ -106,7 +106,10 @@ fn monte_carlo_names_every_bad_field() {
 #[test]
 fn harmonic_balance_predicts_a_limit_cycle_or_says_why_not() {
     let s = Server::start();
-    let (status, v) = s.post_json("/api/harmonic-balance", &json!({"sim": {"b_load": 2.0}}));
+    let (status, v) = s.post_json(
+        "/api/harmonic-balance",
+        &json!({"load": {"kind": "damper", "b_load": 2.0}}),
+    );
     assert_eq!(status, 200, "{v}");
     assert_eq!(v["converged"], true, "{v}");
     assert!(v["reason"].is_null());
@@ -131,7 +134,10 @@ fn harmonic_balance_predicts_a_limit_cycle_or_says_why_not() {
         assert_eq!(d[k].as_array().unwrap().len(), n, "{k}");
     }
     assert!(num(&v["intersection"]["re"]) < 0.0);
-    assert_eq!(num(&v["config"]["b_load"]), 2.0);
+    assert_eq!(
+        v["config"]["load"],
+        json!({"kind": "damper", "b_load": 2.0})
+    );
     let (status, v) = s.post_json("/api/harmonic-balance", &json!({"preset": "b10b-cold"}));
     assert_eq!(status, 200, "{v}");
     assert_eq!(v["converged"], false);

@@ -32,12 +32,9 @@ fn bench(c: &mut Criterion) {
     let mc = br#"{"tolerances":{"a":0.05,"a_r":0.05,"b":0.05,"b_d":0.05,"b_p":0.05,"k_d":0.05,"k_p":0.05,"m_d":0.05,"m_p":0.05,"p0":0.05,"t_h":0.05,"t_k":0.05,"v_h0":0.05,"v_k0":0.05},"samples":10000}"#;
     let e = stirling_lab::nonlinear::Engine::new(
         &p,
-        stirling_lab::nonlinear::SimOptions {
-            b_load: 2.0,
-            ..Default::default()
-        }
-        .resolve(&p)
-        .unwrap(),
+        stirling_lab::nonlinear::SimOptions::default()
+            .resolve(&p, &stirling_lab::model::Load::Damper { b_load: 2.0 })
+            .unwrap(),
     );
     c.bench_function("harmonic_balance_b10b_b_load_2", |b| {
         b.iter(|| stirling_lab::nonlinear::harmonic_balance(black_box(&e), &Stop::never()).unwrap())

@@ -3,7 +3,7 @@
 //! harmonics and with the first-harmonic describing functions alone, and a stalled engine.
 
 use stirling_lab::api::{self, Context, Op, Stop};
-use stirling_lab::model::{PresetId, presets};
+use stirling_lab::model::{Load, PresetId, presets};
 use stirling_lab::nonlinear::harmonic::{HarmonicBalance, harmonic_balance_with, loop_at};
 use stirling_lab::nonlinear::multi_harmonic::DEFAULT_HARMONICS;
 use stirling_lab::nonlinear::{Cycle, Engine, SimOptions, harmonic_balance, load_sweep, simulate};
@@ -11,11 +11,8 @@ use stirling_lab::nonlinear::{Cycle, Engine, SimOptions, harmonic_balance, load_
 /// The simulated last cycle (a limit cycle) and the engine for b10b with load `b_load`.
 fn simulated(b_load: f64) -> (Cycle, Engine) {
     let p = presets::b10b().params;
-    let opts = SimOptions {
-        b_load,
-        ..Default::default()
-    };
-    let e = Engine::new(&p, opts.resolve(&p).unwrap());
+    let load = Load::Damper { b_load };
+    let e = Engine::new(&p, SimOptions::default().resolve(&p, &load).unwrap());
     let sim = simulate(&e).unwrap();
     assert_eq!(
         sim.outcome,
@@ -28,12 +25,12 @@ fn simulated(b_load: f64) -> (Cycle, Engine) {
 /// The maximum-power load of a 12-point sweep (about 5.76 N·s/m).
 fn best_load() -> f64 {
     let p = presets::b10b().params;
-    let c = SimOptions::default().resolve(&p).unwrap();
-    let best = load_sweep(&p, &c, 0.0, None, 12)
+    let c = SimOptions::default().resolve(&p, &Load::None).unwrap();
+    let best = load_sweep(&p, &c, None, None, 12)
         .unwrap()
         .best
         .unwrap()
-        .b_load;
+        .value;
     eprintln!("maximum-power load {best:.4} N·s/m");
     best
 }
@@ -187,7 +184,7 @@ fn the_describing_curve_runs_from_minus_one_to_the_intersection_with_the_loop() 
 fn a_stalled_engine_has_no_limit_cycle_and_says_so() {
     for id in [PresetId::B10bCold, PresetId::B10bFriction] {
         let p = id.preset().params;
-        let e = Engine::new(&p, SimOptions::default().resolve(&p).unwrap());
+        let e = Engine::new(&p, SimOptions::default().resolve(&p, &Load::None).unwrap());
         for h in [1, DEFAULT_HARMONICS] {
             let hb = harmonic_balance_with(&e, h, &Stop::never()).unwrap();
             assert!(!hb.converged);

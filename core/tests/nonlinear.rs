@@ -2,11 +2,12 @@
 //! the linear model's load figures.
 
 use stirling_lab::analysis::poles::{closed_loop, linear};
-use stirling_lab::model::{ParamName, Params, presets};
+use stirling_lab::model::{Load, ParamName, Params, presets};
+use stirling_lab::nonlinear::engine::LegacyAlternator as Alternator;
 use stirling_lab::nonlinear::linearize;
 use stirling_lab::nonlinear::simulate::integrate;
 use stirling_lab::nonlinear::{
-    Alternator, Engine, Outcome, SimConfig, SimOptions, linear_load, load_sweep, simulate,
+    Engine, Outcome, SimConfig, SimOptions, linear_load, load_sweep, simulate,
 };
 use stirling_lab::numeric::tolerance;
 
@@ -14,8 +15,14 @@ fn b10b() -> Params {
     presets::b10b().params
 }
 
+/// The configuration of options written as requests before the shared load wrote them
+/// (`sim.b_load`, `sim.alternator`): read through `SimOptions::migrate`.
+fn resolved(p: &Params, o: SimOptions) -> SimConfig {
+    o.resolve_with(p, &Load::None).expect("valid options").1
+}
+
 fn engine(p: &Params, o: SimOptions) -> Engine {
-    Engine::new(p, o.resolve(p).expect("valid options"))
+    Engine::new(p, resolved(p, o))
 }
 
 #[test]
@@ -50,7 +57,7 @@ fn b10b_settles_on_a_limit_cycle_that_balances_its_energy() {
     let sim = simulate(&engine(
         &p,
         SimOptions {
-            b_load: 2.0,
+            b_load: Some(2.0),
             duration_s: Some(4.0),
             ..Default::default()
         },
@@ -97,19 +104,21 @@ fn stalled_engine_decays() {
 #[test]
 fn load_sweep_finds_an_interior_maximum() {
     let p = b10b();
-    let c = SimOptions::default().resolve(&p).unwrap();
+    let c = resolved(&p, SimOptions::default());
     let t = std::time::Instant::now();
-    let sweep = load_sweep(&p, &c, 0.0, Some(8.0), 17).unwrap();
+    let sweep = load_sweep(&p, &c, Some(0.0), Some(8.0), 17).unwrap();
+    assert_eq!(sweep.field, "load.b_load");
+    assert!(!sweep.log_spaced);
     eprintln!("{:?}", t.elapsed());
     for pt in &sweep.points {
         eprintln!(
             "{:.2} {:?} {:.4} W y {:.4}",
-            pt.b_load, pt.outcome, pt.load_power_w, pt.y_amplitude_m
+            pt.value, pt.outcome, pt.load_power_w, pt.y_amplitude_m
         );
     }
     eprintln!("best {:?}\nlinear {:?}", sweep.best, sweep.linear);
     let best = sweep.best.unwrap();
-    assert!(best.b_load > 0.0 && best.b_load < 8.0);
+    assert!(best.value > 0.0 && best.value < 8.0);
 }
 
 mod fitting {
@@ -180,7 +189,7 @@ fn an_alternator_without_inductance_is_a_damper_of_k2_over_r() {
         inductance_h: 0.0,
     };
     let opts = |b_load, alternator| SimOptions {
-        b_load,
+        b_load: Some(b_load),
         alternator,
         duration_s: Some(4.0),
         ..Default::default()
@@ -236,32 +245,28 @@ fn dead_volumes_of_eq_7_weaken_the_engine_and_the_start_up_follows_its_lineariza
 #[test]
 fn linear_model_carries_up_to_the_critical_b_p() {
     let p = b10b();
-    let c = SimOptions::default().resolve(&p).unwrap();
+    let c = resolved(&p, SimOptions::default());
     let l = linear_load(&p, &c, 0.008).unwrap();
-    let b_max = l.b_load_max.unwrap();
+    // The bare engine's figures are for a damper one would add: it stalls past critical b_p.
+    assert_eq!(l.field, "load.b_load");
+    assert_eq!((l.value, l.runs_above), (0.0, Some(false)));
+    let b_max = l.critical.unwrap();
     // The critical b_p (a regression pin, checked by Routh in tests/paper.rs) less b10b's own 0.1.
     assert!((b_max - (6.704252 - 0.1)).abs() < 1e-5, "{l:?}");
-    let w = 2.0 * std::f64::consts::PI * l.frequency_hz_at_max.unwrap();
-    assert!((l.power_at_max_w.unwrap() - 0.5 * b_max * w * w * 0.008f64.powi(2)).abs() < 1e-12);
+    assert_eq!(l.power_at_load_w, 0.0);
     // Past it the engine stalls.
-    let c = SimOptions {
-        b_load: b_max * 1.01,
-        ..Default::default()
-    }
-    .resolve(&p)
-    .unwrap();
+    let c = resolved(
+        &p,
+        SimOptions {
+            b_load: Some(b_max * 1.01),
+            ..Default::default()
+        },
+    );
     assert!(!linear_load(&p, &c, 0.008).unwrap().running_with_load);
     let stalled = p.with(ParamName::TH, 340.0).unwrap();
-    assert_eq!(
-        linear_load(
-            &stalled,
-            &SimOptions::default().resolve(&stalled).unwrap(),
-            0.008
-        )
-        .unwrap()
-        .b_load_max,
-        Some(0.0)
-    );
+    let l = linear_load(&stalled, &resolved(&stalled, SimOptions::default()), 0.008).unwrap();
+    assert_eq!((l.critical, l.running_with_load), (None, false));
+    assert_eq!(l.matched.value, None);
 }
 
 #[test]
@@ -269,33 +274,51 @@ fn bad_options_are_named() {
     let p = b10b();
     let o = SimOptions {
         v_c: -1.0,
-        b_load: f64::NAN,
         x_stop_m: Some(0.05),
         duration_s: Some(100.0),
         samples: Some(1),
-        alternator: Some(Alternator {
-            motor_constant_n_per_a: 0.0,
-            resistance_ohm: 1.0,
-            inductance_h: -1.0,
-        }),
         ..Default::default()
     };
-    let stirling_lab::analysis::AnalysisError::Invalid { fields } = o.resolve(&p).unwrap_err()
+    let load = Load::Alternator {
+        motor_constant_n_per_a: 0.0,
+        coil_resistance_ohm: 0.5,
+        inductance_h: -1.0,
+        load_resistance_ohm: 1.0,
+        capacitance_f: None,
+    };
+    let stirling_lab::analysis::AnalysisError::Invalid { fields } =
+        o.resolve(&p, &load).unwrap_err()
     else {
         panic!("invalid expected")
     };
     let names: Vec<&str> = fields.iter().map(|f| f.field.as_str()).collect();
     for want in [
         "sim.v_c",
-        "sim.b_load",
         "sim.x_stop_m",
         "sim.duration_s",
         "sim.samples",
-        "sim.alternator.motor_constant_n_per_a",
-        "sim.alternator.inductance_h",
+        "load.motor_constant_n_per_a",
+        "load.inductance_h",
     ] {
         assert!(names.contains(&want), "{want} missing from {names:?}");
     }
+    // An old request's fields, named where that request put them.
+    let old = SimOptions {
+        b_load: Some(f64::NAN),
+        ..Default::default()
+    };
+    let err = old.resolve_with(&p, &Load::None).unwrap_err().to_string();
+    assert!(err.contains("sim.b_load"), "{err}");
+    let old = SimOptions {
+        alternator: Some(Alternator {
+            motor_constant_n_per_a: 0.0,
+            resistance_ohm: 1.0,
+            inductance_h: 0.0,
+        }),
+        ..Default::default()
+    };
+    let err = old.resolve_with(&p, &Load::None).unwrap_err().to_string();
+    assert!(err.contains("sim.alternator"), "{err}");
 }
 
 #[test]
@@ -319,19 +342,26 @@ fn soft_stops_that_let_a_gas_space_close_are_an_error_not_a_panic() {
 #[test]
 fn stiff_stops_and_a_grid_that_lands_on_the_end_time_are_fine() {
     let p = b10b();
-    let c = SimOptions {
-        stop_stiffness_n_per_m: Some(1e7),
-        duration_s: Some(2.0),
-        ..Default::default()
-    }
-    .resolve(&p)
-    .unwrap();
+    let c = resolved(
+        &p,
+        SimOptions {
+            stop_stiffness_n_per_m: Some(1e7),
+            duration_s: Some(2.0),
+            ..Default::default()
+        },
+    );
     // Mid-cycle, in contact with a stop: where the 100-point sweep with these stops used to fail.
     let s0 = [
         -0.000859100381549056,
         0.8120899991518513,
         -0.0027215030412402414,
         0.7016514262814469,
+        0.0,
+        0.0,
+        0.0,
+        0.0,
+        0.0,
+        0.0,
         0.0,
         91.93232195285802,
         2.4227552622073127,
@@ -340,8 +370,10 @@ fn stiff_stops_and_a_grid_that_lands_on_the_end_time_are_fine() {
     let e = Engine::new(
         &p,
         SimConfig {
-            b_load: 8.0 * 3.0 / 99.0,
-            ..c
+            load: Load::Damper {
+                b_load: 8.0 * 3.0 / 99.0,
+            },
+            ..c.clone()
         },
     );
     let f = linearize(&e).unwrap().frequency_hz;
@@ -361,7 +393,7 @@ fn the_default_run_is_long_enough_to_settle() {
     let p = b10b();
     for b_load in [0.0, 2.0, 4.0] {
         let o = SimOptions {
-            b_load,
+            b_load: Some(b_load),
             ..Default::default()
         };
         let sim = simulate(&engine(&p, o)).unwrap();
@@ -375,7 +407,7 @@ fn the_default_run_is_long_enough_to_settle() {
     // Issue 11: dead volumes weaken the engine (growth 2.9 1/s against 4.5 with the load alone);
     // the run was sized from the linear paper's model and ended still growing at 3.1 s.
     let o = SimOptions {
-        b_load: 2.0,
+        b_load: Some(2.0),
         v_c: 2e-6,
         v_r: 4e-6,
         v_e: 1e-6,
@@ -390,7 +422,7 @@ fn the_default_run_is_long_enough_to_settle() {
     );
     assert!(sim.linearized.growth_rate_per_s < 3.0);
     let cold = presets::find("b10b-cold").unwrap().params;
-    let c = SimOptions::default().resolve(&cold).unwrap();
+    let c = resolved(&cold, SimOptions::default());
     assert_eq!(
         c.duration_s,
         stirling_lab::nonlinear::engine::DEFAULT_DURATION_S
@@ -408,7 +440,7 @@ fn a_cycles_stroke_is_its_turning_points_not_its_samples() {
         let e = engine(
             &p,
             SimOptions {
-                b_load,
+                b_load: Some(b_load),
                 duration_s: Some(4.0),
                 ..Default::default()
             },

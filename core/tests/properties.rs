@@ -293,31 +293,49 @@ proptest! {
 proptest! {
     #![proptest_config(config(24))]
 
-    /// The nonlinear simulation over random engines, loads, stops and dead volumes: a finite
+    /// The nonlinear simulation over random engines, every kind of load, stops and dead volumes: a finite
     /// result or a named error, never a panic; where it settles, its energy balance closes.
     #[test]
     fn simulation_is_finite_or_a_named_error(
         p in engine(),
+        kind in 0usize..5,
         b_load in 0.0f64..20.0,
         stiffness_decades in 2.0f64..6.0,
         zeta in 0.0f64..2.0,
         dead in prop::collection::vec(0.0f64..0.5, 3),
-        coil in prop::option::of((0.5f64..5.0, 0.5f64..5.0, 0.0f64..0.05)),
+        coil in (0.5f64..5.0, 0.0f64..2.0, 0.0f64..0.05, 0.5f64..5.0, 1e-3f64..0.1),
+        coupled in (0.05f64..2.0, 100.0f64..20_000.0, 0.0f64..20.0),
     ) {
-        use stirling_lab::nonlinear::{Alternator, Engine, SimOptions, simulate};
+        use stirling_lab::model::Load;
+        use stirling_lab::nonlinear::{Engine, SimOptions, simulate};
+        let (k, r_c, l, r_l, c) = coil;
+        let load = match kind {
+            0 => Load::None,
+            1 => Load::Damper { b_load },
+            2 | 3 => Load::Alternator {
+                motor_constant_n_per_a: k,
+                coil_resistance_ohm: r_c,
+                inductance_h: l,
+                load_resistance_ohm: r_l,
+                capacitance_f: (kind == 3).then_some(c),
+            },
+            _ => Load::SpringMassDamper {
+                mass_kg: coupled.0,
+                stiffness_n_per_m: coupled.1,
+                damping_n_s_per_m: coupled.2,
+            },
+        };
         let opts = SimOptions {
             v_c: dead[0] * p.v_k0,
             v_r: dead[1] * p.v_k0,
             v_e: dead[2] * p.v_h0,
-            b_load,
-            alternator: coil.map(|(k, r, l)| Alternator { motor_constant_n_per_a: k, resistance_ohm: r, inductance_h: l }),
             stop_stiffness_n_per_m: Some(p.k_p.max(1.0) * 10f64.powf(stiffness_decades)),
             stop_damping_ratio: Some(zeta),
             duration_s: Some(0.3),
             samples: Some(300),
             ..Default::default()
         };
-        let c = opts.resolve(&p).expect("options within range");
+        let c = opts.resolve(&p, &load).expect("options within range");
         match simulate(&Engine::new(&p, c)) {
             Ok(sim) => {
                 let json = serde_json::to_string(&sim).unwrap();

@@ -42,6 +42,10 @@ impl AnalysisError {
         }
     }
 
+    pub fn invalid(fields: Vec<FieldError>) -> Self {
+        AnalysisError::Invalid { fields }
+    }
+
     pub fn field(field: impl Into<String>, value: f64, reason: impl Into<String>) -> Self {
         AnalysisError::Invalid {
             fields: vec![FieldError::new(field, value, reason)],

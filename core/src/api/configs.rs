@@ -8,10 +8,11 @@ use utoipa::ToSchema;
 
 use super::engine::{self, Overrides};
 use super::error::{ApiError, Problem};
+use super::nonlinear::sim_engine;
 use super::uncertainty::ToleranceMap;
 use crate::analysis::fit::{Targets, Uncertainties};
 use crate::analysis::monte_carlo;
-use crate::model::{ParamName, ParamValues, PresetId};
+use crate::model::{Load, ParamName, ParamValues, PresetId};
 use crate::nonlinear::SimOptions;
 
 /// Longest name, in characters.
@@ -61,6 +62,10 @@ pub struct View {
     /// The piston stroke the linear power figure is given for, m.
     #[cfg_attr(feature = "openapi", schema(exclusive_minimum = 0))]
     pub lin_y_m: Option<f64>,
+    /// What the piston drives, in every view of the page (absent: none; a view saved before the
+    /// load was shared keeps it in `sim.b_load` / `sim.alternator`, read as `SimOptions::migrate`
+    /// reads them).
+    pub load: Option<Load>,
     /// The time domain's simulation options.
     pub sim: Option<SimOptions>,
     /// The fit form as filled in.
@@ -251,12 +256,16 @@ pub(crate) fn engine_and_view(
             }
         }
         // The view's simulation options against the engine saved with it (stops scale with it).
-        if let Some(sim) = &view.sim {
-            let before = problems.len();
-            engine::check(params.as_ref(), preset, problems, |p| sim.resolve(p));
-            for f in &mut problems[before..] {
-                f.field = format!("view.{}", f.field);
+        let load = view.load.unwrap_or_default();
+        let before = problems.len();
+        match &view.sim {
+            Some(sim) => {
+                sim_engine(params.as_ref(), preset, sim, &load, problems);
             }
+            None => problems.extend(load.problems().into_iter().map(Problem::from)),
+        }
+        for f in &mut problems[before..] {
+            f.field = format!("view.{}", f.field);
         }
     }
     (preset.id, params.map(|p| p.values()))

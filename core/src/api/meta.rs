@@ -17,7 +17,7 @@ use crate::analysis::monte_carlo;
 use crate::model::ParamName;
 use crate::model::load::{self, LoadKind};
 use crate::model::params::Constraint;
-use crate::nonlinear::engine::{ALTERNATOR_FIELDS, MAX_DURATION_S, MAX_SAMPLES, SIM_FIELDS};
+use crate::nonlinear::engine::{MAX_DURATION_S, MAX_SAMPLES, SIM_FIELDS};
 use crate::nonlinear::multi_harmonic::{DEFAULT_HARMONICS, MAX_HARMONICS};
 use crate::nonlinear::power::MAX_SWEEP_POINTS;
 use std::collections::BTreeMap;
@@ -101,7 +101,6 @@ pub struct Meta {
     /// The parameters with a slider of their own, in order; the root locus offers them first.
     pub main_params: Vec<ParamName>,
     pub sim_fields: Vec<FieldInfo>,
-    pub alternator_fields: Vec<FieldInfo>,
     /// The loads the linear views and the analysis take (`load`), each with its fields.
     pub load_kinds: Vec<LoadKind>,
     pub fit_targets: Vec<FieldInfo>,
@@ -161,7 +160,6 @@ pub fn meta() -> Meta {
             .collect(),
         main_params: MAIN_PARAMS.to_vec(),
         sim_fields: fields(&SIM_FIELDS),
-        alternator_fields: fields(&ALTERNATOR_FIELDS),
         load_kinds: load::KINDS.to_vec(),
         fit_targets: TARGETS
             .iter()

@@ -8,7 +8,7 @@ use super::Resolved;
 use super::engine::{self, Overrides, PresetRef};
 use super::error::{ApiError, Problem};
 use crate::analysis::fit::{Fit, Targets, Uncertainties, fit_with};
-use crate::model::{ParamName, ParamValues, PresetId};
+use crate::model::{Load, ParamName, ParamValues, Params, Preset, PresetId};
 use crate::nonlinear::power::load_sweep_until;
 use crate::nonlinear::{
     Engine, LinearLoad, LoadSweep, SimConfig, SimOptions, Simulation, linear_load, simulate,
@@ -35,10 +35,28 @@ pub struct SimulateRequest {
     pub preset: Option<PresetId>,
     #[serde(default)]
     pub params: Overrides,
+    /// What the piston drives (default none: the bare engine).
+    #[serde(default)]
+    pub load: Load,
     #[serde(default)]
     pub sim: SimOptions,
     #[serde(default)]
     pub linear: LinearOptions,
+}
+
+/// The engine and options of a nonlinear request: the load migrated from an old request's
+/// `sim.b_load` and `sim.alternator` (`SimOptions::migrate`, which may fold a damper beside an
+/// alternator into b_p), the options resolved against it; every problem named.
+pub fn sim_engine(
+    params: Option<&Params>,
+    preset: &Preset,
+    sim: &SimOptions,
+    load: &Load,
+    problems: &mut Vec<Problem>,
+) -> Option<(Params, SimConfig)> {
+    let valid = params.is_some();
+    let both = engine::check(params, preset, problems, |p| sim.resolve_with(p, load));
+    both.filter(|_| valid)
 }
 
 /// A simulated start-up with what the linear model says about its load.
@@ -58,13 +76,14 @@ pub fn resolve_simulate(
     problems: &mut Vec<Problem>,
 ) -> Option<Resolved<(SimConfig, Option<f64>)>> {
     let (preset, params) = engine::resolve(req.preset, &req.params, problems);
-    let config = engine::check(params.as_ref(), preset, problems, |p| req.sim.resolve(p));
+    let both = sim_engine(params.as_ref(), preset, &req.sim, &req.load, problems);
     let y = req.linear.y_amplitude_m;
     engine::positive("linear.y_amplitude_m", y, "metres", problems);
+    let (params, config) = both?;
     Some(Resolved {
         preset,
-        params: params?,
-        part: (config?, y),
+        params,
+        part: (config, y),
     })
 }
 
@@ -73,7 +92,7 @@ pub fn simulate_run(
     stop: &Stop,
 ) -> Result<SimulateResponse, ApiError> {
     let (config, chosen) = r.part;
-    let sim = simulate(&Engine::new(&r.params, config).until(stop))?;
+    let sim = simulate(&Engine::new(&r.params, config.clone()).until(stop))?;
     let from_run = sim
         .cycle
         .as_ref()
@@ -87,16 +106,17 @@ pub fn simulate_run(
     })
 }
 
-/// The loads of a sweep: every field may be left out (from 0 to 1.2 × the linear model's largest
-/// carriable load, 25 points).
+/// The values of the load's main field a sweep covers (a damper's b_load for the bare engine):
+/// every field may be left out (from the field's lower end to 1.2 × the value where the linear
+/// model says the engine stalls, or the field's whole range; 25 points, log-spaced when the range
+/// starts above 0).
 #[derive(Debug, Clone, Copy, Default, Deserialize)]
 #[cfg_attr(feature = "openapi", derive(ToSchema))]
 #[serde(deny_unknown_fields, default)]
 pub struct SweepRange {
-    /// N·s/m (default 0).
+    /// SI, in the swept field's unit.
     #[cfg_attr(feature = "openapi", schema(minimum = 0))]
     pub from: Option<f64>,
-    /// N·s/m (default 1.2 × the linear model's largest carriable load).
     pub to: Option<f64>,
     /// 3 to 100 (default 25).
     #[cfg_attr(feature = "openapi", schema(minimum = 3, maximum = 100))]
@@ -112,7 +132,10 @@ pub struct LoadSweepRequest {
     pub preset: Option<PresetId>,
     #[serde(default)]
     pub params: Overrides,
-    /// The simulation's options (its b_load is replaced by each load of the sweep).
+    /// The load whose main field is swept (default none: a damper is swept).
+    #[serde(default)]
+    pub load: Load,
+    /// The simulation's options (a controller and T_h steps are left out of the sweep).
     #[serde(default)]
     pub sim: SimOptions,
     #[serde(default)]
@@ -127,11 +150,11 @@ pub fn resolve_load_sweep(
     problems: &mut Vec<Problem>,
 ) -> Option<Resolved<(SimConfig, SweepRange)>> {
     let (preset, params) = engine::resolve(req.preset, &req.params, problems);
-    let config = engine::check(params.as_ref(), preset, problems, |p| req.sim.resolve(p));
+    let (params, config) = sim_engine(params.as_ref(), preset, &req.sim, &req.load, problems)?;
     Some(Resolved {
         preset,
-        params: params?,
-        part: (config?, req.sweep),
+        params,
+        part: (config, req.sweep),
     })
 }
 
@@ -143,7 +166,7 @@ pub fn load_sweep_run(
     Ok(load_sweep_until(
         &r.params,
         &config,
-        range.from.unwrap_or(0.0),
+        range.from,
         range.to,
         range.points.unwrap_or(DEFAULT_SWEEP_POINTS),
         stop,

@@ -16,7 +16,7 @@ use super::error::{ApiError, Problem};
 use super::nonlinear::{LinearOptions, SimulateRequest, resolve_simulate};
 use crate::analysis::monte_carlo::{DEFAULT_SAMPLES, DEFAULT_SEED, MonteCarlo, monte_carlo_until};
 use crate::analysis::sensitivity::{Sensitivity, sensitivity};
-use crate::model::{ParamName, ParamValues, PresetId};
+use crate::model::{Load, ParamName, ParamValues, PresetId};
 use crate::nonlinear::harmonic::{HarmonicBalance, harmonic_balance_with};
 use crate::nonlinear::multi_harmonic::{DEFAULT_HARMONICS, MAX_HARMONICS};
 use crate::nonlinear::{Engine, SimConfig, SimOptions};
@@ -184,8 +184,8 @@ pub fn monte_carlo_run(
 pub struct HarmonicBalanceResponse {
     pub params: ParamValues,
     pub preset: PresetRef,
-    /// The simulation's options with their defaults filled in (stops, load, alternator, dead
-    /// volumes: the engine predicted).
+    /// The simulation's options with their defaults filled in (stops, load, dead volumes: the
+    /// engine predicted).
     pub config: SimConfig,
     #[serde(flatten)]
     pub harmonic_balance: HarmonicBalance,
@@ -201,6 +201,8 @@ pub struct HarmonicBalanceRequest {
     pub preset: Option<PresetId>,
     #[serde(default)]
     pub params: Overrides,
+    #[serde(default)]
+    pub load: Load,
     #[serde(default)]
     pub sim: SimOptions,
     #[serde(default)]
@@ -228,6 +230,7 @@ pub fn resolve_harmonic_balance(
     let simulate = SimulateRequest {
         preset: req.preset,
         params: req.params,
+        load: req.load,
         sim: req.sim,
         linear: req.linear,
     };
@@ -245,7 +248,7 @@ pub fn harmonic_balance_run(
     stop: &Stop,
 ) -> Result<HarmonicBalanceResponse, ApiError> {
     let (config, harmonics) = r.part;
-    let e = Engine::new(&r.params, config);
+    let e = Engine::new(&r.params, config.clone());
     Ok(HarmonicBalanceResponse {
         params: r.params.values(),
         preset: r.preset.into(),

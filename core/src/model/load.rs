@@ -254,6 +254,31 @@ pub struct Coupled {
     pub c: f64,
 }
 
+impl Parts {
+    /// The same load with the field `name` at `v` (unchecked: the stroke controller moves one
+    /// field within its range on every step); an unknown name leaves it as it is.
+    pub fn with(self, name: &str, v: f64) -> Parts {
+        match (self, name) {
+            (Parts::Damper(_), "b_load") => Parts::Damper(v),
+            (Parts::Alternator(c), _) => Parts::Alternator(match name {
+                "motor_constant_n_per_a" => Circuit { k: v, ..c },
+                "coil_resistance_ohm" => Circuit { r_c: v, ..c },
+                "inductance_h" => Circuit { l: v, ..c },
+                "load_resistance_ohm" => Circuit { r_l: v, ..c },
+                "capacitance_f" => Circuit { c: Some(v), ..c },
+                _ => c,
+            }),
+            (Parts::Coupled(c), _) => Parts::Coupled(match name {
+                "mass_kg" => Coupled { m: v, ..c },
+                "stiffness_n_per_m" => Coupled { k: v, ..c },
+                "damping_n_s_per_m" => Coupled { c: v, ..c },
+                _ => c,
+            }),
+            (other, _) => other,
+        }
+    }
+}
+
 /// The power at one operating point: into the load, and lost on the way (the coil's resistance).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LoadPower {
@@ -424,6 +449,13 @@ impl Load {
                 Some((Poly::new(vec![0.0, k * c, k * m]), Poly::new(vec![k, c, m])))
             }
         }
+    }
+
+    /// The dynamic stiffness N(s)/D(s) at one complex frequency: the force on the piston per
+    /// unit of its displacement (0 for no load).
+    pub fn stiffness_at(&self, s: C64) -> C64 {
+        self.stiffness()
+            .map_or(C64::new(0.0, 0.0), |(n, d)| n.eval(s) / d.eval(s))
     }
 
     /// States the load adds to the engine's four.

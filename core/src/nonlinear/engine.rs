@@ -1,6 +1,8 @@
 //! The nonlinear engine: eqs. (5), (6) with the isothermal Schmidt pressure of eq. (7) (eq. (8)
-//! when the dead volumes are zero), stiff damped end stops, and the load — a damper b_load on the
-//! piston and optionally a linear alternator (motor constant K into R in series with L).
+//! when the dead volumes are zero), stiff damped end stops, and the load on the piston — the
+//! same `Load` the linear model takes (a damper, a linear alternator with its coil and an
+//! optional tuning capacitor, a spring-coupled mass) with its own states — optionally moved by a
+//! stroke controller, and steps of the hot side's temperature during the run.
 
 use serde::{Deserialize, Serialize};
 #[cfg(feature = "openapi")]
@@ -9,9 +11,11 @@ use utoipa::ToSchema;
 use nalgebra::DMatrix;
 use std::f64::consts::PI;
 
+use super::control::{Action, Controller, ControllerOptions, Estimator};
 use crate::analysis::{AnalysisError, Pole};
 use crate::impl_finite;
-use crate::model::{FieldError, Params};
+use crate::model::load::{Circuit, Coupled, Parts};
+use crate::model::{FieldError, Load, ParamName, Params};
 use crate::numeric::{C64, Stop, tolerance};
 
 /// Default stop position as a fraction of the travel that would close a gas space.
@@ -33,11 +37,12 @@ const SETTLE_EFOLDS: f64 = 5.0;
 pub const MAX_DURATION_S: f64 = 60.0;
 pub const DEFAULT_SAMPLES: usize = 2000;
 pub const MAX_SAMPLES: usize = 20_000;
+/// The most steps of T_h one run takes.
+pub const MAX_T_H_STEPS: usize = 16;
 
 /// The simulation options as the page shows them: field, label, SI unit, the unit shown and the
-/// factor from SI to it.
-pub const SIM_FIELDS: [(&str, &str, &str, &str, f64); 10] = [
-    ("b_load", "Load damping b_load", "N·s/m", "N·s/m", 1.0),
+/// factor from SI to it (the load's fields come with its kinds).
+pub const SIM_FIELDS: [(&str, &str, &str, &str, f64); 9] = [
     ("duration_s", "Engine time", "s", "s", 1.0),
     ("x_stop_m", "Displacer stop |x|", "m", "mm", 1e3),
     ("y_stop_m", "Piston stop |y|", "m", "mm", 1e3),
@@ -55,35 +60,32 @@ pub const SIM_FIELDS: [(&str, &str, &str, &str, f64); 10] = [
     ("v_e", "Hot dead volume V_e", "m³", "cm³", 1e6),
 ];
 
-/// The alternator's fields, as `SIM_FIELDS`.
-pub const ALTERNATOR_FIELDS: [(&str, &str, &str, &str, f64); 3] = [
-    (
-        "motor_constant_n_per_a",
-        "Motor constant K",
-        "N/A",
-        "N/A",
-        1.0,
-    ),
-    ("resistance_ohm", "Resistance R", "Ω", "Ω", 1.0),
-    ("inductance_h", "Inductance L", "H", "mH", 1e3),
-];
-
-/// A linear alternator on the piston: force −K·i, circuit L di/dt + R i = K ẏ.
+/// The alternator as requests before the shared load wrote it (`sim.alternator`): read so that
+/// old saved views and links keep opening, and turned into a `Load::Alternator` with the whole
+/// resistance as the load (R_c = 0, R_l = R).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[cfg_attr(feature = "openapi", derive(ToSchema))]
 #[serde(deny_unknown_fields)]
-pub struct Alternator {
-    /// Motor constant K, N/A (= V·s/m).
+pub struct LegacyAlternator {
     pub motor_constant_n_per_a: f64,
-    /// Load resistance R (coil included), Ω.
     pub resistance_ohm: f64,
-    /// Coil inductance L, H (0: the current follows the velocity, a damper of K²/R).
     #[serde(default)]
     pub inductance_h: f64,
 }
 
-/// What the nonlinear model adds to the 14 parameters. Every field may be left out.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+/// A step of the hot side's temperature during a run: from `at_s` on, T_h is `t_h` (the gas
+/// inventory stays: the mean pressure moves with it).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(ToSchema))]
+#[serde(deny_unknown_fields)]
+pub struct ThStep {
+    pub at_s: f64,
+    pub t_h: f64,
+}
+impl_finite!(ThStep { at_s, t_h });
+
+/// What the nonlinear model adds to the 14 parameters and the load. Every field may be left out.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 #[cfg_attr(feature = "openapi", derive(ToSchema))]
 #[serde(deny_unknown_fields, default)]
 pub struct SimOptions {
@@ -93,9 +95,13 @@ pub struct SimOptions {
     pub v_r: f64,
     /// Hot-side dead volume V_e of eq. (7), m³ (default 0).
     pub v_e: f64,
-    /// Load damping on the piston, N·s/m (default 0).
-    pub b_load: f64,
-    pub alternator: Option<Alternator>,
+    /// Deprecated: the load damping before the shared `load` (read as `{"kind": "damper"}`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub b_load: Option<f64>,
+    /// Deprecated: the alternator before the shared `load` (read as `{"kind": "alternator"}`
+    /// with R_c = 0 and R_l = its resistance).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub alternator: Option<LegacyAlternator>,
     /// Displacer end stop |x| at which contact starts, m (default 0.45 of the travel that would
     /// close a gas space).
     pub x_stop_m: Option<f64>,
@@ -108,21 +114,27 @@ pub struct SimOptions {
     /// Initial displacer displacement, m (default 0.001 of its stop).
     pub x0_m: Option<f64>,
     /// Engine time simulated, s (at most 60; default: long enough for the linear model's growth
-    /// to reach the stops, plus 15 cycles or 5 growth times, from 2 to 20 s).
+    /// to reach the stops, plus 15 cycles or 5 growth times, from 2 to 20 s, and past the last
+    /// T_h step by as much again).
     pub duration_s: Option<f64>,
     /// Output samples, evenly spaced (default 2000, 2 to 20000).
     pub samples: Option<usize>,
+    /// A stroke controller on a load field.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub controller: Option<ControllerOptions>,
+    /// Steps of T_h during the run, in time order (at most 16).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub t_h_steps: Vec<ThStep>,
 }
 
 /// The options with every default filled in and every value checked.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 #[cfg_attr(feature = "openapi", derive(ToSchema))]
 pub struct SimConfig {
     pub v_c: f64,
     pub v_r: f64,
     pub v_e: f64,
-    pub b_load: f64,
-    pub alternator: Option<Alternator>,
+    pub load: Load,
     pub x_stop_m: f64,
     pub y_stop_m: f64,
     pub stop_stiffness_n_per_m: f64,
@@ -130,26 +142,25 @@ pub struct SimConfig {
     pub x0_m: f64,
     pub duration_s: f64,
     pub samples: usize,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub controller: Option<Controller>,
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub t_h_steps: Vec<ThStep>,
 }
 
-impl_finite!(Alternator {
-    motor_constant_n_per_a,
-    resistance_ohm,
-    inductance_h
-});
 impl_finite!(SimConfig {
     v_c,
     v_r,
     v_e,
-    b_load,
-    alternator,
     x_stop_m,
     y_stop_m,
     stop_stiffness_n_per_m,
     stop_damping_ratio,
     x0_m,
     duration_s,
-    samples
+    samples,
+    controller,
+    t_h_steps
 });
 
 /// The end stops' default |x| and |y|: 0.45 of the travel that would close a gas space, m (the
@@ -161,8 +172,79 @@ pub fn default_stop_m(p: &Params) -> f64 {
 }
 
 impl SimOptions {
-    /// Fills in the defaults for `p` and checks everything, naming each bad field as `sim.<name>`.
-    pub fn resolve(&self, p: &Params) -> Result<SimConfig, AnalysisError> {
+    /// The load the request means: `load` itself, or — for a request written before the load
+    /// was shared — its `sim.b_load` (a damper) or `sim.alternator` (R_c = 0, R_l = R). With
+    /// both old fields the alternator is the load and the damper joins the piston's own damping
+    /// b_p (the same machine; its power then counts as friction): the parameters to use are
+    /// returned beside it. Old fields beside a `load` are refused, naming them.
+    pub fn migrate(&self, p: &Params, load: &Load) -> Result<(Params, Load), AnalysisError> {
+        let old_damper = self.b_load.filter(|b| *b != 0.0);
+        let old = |name: &str, v: f64| {
+            AnalysisError::invalid(vec![FieldError::new(
+                format!("sim.{name}"),
+                v,
+                "is where requests before the shared load put it: give the load as `load` alone",
+            )])
+        };
+        if !load.is_none() {
+            if let Some(b) = self.b_load {
+                return Err(old("b_load", b));
+            }
+            if let Some(a) = self.alternator {
+                return Err(old("alternator", a.resistance_ohm));
+            }
+            return Ok((*p, *load));
+        }
+        let check = |l: Load, field: &str| -> Result<Load, AnalysisError> {
+            match l.problems().into_iter().next() {
+                Some(e) => Err(AnalysisError::invalid(vec![FieldError::new(
+                    format!("sim.{field}"),
+                    e.value,
+                    e.reason,
+                )])),
+                None => Ok(l),
+            }
+        };
+        let damper = |b: f64| check(Load::Damper { b_load: b }, "b_load");
+        Ok(match (old_damper, self.alternator) {
+            (None, None) => (*p, Load::None),
+            (Some(b), None) => (*p, damper(b)?),
+            (b, Some(a)) => {
+                if let Some(b) = b {
+                    damper(b)?;
+                }
+                let alt = check(
+                    Load::Alternator {
+                        motor_constant_n_per_a: a.motor_constant_n_per_a,
+                        coil_resistance_ohm: 0.0,
+                        inductance_h: a.inductance_h,
+                        load_resistance_ohm: a.resistance_ohm,
+                        capacitance_f: None,
+                    },
+                    "alternator",
+                )?;
+                let p = match b {
+                    Some(b) => p.with(ParamName::BP, p.b_p + b)?,
+                    None => *p,
+                };
+                (p, alt)
+            }
+        })
+    }
+
+    /// `migrate`, then `resolve`: the parameters to simulate and the configuration.
+    pub fn resolve_with(
+        &self,
+        p: &Params,
+        load: &Load,
+    ) -> Result<(Params, SimConfig), AnalysisError> {
+        let (p, load) = self.migrate(p, load)?;
+        Ok((p, self.resolve(&p, &load)?))
+    }
+
+    /// Fills in the defaults for `p` with `load` (already migrated) and checks everything,
+    /// naming each bad field as `sim.<name>`.
+    pub fn resolve(&self, p: &Params, load: &Load) -> Result<SimConfig, AnalysisError> {
         let mut bad = Vec::new();
         let mut check = |name: &str, v: f64, ok: bool, reason: &str| {
             if !v.is_finite() {
@@ -171,31 +253,8 @@ impl SimOptions {
                 bad.push(FieldError::new(format!("sim.{name}"), v, reason));
             }
         };
-        for (name, v) in [
-            ("v_c", self.v_c),
-            ("v_r", self.v_r),
-            ("v_e", self.v_e),
-            ("b_load", self.b_load),
-        ] {
+        for (name, v) in [("v_c", self.v_c), ("v_r", self.v_r), ("v_e", self.v_e)] {
             check(name, v, v >= 0.0, "must be zero or positive");
-        }
-        if let Some(alt) = self.alternator {
-            let k = alt.motor_constant_n_per_a;
-            check(
-                "alternator.motor_constant_n_per_a",
-                k,
-                k > 0.0,
-                "must be positive",
-            );
-            let r = alt.resistance_ohm;
-            check("alternator.resistance_ohm", r, r > 0.0, "must be positive");
-            let l = alt.inductance_h;
-            check(
-                "alternator.inductance_h",
-                l,
-                l >= 0.0,
-                "must be zero or positive",
-            );
         }
         let hot_travel = p.v_h0 / p.a;
         let cold_travel = p.v_k0 / (p.a - p.a_r);
@@ -258,13 +317,24 @@ impl SimOptions {
                 format!("must be a whole number from 2 to {MAX_SAMPLES}"),
             ));
         }
+        bad.extend(load.problems());
+        bad.extend(self.step_problems(p, duration));
+        if bad.is_empty()
+            && let Some(c) = &self.controller
+            && let Err(errs) = c.resolve(p, load, y_stop)
+        {
+            bad.extend(errs);
+        }
         AnalysisError::unless_any(bad)?;
+        let controller = match &self.controller {
+            Some(c) => Some(c.resolve(p, load, y_stop).map_err(AnalysisError::invalid)?),
+            None => None,
+        };
         let mut config = SimConfig {
             v_c: self.v_c,
             v_r: self.v_r,
             v_e: self.v_e,
-            b_load: self.b_load,
-            alternator: self.alternator,
+            load: *load,
             x_stop_m: x_stop,
             y_stop_m: y_stop,
             stop_stiffness_n_per_m: k_stop,
@@ -272,11 +342,58 @@ impl SimOptions {
             x0_m: x0,
             duration_s: duration,
             samples,
+            controller,
+            t_h_steps: self.t_h_steps.clone(),
         };
         if self.duration_s.is_none() {
-            config.duration_s = default_duration(&Engine::new(p, config));
+            let own = default_duration(&Engine::new(p, config.clone()));
+            config.duration_s = match self.t_h_steps.last() {
+                Some(last) => (last.at_s + own).min(MAX_DURATION_S),
+                None => own,
+            };
         }
         Ok(config)
+    }
+
+    /// The T_h steps' problems: in time order inside the run (`duration`; a run of default
+    /// length grows past the last step), each temperature one the parameters accept.
+    fn step_problems(&self, p: &Params, duration: f64) -> Vec<FieldError> {
+        let mut bad = Vec::new();
+        if self.t_h_steps.len() > MAX_T_H_STEPS {
+            bad.push(FieldError::new(
+                "sim.t_h_steps",
+                self.t_h_steps.len() as f64,
+                format!("at most {MAX_T_H_STEPS} steps"),
+            ));
+        }
+        let end = if self.duration_s.is_some() {
+            duration
+        } else {
+            MAX_DURATION_S
+        };
+        let mut after = 0.0;
+        for (k, step) in self.t_h_steps.iter().enumerate() {
+            if !(step.at_s.is_finite() && step.at_s > after && step.at_s < end) {
+                bad.push(FieldError::new(
+                    format!("sim.t_h_steps[{k}].at_s"),
+                    step.at_s,
+                    format!(
+                        "must lie after the step before it (or 0) and before the run's end, {end} s"
+                    ),
+                ));
+            }
+            after = if step.at_s.is_finite() {
+                step.at_s
+            } else {
+                after
+            };
+            if let Err(e) = p.with(ParamName::TH, step.t_h) {
+                bad.extend(e.0.into_iter().map(|e| {
+                    FieldError::new(format!("sim.t_h_steps[{k}].t_h"), step.t_h, e.reason)
+                }));
+            }
+        }
+        bad
     }
 }
 
@@ -298,21 +415,43 @@ fn default_duration(e: &Engine) -> f64 {
         .clamp(DEFAULT_DURATION_S, DEFAULT_DURATION_MAX_S)
 }
 
-/// Index of each state in the integrated vector: positions and velocities, the alternator's
-/// current, and three energy accumulators (work done by the gas, energy into the load, energy lost
-/// to friction and the stops), so that per-cycle energies come out of the integrator itself.
+/// Index of each state in the integrated vector: positions and velocities; the load's two states
+/// (an alternator's current and its capacitor's charge, a coupled mass's position and velocity);
+/// the stroke controller's error integral and amplitude estimator; and three energy
+/// accumulators (work done by the gas, energy into the load, energy lost to friction, the coil's
+/// resistance and the stops), so that per-cycle energies come out of the integrator itself.
 pub mod ix {
     pub const X: usize = 0;
     pub const VX: usize = 1;
     pub const Y: usize = 2;
     pub const VY: usize = 3;
-    pub const I: usize = 4;
-    pub const W_GAS: usize = 5;
-    pub const E_LOAD: usize = 6;
-    pub const E_LOSS: usize = 7;
+    pub const L1: usize = 4;
+    pub const L2: usize = 5;
+    /// The controller's error integral, the piston's mean through two filters and its squared
+    /// deviation through two.
+    pub const CI: usize = 6;
+    pub const CM: [usize; 2] = [7, 8];
+    pub const CS: [usize; 2] = [9, 10];
+    pub const W_GAS: usize = 11;
+    pub const E_LOAD: usize = 12;
+    pub const E_LOSS: usize = 13;
 }
-pub const N: usize = 8;
+pub const N: usize = 14;
 pub type State = [f64; N];
+
+/// The load's part of the derivatives at one state.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct LoadTerms {
+    /// The load's force on the piston, N.
+    pub force: f64,
+    pub d1: f64,
+    pub d2: f64,
+    /// Power into the load and lost on the way (the coil's resistance), W.
+    pub load_w: f64,
+    pub lost_w: f64,
+    /// The alternator's current, A (0 for other kinds).
+    pub current_a: f64,
+}
 
 /// What one evaluation of the model gives besides the derivatives.
 #[derive(Debug, Clone, Copy)]
@@ -335,6 +474,8 @@ pub struct Engine {
     regen: f64,
     c_stop_x: f64,
     c_stop_y: f64,
+    /// The load by its symbols.
+    parts: Parts,
     /// The host's request to stop: the integrator checks it at every sample.
     pub stop: Stop,
 }
@@ -354,6 +495,7 @@ impl Engine {
         let z = c.stop_damping_ratio;
         Engine {
             p: *p,
+            parts: c.load.parts(),
             c,
             mr: p.p0 * s0,
             regen,
@@ -361,6 +503,25 @@ impl Engine {
             c_stop_y: 2.0 * z * (k * p.m_p).sqrt(),
             stop: Stop::never(),
         }
+    }
+
+    /// The same engine (its gas inventory kept) with the hot side at `t_h`: a step of T_h
+    /// during a run.
+    pub fn stepped(&self, t_h: f64) -> Result<Engine, AnalysisError> {
+        let p = self.p.with(ParamName::TH, t_h)?;
+        let mut e = Engine::new(&p, self.c.clone());
+        e.mr = self.mr;
+        e.stop = self.stop.clone();
+        Ok(e)
+    }
+
+    /// The engine of each stretch of the run between T_h steps, with the time it starts.
+    pub fn stretches(&self) -> Result<Vec<(f64, Engine)>, AnalysisError> {
+        let mut out = vec![(0.0, self.clone())];
+        for step in &self.c.t_h_steps {
+            out.push((step.at_s, self.stepped(step.t_h)?));
+        }
+        Ok(out)
     }
 
     /// The same engine, its runs given up once `stop` is requested.
@@ -428,22 +589,71 @@ impl Engine {
         (pr, k * (dk + dh), -k * dk)
     }
 
-    /// The alternator's current: its state, or with no inductance K ẏ / R (0 without one), A.
-    pub fn current(&self, s: &State) -> f64 {
-        match self.c.alternator {
-            Some(a) if a.inductance_h == 0.0 => {
-                a.motor_constant_n_per_a * s[ix::VY] / a.resistance_ohm
-            }
-            Some(_) => s[ix::I],
-            None => 0.0,
+    /// The controller's action at state `s` (none without a controller).
+    pub fn action(&self, s: &State) -> Option<Action> {
+        let c = self.c.controller.as_ref()?;
+        Some(c.act(s[ix::Y], &estimator(s)))
+    }
+
+    /// The controller's estimate of the piston's amplitude at state `s`, m.
+    pub fn stroke_estimate(&self, s: &State) -> Option<f64> {
+        Some(self.c.controller.as_ref()?.amplitude(&estimator(s)))
+    }
+
+    /// The load at state `s`: as configured, or with the controller's field where it moves it.
+    pub fn load_at(&self, s: &State) -> Parts {
+        match (&self.c.controller, self.action(s)) {
+            (Some(c), Some(a)) => c.applied(self.parts, a.value),
+            _ => self.parts,
         }
     }
 
-    /// Power into the load at state `s`: the damper's b_load ẏ² and the alternator's R i², W.
+    /// The load's force, state derivatives and powers at state `s`.
+    pub fn load_terms(&self, s: &State) -> LoadTerms {
+        let (y, vy, l1, l2) = (s[ix::Y], s[ix::VY], s[ix::L1], s[ix::L2]);
+        match self.load_at(s) {
+            Parts::None => LoadTerms::default(),
+            Parts::Damper(b) => LoadTerms {
+                force: -b * vy,
+                load_w: b * vy * vy,
+                ..LoadTerms::default()
+            },
+            Parts::Alternator(Circuit { k, r_c, l, r_l, c }) => {
+                // L di/dt + (R_c + R_l) i + q/C = K ẏ, dq/dt = i; without inductance the current
+                // follows from the same equation at each instant.
+                let r = r_c + r_l;
+                let on_c = c.map_or(0.0, |c| l2 / c);
+                let i = if l > 0.0 { l1 } else { (k * vy - on_c) / r };
+                LoadTerms {
+                    force: -k * i,
+                    d1: if l > 0.0 {
+                        (k * vy - r * i - on_c) / l
+                    } else {
+                        0.0
+                    },
+                    d2: if c.is_some() { i } else { 0.0 },
+                    load_w: r_l * i * i,
+                    lost_w: r_c * i * i,
+                    current_a: i,
+                }
+            }
+            Parts::Coupled(Coupled { m, k, c }) => {
+                // The load mass at z, moving at v_z: the spring k (y − z) pulls it, c damps it.
+                let (z, vz) = (l1, l2);
+                LoadTerms {
+                    force: -k * (y - z),
+                    d1: vz,
+                    d2: (k * (y - z) - c * vz) / m,
+                    load_w: c * vz * vz,
+                    ..LoadTerms::default()
+                }
+            }
+        }
+    }
+
+    /// Power into the load at state `s`, W.
     pub fn load_power(&self, s: &State) -> f64 {
-        let r = self.c.alternator.map_or(0.0, |a| a.resistance_ohm);
-        let i = self.current(s);
-        self.c.b_load * s[ix::VY].powi(2) + r * i * i
+        self.load_terms(s).load_w
     }
 
     /// The time derivative of the state, eqs. (5), (6), (7).
@@ -454,35 +664,49 @@ impl Engine {
         let k = self.c.stop_stiffness_n_per_m;
         let fsx = stop_force(x, vx, self.c.x_stop_m, k, self.c_stop_x);
         let fsy = stop_force(y, vy, self.c.y_stop_m, k, self.c_stop_y);
-        let i = self.current(s);
-        let (k_m, r, l) = self
-            .c
-            .alternator
-            .map(|a| (a.motor_constant_n_per_a, a.resistance_ohm, a.inductance_h))
-            .unwrap_or((0.0, 0.0, 0.0));
+        let load = self.load_terms(s);
         let a_p = p.a - p.a_r;
         let ax = (-dp * p.a_r - p.k_d * x - p.b_d * vx - p.b * (vx - vy) + fsx) / p.m_d;
-        let ay =
-            (-dp * a_p - p.k_p * y - p.b_p * vy - p.b * (vy - vx) - self.c.b_load * vy - k_m * i
-                + fsy)
-                / p.m_p;
-        let di = if l > 0.0 { (k_m * vy - r * i) / l } else { 0.0 };
+        let ay = (-dp * a_p - p.k_p * y - p.b_p * vy - p.b * (vy - vx) + load.force + fsy) / p.m_p;
         let dv = -p.a_r * vx - a_p * vy;
         let loss =
-            p.b_d * vx * vx + p.b_p * vy * vy + p.b * (vx - vy) * (vx - vy) - fsx * vx - fsy * vy;
-        [vx, ax, vy, ay, di, dp * dv, self.load_power(s), loss]
+            p.b_d * vx * vx + p.b_p * vy * vy + p.b * (vx - vy) * (vx - vy) - fsx * vx - fsy * vy
+                + load.lost_w;
+        let c = self.action(s).map(|a| a.d).unwrap_or_default();
+        [
+            vx,
+            ax,
+            vy,
+            ay,
+            load.d1,
+            load.d2,
+            c.integral,
+            c.mean[0],
+            c.mean[1],
+            c.square[0],
+            c.square[1],
+            dp * dv,
+            load.load_w,
+            loss,
+        ]
     }
 
-    /// Kinetic energy, spring energy and the coil's magnetic energy, J (the stops' stored energy
-    /// is counted in the loss accumulator, which gets it back when contact ends).
+    /// Kinetic energy, spring energy and the load's stored energy (the coil's magnetic, the
+    /// capacitor's, the coupled mass's kinetic and its spring's), J (the stops' stored energy is
+    /// counted in the loss accumulator, which gets it back when contact ends).
     pub fn stored_energy(&self, s: &State) -> f64 {
         let p = &self.p;
-        let l = self.c.alternator.map_or(0.0, |a| a.inductance_h);
+        let (l1, l2) = (s[ix::L1], s[ix::L2]);
+        let load = match self.load_at(s) {
+            Parts::Alternator(Circuit { l, c, .. }) => l * l1 * l1 + c.map_or(0.0, |c| l2 * l2 / c),
+            Parts::Coupled(Coupled { m, k, .. }) => m * l2 * l2 + k * (s[ix::Y] - l1).powi(2),
+            _ => 0.0,
+        };
         0.5 * (p.m_d * s[ix::VX].powi(2)
             + p.m_p * s[ix::VY].powi(2)
             + p.k_d * s[ix::X].powi(2)
             + p.k_p * s[ix::Y].powi(2)
-            + l * s[ix::I].powi(2))
+            + load)
     }
 
     pub fn initial_state(&self) -> State {
@@ -491,9 +715,26 @@ impl Engine {
         s
     }
 
-    /// Whether the alternator's current is a state of its own.
-    pub fn has_coil(&self) -> bool {
-        self.c.alternator.is_some_and(|a| a.inductance_h > 0.0)
+    /// The load's states that are integrated (an alternator's current only with an inductance,
+    /// its charge only with a capacitor).
+    pub fn load_states(&self) -> Vec<usize> {
+        match self.parts {
+            Parts::Alternator(Circuit { l, c, .. }) => [(l > 0.0, ix::L1), (c.is_some(), ix::L2)]
+                .into_iter()
+                .filter_map(|(on, i)| on.then_some(i))
+                .collect(),
+            Parts::Coupled(_) => vec![ix::L1, ix::L2],
+            _ => vec![],
+        }
+    }
+}
+
+/// The controller's states in `s`.
+fn estimator(s: &State) -> Estimator {
+    Estimator {
+        integral: s[ix::CI],
+        mean: ix::CM.map(|i| s[i]),
+        square: ix::CS.map(|i| s[i]),
     }
 }
 
@@ -501,21 +742,39 @@ impl Engine {
 pub fn scales(e: &Engine, w0: f64) -> State {
     let l = e.c.x_stop_m;
     let v = l * w0;
-    let i =
-        e.c.alternator
-            .map_or(1.0, |a| a.motor_constant_n_per_a * v / a.resistance_ohm);
+    let (l1, l2) = match e.parts {
+        Parts::Alternator(Circuit {
+            k,
+            r_c,
+            l: ind,
+            r_l,
+            ..
+        }) => {
+            let i = k * v / (r_c + r_l).max(w0 * ind);
+            (i, i / w0)
+        }
+        Parts::Coupled(_) => (l, v),
+        _ => (1.0, 1.0),
+    };
     let en = e.p.m_p * v * v;
-    [l, v, l, v, i, en, en, en]
+    [l, v, l, v, l1, l2, 1.0, l, l, l * l, l * l, en, en, en]
 }
 
-/// A reference angular frequency: the fastest of the springs' and dampers' own rates.
+/// A reference angular frequency: the fastest of the springs' and dampers' own rates (the
+/// load's included).
 pub fn reference_w(e: &Engine) -> f64 {
     let p = &e.p;
+    let load = match e.parts {
+        Parts::Damper(b) => b / p.m_p,
+        Parts::Coupled(Coupled { m, k, c }) => (k / m).sqrt().max(c / m).max((k / p.m_p).sqrt()),
+        _ => 0.0,
+    };
     [
         (p.k_d / p.m_d).sqrt(),
         (p.k_p / p.m_p).sqrt(),
         (p.b + p.b_d) / p.m_d,
-        (p.b + p.b_p + e.c.b_load) / p.m_p,
+        (p.b + p.b_p) / p.m_p,
+        load,
         1.0,
     ]
     .into_iter()
@@ -542,11 +801,8 @@ impl_finite!(Linearized {
 /// the parts that are linear, to the step squared for the pressure).
 pub fn linearize(e: &Engine) -> Result<Linearized, AnalysisError> {
     let d = scales(e, reference_w(e));
-    let states: Vec<usize> = if e.has_coil() {
-        vec![ix::X, ix::VX, ix::Y, ix::VY, ix::I]
-    } else {
-        vec![ix::X, ix::VX, ix::Y, ix::VY]
-    };
+    let mut states = vec![ix::X, ix::VX, ix::Y, ix::VY];
+    states.extend(e.load_states());
     let n = states.len();
     let h = tolerance::JACOBIAN_STEP;
     let mut jac = DMatrix::<f64>::zeros(n, n);

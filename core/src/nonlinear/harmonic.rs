@@ -190,12 +190,9 @@ impl<'a> Balance<'a> {
         (mean / (2.0 * PI), first / PI)
     }
 
-    /// The alternator as an impedance on the piston: force −K·i with i = K ẏ / (R + jωL).
-    fn alternator(&self, w: f64) -> C64 {
-        self.e.c.alternator.map_or(C64::new(0.0, 0.0), |a| {
-            let k = a.motor_constant_n_per_a;
-            C64::new(k * k, 0.0) / C64::new(a.resistance_ohm, w * a.inductance_h)
-        })
+    /// The load's dynamic stiffness at ω: its force on the piston per piston displacement.
+    fn load(&self, w: f64) -> C64 {
+        self.e.c.load.stiffness_at(C64::new(0.0, w))
     }
 
     /// Eqs. (5), (6) at the mean and the first harmonic, the pressure scaled by `g`.
@@ -206,8 +203,7 @@ impl<'a> Balance<'a> {
         let w = m.w;
         let a_p = p.a - p.a_r;
         let dd = C64::new(p.k_d - p.m_d * w * w, w * (p.b + p.b_d));
-        let dp = C64::new(p.k_p - p.m_p * w * w, w * (p.b + p.b_p + self.e.c.b_load))
-            + j * w * self.alternator(w);
+        let dp = C64::new(p.k_p - p.m_p * w * w, w * (p.b + p.b_p)) + self.load(w);
         let rd = dd * m.x - j * (w * p.b * m.y) + h.p1 * (p.a_r * g) - h.sx1;
         let rp = dp * m.y - j * w * p.b * m.x + h.p1 * (a_p * g) - h.sy1;
         let dcx = p.k_d * m.x0 + p.a_r * g * h.p_mean - h.sx_mean;
@@ -297,18 +293,14 @@ impl<'a> Balance<'a> {
 }
 
 /// The paper's loop L = G1·G2 of eq. (17) for the engine as simulated: the piston's damping with
-/// the load and the alternator's impedance, the pressure slopes of eq. (7) with its dead volumes.
+/// the load's dynamic stiffness, the pressure slopes of eq. (7) with its dead volumes.
 pub fn loop_at(e: &Engine, w: f64) -> C64 {
     let p = &e.p;
     let s = C64::new(0.0, w);
     let (dpx, dpy) = e.pressure_slopes();
     let a_p = p.a - p.a_r;
-    let alt = e.c.alternator.map_or(C64::new(0.0, 0.0), |a| {
-        let k = a.motor_constant_n_per_a;
-        C64::new(k * k, 0.0) / (C64::new(a.resistance_ohm, 0.0) + s * a.inductance_h)
-    });
     let dd = s * s * p.m_d + s * (p.b + p.b_d) + p.k_d;
-    let dp = s * s * p.m_p + s * (C64::new(p.b + p.b_p + e.c.b_load, 0.0) + alt) + p.k_p;
+    let dp = s * s * p.m_p + s * (p.b + p.b_p) + p.k_p + e.c.load.stiffness_at(s);
     let bs = s * p.b;
     let g1 = (dd * a_p + bs * p.a_r) / (dd * dp - bs * bs);
     let g2 = (bs * dpx + dd * dpy) / (dd + dpx * p.a_r);
@@ -340,7 +332,7 @@ fn equivalent_loop(b: &Balance, m: &Motion) -> C64 {
     let s = C64::new(0.0, m.w);
     let a_p = p.a - p.a_r;
     let dd = s * s * p.m_d + s * (p.b + p.b_d) + p.k_d - kx;
-    let dp = s * s * p.m_p + s * (p.b + p.b_p + e.c.b_load) + p.k_p + s * b.alternator(m.w) - ky;
+    let dp = s * s * p.m_p + s * (p.b + p.b_p) + p.k_p + b.load(m.w) - ky;
     let bs = s * p.b;
     let g1 = (dd * a_p + bs * p.a_r) / (dd * dp - bs * bs);
     let g2 = (bs * dpx + dd * dpy) / (dd + dpx * p.a_r);
@@ -394,7 +386,7 @@ pub struct FirstHarmonic {
     pub phase_deg: f64,
     /// ∮P dV over the predicted cycle, J.
     pub pv_work_j: f64,
-    /// Mean power into the load damper and the alternator's resistance, W.
+    /// Mean power into the load (its damper, the alternator's load resistance), W.
     pub load_power_w: f64,
 }
 impl_finite!(FirstHarmonic {
@@ -426,7 +418,7 @@ pub struct HarmonicBalance {
     pub phase_deg: Option<f64>,
     /// ∮P dV over the predicted cycle, J.
     pub pv_work_j: Option<f64>,
-    /// Mean power into the load damper and the alternator's resistance, W.
+    /// Mean power into the load (its damper, the alternator's load resistance), W.
     pub load_power_w: Option<f64>,
     /// Growth rate and frequency of the engine's linearization (the start).
     pub linear_growth_rate_per_s: f64,
@@ -706,10 +698,7 @@ fn first_harmonic(
     }
     let (m, _) = *pts.last().expect("the solution");
     let h = b.harmonics(&m);
-    let load = {
-        let alt = b.alternator(m.w);
-        0.5 * m.w * m.w * m.y * m.y * (e.c.b_load + alt.re)
-    };
+    let load = e.c.load.power(m.w, m.y.abs()).load_w;
     let l = loop_at(e, m.w);
     let out = HarmonicBalance {
         converged: true,

@@ -48,7 +48,7 @@ pub struct MultiHarmonic {
     pub y_stroke_m: f64,
     /// ∮P dV over the cycle, J.
     pub pv_work_j: f64,
-    /// Mean power into the load damper and the alternator's resistance, W.
+    /// Mean power into the load (its damper, the alternator's load resistance), W.
     pub load_power_w: f64,
     pub iterations: usize,
 }
@@ -189,14 +189,6 @@ impl<'a> Aft<'a> {
         )
     }
 
-    /// The alternator as an impedance on the piston at `w`: force −K·i with i = K ẏ / (R + jωL).
-    fn alternator(&self, w: f64) -> C64 {
-        self.e.c.alternator.map_or(C64::new(0.0, 0.0), |a| {
-            let k = a.motor_constant_n_per_a;
-            C64::new(k * k, 0.0) / C64::new(a.resistance_ohm, w * a.inductance_h)
-        })
-    }
-
     /// Eqs. (5), (6) at the mean and at each harmonic, scaled by `force`, given the harmonics of
     /// the pressure and of the stops' forces.
     fn balance(&self, m: &PeriodicMotion, pr: &Series, sx: &Series, sy: &Series) -> DVector<f64> {
@@ -211,10 +203,8 @@ impl<'a> Aft<'a> {
         for k in 1..=self.h {
             let wk = k as f64 * w;
             let dd = C64::new(p.k_d - p.m_d * wk * wk, wk * (p.b + p.b_d));
-            let dp = C64::new(
-                p.k_p - p.m_p * wk * wk,
-                wk * (p.b + p.b_p + self.e.c.b_load),
-            ) + j * wk * self.alternator(wk);
+            let dp = C64::new(p.k_p - p.m_p * wk * wk, wk * (p.b + p.b_p))
+                + self.e.c.load.stiffness_at(C64::new(0.0, wk));
             let (xk, yk) = (m.x.0[k], m.y.0[k]);
             let g = self.weight(k);
             let a = dd * xk - j * wk * p.b * yk + (pr.0[k] * p.a_r - sx.0[k]) * g;
@@ -340,12 +330,11 @@ impl<'a> Aft<'a> {
         let work = self.work(&m);
         let (xh, xl) = m.x.extremes(&self.grid);
         let (yh, yl) = m.y.extremes(&self.grid);
-        let b_load = self.e.c.b_load;
-        // Parseval: the mean of (b_load + Re Z(kω))·ẏ² harmonic by harmonic.
+        // Parseval: the load's mean power harmonic by harmonic.
         let load = (1..=self.h)
             .map(|k| {
                 let wk = k as f64 * m.w_rad_s;
-                0.5 * wk * wk * m.y.0[k].norm_sqr() * (b_load + self.alternator(wk).re)
+                self.e.c.load.power(wk, m.y.0[k].norm()).load_w
             })
             .sum();
         MultiHarmonic {
@@ -510,7 +499,12 @@ mod tests {
     /// b10b's default engine and a motion of a few harmonics past both pairs of stops.
     fn engine_and_motion(h: usize) -> (Engine, PeriodicMotion) {
         let p = presets::b10b().params;
-        let e = Engine::new(&p, SimOptions::default().resolve(&p).unwrap());
+        let e = Engine::new(
+            &p,
+            SimOptions::default()
+                .resolve(&p, &crate::model::Load::None)
+                .unwrap(),
+        );
         let (mut x, mut y) = (Series::zeros(h), Series::zeros(h));
         x.0[0] = C64::new(5e-4, 0.0);
         x.0[1] = C64::new(7e-3, 6e-3);

@@ -1,6 +1,6 @@
-//! Load and power: the limit cycle's power into the load over a sweep of the load damping (the
-//! paper's "impedance matching": too little load takes no power, too much stalls the engine), and
-//! what the linear model alone says about the load an engine can carry.
+//! Load and power: the limit cycle's power into the load over a sweep of the load's main field
+//! (the paper's "impedance matching": too little load takes no power, too much stalls the
+//! engine), and what the loaded linear model says about the same field.
 
 use serde::Serialize;
 use std::f64::consts::PI;
@@ -11,10 +11,11 @@ use super::engine::{Engine, SimConfig, State};
 use super::engine::{linearize, reference_w};
 use super::simulate::{Cycle, Outcome, integrate, last_cycle};
 use crate::analysis::AnalysisError;
-use crate::analysis::critical::critical_value;
-use crate::analysis::poles::{closed_loop, dominant, linear};
+use crate::analysis::critical::{Crossing, crossing_loaded};
+use crate::analysis::poles::leading_pole;
+use crate::analysis::transfer::{Matched, matched};
 use crate::impl_finite;
-use crate::model::{FieldError, ParamName, Params};
+use crate::model::{FieldError, Load, Params};
 use crate::numeric::Stop;
 use crate::numeric::tolerance;
 
@@ -28,7 +29,8 @@ const CHUNK_PERIODS: f64 = 20.0;
 #[derive(Debug, Clone, PartialEq, Serialize)]
 #[cfg_attr(feature = "openapi", derive(ToSchema))]
 pub struct LoadPoint {
-    pub b_load: f64,
+    /// The swept field's value, SI.
+    pub value: f64,
     pub outcome: Outcome,
     /// Zero unless the motion keeps going.
     pub load_power_w: f64,
@@ -40,7 +42,7 @@ pub struct LoadPoint {
     pub simulated_s: f64,
 }
 impl_finite!(LoadPoint {
-    b_load,
+    value,
     outcome,
     load_power_w,
     indicated_power_w,
@@ -50,101 +52,110 @@ impl_finite!(LoadPoint {
     simulated_s
 });
 
-/// The linear model's answer: what load keeps the engine running, and the power it then takes at
-/// a given piston amplitude (dead volumes and the coil's inductance are not in the linear model).
+/// The load a sweep and the linear figures move: the configured one, or for the bare engine a
+/// damper (the load one would add).
+pub fn swept(load: &Load) -> Load {
+    if load.is_none() {
+        Load::Damper { b_load: 0.0 }
+    } else {
+        *load
+    }
+}
+
+/// The loaded linear model's answer about the load's main field: where the engine stops (or
+/// starts) running along it, the power at the configured value and at a given piston amplitude,
+/// and the matched value (dead volumes and the stops are not in the linear model).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 #[cfg_attr(feature = "openapi", derive(ToSchema))]
 pub struct LinearLoad {
-    /// b_load + K²/R: the load as the linear model sees it, N·s/m.
-    pub effective_b_load: f64,
-    /// Critical b_p minus b_p: the largest load damping at which the engine still runs, N·s/m;
-    /// null when no load stalls it in the searched range, 0 when it is stalled without load.
-    pub b_load_max: Option<f64>,
-    /// The oscillation frequency at that largest load (poles on the axis), Hz.
-    pub frequency_hz_at_max: Option<f64>,
+    /// `load.<main field>` (a damper's `load.b_load` for the bare engine).
+    pub field: String,
+    /// Its configured value, SI.
+    pub value: f64,
+    /// The value nearest the configured one at which the leading pole crosses the axis; null
+    /// when the engine runs (or is stalled) for every value in the field's range.
+    pub critical: Option<f64>,
+    /// Whether the engine runs above `critical` (null with no crossing).
+    pub runs_above: Option<bool>,
+    /// Whether it runs at the configured value.
+    pub running_with_load: bool,
+    /// The operating frequency with the configured load, Hz.
+    pub frequency_hz: f64,
     /// The piston amplitude the powers are given for, m.
     pub y_amplitude_m: f64,
-    /// ½ b_load_max ω² Y²: steady power into the largest load at that amplitude, W.
-    pub power_at_max_w: Option<f64>,
-    /// ½ b_eff ω² Y² with the configured load and its dominant frequency, W.
+    /// Steady power into the configured load at that amplitude and frequency, W.
     pub power_at_load_w: f64,
-    /// Whether the engine runs with the configured load.
-    pub running_with_load: bool,
+    pub matched: Matched,
 }
 impl_finite!(LinearLoad {
-    effective_b_load,
-    b_load_max,
-    frequency_hz_at_max,
+    value,
+    critical,
+    frequency_hz,
     y_amplitude_m,
-    power_at_max_w,
-    power_at_load_w
+    power_at_load_w,
+    matched
 });
 
-/// The linear model with the load folded into the piston's damping.
+/// The loaded linear model's figures for the load of `c` at piston amplitude `y_amplitude_m`.
 pub fn linear_load(
     p: &Params,
     c: &SimConfig,
     y_amplitude_m: f64,
 ) -> Result<LinearLoad, AnalysisError> {
-    let alt = c
-        .alternator
-        .map_or(0.0, |a| a.motor_constant_n_per_a.powi(2) / a.resistance_ohm);
-    let b_eff = c.b_load + alt;
-    let loaded = p.with(ParamName::BP, p.b_p + b_eff)?;
-    let poles = closed_loop(&linear(&loaded)?)?;
-    let top = dominant(&poles);
-    let crit = critical_value(p, ParamName::BP, None)?;
-    let (b_max, f_max) = match (crit.value, crit.runs_above) {
-        (Some(v), Some(false)) => {
-            let at = p.with(ParamName::BP, v)?;
-            let f = dominant(&closed_loop(&linear(&at)?)?).im / (2.0 * PI);
-            ((v - p.b_p).max(0.0).into(), Some(f))
-        }
-        (Some(_), Some(true)) => (Some(0.0), None),
-        _ if top.re > 0.0 => (None, None),
-        _ => (Some(0.0), None),
+    let load = swept(&c.load);
+    let (name, lo, hi) = load.main_range().expect("a swept load has a main field");
+    let value = load.get(name).unwrap_or(0.0);
+    let field = format!("load.{name}");
+    let top = leading_pole(p, &load)?;
+    let w = top.im.abs();
+    let found = crossing_loaded(&field, value.clamp(lo, hi), (lo, hi), |v| {
+        Some((*p, load.with(name, v).ok()?))
+    })?;
+    let (critical, runs_above) = match found {
+        Crossing::At { value, runs_above } => (Some(value), Some(runs_above)),
+        Crossing::Never { .. } => (None, None),
     };
-    let power = |b: f64, f_hz: f64| 0.5 * b * (2.0 * PI * f_hz).powi(2) * y_amplitude_m.powi(2);
     Ok(LinearLoad {
-        effective_b_load: b_eff,
-        b_load_max: b_max,
-        frequency_hz_at_max: f_max,
-        y_amplitude_m,
-        power_at_max_w: b_max.zip(f_max).map(|(b, f)| power(b, f)),
-        power_at_load_w: power(b_eff, top.im / (2.0 * PI)),
+        field,
+        value,
+        critical,
+        runs_above,
         running_with_load: top.re > 0.0,
+        frequency_hz: w / (2.0 * PI),
+        y_amplitude_m,
+        power_at_load_w: load.power(w, y_amplitude_m).load_w,
+        matched: matched(p, &load, y_amplitude_m)?,
     })
 }
 
 impl LinearLoad {
-    /// The same figures at another piston amplitude (the powers go with its square).
-    pub fn at_amplitude(&self, y_amplitude_m: f64) -> LinearLoad {
-        let k = (y_amplitude_m / self.y_amplitude_m).powi(2);
-        LinearLoad {
-            y_amplitude_m,
-            power_at_max_w: self.power_at_max_w.map(|w| w * k),
-            power_at_load_w: self.power_at_load_w * k,
-            ..self.clone()
+    /// The range a sweep covers by default: from the field's lower end to a fifth past the
+    /// value where the engine stalls when it stalls above it, else the field's range.
+    pub fn default_sweep(&self, load: &Load) -> (f64, f64) {
+        let (_, lo, hi) = swept(load)
+            .main_range()
+            .expect("a swept load has a main field");
+        match (self.critical, self.runs_above) {
+            (Some(v), Some(false)) => (lo, (1.2 * v).min(hi)),
+            _ => (lo, hi),
         }
-    }
-
-    /// The top of a load sweep by default: a fifth past the largest load the linear model says
-    /// the engine carries, or 10 N·s/m when it names none.
-    pub fn default_sweep_to(&self) -> f64 {
-        self.b_load_max
-            .filter(|m| *m > 0.0)
-            .map_or(10.0, |m| 1.2 * m)
     }
 }
 
-/// A sweep of b_load with the maximum-power point.
+/// A sweep of the load's main field with the maximum-power point.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 #[cfg_attr(feature = "openapi", derive(ToSchema))]
 pub struct LoadSweep {
+    /// `load.<main field>`: the field swept.
+    pub field: String,
+    /// Whether the points are spaced evenly in the field's logarithm (a range from above 0) or
+    /// in the field itself.
+    pub log_spaced: bool,
     pub points: Vec<LoadPoint>,
     /// The maximum of load power, refined between the grid's best neighbours; null when no load
     /// of the sweep keeps the engine running.
     pub best: Option<LoadPoint>,
+    /// At the best point's piston amplitude (or the stop without one).
     pub linear: LinearLoad,
 }
 impl_finite!(LoadSweep {
@@ -153,17 +164,31 @@ impl_finite!(LoadSweep {
     linear
 });
 
-/// Runs the engine with load `b_load` from `s0` until it settles on a limit cycle, dies out, or
-/// `SETTLE_MAX_S` of engine time has passed.
+/// Runs the engine with the swept field at `v` from `s0` until it settles on a limit cycle, dies
+/// out, or `SETTLE_MAX_S` of engine time has passed.
 fn settle(
     p: &Params,
     c: &SimConfig,
-    b_load: f64,
+    v: f64,
     s0: State,
     steps: &mut u64,
     stop: &Stop,
 ) -> Result<(LoadPoint, State), AnalysisError> {
-    let e = Engine::new(p, SimConfig { b_load, ..*c }).until(stop);
+    let load = swept(&c.load);
+    let (name, _, _) = load.main_range().expect("a swept load has a main field");
+    let load = load
+        .with(name, v)
+        .map_err(|e| AnalysisError::invalid(vec![e]))?;
+    let e = Engine::new(
+        p,
+        SimConfig {
+            load,
+            controller: None,
+            t_h_steps: vec![],
+            ..c.clone()
+        },
+    )
+    .until(stop);
     let lin = linearize(&e)?;
     let f = lin.frequency_hz.max(reference_w(&e) / (2.0 * PI * 10.0));
     let (chunk, dx) = (CHUNK_PERIODS / f, 1.0 / (64.0 * f));
@@ -182,16 +207,16 @@ fn settle(
         t += chunk;
         let done = matches!(outcome, Outcome::LimitCycle | Outcome::Stopped) || t >= SETTLE_MAX_S;
         if done {
-            return Ok((load_point(b_load, outcome, cycle.as_ref(), t), s));
+            return Ok((load_point(v, outcome, cycle.as_ref(), t), s));
         }
     }
 }
 
-fn load_point(b_load: f64, outcome: Outcome, cycle: Option<&Cycle>, t: f64) -> LoadPoint {
+fn load_point(value: f64, outcome: Outcome, cycle: Option<&Cycle>, t: f64) -> LoadPoint {
     let moving = !matches!(outcome, Outcome::Stopped | Outcome::Decaying);
     let c = cycle.filter(|_| moving);
     LoadPoint {
-        b_load,
+        value,
         outcome,
         load_power_w: c.map_or(0.0, |c| c.load_power_w),
         indicated_power_w: c.map_or(0.0, |c| c.indicated_power_w),
@@ -202,13 +227,13 @@ fn load_point(b_load: f64, outcome: Outcome, cycle: Option<&Cycle>, t: f64) -> L
     }
 }
 
-/// Power against load for `points` loads from `from` to `to` N·s/m (default: `default_sweep_to`),
-/// each started from the limit cycle of the one before (a continuation: the first starts from the
-/// configured displacement).
+/// Power against the load's main field for `points` values from `from` to `to` (defaults:
+/// `LinearLoad::default_sweep`), each started from the limit cycle of the one before (a
+/// continuation: the first starts from the configured displacement).
 pub fn load_sweep(
     p: &Params,
     c: &SimConfig,
-    from: f64,
+    from: Option<f64>,
     to: Option<f64>,
     points: usize,
 ) -> Result<LoadSweep, AnalysisError> {
@@ -219,19 +244,30 @@ pub fn load_sweep(
 pub fn load_sweep_until(
     p: &Params,
     c: &SimConfig,
-    from: f64,
+    from: Option<f64>,
     to: Option<f64>,
     points: usize,
     stop: &Stop,
 ) -> Result<LoadSweep, AnalysisError> {
     let linear = linear_load(p, c, c.y_stop_m)?;
-    let to = to.unwrap_or_else(|| linear.default_sweep_to());
+    let (lo, hi) = linear.default_sweep(&c.load);
+    let (from, to) = (from.unwrap_or(lo), to.unwrap_or(hi));
+    let zero_ok = swept(&c.load)
+        .kind()
+        .fields
+        .iter()
+        .find(|f| format!("load.{}", f.name) == linear.field)
+        .is_some_and(|f| f.zero_allowed);
     let mut bad = Vec::new();
-    if !(from.is_finite() && from >= 0.0) {
+    if !(from.is_finite() && (from > 0.0 || (zero_ok && from == 0.0))) {
         bad.push(FieldError::new(
             "sweep.from",
             from,
-            "must be zero or positive",
+            if zero_ok {
+                "must be zero or positive"
+            } else {
+                "must be positive"
+            },
         ));
     }
     if !(to.is_finite() && to > from) {
@@ -249,13 +285,19 @@ pub fn load_sweep_until(
         ));
     }
     AnalysisError::unless_any(bad)?;
-    let start = Engine::new(p, *c).initial_state();
+    let start = Engine::new(p, c.clone()).initial_state();
+    let log_spaced = from > 0.0;
     let mut s = start;
     let mut out: Vec<LoadPoint> = Vec::with_capacity(points);
     let mut ends: Vec<State> = Vec::with_capacity(points);
     let mut steps = 0;
     for k in 0..points {
-        let b = from + (to - from) * k as f64 / (points - 1) as f64;
+        let u = k as f64 / (points - 1) as f64;
+        let b = if log_spaced {
+            from * (to / from).powf(u)
+        } else {
+            from + (to - from) * u
+        };
         // A stalled load leaves nothing to continue from: restart from the small displacement.
         let (pt, end) = settle(p, c, b, s, &mut steps, stop)?;
         s = if pt.outcome == Outcome::Stopped {
@@ -268,10 +310,12 @@ pub fn load_sweep_until(
     }
     let best = best_load(p, c, &out, &ends, &mut steps, stop)?;
     let linear = match &best {
-        Some(b) => linear.at_amplitude(b.y_amplitude_m),
-        None => linear,
+        Some(b) if b.y_amplitude_m > 0.0 => linear_load(p, c, b.y_amplitude_m)?,
+        _ => linear,
     };
     Ok(LoadSweep {
+        field: linear.field.clone(),
+        log_spaced,
         points: out,
         best,
         linear,
@@ -296,7 +340,7 @@ fn best_load(
     if k == 0 || k == pts.len() - 1 {
         return Ok(Some(pts[k].clone()));
     }
-    let (x0, x1, x2) = (pts[k - 1].b_load, pts[k].b_load, pts[k + 1].b_load);
+    let (x0, x1, x2) = (pts[k - 1].value, pts[k].value, pts[k + 1].value);
     let (y0, y1, y2) = (
         pts[k - 1].load_power_w,
         pts[k].load_power_w,

@@ -11,6 +11,7 @@ use std::f64::consts::PI;
 #[cfg(feature = "openapi")]
 use utoipa::ToSchema;
 
+use super::control::{self, ControlReport};
 pub use super::engine::reference_w;
 use super::engine::{Engine, Linearized, N, SimConfig, State, ix, linearize, scales};
 use crate::analysis::AnalysisError;
@@ -309,9 +310,9 @@ pub struct Cycle {
     /// ∮P dV over the cycle (work done by the gas), J.
     pub indicated_work_j: f64,
     pub indicated_power_w: f64,
-    /// Power into the load damper and the alternator's resistance, W.
+    /// Power into the load (its damper, the alternator's load resistance), W.
     pub load_power_w: f64,
-    /// Power lost to the dampers b, b_d, b_p and the stops, W.
+    /// Power lost to the dampers b, b_d, b_p, the coil's own resistance and the stops, W.
     pub loss_power_w: f64,
     /// Stored energy (kinetic, springs, coil) at the end minus at the start of the cycle, J.
     pub stored_change_j: f64,
@@ -578,7 +579,25 @@ pub struct Simulation {
     /// Power into the load at each sample, W.
     #[serde(serialize_with = "crate::numeric::finite::plot_samples")]
     pub load_power_w: Vec<f64>,
+    /// With a stroke controller: how it held the stroke, its estimate of the piston's amplitude
+    /// and the actuator's field at each sample (SI).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub controller: Option<ControlReport>,
+    #[serde(
+        skip_serializing_if = "Option::is_none",
+        serialize_with = "some_plot_samples"
+    )]
+    pub stroke_m: Option<Vec<f64>>,
+    #[serde(
+        skip_serializing_if = "Option::is_none",
+        serialize_with = "some_plot_samples"
+    )]
+    pub actuator: Option<Vec<f64>>,
     pub steps: Steps,
+}
+
+fn some_plot_samples<S: serde::Serializer>(v: &Option<Vec<f64>>, s: S) -> Result<S::Ok, S::Error> {
+    crate::numeric::finite::plot_samples(v.as_deref().unwrap_or(&[]), s)
 }
 impl_finite!(Simulation {
     config,
@@ -591,6 +610,9 @@ impl_finite!(Simulation {
     y_m,
     p_pa,
     load_power_w,
+    controller,
+    stroke_m,
+    actuator,
     steps
 });
 
@@ -606,26 +628,84 @@ fn sampling(e: &Engine, lin: &Linearized) -> (f64, usize) {
     (user_dx / sub as f64, sub)
 }
 
+/// Integrates the run stretch by stretch between its T_h steps (each step on a sample, the
+/// state carried across), as one trajectory; with the engine of each sample's stretch.
+fn run_through(
+    stretches: &[(f64, Engine)],
+    duration: f64,
+    dx: f64,
+) -> Result<(Trajectory, Vec<usize>), AnalysisError> {
+    let mut run = Trajectory {
+        t: vec![],
+        s: vec![],
+        steps: Steps::default(),
+    };
+    let mut which = vec![];
+    let mut s0 = stretches[0].1.initial_state();
+    for (k, (_, e)) in stretches.iter().enumerate() {
+        let t0 = run.t.last().copied().unwrap_or(0.0);
+        // Each stretch ends on the sample nearest the next step (the last at the run's end).
+        let end = stretches
+            .get(k + 1)
+            .map_or(duration, |n| ((n.0 / dx).round() * dx).min(duration));
+        let span = end - t0;
+        if span <= 0.0 {
+            continue;
+        }
+        let part = integrate(e, s0, t0, span, dx)?;
+        let skip = usize::from(!run.t.is_empty());
+        run.t.extend_from_slice(&part.t[skip..]);
+        run.s.extend_from_slice(&part.s[skip..]);
+        which.extend(std::iter::repeat_n(k, part.t.len() - skip));
+        run.steps.accepted += part.steps.accepted;
+        run.steps.rejected += part.steps.rejected;
+        run.steps.evaluations += part.steps.evaluations;
+        s0 = *run.s.last().expect("a run has samples");
+    }
+    Ok((run, which))
+}
+
 /// Simulates the engine from the configured small displacement.
 pub fn simulate(e: &Engine) -> Result<Simulation, AnalysisError> {
     let lin = linearize(e)?;
     let (dx, sub) = sampling(e, &lin);
-    let run = integrate(e, e.initial_state(), 0.0, e.c.duration_s, dx)?;
+    let stretches = e.stretches()?;
+    let (run, which) = run_through(&stretches, e.c.duration_s, dx)?;
+    let last = &stretches.last().expect("a run has a stretch").1;
     let startup = startup(e, &run, &lin);
-    let (outcome, cycle) = last_cycle(e, &run);
+    let (outcome, cycle) = last_cycle(last, &run);
     let pick: Vec<usize> = (0..run.t.len()).step_by(sub).collect();
-    let series = |f: &dyn Fn(&State) -> f64| pick.iter().map(|&k| f(&run.s[k])).collect();
+    let engine_of = |k: usize| &stretches[which[k]].1;
+    let series = |f: &dyn Fn(&Engine, &State) -> f64| {
+        pick.iter().map(|&k| f(engine_of(k), &run.s[k])).collect()
+    };
+    let controller = e.c.controller.as_ref().map(|c| {
+        let act = |k: usize| e.action(&run.s[k]).map_or(0.0, |a| a.value);
+        let disturbed = e.c.t_h_steps.last().map_or(0.0, |s| s.at_s);
+        let end = *run.t.last().expect("a run has samples");
+        control::report(
+            c,
+            &piston_peaks(&run),
+            (act(0), act(run.t.len() - 1)),
+            disturbed,
+            end,
+        )
+    });
+    let traced = |f: &dyn Fn(&Engine, &State) -> f64| controller.as_ref().map(|_| series(f));
     let sim = Simulation {
-        config: e.c,
+        config: e.c.clone(),
         linearized: lin,
         startup,
         outcome,
         cycle,
         t_s: pick.iter().map(|&k| run.t[k]).collect(),
-        x_m: series(&|s| s[ix::X]),
-        y_m: series(&|s| s[ix::Y]),
-        p_pa: series(&|s| e.point(s[ix::X], s[ix::Y]).pressure_pa),
-        load_power_w: series(&|s| e.load_power(s)),
+        x_m: series(&|_, s| s[ix::X]),
+        y_m: series(&|_, s| s[ix::Y]),
+        p_pa: series(&|e, s| e.point(s[ix::X], s[ix::Y]).pressure_pa),
+        load_power_w: series(&|e, s| e.load_power(s)),
+        stroke_m: traced(&|e, s| e.stroke_estimate(s).unwrap_or(0.0)),
+        actuator: traced(&|e, s| e.action(s).map_or(0.0, |a| a.value)),
+        controller,
         steps: run.steps,
     };
     if !sim.is_finite() {

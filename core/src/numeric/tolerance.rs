@@ -324,3 +324,16 @@ pub const HB_AFT_MAX_SOLVES: usize = 200;
 
 /// Newton's iteration for a Gauss–Legendre node on [−1, 1] stops when its step is below this.
 pub const GAUSS_NODE_ABS: f64 = 1e-15;
+
+/// Relative step in a load field for the growth's slope dσ/d ln(field) that stroke control's
+/// gains are proposed from (central difference).
+pub const CONTROL_SLOPE_STEP_REL: f64 = 1e-4;
+
+/// A controlled run holds its stroke when its last cycle is within this of the set point…
+pub const SETTLED_REL: f64 = 0.02;
+
+/// …and its cycles vary by at most this (of the set point) over the last `STEADY_WINDOW_S`.
+pub const STEADY_REL: f64 = 0.01;
+
+/// The window over which a controlled stroke's variation is measured, s.
+pub const STEADY_WINDOW_S: f64 = 1.0;
