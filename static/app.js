@@ -17,7 +17,7 @@ import { hide } from "./js/plot/kit.js";
 import { createPresentation } from "./js/present.js";
 import { createRegistry } from "./js/registry.js";
 import { createSharing, importedState, savedBanner } from "./js/share.js";
-import { applyView, createState, currentParams, fromQuery, setParam, toQuery, viewOf } from "./js/state.js";
+import { applyView, createState, currentParams, fromQuery, setField, toQuery, viewOf } from "./js/state.js";
 import { createStore } from "./js/store.js";
 import { paramText } from "./js/units.js";
 import { createWork } from "./js/work.js";
@@ -53,7 +53,7 @@ applyTheme(localStorage.getItem("stirling-theme") ?? (matchMedia("(prefers-color
 // ------------------------------------------------------------------ changes and history
 
 const history = createHistory(
-  () => ({ preset: state.preset, presetParams: state.presetParams, overrides: { ...state.overrides } }),
+  () => ({ preset: state.preset, presetParams: state.presetParams, overrides: { ...state.overrides }, load: state.load }),
   (s) => {
     acceptAll();
     store.change((i) => Object.assign(i, s, { overrides: { ...s.overrides } }));
@@ -68,12 +68,13 @@ function edit(mutate, gesture = null) {
   store.change(mutate, gesture);
 }
 
-/** The parameter `name` set to `si` (SI) by a slider, a box or a plot. */
+/** The parameter (or load field, `load.<name>`) `name` set to `si` (SI) by a slider, a box or a
+ * plot. */
 function change(name, si, gesture = null) {
   lastChanged = name;
   store.accept(name);
   controls.follow(name);
-  edit((s) => setParam(s, name, si), gesture);
+  edit((s) => setField(s, name, si), gesture);
 }
 
 /** A drag ended: views follow the data again, and what waits for a settled state runs. */

@@ -289,3 +289,42 @@ fn a_locus_over_a_field_the_load_lacks_or_that_changes_its_order_is_refused() {
         );
     }
 }
+
+#[test]
+fn the_design_map_is_of_the_loaded_machine_over_any_field() {
+    // Each cell's growth rate is the written-out machine's leading eigenvalue there.
+    let body = json!({"load": ALTERNATOR.json(),
+        "x": {"param": "load.load_resistance_ohm", "from": 0.5, "to": 8.0, "points": 5},
+        "y": {"param": "t_h", "from": 380.0, "to": 420.0, "points": 4}});
+    let (status, v) = call("design-map", body);
+    assert_eq!(status, 200, "{v}");
+    assert_eq!(v["x_param"], "load.load_resistance_ohm");
+    let xs: Vec<f64> = serde_json::from_value(v["x"].clone()).unwrap();
+    let ys: Vec<f64> = serde_json::from_value(v["y"].clone()).unwrap();
+    let growth: Vec<f64> = serde_json::from_value(v["growth_rate_per_s"].clone()).unwrap();
+    for (j, &t) in ys.iter().enumerate() {
+        for (i, &rl) in xs.iter().enumerate() {
+            let want = leading(&eigen(
+                &with(b10b(), "t_h", t),
+                TestLoad::Alternator(2.0, 0.5, 0.01, rl, None),
+            ))
+            .re;
+            let got = growth[j * xs.len() + i];
+            // The map's samples are single precision.
+            assert!(
+                (got - want).abs() <= 1e-6 * want.abs().max(1.0),
+                "{t} K, {rl} Ω: {got} against {want}"
+            );
+        }
+    }
+    // The onset moves with the load resistance: some cells run, some do not.
+    let f = v["running_fraction"].as_f64().unwrap();
+    assert!(f > 0.0 && f < 1.0, "{f}");
+    // A load field the load does not have is refused, named on its axis.
+    let (status, v) = call(
+        "design-map",
+        json!({"load": {"kind": "damper", "b_load": 1.0}, "x": {"param": "load.mass_kg"}}),
+    );
+    assert_eq!(status, 422, "{v}");
+    assert_eq!(v["fields"][0]["field"], "x.param", "{v}");
+}

@@ -20,7 +20,10 @@ export const ORDER = [...MAIN_PARAMS, ...PARAM_NAMES.filter((n) => !MAIN_PARAMS.
 /** The box where a field is typed, by the name the core gives its problems. */
 export function boxFor(field) {
   if (PARAMS[field]) return MAIN_PARAMS.includes(field) ? $(`n-${field}`) : $(`p-${field}`);
-  if (field.startsWith("sim.alternator.")) return $(`alt-${field.slice(15)}`);
+  if (field.startsWith("load.")) return $(`load-${field.slice(5)}`);
+  if (field.startsWith("sim.controller.")) return $(`ctl-${field.slice(15)}`);
+  const step = /^sim\.t_h_steps\[\d+\]\.(\w+)$/.exec(field);
+  if (step) return $(`step-${step[1]}`);
   if (field.startsWith("sim.")) return $(`sim-${field.slice(4)}`);
   if (field === "linear.y_amplitude_m") return $("lin-y");
   return null;
@@ -35,7 +38,7 @@ export function markInvalid(box, reason) {
     msg = document.createElement("span");
     msg.id = `${box.id}-error`;
     msg.className = "field-error";
-    box.closest(".num")?.after(msg);
+    (box.closest(".num") ?? box).after(msg);
   }
   setText(msg, reason);
   box.setAttribute("aria-describedby", msg.id);

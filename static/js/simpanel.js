@@ -1,14 +1,22 @@
-// The time-domain panel's controls and readouts. The fields edit `state.sim` and `state.alt`;
-// a blank field means the core's default, shown as the placeholder once a run has said it.
+// The time-domain panel's controls and readouts. The fields edit `state.sim`, the stroke
+// controller `state.ctl` and the T_h step `state.steps`; a blank field means the core's default,
+// shown as the placeholder once a run has said it (a controller's gains: the core's proposal).
 
 import { describeError } from "./api.js";
-import { numberField } from "./dom.js";
-import { ALT_FIELDS, SIM_FIELDS } from "./state.js";
+import { numberField, setText } from "./dom.js";
+import { LOAD_KINDS, SIM_FIELDS, loadFieldNames } from "./state.js";
 import { stalled } from "./timeplots.js";
-import { units } from "./units.js";
+import { described, paramText, units } from "./units.js";
 
 const $ = (id) => document.getElementById(id);
-const MAIN = ["b_load", "duration_s"];
+const MAIN = ["duration_s"];
+/** The controller's and the step's boxes: field, label, unit shown, factor from SI, optional. */
+const CTL_FIELDS = [
+  ["y_amplitude_m", "Stroke set point", "mm", 1e3, false],
+  ["kp", "Proportional gain kp (blank: proposed)", "", 1, true],
+  ["ki", "Integral gain ki (blank: proposed)", "1/s", 1, true],
+];
+const STEP_FIELDS = [["at_s", "At", "s", 1], ["t_h", "T_h steps to", "K", 1]];
 const fmt = (v) => String(Number(v.toPrecision(6)));
 
 function field(container, id, meta, onChange) {
@@ -26,12 +34,11 @@ function field(container, id, meta, onChange) {
 export function createSimPanel(state, update, o) {
   let config = null; // the resolved options of the last run
   let lastLinear = null; // the linear model's load figures of the last run
+  let lastStroke = null; // the piston's stroke in the last run's cycle, m
 
   function build() {
-    const main = $("sim-fields"), more = $("sim-more-fields"), alt = $("alt-fields");
-    main.replaceChildren();
-    more.replaceChildren();
-    alt.replaceChildren();
+    const main = $("sim-fields"), more = $("sim-more-fields"), ctl = $("ctl-fields"), step = $("step-fields");
+    for (const el of [main, more, ctl, step]) el.replaceChildren();
     for (const [k, meta] of Object.entries(SIM_FIELDS)) {
       field(MAIN.includes(k) ? main : more, `sim-${k}`, meta, (box) => {
         const raw = box.value.trim();
@@ -52,17 +59,48 @@ export function createSimPanel(state, update, o) {
       o.clearInvalid(box);
       update();
     });
-    for (const [k, meta] of Object.entries(ALT_FIELDS)) {
-      field(alt, `alt-${k}`, meta, (box) => {
-        const v = Number(box.value);
-        if (box.value.trim() === "" || !Number.isFinite(v)) return o.markInvalid(box, "must be a number");
+    for (const [k, label, unit, scale, optional] of CTL_FIELDS) {
+      field(ctl, `ctl-${k}`, { label, display_unit: unit }, (box) => {
+        const raw = box.value.trim();
+        const v = Number(raw);
+        if (raw === "" && optional) delete state.ctl[k];
+        else if (raw !== "" && Number.isFinite(v)) state.ctl[k] = v / scale;
+        else return o.markInvalid(box, optional ? "must be a number (blank: the core's proposal)" : "must be a number");
         o.clearInvalid(box);
-        state.alt = { ...state.alt, [k]: v / meta.display_scale };
         update();
       });
     }
-    $("alt-on").addEventListener("change", () => {
-      state.alt = $("alt-on").checked ? { motor_constant_n_per_a: 2, resistance_ohm: 2, inductance_h: 0 } : null;
+    const acts = document.createElement("select");
+    acts.id = "ctl-acts_on";
+    const actsLabel = Object.assign(document.createElement("label"), { htmlFor: acts.id, textContent: "Acts on" });
+    acts.addEventListener("change", () => {
+      if (acts.value) state.ctl.acts_on = acts.value;
+      else delete state.ctl.acts_on;
+      update();
+    });
+    ctl.append(actsLabel, acts);
+    $("ctl-on").addEventListener("change", () => {
+      // 3 mm, or half the simulated piston stroke when there is one: a stroke the load can hold.
+      const y = lastStroke ? Number((0.5 * lastStroke).toPrecision(2)) : 0.003;
+      state.ctl = $("ctl-on").checked ? { y_amplitude_m: y } : null;
+      update();
+    });
+    for (const [k, label, unit, scale] of STEP_FIELDS) {
+      field(step, `step-${k}`, { label, display_unit: unit }, (box) => {
+        const v = Number(box.value);
+        if (box.value.trim() === "" || !Number.isFinite(v)) return o.markInvalid(box, "must be a number");
+        o.clearInvalid(box);
+        state.steps = [{ ...state.steps[0], [k]: v / scale }];
+        update();
+      });
+    }
+    $("step-on").addEventListener("change", () => {
+      // Half-way through the run, 100 K hotter: the disturbance the controller is to reject.
+      // A run of at least 20 s: the start-up settles before the step.
+      const t = Math.max(20, state.sim.duration_s ?? config?.duration_s ?? 20);
+      const th = o.params().t_h;
+      state.steps = $("step-on").checked ? [{ at_s: Number((0.4 * t).toPrecision(2)), t_h: th + 100 }] : [];
+      if ($("step-on").checked) state.sim.duration_s = t;
       update();
     });
   }
@@ -81,26 +119,51 @@ export function createSimPanel(state, update, o) {
       lin.placeholder = lastLinear ? fmt(lastLinear.y_amplitude_m * 1e3) : "";
       lin.title = "blank: the simulated stroke";
     }
-    $("alt-on").checked = state.alt != null;
-    $("alt-fields").hidden = state.alt == null;
-    if (state.alt) $("sim-more").open = true;
-    for (const [k, meta] of Object.entries(ALT_FIELDS)) {
-      const box = $(`alt-${k}`);
-      if (box && document.activeElement !== box) box.value = state.alt ? fmt((state.alt[k] ?? 0) * meta.display_scale) : "";
+    $("ctl-on").disabled = !state.load;
+    $("ctl-on").checked = state.ctl != null;
+    $("ctl-fields").hidden = state.ctl == null;
+    if (state.ctl || state.steps.length) $("ctl-box").open = true;
+    const ran = config?.controller;
+    for (const [k, , , scale] of CTL_FIELDS) {
+      const box = $(`ctl-${k}`);
+      if (!box || document.activeElement === box) continue;
+      box.value = state.ctl?.[k] != null ? fmt(state.ctl[k] * scale) : "";
+      box.placeholder = ran && ran[k] != null && k !== "y_amplitude_m" ? fmt(ran[k] * scale) : "";
     }
+    const acts = $("ctl-acts_on");
+    const kind = state.load && LOAD_KINDS[state.load.kind];
+    const names = loadFieldNames(state.load);
+    const key = names.join(",");
+    if (acts.dataset.for !== key) {
+      acts.dataset.for = key;
+      acts.replaceChildren(new Option(kind ? `its main field (${described(`load.${kind.main_field}`).symbol})` : "—", ""),
+        ...names.map((n) => new Option(described(n).label, n)));
+    }
+    acts.value = state.ctl?.acts_on ?? "";
+    $("step-on").checked = state.steps.length > 0;
+    $("step-fields").hidden = state.steps.length === 0;
+    for (const [k, , , scale] of STEP_FIELDS) {
+      const box = $(`step-${k}`);
+      if (box && document.activeElement !== box) box.value = state.steps[0]?.[k] != null ? fmt(state.steps[0][k] * scale) : "";
+    }
+    setText($("ctl-note"), !state.load
+      ? "A controller needs a load to act on: pick one under the engine's parameters."
+      : ran?.loop_note ?? (ran ? `Starts at ${paramText(ran.acts_on, ran.reference)}, where the linear machine neither grows nor decays; ${ran.gains_proposed ? "gains proposed" : "gains as given"} (the amplitude loop is stable).` : ""));
   }
 
   const mm = (v) => `${(v * 1e3).toFixed(2)} mm`;
+  const num4 = (v) => String(Number(v.toPrecision(4)));
   const watts = (v) => (Math.abs(v) >= 0.1 ? `${v.toFixed(3)} W` : `${(v * 1e3).toFixed(2)} mW`);
 
   function show(r) {
     const s = r.simulation;
     config = s.config;
     lastLinear = r.linear_load;
+    lastStroke = s.cycle?.y_amplitude_m ?? null;
     sync();
     $("sim-error").hidden = true;
     $("panel-sim").classList.remove("stale");
-    for (const k of [...Object.keys(SIM_FIELDS), ...Object.keys(ALT_FIELDS).map((a) => `alternator.${a}`)]) {
+    for (const k of [...Object.keys(SIM_FIELDS), ...CTL_FIELDS.map(([c]) => `controller.${c}`), "controller.acts_on", "t_h_steps[0].at_s", "t_h_steps[0].t_h"]) {
       o.clearInvalid(o.boxFor(`sim.${k}`));
     }
     explain(r);
@@ -132,13 +195,17 @@ export function createSimPanel(state, update, o) {
     $("s-loss").textContent = c ? watts(c.loss_power_w) : "—";
     $("s-bal").textContent = c ? `${(c.energy_balance_rel * 100).toExponential(1)} % of ∮P dV` : "—";
     const l = r.linear_load;
-    $("s-bmax").textContent = l.b_load_max == null
-      ? "no limit found"
-      : l.b_load_max === 0 ? "none: it stalls even without load" : `b_load up to ${l.b_load_max.toFixed(3)} N·s/m`;
-    $("s-bmax").title = "critical b_p minus b_p, from the linear model";
-    $("s-plin").textContent = l.power_at_max_w == null
-      ? "—"
-      : `${watts(l.power_at_max_w)} at that load, ${mm(l.y_amplitude_m)} (this load: ${watts(l.power_at_load_w)})`;
+    const edge = l.critical == null
+      ? (l.running_with_load ? `runs for every ${described(l.field).symbol} in its range` : `stalled for every ${described(l.field).symbol} in its range`)
+      : `runs ${l.runs_above ? "above" : "below"} ${paramText(l.field, l.critical)}`;
+    $("s-bmax").textContent = edge;
+    $("s-bmax").title = "where the loaded linear model's leading pole crosses the axis along the load's main field";
+    const m = l.matched;
+    $("s-plin").textContent = `${watts(l.power_at_load_w)} at ${mm(l.y_amplitude_m)}` + (m.value == null ? "" : `; matched ${paramText(m.field, m.value)}: ${watts(m.load_power_w)}`);
+    const ctl = s.controller;
+    $("s-ctl").textContent = ctl
+      ? `${ctl.settled ? "held" : "not held"}: last cycle ${mm(ctl.y_amplitude_set_m * (1 + ctl.error_rel))} against ${mm(ctl.y_amplitude_set_m)} (${(ctl.error_rel * 100).toFixed(2)} %, varying ${(ctl.variation_rel * 100).toFixed(2)} % over the last second)${ctl.settling_time_s != null ? `, settled ${ctl.settling_time_s.toFixed(1)} s after the ${s.config.t_h_steps?.length ? "step" : "start"}` : ""}; ${paramText(ctl.actuator.field, ctl.actuator.initial)} → ${num4(ctl.actuator.final)}`
+      : "no controller";
   }
 
   /** The fraction of the last cycle each piston spends on its stop. */
@@ -181,7 +248,13 @@ export function createSimPanel(state, update, o) {
     } else {
       parts.push("The load and friction hold the motion below the stops: a limit cycle without contact.");
     }
-    if (s.cycle.load_power_w <= 0) parts.push("No load is set, so no power is delivered: use the maximum-power load.");
+    if (s.controller) {
+      parts.length = 0;
+      parts.push(s.controller.settled
+        ? `The controller holds the piston's stroke at its set point by moving ${described(s.controller.actuator.field).symbol}: the stops are not reached.`
+        : "The controller does not hold the stroke at its set point here: see its note and the actuator.");
+    }
+    if (s.cycle.load_power_w <= 0) parts.push("No load is set, so no power is delivered: pick a load under the engine's parameters.");
     el.textContent = parts.join(" ");
   }
 

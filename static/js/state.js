@@ -5,7 +5,9 @@
 import { META, PARAM_NAMES, PRESETS, byName } from "./boot.js";
 
 export const SIM_FIELDS = byName(META.sim_fields);
-export const ALT_FIELDS = byName(META.alternator_fields);
+/** The loads the core takes, by kind: {kind, label, fields: [{name, label, unit, shown_unit,
+ * shown_factor, from, to, zero_allowed, optional}], main_field}. */
+export const LOAD_KINDS = Object.fromEntries(META.load_kinds.map((k) => [k.kind, k]));
 export const FIT_TARGETS = byName(META.fit_targets);
 const MAP_COLORS = META.map_colors.map((c) => c.id);
 const NYQUIST_VIEWS = META.nyquist_views.map((c) => c.id);
@@ -16,6 +18,10 @@ const MC_SAMPLES_MAX = META.limits.monte_carlo_samples_max;
 const okTolerance = (x) => Number.isFinite(x) && x >= 0 && x < META.limits.tolerance_below;
 export const DEFAULT_VIEW = META.default_view;
 const VIEW_KEYS = Object.keys(DEFAULT_VIEW);
+/** What the root locus may sweep and a map axis be: a parameter, or a field of the load
+ * (`load.<field>`). */
+const locusChoice = (state, v) => PARAM_NAMES.includes(v) || loadFieldNames(state.load).includes(v);
+const FIELD_KEYS = ["locus", "map_x", "map_y"];
 const CHOICES = {
   freq_unit: FREQ_UNITS,
   locus: PARAM_NAMES,
@@ -37,8 +43,10 @@ export function createState() {
     overrides: {}, // parameter -> SI value, where it differs from presetParams
     ...DEFAULT_VIEW,
     lin_y: null, // piston amplitude (m) for the linear power figure, or null: the simulated one
+    load: null, // what the piston drives: {kind, ...its fields, SI}, or null for none
     sim: {}, // simulation option -> SI value, where set (the core fills in the rest)
-    alt: null, // {motor_constant_n_per_a, resistance_ohm, inductance_h} or null
+    ctl: null, // the stroke controller: {y_amplitude_m, acts_on?, kp?, ki?}, or null
+    steps: [], // steps of T_h during the run: [{at_s, t_h}]
     fit: { unknowns: [], targets: {}, uncertainties: {} },
     mc: defaultMc(), // the Monte Carlo form: {tolerances: {param: relative sd}, samples}
     compare: null, // {preset, params}: the configuration pinned as A
@@ -49,15 +57,74 @@ export function createState() {
 /** The simulation options for the API (only what the user set). */
 export function simOptions(state) {
   const o = { ...state.sim };
-  if (state.alt) o.alternator = { ...state.alt };
+  if (state.ctl) o.controller = { kind: "stroke", ...state.ctl };
+  if (state.steps.length) o.t_h_steps = state.steps.map((st) => ({ ...st }));
   return o;
 }
+
+/** `load.<field>` of each field of the load (none without one). */
+export function loadFieldNames(load) {
+  return load ? (LOAD_KINDS[load.kind]?.fields ?? []).map((f) => `load.${f.name}`) : [];
+}
+
+/** A load as a view, a link or a live state carries it: its kind known, every field a finite
+ * number (an optional one may be left out); otherwise none. */
+export function checkedLoad(v) {
+  const kind = v && typeof v === "object" ? LOAD_KINDS[v.kind] : null;
+  if (!kind || !kind.fields.length) return null;
+  const out = { kind: kind.kind };
+  for (const f of kind.fields) {
+    const x = v[f.name];
+    if (Number.isFinite(x)) out[f.name] = x;
+    else if (!f.optional) return null;
+  }
+  return out;
+}
+
+/**
+ * The load of a view or link written before the load was shared: its `sim.b_load` is a damper
+ * and its alternator's resistance all load (R_c = 0); with both, the alternator is the load and
+ * the damper joins b_p (the core reads old requests the same way: `SimOptions::migrate`).
+ * Returns {load, b_p_extra}.
+ */
+function legacyLoad(b_load, alt) {
+  const b = Number.isFinite(b_load) && b_load !== 0 ? b_load : null;
+  if (alt && Number.isFinite(alt.motor_constant_n_per_a) && Number.isFinite(alt.resistance_ohm)) {
+    return {
+      load: checkedLoad({ kind: "alternator", motor_constant_n_per_a: alt.motor_constant_n_per_a, coil_resistance_ohm: 0, inductance_h: alt.inductance_h ?? 0, load_resistance_ohm: alt.resistance_ohm }),
+      b_p_extra: b ?? 0,
+    };
+  }
+  return { load: b != null ? checkedLoad({ kind: "damper", b_load: b }) : null, b_p_extra: 0 };
+}
+
+/** Folds a legacy damper beside an alternator into b_p (see `legacyLoad`). */
+function foldIntoBp(state, extra) {
+  if (!extra) return;
+  const preset = state.presetParams ?? PRESETS.find((p) => p.id === state.preset)?.params;
+  const b_p = state.overrides.b_p ?? preset?.b_p;
+  if (Number.isFinite(b_p)) setParam(state, "b_p", b_p + extra);
+}
+
+/** The stroke controller of a view, link or live state, checked; or null. */
+function checkedCtl(c) {
+  if (!c || typeof c !== "object" || !(Number.isFinite(c.y_amplitude_m) && c.y_amplitude_m > 0)) return null;
+  const out = { y_amplitude_m: c.y_amplitude_m };
+  if (typeof c.acts_on === "string") out.acts_on = c.acts_on;
+  for (const k of ["kp", "ki"]) if (Number.isFinite(c[k])) out[k] = c[k];
+  return out;
+}
+
+const checkedSteps = (list) => (Array.isArray(list) ? list : [])
+  .filter((st) => st && Number.isFinite(st.at_s) && Number.isFinite(st.t_h))
+  .map((st) => ({ at_s: st.at_s, t_h: st.t_h }));
 
 /** The page's view as a saved configuration keeps it. */
 export function viewOf(state) {
   return {
     ...Object.fromEntries(VIEW_KEYS.map((k) => [k, state[k]])),
     ...(state.lin_y != null ? { lin_y_m: state.lin_y } : {}),
+    ...(state.load ? { load: { ...state.load } } : {}),
     sim: simOptions(state),
     fit: {
       unknowns: [...state.fit.unknowns],
@@ -72,13 +139,19 @@ export function viewOf(state) {
 /** Applies a saved (or imported) view over the defaults; unknown or bad keys are ignored. */
 export function applyView(state, view = {}) {
   const v = view ?? {};
-  for (const k of VIEW_KEYS) if (CHOICES[k].includes(v[k])) state[k] = v[k];
   state.lin_y = Number.isFinite(v.lin_y_m) && v.lin_y_m > 0 ? v.lin_y_m : null;
   state.sim = {};
-  state.alt = null;
-  for (const [k, x] of Object.entries(v.sim ?? {})) {
+  const sim = v.sim ?? {};
+  for (const [k, x] of Object.entries(sim)) {
     if (k in SIM_FIELDS && Number.isFinite(x)) state.sim[k] = x;
-    if (k === "alternator" && x) state.alt = { inductance_h: 0, ...x };
+  }
+  const old = legacyLoad(sim.b_load, sim.alternator);
+  state.load = checkedLoad(v.load) ?? old.load;
+  if (!v.load) foldIntoBp(state, old.b_p_extra);
+  state.ctl = checkedCtl(sim.controller);
+  state.steps = checkedSteps(sim.t_h_steps);
+  for (const k of VIEW_KEYS) {
+    if (FIELD_KEYS.includes(k) ? locusChoice(state, v[k]) : CHOICES[k].includes(v[k])) state[k] = v[k];
   }
   const c = v.compare;
   state.compare = c && typeof c === "object" && PRESETS.some((p) => p.id === (c.preset ?? PRESETS[0].id))
@@ -104,6 +177,15 @@ export function currentParams(state) {
   return { ...state.presetParams, ...state.overrides };
 }
 
+/** A parameter, or a field of the load (`load.<name>`), set to `value` (SI). */
+export function setField(state, name, value) {
+  if (name.startsWith("load.")) {
+    if (state.load) state.load = { ...state.load, [name.slice(5)]: value };
+  } else {
+    setParam(state, name, value);
+  }
+}
+
 export function setParam(state, name, value) {
   if (state.presetParams && state.presetParams[name] === value) {
     delete state.overrides[name];
@@ -120,10 +202,6 @@ export function fromQuery(state, search, presetIds, plots) {
   const q = new URLSearchParams(search);
   const preset = q.get("preset");
   if (preset && presetIds.includes(preset)) state.preset = preset;
-  for (const k of VIEW_KEYS) {
-    const v = q.get(k);
-    if (v && CHOICES[k].includes(v)) state[k] = v;
-  }
   const numberAt = (key) => {
     const raw = q.get(key);
     if (raw === null || raw.trim() === "") return null;
@@ -136,9 +214,25 @@ export function fromQuery(state, search, presetIds, plots) {
     const v = numberAt(`sim_${k}`);
     if (v !== null) state.sim[k] = v;
   }
-  const alt = Object.keys(ALT_FIELDS).map((k) => numberAt(`alt_${k}`));
-  if (alt[0] !== null && alt[1] !== null) {
-    state.alt = { motor_constant_n_per_a: alt[0], resistance_ohm: alt[1], inductance_h: alt[2] ?? 0 };
+  // The load as the API's GET query writes it: `load_kind=`, `load_<field>=`.
+  const kind = LOAD_KINDS[q.get("load_kind")];
+  if (kind) {
+    state.load = checkedLoad(Object.fromEntries([["kind", kind.kind], ...kind.fields.map((f) => [f.name, numberAt(`load_${f.name}`)])]));
+  }
+  // Links made before: `sim_b_load=`, `alt_motor_constant_n_per_a=`, `alt_resistance_ohm=`, `alt_inductance_h=`.
+  const alt = { motor_constant_n_per_a: numberAt("alt_motor_constant_n_per_a"), resistance_ohm: numberAt("alt_resistance_ohm"), inductance_h: numberAt("alt_inductance_h") ?? 0 };
+  const old = legacyLoad(numberAt("sim_b_load"), alt.motor_constant_n_per_a !== null ? alt : null);
+  const oldExtra = kind ? 0 : old.b_p_extra;
+  if (!kind && old.load) state.load = old.load;
+  const ctlY = numberAt("ctl_y");
+  if (ctlY !== null) {
+    state.ctl = checkedCtl({ y_amplitude_m: ctlY, acts_on: q.get("ctl_on") ?? undefined, kp: numberAt("ctl_kp") ?? undefined, ki: numberAt("ctl_ki") ?? undefined });
+  }
+  const steps = q.get("th_steps");
+  if (steps !== null) state.steps = checkedSteps(steps.split(",").map((pair) => pair.split(":").map(Number)).map(([at_s, t_h]) => ({ at_s, t_h })));
+  for (const k of VIEW_KEYS) {
+    const v = q.get(k);
+    if (v && (FIELD_KEYS.includes(k) ? locusChoice(state, v) : CHOICES[k].includes(v))) state[k] = v;
   }
   const unknowns = q.get("fit");
   if (unknowns !== null) state.fit.unknowns = unknowns.split(",").filter((n) => PARAM_NAMES.includes(n));
@@ -161,6 +255,7 @@ export function fromQuery(state, search, presetIds, plots) {
     const v = numberAt(name);
     if (v !== null) state.overrides[name] = v;
   }
+  foldIntoBp(state, oldExtra);
   // A: the preset after `pin=`, its parameters after `pin_` (all of them, so the pin is exact).
   const pin = q.get("pin");
   if (pin && presetIds.concat(PRESETS.map((p) => p.id)).includes(pin)) {
@@ -179,7 +274,7 @@ export function fromQuery(state, search, presetIds, plots) {
  * The query string for the state: what differs from `base` (the page's defaults, or on a saved
  * link the saved record's view, with no preset: the record fixes it).
  */
-export function toQuery(state, base = { preset: true, ...DEFAULT_VIEW, sim: {}, alt: null, fit: { unknowns: [], targets: {}, uncertainties: {} }, mc: defaultMc() }) {
+export function toQuery(state, base = { preset: true, ...DEFAULT_VIEW, sim: {}, load: null, ctl: null, steps: [], fit: { unknowns: [], targets: {}, uncertainties: {} }, mc: defaultMc() }) {
   const q = new URLSearchParams();
   if (base.preset) q.set("preset", state.preset);
   for (const name of PARAM_NAMES) {
@@ -192,8 +287,18 @@ export function toQuery(state, base = { preset: true, ...DEFAULT_VIEW, sim: {}, 
   for (const [k, v] of Object.entries(state.sim)) {
     if (base.sim?.[k] !== v) q.set(`sim_${k}`, String(v));
   }
-  if (JSON.stringify(state.alt) !== JSON.stringify(base.alt ?? null) && state.alt) {
-    for (const k of Object.keys(ALT_FIELDS)) q.set(`alt_${k}`, String(state.alt[k] ?? 0));
+  if (JSON.stringify(state.load) !== JSON.stringify(base.load ?? null)) {
+    q.set("load_kind", state.load?.kind ?? "none");
+    for (const [k, v] of Object.entries(state.load ?? {})) if (k !== "kind") q.set(`load_${k}`, String(v));
+  }
+  if (JSON.stringify(state.ctl) !== JSON.stringify(base.ctl ?? null)) {
+    // `ctl_y=0`: no controller (a variant of a saved record that had one).
+    q.set("ctl_y", String(state.ctl?.y_amplitude_m ?? 0));
+    if (state.ctl?.acts_on) q.set("ctl_on", state.ctl.acts_on);
+    for (const k of ["kp", "ki"]) if (state.ctl?.[k] != null) q.set(`ctl_${k}`, String(state.ctl[k]));
+  }
+  if (JSON.stringify(state.steps) !== JSON.stringify(base.steps ?? [])) {
+    q.set("th_steps", state.steps.map((st) => `${st.at_s}:${st.t_h}`).join(","));
   }
   const f = state.fit, bf = base.fit ?? { unknowns: [], targets: {}, uncertainties: {} };
   if (f.unknowns.join(",") !== bf.unknowns.join(",")) q.set("fit", f.unknowns.join(","));
@@ -221,16 +326,23 @@ export function engineOf(state) {
   return { preset: state.preset, params: currentParams(state) };
 }
 
-/** The analysis request. */
-export function analysisBody(state) {
-  return { ...engineOf(state), locus: { param: state.locus } };
+/** The engine with its load, as every request of the machine sends it (no load: left out, the
+ * bare engine). */
+export function machineOf(state) {
+  return { ...engineOf(state), ...(state.load ? { load: { ...state.load } } : {}) };
 }
 
-/** The load sweep's body: the engine and the simulation options. */
-export const sweepBody = (state) => ({ ...engineOf(state), sim: simOptions(state) });
+/** The stroke the linear power is given for, when one is chosen. */
+const linearOf = (state) => (state.lin_y != null ? { linear: { y_amplitude_m: state.lin_y } } : {});
 
-/** The simulation's: the same, and the stroke for the linear power when one is chosen. */
-export const simBody = (state) => ({
-  ...sweepBody(state),
-  ...(state.lin_y != null ? { linear: { y_amplitude_m: state.lin_y } } : {}),
-});
+/** The analysis request. */
+export function analysisBody(state) {
+  return { ...machineOf(state), locus: { param: state.locus }, ...linearOf(state) };
+}
+
+/** The load sweep's body: the machine and the simulation options (a controller and T_h steps
+ * are not part of a sweep). */
+export const sweepBody = (state) => ({ ...machineOf(state), sim: { ...state.sim } });
+
+/** The simulation's: the machine, every option, and the stroke for the linear power. */
+export const simBody = (state) => ({ ...machineOf(state), sim: simOptions(state), ...linearOf(state) });

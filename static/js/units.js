@@ -2,7 +2,14 @@
 // the URL and saved views), every parameter in the unit the core's meta gives it for the page
 // (cm², g, kPa…), and values picked on a plot rounded to the control's step.
 
-import { PARAMS } from "./boot.js";
+import { META, PARAMS } from "./boot.js";
+
+/** Each load field as `load.<name>`, described as a parameter is (symbol, unit shown, scale). */
+const LOAD_FIELDS = Object.fromEntries(META.load_kinds.flatMap((k) => k.fields.map((f) => [`load.${f.name}`, {
+  symbol: f.symbol, label: f.label, unit: f.unit, display_unit: f.shown_unit, display_scale: f.shown_factor,
+}])));
+/** A parameter's description, or a load field's (`load.<name>`). */
+export const described = (name) => PARAMS[name] ?? LOAD_FIELDS[name];
 
 const TAU = 2 * Math.PI;
 
@@ -28,18 +35,18 @@ export function units(freqUnit) {
 }
 
 /** A parameter's SI value in the unit the page shows it in. */
-export const shown = (name, si) => si * (PARAMS[name]?.display_scale ?? 1);
+export const shown = (name, si) => si * (described(name)?.display_scale ?? 1);
 /** The unit a parameter is shown in. */
-export const shownUnit = (name) => PARAMS[name]?.display_unit ?? "";
+export const shownUnit = (name) => described(name)?.display_unit ?? "";
 /** A shown value back in SI. */
-export const toSi = (name, v) => v / (PARAMS[name]?.display_scale ?? 1);
+export const toSi = (name, v) => v / (described(name)?.display_scale ?? 1);
 
 /** A number as short as it can be written to `digits` significant figures. */
 export const num = (v, digits = 4) => String(Number(Number(v).toPrecision(digits)));
 
 /** "T_h = 600 K", "m_d = 75 g": a parameter's symbol, shown value and unit. */
 export function paramText(name, si, digits = 4) {
-  const p = PARAMS[name];
+  const p = described(name);
   const unit = shownUnit(name);
   return `${p?.symbol ?? name} = ${num(shown(name, si), digits)}${unit ? ` ${unit}` : ""}`;
 }

@@ -48,17 +48,20 @@ for (const mode of MODES) {
     await page.fill("#lin-y", "4");
     await page.press("#lin-y", "Enter");
     await sims(page, n + 1);
-    assert.match(await text(page, "#s-plin"), /at that load, 4\.00 mm/);
+    assert.match(await text(page, "#s-plin"), /W at 4\.00 mm; matched b_load = /);
     assert.equal(query(page).get("lin_y"), "0.004");
     for (const id of ["plot-traces", "plot-pv"]) {
       assert.equal(await page.locator(`#${id}`).getAttribute("data-ready"), "true", id);
     }
-    // The load box drives a new run and the URL.
+    // The old link's sim_b_load opened as a damper: the load box drives a new run and the URL.
+    assert.equal(await page.inputValue("#load-kind"), "damper");
+    assert.equal(query(page).get("sim_b_load"), null);
     const before = await sims(page);
-    await page.fill("#sim-b_load", "4");
-    await page.press("#sim-b_load", "Enter");
+    await page.fill("#load-b_load", "4");
+    await page.press("#load-b_load", "Enter");
     await sims(page, before + 1);
-    assert.equal(query(page).get("sim_b_load"), "4");
+    assert.equal(query(page).get("load_kind"), "damper");
+    assert.equal(query(page).get("load_b_load"), "4");
     // A stalled preset decays, in words.
     await page.selectOption("#preset", "b10b-cold");
     await page.waitForFunction(() => /stalls/.test(document.getElementById("sim-status").textContent));
@@ -78,9 +81,10 @@ for (const mode of MODES) {
     await page.mouse.move(box.x + box.width * 0.45, box.y + box.height / 2);
     await page.mouse.click(box.x + box.width * 0.45, box.y + box.height / 2);
     await sims(page, before + 1);
-    const clicked = Number(query(page).get("sim_b_load"));
+    const clicked = Number(query(page).get("load_b_load"));
     assert.ok(clicked > 0, "the clicked load is in the URL");
-    assert.equal(Number(await page.inputValue("#sim-b_load")), clicked);
+    assert.equal(query(page).get("load_kind"), "damper", "the bare engine's sweep is of a damper, which it gets");
+    assert.equal(Number(await page.inputValue("#load-b_load")), clicked);
     // The sweep is over the load, so choosing a load leaves it current; changing the engine does not.
     assert.doesNotMatch(await text(page, "#sweep-note"), /sweep again/);
     await page.fill("#n-t_h", "700");
@@ -161,7 +165,7 @@ for (const mode of MODES) {
     const link = await page.inputValue("#share-url");
     await page.close();
     const { page: p2, errors: e2 } = await open(link);
-    assert.equal(await p2.inputValue("#sim-b_load"), "2.5");
+    assert.equal(await p2.inputValue("#load-b_load"), "2.5");
     assert.equal(await p2.inputValue("#map-x"), "k_p");
     assert.equal(await p2.inputValue("#map-y"), "b");
     assert.equal(await p2.inputValue("#locus-param"), "b");
@@ -197,7 +201,7 @@ for (const mode of MODES) {
     await p1.close();
     const config = JSON.parse(exported.body.toString());
     assert.equal(config.params.t_h, 650);
-    assert.equal(config.view.sim.b_load, 1);
+    assert.deepEqual(config.view.load, { kind: "damper", b_load: 1 });
     // Change it and import it into a fresh page.
     config.params.t_h = 700;
     config.view.map_x = "k_d";
@@ -209,7 +213,7 @@ for (const mode of MODES) {
     await redraws(p2, n + 1);
     assert.equal(await p2.inputValue("#n-t_h"), "700");
     assert.equal(await p2.inputValue("#map-x"), "k_d");
-    assert.equal(await p2.inputValue("#sim-b_load"), "1");
+    assert.equal(await p2.inputValue("#load-b_load"), "1");
     // A bad file is refused with the field named, and nothing changes.
     writeFileSync(file, JSON.stringify({ ...config, params: { m_d: -1 } }));
     await p2.setInputFiles("#import-config", file);

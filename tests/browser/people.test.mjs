@@ -343,14 +343,14 @@ test("time domain: a stalled run says so, the stops and the frequency jump are e
   const explain = await text(p, "#sim-explain");
   assert.match(explain, /the displacer is on its stop \d+ %|the piston \d+ %/);
   assert.match(explain, /the cycle runs at 1\d\.\d\d Hz, not the start-up's 12\.\d\d Hz/);
-  assert.match(explain, /No load is set, so no power is delivered/);
+  assert.match(explain, /No load is set, so no power is delivered: pick a load/);
   assert.equal(await attr(p, "#plot-pv", "data-message"), null, "a running engine's PV loop is drawn");
   // Power against load: no axes before the first sweep.
   assert.equal(await attr(p, "#plot-load", "data-axes"), "hidden");
   const sims = Number(await p.evaluate(() => document.body.dataset.sims ?? 0));
   await p.click("#best-load");
-  await p.waitForFunction((n) => Number(document.body.dataset.sims ?? 0) > n && new URL(location.href).searchParams.has("sim_b_load"), sims);
-  const best = Number(query(p).get("sim_b_load"));
+  await p.waitForFunction((n) => Number(document.body.dataset.sims ?? 0) > n && new URL(location.href).searchParams.has("load_b_load"), sims);
+  const best = Number(query(p).get("load_b_load"));
   assert.ok(best > 4 && best < 8, `b_load = ${best}`);
   assert.equal(await attr(p, "#plot-load", "data-axes"), "shown");
   assert.equal(await attr(p, "#plot-load", "data-clashes"), "0", "the labels keep clear of the curves");

@@ -44,19 +44,34 @@ function requests(seed, base) {
     ...(r() < 0.2 ? { spacing: pick(["linear", "log"]) } : {}),
   });
   const sim = () => ({
-    b_load: between(0, 4),
     duration_s: between(0.3, 2.5),
     samples: 200 + Math.floor(r() * 1500),
     ...(r() < 0.2 ? { v_r: between(0, 4e-6) } : {}),
-    ...(r() < 0.15 ? { alternator: { motor_constant_n_per_a: between(0.5, 3), resistance_ohm: between(1, 5), inductance_h: between(0, 0.02) } } : {}),
   });
+  // Every kind of load (issue 21), and now and then the old request's sim.b_load and
+  // sim.alternator, which both hosts read the same way.
+  const load = () => {
+    const k = r();
+    if (k < 0.2) return {};
+    if (k < 0.4) return { load: { kind: "damper", b_load: between(0, 4) } };
+    if (k < 0.65) {
+      return { load: { kind: "alternator", motor_constant_n_per_a: between(0.5, 4), coil_resistance_ohm: between(0, 1), inductance_h: between(0.001, 0.02), load_resistance_ohm: between(0.5, 8), ...(r() < 0.4 ? { capacitance_f: between(0.005, 0.05) } : {}) } };
+    }
+    if (k < 0.85) return { load: { kind: "spring_mass_damper", mass_kg: between(0.2, 2), stiffness_n_per_m: between(500, 5000), damping_n_s_per_m: between(0, 10) } };
+    return { old: { b_load: between(0, 4), ...(r() < 0.5 ? { alternator: { motor_constant_n_per_a: between(0.5, 3), resistance_ohm: between(1, 5), inductance_h: between(0, 0.02) } } : {}) } };
+  };
+  /** A machine: the engine, its load as a request names it, and the simulation's options. */
+  const machine = (simOpts) => {
+    const { load: l, old } = load();
+    return { ...engine(), ...(l ? { load: l } : {}), sim: { ...simOpts, ...(old ?? {}) } };
+  };
   const out = [];
   for (let i = 0; i < 50; i++) {
-    out.push(["analysis", { ...engine(), locus: sweep(400) }]);
+    out.push(["analysis", { ...engine(), ...(r() < 0.5 ? { load: load().load } : {}), locus: sweep(400) }]);
     out.push(["locus", { ...engine(), locus: sweep(400) }]);
     out.push(["design-map", { ...engine(), x: { ...sweep(30), param: "t_h" }, y: { ...sweep(30), param: pick(["b_p", "b", "k_d"]) } }]);
-    out.push(["simulate", { ...engine(), sim: sim(), ...(r() < 0.3 ? { linear: { y_amplitude_m: between(1e-3, 8e-3) } } : {}) }]);
-    out.push(["load-sweep", { ...engine(), sim: { ...sim(), duration_s: undefined }, sweep: { points: 3 + Math.floor(r() * 3) } }]);
+    out.push(["simulate", { ...machine(sim()), ...(r() < 0.3 ? { linear: { y_amplitude_m: between(1e-3, 8e-3) } } : {}) }]);
+    out.push(["load-sweep", { ...machine({ ...sim(), duration_s: undefined }), sweep: { points: 3 + Math.floor(r() * 3) } }]);
     out.push(["fit", { ...engine(), fit: { unknowns: [pick(["k_d", "k_p"]), ...(r() < 0.5 ? ["b_d"] : [])], targets: { frequency_hz: between(11, 14), ...(r() < 0.6 ? { onset_t_h_k: between(340, 380) } : {}) } } }]);
     out.push(["configs/check", { name: `case ${i}`, ...engine(), view: r() < 0.5 ? { locus: pick(PARAMS), sim: sim() } : { map_x: pick(["t_h", "zz"]) } }]);
     // Design under uncertainty (issue 14): the same bytes from both hosts too.
@@ -68,8 +83,7 @@ function requests(seed, base) {
       ...(r() < 0.5 ? { seed: Math.floor(r() * 1e6) } : {}),
     }]);
     out.push(["harmonic-balance", {
-      ...engine(),
-      sim: { ...sim(), duration_s: undefined, samples: undefined },
+      ...machine({ ...sim(), duration_s: undefined, samples: undefined }),
       ...(r() < 0.3 ? { harmonics: 1 + Math.floor(r() * 40) } : {}),
     }]);
   }

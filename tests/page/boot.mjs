@@ -9,11 +9,19 @@ export const META = {
     { name: "a", symbol: "A", label: "Displacer area A", unit: "m²", display_unit: "cm²", display_scale: 1e4 },
   ],
   main_params: ["t_h", "b_p"],
-  sim_fields: [{ name: "b_load", label: "Load damping b_load", unit: "N·s/m", display_unit: "N·s/m", display_scale: 1 }],
-  alternator_fields: [
-    { name: "motor_constant_n_per_a", label: "Motor constant K", unit: "N/A", display_unit: "N/A", display_scale: 1 },
-    { name: "resistance_ohm", label: "Resistance R", unit: "Ω", display_unit: "Ω", display_scale: 1 },
-    { name: "inductance_h", label: "Inductance L", unit: "H", display_unit: "mH", display_scale: 1000 },
+  sim_fields: [{ name: "duration_s", label: "Engine time", unit: "s", display_unit: "s", display_scale: 1 }],
+  load_kinds: [
+    { kind: "none", label: "No load", fields: [], main_field: null },
+    { kind: "damper", label: "Damper", main_field: "b_load", fields: [
+      { name: "b_load", symbol: "b_load", label: "Load damping", unit: "N·s/m", shown_unit: "N·s/m", shown_factor: 1, from: 0, to: 50, zero_allowed: true, optional: false, initial: 2 },
+    ] },
+    { kind: "alternator", label: "Alternator", main_field: "load_resistance_ohm", fields: [
+      { name: "motor_constant_n_per_a", symbol: "K", label: "Motor constant K", unit: "N/A", shown_unit: "N/A", shown_factor: 1, from: 0.1, to: 20, zero_allowed: false, optional: false, initial: 2 },
+      { name: "load_resistance_ohm", symbol: "R_l", label: "Load resistance R_l", unit: "Ω", shown_unit: "Ω", shown_factor: 1, from: 0.01, to: 100, zero_allowed: true, optional: false, initial: 4 },
+      { name: "inductance_h", symbol: "L", label: "Coil inductance L", unit: "H", shown_unit: "mH", shown_factor: 1000, from: 0, to: 0.1, zero_allowed: true, optional: false, initial: 0.01 },
+      { name: "coil_resistance_ohm", symbol: "R_c", label: "Coil resistance R_c", unit: "Ω", shown_unit: "Ω", shown_factor: 1, from: 0, to: 10, zero_allowed: true, optional: false, initial: 0.5 },
+      { name: "capacitance_f", symbol: "C", label: "Tuning capacitor C", unit: "F", shown_unit: "mF", shown_factor: 1000, from: 1e-4, to: 1, zero_allowed: false, optional: true, initial: null },
+    ] },
   ],
   fit_targets: [{ name: "frequency_hz", label: "Frequency", unit: "Hz", display_unit: "Hz", display_scale: 1 }],
   map_colors: [{ id: "growth" }, { id: "frequency" }],

@@ -1,6 +1,7 @@
-//! The design map: growth rate and frequency of the dominant pole over a grid of two parameters
-//! (default T_h × b_p), so the running/stalled boundary can be seen at a glance. Each row is a
-//! sweep (poles tracked from cell to cell), and rows are shared between the cores.
+//! The design map: growth rate and frequency of the dominant pole over a grid of two quantities
+//! — parameters or fields of the load (default T_h × b_p) — of the engine with its load, so the
+//! running/stalled boundary can be seen at a glance. Each row is a sweep (poles tracked from cell
+//! to cell), and rows are shared between the cores.
 
 use serde::Serialize;
 use std::f64::consts::PI;
@@ -11,8 +12,7 @@ use super::error::AnalysisError;
 use super::locus::Sweep;
 use super::poles::{Tracker, rhp_count};
 use crate::impl_finite;
-use crate::model::Load;
-use crate::model::{ParamName, Params};
+use crate::model::{Field, Load, ParamName, Params};
 use crate::numeric::Stop;
 
 /// Largest grid side.
@@ -23,8 +23,11 @@ pub const DEFAULT_SIDE: usize = 200;
 #[derive(Debug, Clone, PartialEq, Serialize)]
 #[cfg_attr(feature = "openapi", derive(ToSchema))]
 pub struct DesignMap {
-    pub x_param: ParamName,
-    pub y_param: ParamName,
+    /// A parameter or `load.<field>`.
+    #[cfg_attr(feature = "openapi", schema(value_type = String))]
+    pub x_param: Field,
+    #[cfg_attr(feature = "openapi", schema(value_type = String))]
+    pub y_param: Field,
     pub x: Vec<f64>,
     pub y: Vec<f64>,
     /// Real part of the dominant pole, 1/s, row by row (y outer, x inner): > 0 where it runs;
@@ -48,21 +51,22 @@ impl_finite!(DesignMap {
     running_fraction
 });
 
-/// The map of `p` over `x` × `y` (the two parameters must differ).
+/// The map of the bare engine `p` over `x` × `y` (the two parameters must differ).
 pub fn design_map(p: &Params, x: &Sweep, y: &Sweep) -> Result<DesignMap, AnalysisError> {
-    design_map_until(p, x, y, &Stop::never())
+    design_map_until(p, &Load::None, x, y, &Stop::never())
 }
 
-/// `design_map`, given up between rows once `stop` is requested.
+/// The map of `p` with `load` over `x` × `y`, given up between rows once `stop` is requested.
 pub fn design_map_until(
     p: &Params,
+    load: &Load,
     x: &Sweep,
     y: &Sweep,
     stop: &Stop,
 ) -> Result<DesignMap, AnalysisError> {
     let mut problems = Vec::new();
     for (name, axis) in [("x", x), ("y", y)] {
-        if let Err(AnalysisError::Invalid { fields }) = axis.check(p, &Load::None, name, MAX_SIDE) {
+        if let Err(AnalysisError::Invalid { fields }) = axis.check(p, load, name, MAX_SIDE) {
             problems.extend(fields);
         }
     }
@@ -74,32 +78,19 @@ pub fn design_map_until(
         ));
     }
     AnalysisError::unless_any(problems)?;
-    let (Some(x_param), Some(y_param)) = (x.param.param(), y.param.param()) else {
-        return Err(AnalysisError::ill("a design map's axes are parameters"));
-    };
+    let (x_param, y_param) = (x.param, y.param);
     let (xs, ys) = (x.values(), y.values());
-    // Each cell: the leading pole's growth rate and frequency, and whether it runs — by the
-    // axis tolerance, as everywhere else, so that a lossless engine's poles on the axis (a growth
-    // rate of ±1e-37 from rounding) are not counted as running. `None` where the two axes together
-    // leave the model's domain (T_h × T_k, A × A_r): no engine there.
-    type Cell = Option<(f64, f64, bool)>;
     let row = |yv: f64| -> Result<Vec<Cell>, AnalysisError> {
         AnalysisError::unless_stopped(stop)?;
-        let Ok(base) = p.with(y_param, yv) else {
+        let Ok((base, base_load)) = y_param.apply(p, load, yv) else {
             return Ok(vec![None; xs.len()]);
         };
-        let mut tracker = Tracker::new(&base, x_param);
-        xs.iter()
-            .map(|&xv| {
-                if base.with(x_param, xv).is_err() {
-                    return Ok(None);
-                }
-                let z = tracker.poles(xv)?;
-                let lead = z.iter().fold(z[0], |m, r| if r.re > m.re { *r } else { m });
-                let runs = rhp_count(&[lead]) > 0;
-                Ok(Some((lead.re, lead.im.abs() / (2.0 * PI), runs)))
-            })
-            .collect()
+        // The machine's order: the load's states (the same over the row, as `check` made sure).
+        match base_load.states() {
+            0 => cells(Tracker::<4>::loaded(&base, x_param, base_load), &xs),
+            1 => cells(Tracker::<5>::loaded(&base, x_param, base_load), &xs),
+            _ => cells(Tracker::<6>::loaded(&base, x_param, base_load), &xs),
+        }
     };
     // Rows are independent: on as many threads as the host has (one where there are none, as in
     // the browser's WebAssembly).
@@ -157,6 +148,29 @@ pub fn design_map_until(
         frequency_hz: freq,
         clipped: Vec::new(),
     })
+}
+
+type Cell = Option<(f64, f64, bool)>;
+
+/// One row of the map: each cell the leading pole's growth rate and frequency, and whether it
+/// runs — by the axis tolerance, as everywhere else, so that a lossless engine's poles on the
+/// axis (a growth rate of ±1e-37 from rounding) are not counted as running. `None` where the two
+/// axes together leave the model's domain (T_h × T_k, A × A_r): no engine there.
+fn cells<const N: usize>(mut tracker: Tracker<N>, xs: &[f64]) -> Result<Vec<Cell>, AnalysisError> {
+    xs.iter()
+        .map(|&xv| match tracker.poles(xv) {
+            Err(AnalysisError::Invalid { .. }) => Ok(None),
+            Err(e) => Err(e),
+            Ok(z) => {
+                let lead = z.iter().fold(z[0], |m, r| if r.re > m.re { *r } else { m });
+                Ok(Some((
+                    lead.re,
+                    lead.im.abs() / (2.0 * PI),
+                    rhp_count(&[lead]) > 0,
+                )))
+            }
+        })
+        .collect()
 }
 
 /// T_h against b_p over their shown ranges: the onset temperature for each piston friction.

@@ -78,8 +78,8 @@ pub struct LocusOptions {
 #[cfg_attr(feature = "openapi", derive(ToSchema))]
 #[serde(deny_unknown_fields)]
 pub struct AxisOptions {
-    /// The parameter along the axis (default t_h along x, b_p along y).
-    pub param: Option<ParamName>,
+    /// The parameter or load field along the axis (default t_h along x, b_p along y).
+    pub param: Option<Field>,
     pub from: Option<f64>,
     pub to: Option<f64>,
     /// Cells along the axis (default 200).
@@ -97,6 +97,9 @@ pub struct DesignMapRequest {
     pub preset: Option<PresetId>,
     #[serde(default)]
     pub params: Overrides,
+    /// What the piston drives (default none).
+    #[serde(default)]
+    pub load: Load,
     #[serde(default)]
     pub x: AxisOptions,
     #[serde(default)]
@@ -148,15 +151,16 @@ impl AxisOptions {
     pub fn resolve(
         &self,
         p: &Params,
+        load: &Load,
         name: &str,
         default: ParamName,
     ) -> Result<Sweep, AnalysisError> {
         sweep(
             p,
-            &Load::None,
+            load,
             name,
             MAX_SIDE,
-            self.param.unwrap_or(default).into(),
+            self.param.unwrap_or(default.into()),
             self.from,
             self.to,
             self.points.unwrap_or(DEFAULT_SIDE),
@@ -288,24 +292,26 @@ pub fn locus(r: Resolved<Asked>, cx: &Context) -> Result<LocusResponse, ApiError
 pub fn resolve_design_map(
     req: DesignMapRequest,
     problems: &mut Vec<Problem>,
-) -> Option<Resolved<(Sweep, Sweep)>> {
+) -> Option<Resolved<(Load, Sweep, Sweep)>> {
     let (preset, params) = engine::resolve(req.preset, &req.params, problems);
+    problems.extend(req.load.problems().into_iter().map(Problem::from));
+    let load = req.load;
     let x = engine::check(params.as_ref(), preset, problems, |p| {
-        req.x.resolve(p, "x", DEFAULT_MAP_AXES.0)
+        req.x.resolve(p, &load, "x", DEFAULT_MAP_AXES.0)
     });
     let y = engine::check(params.as_ref(), preset, problems, |p| {
-        req.y.resolve(p, "y", DEFAULT_MAP_AXES.1)
+        req.y.resolve(p, &load, "y", DEFAULT_MAP_AXES.1)
     });
     Some(Resolved {
         preset,
         params: params?,
-        part: (x?, y?),
+        part: (load, x?, y?),
     })
 }
 
-pub fn map(r: Resolved<(Sweep, Sweep)>, stop: &Stop) -> Result<DesignMap, ApiError> {
-    let (x, y) = r.part;
-    let mut map = design_map_until(&r.params, &x, &y, stop)?;
+pub fn map(r: Resolved<(Load, Sweep, Sweep)>, stop: &Stop) -> Result<DesignMap, ApiError> {
+    let (load, x, y) = r.part;
+    let mut map = design_map_until(&r.params, &load, &x, &y, stop)?;
     map.clipped = [x.clipped("x", &r.params), y.clipped("y", &r.params)].concat();
     Ok(map)
 }

@@ -12,7 +12,7 @@ use super::nonlinear::sim_engine;
 use super::uncertainty::ToleranceMap;
 use crate::analysis::fit::{Targets, Uncertainties};
 use crate::analysis::monte_carlo;
-use crate::model::{Load, ParamName, ParamValues, PresetId};
+use crate::model::{Field, Load, ParamName, ParamValues, PresetId};
 use crate::nonlinear::SimOptions;
 
 /// Longest name, in characters.
@@ -52,12 +52,15 @@ pub struct SaveRequest {
 #[cfg_attr(feature = "openapi", derive(ToSchema))]
 #[serde(deny_unknown_fields)]
 pub struct View {
-    /// The parameter the root locus sweeps.
-    pub locus: Option<ParamName>,
+    /// The parameter (or field of the view's load, `load.<field>`) the root locus sweeps.
+    #[cfg_attr(feature = "openapi", schema(value_type = Option<String>))]
+    pub locus: Option<Field>,
     pub nyquist: Option<NyquistView>,
-    /// The design map's axes.
-    pub map_x: Option<ParamName>,
-    pub map_y: Option<ParamName>,
+    /// The design map's axes (parameters or fields of the view's load).
+    #[cfg_attr(feature = "openapi", schema(value_type = Option<String>))]
+    pub map_x: Option<Field>,
+    #[cfg_attr(feature = "openapi", schema(value_type = Option<String>))]
+    pub map_y: Option<Field>,
     pub map_color: Option<MapColor>,
     /// The piston stroke the linear power figure is given for, m.
     #[cfg_attr(feature = "openapi", schema(exclusive_minimum = 0))]
@@ -258,6 +261,21 @@ pub(crate) fn engine_and_view(
         // The view's simulation options against the engine saved with it (stops scale with it).
         let load = view.load.unwrap_or_default();
         let before = problems.len();
+        for (name, f) in [
+            ("locus", view.locus),
+            ("map_x", view.map_x),
+            ("map_y", view.map_y),
+        ] {
+            if let Some(f) = f
+                && !f.is_of(&load)
+            {
+                problems.push(Problem::new(
+                    name,
+                    Value::from(f.to_string()),
+                    format!("is not a field of the view's {} load", load.kind().kind),
+                ));
+            }
+        }
         match &view.sim {
             Some(sim) => {
                 sim_engine(params.as_ref(), preset, sim, &load, problems);

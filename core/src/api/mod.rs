@@ -137,6 +137,7 @@ impl Op {
         };
         static MAP: Shape = Shape {
             parts: &[
+                LOAD,
                 Part {
                     prefix: "x_",
                     key: "x",

@@ -58,6 +58,8 @@ pub enum Load {
 pub struct LoadField {
     pub name: &'static str,
     pub label: &'static str,
+    /// Its symbol, as the page writes it beside a value ("R_l = 4 Ω").
+    pub symbol: &'static str,
     pub unit: &'static str,
     pub shown_unit: &'static str,
     pub shown_factor: f64,
@@ -68,6 +70,8 @@ pub struct LoadField {
     pub zero_allowed: bool,
     /// May be left out (the tuning capacitor).
     pub optional: bool,
+    /// The value a load of this kind starts from when the page picks it (null: left out).
+    pub initial: Option<f64>,
 }
 
 /// One kind of load: its name in `"kind"`, a label, its fields, and the field whose value
@@ -83,16 +87,17 @@ pub struct LoadKind {
 }
 
 const fn field(
-    name: &'static str,
-    label: &'static str,
+    (name, symbol, label): (&'static str, &'static str, &'static str),
     unit: &'static str,
     shown: (&'static str, f64),
     range: (f64, f64),
     zero_allowed: bool,
+    initial: f64,
 ) -> LoadField {
     LoadField {
         name,
         label,
+        symbol,
         unit,
         shown_unit: shown.0,
         shown_factor: shown.1,
@@ -100,88 +105,90 @@ const fn field(
         to: range.1,
         zero_allowed,
         optional: false,
+        initial: Some(initial),
     }
 }
 
 const DAMPER_FIELDS: [LoadField; 1] = [field(
-    "b_load",
-    "Load damping b_load",
+    ("b_load", "b_load", "Load damping b_load"),
     "N·s/m",
     ("N·s/m", 1.0),
     (0.0, 50.0),
     true,
+    2.0,
 )];
 
 const ALTERNATOR_FIELDS: [LoadField; 5] = [
     field(
-        "motor_constant_n_per_a",
-        "Motor constant K",
+        ("motor_constant_n_per_a", "K", "Motor constant K"),
         "N/A",
         ("N/A", 1.0),
         (0.1, 20.0),
         false,
+        2.0,
     ),
     field(
-        "coil_resistance_ohm",
-        "Coil resistance R_c",
+        ("coil_resistance_ohm", "R_c", "Coil resistance R_c"),
         "Ω",
         ("Ω", 1.0),
         (0.0, 10.0),
         true,
+        0.5,
     ),
     field(
-        "inductance_h",
-        "Coil inductance L",
+        ("inductance_h", "L", "Coil inductance L"),
         "H",
         ("mH", 1e3),
         (0.0, 0.1),
         true,
+        0.01,
     ),
     field(
-        "load_resistance_ohm",
-        "Load resistance R_l",
+        ("load_resistance_ohm", "R_l", "Load resistance R_l"),
         "Ω",
         ("Ω", 1.0),
         (0.01, 100.0),
         true,
+        4.0,
     ),
     LoadField {
         optional: true,
+        initial: None,
         ..field(
-            "capacitance_f",
-            "Tuning capacitor C",
+            ("capacitance_f", "C", "Tuning capacitor C"),
             "F",
             ("mF", 1e3),
             (1e-4, 1.0),
             false,
+            0.0,
         )
     },
 ];
 
 const SPRING_MASS_DAMPER_FIELDS: [LoadField; 3] = [
     field(
-        "mass_kg",
-        "Load mass",
+        ("mass_kg", "m_l", "Load mass m_l"),
         "kg",
         ("kg", 1.0),
         (0.01, 50.0),
         false,
+        0.5,
     ),
     field(
-        "stiffness_n_per_m",
-        "Coupling stiffness",
+        ("stiffness_n_per_m", "k_l", "Coupling stiffness k_l"),
         "N/m",
         ("kN/m", 1e-3),
         (10.0, 1e5),
         false,
+        2000.0,
     ),
     field(
-        "damping_n_s_per_m",
-        "Load damping",
+        ("damping_n_s_per_m", "c_l", "Load damping c_l"),
         "N·s/m",
         ("N·s/m", 1.0),
         (0.0, 200.0),
         true,
+        5.0,
     ),
 ];
 
@@ -569,6 +576,22 @@ mod tests {
                 k.main_field
                     .is_none_or(|m| k.fields.iter().any(|f| f.name == m))
             );
+        }
+    }
+
+    #[test]
+    fn each_kind_s_initial_load_is_valid_and_in_its_ranges() {
+        for k in KINDS {
+            let mut v = serde_json::json!({"kind": k.kind});
+            for f in k.fields {
+                assert_eq!(f.initial.is_none(), f.optional, "{}", f.name);
+                if let Some(x) = f.initial {
+                    assert!(x >= f.from && x <= f.to, "{}: {x}", f.name);
+                    v[f.name] = x.into();
+                }
+            }
+            let load: Load = serde_json::from_value(v).unwrap();
+            assert!(load.problems().is_empty(), "{}", k.kind);
         }
     }
 

@@ -11,6 +11,7 @@ import fit from "./fit.js";
 import hb from "./hb.js";
 import load from "./load.js";
 import locus from "./locus.js";
+import machine from "./machine.js";
 import map from "./map.js";
 import mc from "./mc.js";
 import nyquist from "./nyquist.js";
@@ -19,6 +20,7 @@ import tornado from "./tornado.js";
 
 export const PANELS = [
   analysis,
+  machine,
   compare,
   locus,
   bode,

@@ -1,32 +1,40 @@
-// Power against load: a sweep of the load, each point a simulated limit cycle, run when asked (it
-// takes seconds); the simulation's load marked on it. The sweep says when the engine has changed
-// since, and a click on the curve (or the maximum-power button) sets the load.
+// Power against load: a sweep of the load's main field (a damper's b_load for the bare engine),
+// each point a simulated limit cycle, run when asked (it takes seconds); the simulation's load
+// marked on it. The sweep says when the engine has changed since, and a click on the curve (or
+// the maximum-power button) sets the load.
 
 import { describeError } from "../api.js";
 import { $, setText } from "../dom.js";
-import { sweepBody } from "../state.js";
+import { LOAD_KINDS, sweepBody } from "../state.js";
 import { createLoadCurve } from "../timeplots.js";
-import { toStep, units } from "../units.js";
+import { paramText, units } from "../units.js";
+import { initialLoad, loadText } from "./machine.js";
 
-/** What a sweep answers: the engine and options, but not b_load (the sweep sets it). */
+/** What a sweep answers: the machine and options, but not the swept field's value (the sweep
+ * sets it). */
 const answers = (inputs) => {
   const body = sweepBody(inputs);
-  return { ...body, sim: { ...body.sim, b_load: undefined } };
+  const main = body.load && LOAD_KINDS[body.load.kind].main_field;
+  return main ? { ...body, load: { ...body.load, [main]: undefined } } : body;
 };
 
-export default function load({ store, tip, freqUnit, compute }) {
+export default function load({ store, tip, freqUnit, compute, edit }) {
   const state = store.inputs;
-  const setLoad = (b) => store.change((s) => {
-    s.sim.b_load = toStep("b_p", b, store.result("analysis")?.ranges);
+  /** The swept field at `v`: the bare engine's sweep is of a damper, which it then gets. */
+  const setLoad = (v) => edit((s) => {
+    const field = store.result("load")?.field ?? "load.b_load";
+    const value = Number(v.toPrecision(4));
+    s.load = s.load ? { ...s.load, [field.slice(5)]: value } : { ...initialLoad("damper"), [field.slice(5)]: value };
   });
   const chart = {
     ids: ["plot-load"],
-    title: () => "Power against load",
+    title: () => `Power against load, ${loadText(store.inputs.load)}`,
     make: ([el]) => createLoadCurve(el, tip, setLoad, freqUnit),
     fill(plot) {
       const sweep = store.result("load"), sim = store.result("sim");
       if (sweep) plot.update(sweep);
-      if (sim) plot.mark(sim.simulation.config.b_load);
+      const l = sim?.simulation.config.load;
+      if (sweep && l) plot.mark(l[sweep.field.slice(5)] ?? 0);
     },
   };
 
@@ -54,7 +62,7 @@ export default function load({ store, tip, freqUnit, compute }) {
   $("sweep-run").addEventListener("click", run);
   $("best-load").addEventListener("click", async () => {
     const sweep = store.current("load", answers(state)) ? store.result("load") : await run();
-    if (sweep?.best) setLoad(sweep.best.b_load);
+    if (sweep?.best) setLoad(sweep.best.value);
   });
 
   return {
@@ -70,7 +78,7 @@ export default function load({ store, tip, freqUnit, compute }) {
       const stale = !store.current("load", answers(state));
       const best = sweep.best;
       setText(note, (best
-        ? `Most power into the load: ${best.load_power_w.toFixed(3)} W at b_load = ${best.b_load.toFixed(3)} N·s/m (${(best.y_amplitude_m * 1e3).toFixed(2)} mm piston stroke, ${units(state.freq_unit).hzText(best.frequency_hz)}).`
+        ? `Most power into the load: ${best.load_power_w.toFixed(3)} W at ${paramText(sweep.field, best.value)} (${(best.y_amplitude_m * 1e3).toFixed(2)} mm piston stroke, ${units(state.freq_unit).hzText(best.frequency_hz)}). The linear model's matched value at that stroke: ${sweep.linear.matched.value == null ? "none" : paramText(sweep.field, sweep.linear.matched.value)}.`
         : "No load of the sweep keeps the engine running.") + (stale ? " The engine has changed since: sweep again." : ""));
       note.dataset.stale = String(stale);
     },

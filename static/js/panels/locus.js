@@ -2,10 +2,11 @@
 // and the Monte Carlo's pole cloud when it is of the engine drawn. A click on a branch moves the
 // parameter there.
 
-import { PARAMS } from "../boot.js";
 import { $, setText } from "../dom.js";
 import { createLocus, describeLocus } from "../plot/locus.js";
-import { toStep } from "../units.js";
+import { loadFieldNames } from "../state.js";
+import { described, toStep } from "../units.js";
+import { loadText } from "./machine.js";
 
 export default function locus({ store, tip, freqUnit, change }) {
   const grid = () => $("locus-grid").getAttribute("aria-pressed") === "true";
@@ -13,7 +14,7 @@ export default function locus({ store, tip, freqUnit, change }) {
   const cloud = () => (store.sameEngine("mc", "analysis") ? store.result("mc").poles : null);
   const chart = {
     ids: ["plot-locus"],
-    title: () => `Root locus over ${PARAMS[store.inputs.locus].symbol}`,
+    title: () => `Root locus over ${described(store.inputs.locus)?.symbol ?? store.inputs.locus}, ${loadText(store.inputs.load)}`,
     make: ([el]) => createLocus(el, {
       tooltip: tip,
       legend: el === $("plot-locus") ? $("locus-legend") : null,
@@ -27,6 +28,7 @@ export default function locus({ store, tip, freqUnit, change }) {
       plot.cloud(cloud());
     },
   };
+  let swept = null; // the quantity of the locus drawn last
   $("locus-fit").addEventListener("click", () => chart.plot.fitDominant());
   $("locus-grid").addEventListener("click", () => {
     $("locus-grid").setAttribute("aria-pressed", String(!grid()));
@@ -35,6 +37,13 @@ export default function locus({ store, tip, freqUnit, change }) {
   $("locus-param").addEventListener("change", () => store.change((s) => {
     s.locus = $("locus-param").value;
   }));
+  // The load's fields join the parameters the locus may sweep.
+  store.subscribe((s) => s.inputs.load?.kind ?? "none", () => {
+    const select = $("locus-param");
+    for (const o of [...select.options]) if (o.value.startsWith("load.")) o.remove();
+    for (const name of loadFieldNames(store.inputs.load)) select.add(new Option(`${described(name).symbol} (load)`, name));
+    select.value = store.inputs.locus;
+  });
   // The controls follow the inputs wherever the panel is (the plot may wait for the screen).
   store.subscribe((s) => s.inputs.locus, (v) => {
     $("locus-param").value = v;
@@ -49,6 +58,12 @@ export default function locus({ store, tip, freqUnit, change }) {
     render(a) {
       if (!a) return;
       chart.fill(chart.plot);
+      // A load's field moves its own poles far out (an alternator's −R/L at thousands of 1/s):
+      // the view starts on the engine's poles when the sweep turns to a load field.
+      if (a.locus.param !== swept) {
+        swept = a.locus.param;
+        if (swept.startsWith("load.")) chart.plot.fitDominant();
+      }
       setText($("locus-summary"), describeLocus(a, store.inputs.freq_unit));
     },
     hold: () => chart.plot.view.hold(),

@@ -3,42 +3,59 @@
 // only when another parameter or an axis changes, while it is near the screen; during a drag it is
 // coarse, so it keeps up, and full once the drag ends.
 
-import { PARAMS } from "../boot.js";
 import { $, setText } from "../dom.js";
 import { createDesignMap, describeMap } from "../plot/map.js";
-import { currentParams, engineOf, setParam } from "../state.js";
+import { currentParams, loadFieldNames, machineOf, setField } from "../state.js";
+import { described } from "../units.js";
+import { loadText } from "./machine.js";
+
+/** Every value a map axis may be: the parameters, and the load's fields as `load.<field>`. */
+const values = (inputs) => ({
+  ...currentParams(inputs),
+  ...Object.fromEntries(Object.entries(inputs.load ?? {}).filter(([k]) => k !== "kind").map(([k, v]) => [`load.${k}`, v])),
+});
 
 const MAP_FULL = [160, 120];
 const MAP_COARSE = [64, 48];
 
 export default function map({ store, tip, freqUnit, choice, edit }) {
   const state = store.inputs;
-  /** What a map answers: the axes and every other parameter, at a resolution. */
+  /** What a map answers: the axes and every other parameter and load field, at a resolution. */
   const answers = (inputs, full) => {
-    const rest = { ...currentParams(inputs) };
+    const rest = values(inputs);
     delete rest[inputs.map_x];
     delete rest[inputs.map_y];
-    return { preset: inputs.preset, params: rest, axes: [inputs.map_x, inputs.map_y], full };
+    return { preset: inputs.preset, kind: inputs.load?.kind ?? "none", rest, axes: [inputs.map_x, inputs.map_y], full };
   };
   const chart = {
     ids: ["plot-map"],
-    title: () => `Design map ${PARAMS[state.map_x].symbol} × ${PARAMS[state.map_y].symbol}`,
+    title: () => `Design map ${described(state.map_x)?.symbol} × ${described(state.map_y)?.symbol}, ${loadText(state.load)}`,
     make: ([el]) => createDesignMap(el, {
       tooltip: tip,
       freqUnit,
       colorBy: () => state.map_color,
       ranges: () => store.result("analysis")?.ranges,
       onPick: (xName, x, yName, y) => edit((s) => {
-        setParam(s, xName, x);
-        setParam(s, yName, y);
+        setField(s, xName, x);
+        setField(s, yName, y);
       }),
     }),
     fill(plot) {
       const m = store.result("map");
       if (m) plot.update(m);
-      plot.mark(currentParams(state));
+      plot.mark(values(state));
     },
   };
+  // The load's fields join the parameters the axes may be.
+  store.subscribe((s) => s.inputs.load?.kind ?? "none", () => {
+    for (const id of ["map-x", "map-y"]) {
+      const select = $(id);
+      for (const o of [...select.options]) if (o.value.startsWith("load.")) o.remove();
+      for (const name of loadFieldNames(state.load)) select.add(new Option(`${described(name).symbol} (load)`, name));
+    }
+    $("map-x").value = state.map_x;
+    $("map-y").value = state.map_y;
+  });
   for (const id of ["map-x", "map-y"]) {
     $(id).addEventListener("change", () => store.change((s) => {
       const x = $("map-x").value, y = $("map-y").value;
@@ -68,11 +85,11 @@ export default function map({ store, tip, freqUnit, choice, edit }) {
         op: "design-map",
         lane: "map",
         when: "visible",
-        body: { ...engineOf(inputs), x: { param: inputs.map_x, points: x }, y: { param: inputs.map_y, points: y } },
+        body: { ...machineOf(inputs), x: { param: inputs.map_x, points: x }, y: { param: inputs.map_y, points: y } },
         for: answers(inputs, !coarse),
       };
     },
-    watch: (s) => [s.entry("map"), currentParams(s.inputs), s.inputs.map_color, s.inputs.freq_unit],
+    watch: (s) => [s.entry("map"), values(s.inputs), s.inputs.map_color, s.inputs.freq_unit],
     render(m) {
       if (look !== `${state.map_color} ${state.freq_unit}`) {
         look = `${state.map_color} ${state.freq_unit}`;
@@ -84,7 +101,7 @@ export default function map({ store, tip, freqUnit, choice, edit }) {
         chart.plot.update(m);
         setText($("map-summary"), describeMap(m));
       }
-      chart.plot.mark(currentParams(state));
+      chart.plot.mark(values(state));
     },
   };
 }

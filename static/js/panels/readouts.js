@@ -8,6 +8,7 @@ import { PARAMS } from "../boot.js";
 import { $, setText } from "../dom.js";
 import { ORDER } from "../controls.js";
 import { analysisBody, currentParams, setParam } from "../state.js";
+import { loadText } from "./machine.js";
 import { num, paramText, shown, shownUnit, units } from "../units.js";
 
 /** Why the engine runs or stalls, in words and numbers: which of the paper's levers says so. */
@@ -64,7 +65,8 @@ export default function readouts({ store, lastChanged, boxFor }) {
     const why = a.running
       ? (r.for.length ? r.for.slice(0, 2).join("; ") : `${a.rhp_poles} poles in the right half-plane`)
       : (r.against.length ? r.against.join("; ") : a.marginal ? "a pole pair is on the imaginary axis" : "every pole decays");
-    setText(status.querySelector(".why"), why);
+    // Which machine the figures are of: the load is in the loop.
+    setText(status.querySelector(".why"), a.load ? `${why}; ${loadText(a.load)}` : why);
     const dock = $("dock-status");
     dock.dataset.state = status.dataset.state;
     setText(dock, `${word}: ${why}`);
@@ -142,14 +144,16 @@ export default function readouts({ store, lastChanged, boxFor }) {
       if (!fields.length && lastChanged() && /ill-conditioned/.test(err.error ?? "")) {
         fields = [{ field: lastChanged(), reason: err.error }];
       }
-      const unplaced = fields.filter((p) => !(PARAMS[p.field] && boxFor(p.field)));
+      const ours = (f) => PARAMS[f] || f.startsWith("load.");
+      const unplaced = fields.filter((p) => !(ours(p.field) && boxFor(p.field)));
       for (const p of fields) if (!unplaced.includes(p)) store.refuse(p.field, boxFor(p.field).value, p.reason, true);
       if (!fields.length) store.fail("analysis", err.error);
       // The inputs go back to the last values the core took; the boxes keep what was typed.
       const last = store.result("analysis");
-      if (last && fields.some((p) => PARAMS[p.field])) {
+      if (last && fields.some((p) => ours(p.field))) {
         store.change((s) => {
           for (const p of fields) if (PARAMS[p.field]) setParam(s, p.field, last.params[p.field]);
+          if (fields.some((p) => p.field.startsWith("load."))) s.load = last.load ? { ...last.load } : null;
         }, store.gesture);
       }
       const e = $("error");

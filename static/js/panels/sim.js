@@ -4,16 +4,17 @@
 // redraw of the analysis gets the machine first while the thumb moves.
 
 import { $, setText } from "../dom.js";
-import { simBody } from "../state.js";
+import { currentParams, simBody } from "../state.js";
 import { createSimPanel } from "../simpanel.js";
-import { createPV, createTraces } from "../timeplots.js";
+import { createActuator, createPV, createTraces } from "../timeplots.js";
+import { loadText } from "./machine.js";
 
 export const SIM_SETTLE_MS = 120;
 
 export default function sim({ store, tip, freqUnit, touched, markInvalid, clearInvalid, boxFor }) {
-  const form = createSimPanel(store.inputs, touched, { freqUnit, markInvalid, clearInvalid, boxFor });
+  const form = createSimPanel(store.inputs, touched, { freqUnit, markInvalid, clearInvalid, boxFor, params: () => currentParams(store.inputs) });
   form.build();
-  store.subscribe((s) => [s.inputs.sim, s.inputs.alt, s.inputs.lin_y], form.sync);
+  store.subscribe((s) => [s.inputs.sim, s.inputs.ctl, s.inputs.steps, s.inputs.load, s.inputs.lin_y], form.sync);
   const filled = (make) => ({
     make,
     fill(plot) {
@@ -21,14 +22,15 @@ export default function sim({ store, tip, freqUnit, touched, markInvalid, clearI
       if (r) plot.update(r);
     },
   });
-  const traces = { ids: ["plot-traces"], title: () => "x(t) and y(t), nonlinear", ...filled(([el]) => createTraces(el, tip)) };
-  const pv = { ids: ["plot-pv"], title: () => "PV diagram of the last cycle", ...filled(([el]) => createPV(el, tip)) };
+  const traces = { ids: ["plot-traces"], title: () => `x(t) and y(t), nonlinear, ${loadText(store.inputs.load)}`, ...filled(([el]) => createTraces(el, tip)) };
+  const pv = { ids: ["plot-pv"], title: () => `PV diagram of the last cycle, ${loadText(store.inputs.load)}`, ...filled(([el]) => createPV(el, tip)) };
+  const actuator = { ids: ["plot-actuator"], title: () => `The stroke controller's actuator, ${loadText(store.inputs.load)}`, ...filled(([el]) => createActuator(el, tip)) };
   let sims = 0;
   let drawn = null;
   return {
     key: "sim",
     element: "panel-sim",
-    charts: { traces, pv },
+    charts: { traces, pv, actuator },
     present: { traces: "Time domain" },
     request: (inputs) => ({ op: "simulate", lane: "sim", when: "settled", pause: SIM_SETTLE_MS, body: simBody(inputs) }),
     watch: (s) => [s.entry("sim"), s.inputs.freq_unit],
@@ -38,6 +40,10 @@ export default function sim({ store, tip, freqUnit, touched, markInvalid, clearI
       form.show(r);
       traces.plot.update(r);
       pv.plot.update(r);
+      const held = Boolean(r.simulation.controller);
+      $("actuator-box").hidden = !held;
+      $("legend-stroke").hidden = !held;
+      actuator.plot.update(r);
       setText($("traces-summary"), form.describe(r));
       sims += 1;
       document.body.dataset.sims = String(sims);

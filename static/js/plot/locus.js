@@ -4,8 +4,7 @@
 // and natural frequency ωₙ, the pinned configuration A as a ghost, a hover readout of any pole,
 // zoom and pan, and a text alternative for readers who cannot see it.
 
-import { PARAMS } from "../boot.js";
-import { paramText, units } from "../units.js";
+import { described, paramText, units } from "../units.js";
 import {
   clip, fitBox, fmt, hide, hline, line, nearest, noteClashes, palette, placeLabel, pos, show, text, vline, xyPlot,
   dpr as dprOf,
@@ -248,7 +247,7 @@ export function createLocus(el, o) {
     csv: () => {
       if (!a) return null;
       const l = a.locus;
-      const head = [`${l.param}_${PARAMS[l.param]?.unit ?? ""}`.replace(/[^\w]+$/, ""), ...l.branches.flatMap((_, i) => [`re_${i + 1}_per_s`, `im_${i + 1}_rad_s`])];
+      const head = [`${l.param}_${described(l.param)?.unit ?? ""}`.replace(/[^\w]+$/, ""), ...l.branches.flatMap((_, i) => [`re_${i + 1}_per_s`, `im_${i + 1}_rad_s`])];
       const rows = l.values.map((v, j) => [v, ...l.branches.flatMap((b) => [b.re[j], b.im[j]])]);
       return [head, ...rows];
     },

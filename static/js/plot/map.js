@@ -4,8 +4,7 @@
 // a click that moves the engine there (rounded to the controls' steps).
 
 import uPlot from "../../vendor/uplot/uPlot.esm.js";
-import { PARAMS } from "../boot.js";
-import { num, shown, shownUnit, toSi, toStep, units } from "../units.js";
+import { described, num, shown, shownUnit, toSi, toStep, units } from "../units.js";
 import { axis, fmt, followSize, fontPx, hide, nearestIndex, palette, pos, show, sizeOf, text, dpr as dprOf } from "./kit.js";
 
 /** Room for the colour bar at the plot's right, CSS px at the base text size. */
@@ -68,7 +67,7 @@ export function createDesignMap(el, o) {
     hooks: { draw: [(u) => draw(u)] },
   };
   const u = new uPlot(opts, [[0, 1], [0, 0]], el);
-  const label = (name) => `${PARAMS[name]?.symbol ?? name}  [${shownUnit(name)}]`;
+  const label = (name) => `${described(name)?.symbol ?? name}  [${shownUnit(name)}]`;
 
   // The cells, boundary and colour bar are painted once into a layer per map, colouring, theme
   // and plot geometry; a redraw (the operating point moving with a slider) only copies it.
@@ -181,7 +180,7 @@ export function createDesignMap(el, o) {
     const i = nearestIndex(m.x, x), j = nearestIndex(m.y, y);
     const g = m.growth_rate_per_s[j * m.x.length + i];
     const f = units(o.freqUnit());
-    const name = (n, v) => `${PARAMS[n]?.symbol ?? n} = ${num(shown(n, v))} ${shownUnit(n)}`;
+    const name = (n, v) => `${described(n)?.symbol ?? n} = ${num(shown(n, v))} ${shownUnit(n)}`;
     show(o.tooltip, e, `${name(m.x_param, x)}, ${name(m.y_param, y)}\n${g > 0 ? "runs" : "stalls"}: growth ${g.toFixed(2)} 1/s, ${f.hzText(m.frequency_hz[j * m.x.length + i])}\n(click to move there)`);
   });
   u.over.addEventListener("mouseleave", () => hide(o.tooltip));
@@ -224,7 +223,7 @@ export function createDesignMap(el, o) {
 
 /** One line describing the map, for readers who cannot see it. */
 export function describeMap(m) {
-  const name = (n) => PARAMS[n]?.symbol ?? n;
+  const name = (n) => described(n)?.symbol ?? n;
   const range = (n, arr) => `${num(shown(n, arr[0]))} to ${num(shown(n, arr.at(-1)))} ${shownUnit(n)}`;
   return `Design map of ${name(m.x_param)} (${range(m.x_param, m.x)}) against ${name(m.y_param)} (${range(m.y_param, m.y)}): the engine runs in ${Math.round(m.running_fraction * 100)} % of it.`;
 }
