@@ -328,3 +328,117 @@ fn the_design_map_is_of_the_loaded_machine_over_any_field() {
     assert_eq!(status, 422, "{v}");
     assert_eq!(v["fields"][0]["field"], "x.param", "{v}");
 }
+
+#[test]
+fn the_loaded_sensitivities_are_the_written_out_machine_s_differences() {
+    let (status, v) = call("sensitivity", json!({"load": ALTERNATOR.json()}));
+    assert_eq!(status, 200, "{v}");
+    let p = b10b();
+    let alt = |rl: f64| TestLoad::Alternator(2.0, 0.5, 0.01, rl, None);
+    // dσ/d ln R_l and the frequency's elasticity, by central differences of the leading
+    // eigenvalue of the state matrix written out (step 1e-4: truncation ~1e-8).
+    let h = 1e-4;
+    let (up, down) = (
+        leading(&eigen(&p, alt(4.0 * (1.0 + h)))),
+        leading(&eigen(&p, alt(4.0 * (1.0 - h)))),
+    );
+    let dln = (1.0 + h).ln() - (1.0 - h).ln();
+    let here = leading(&eigen(&p, alt(4.0)));
+    let load = &v["load"];
+    let got = load["growth_per_log_field"]["load.load_resistance_ohm"]
+        .as_f64()
+        .unwrap();
+    let want = (up.re - down.re) / dln;
+    assert!(
+        (got - want).abs() <= 1e-6 * want.abs(),
+        "{got} against {want}"
+    );
+    let got = load["frequency_hz"]["load.load_resistance_ohm"]
+        .as_f64()
+        .unwrap();
+    let want = (up.im.abs() - down.im.abs()) / dln / here.im.abs();
+    assert!(
+        (got - want).abs() <= 1e-5 * want.abs(),
+        "{got} against {want}"
+    );
+    // The onset's elasticity in R_l: onsets found by bisection here at R_l (1 ± h).
+    let onset = |rl: f64| {
+        bisect(
+            |t| leading(&eigen(&with(b10b(), "t_h", t), alt(rl))).re > 0.0,
+            300.0,
+            600.0,
+        )
+    };
+    let want = (onset(4.0 * (1.0 + h)).ln() - onset(4.0 * (1.0 - h)).ln()) / dln;
+    let got = load["onset_t_h_k"]["load.load_resistance_ohm"]
+        .as_f64()
+        .unwrap();
+    assert!(
+        (got - want).abs() <= 1e-4 * want.abs(),
+        "{got} against {want}"
+    );
+    // And the parameters' too, with the load in the loop: T_h's on the growth rate.
+    let th = |t: f64| leading(&eigen(&with(b10b(), "t_h", t), alt(4.0))).re;
+    let want = (th(600.0 * (1.0 + h)) - th(600.0 * (1.0 - h))) / dln;
+    let got = v["growth_per_log_param"]["t_h"].as_f64().unwrap();
+    assert!(
+        (got - want).abs() <= 1e-6 * want.abs(),
+        "{got} against {want}"
+    );
+    assert_eq!(v["figures"]["onset_t_h_k"].as_f64().unwrap().round(), 387.0);
+    // The bare engine's answer has no load part.
+    let (_, bare) = call("sensitivity", json!({}));
+    assert!(bare.get("load").is_none());
+}
+
+/// Φ(x) by Simpson's rule on the density (2,000 panels from −8: far below 1e-9 off).
+fn normal_cdf(x: f64) -> f64 {
+    let (a, n) = (-8.0, 2000);
+    let h = (x - a) / n as f64;
+    let f = |t: f64| (-0.5 * t * t).exp() / (2.0 * std::f64::consts::PI).sqrt();
+    let inner: f64 = (1..n)
+        .map(|k| f(a + k as f64 * h) * if k % 2 == 1 { 4.0 } else { 2.0 })
+        .sum();
+    (f(a) + inner + f(x)) * h / 3.0
+}
+
+#[test]
+fn a_monte_carlo_over_a_load_field_runs_as_often_as_the_field_lands_past_its_edge() {
+    // K = 4 stalls the engine below R_l = 1.87 Ω: with R_l = 2 Ω ± 10 %, it runs when R_l lands
+    // above the edge — z > (edge/2 − 1)/0.1 of a normal truncated at ±4.
+    let strong = |rl| TestLoad::Alternator(4.0, 0.5, 0.01, rl, None);
+    let edge = bisect(
+        |rl| leading(&eigen(&b10b(), strong(rl))).re > 0.0,
+        0.5,
+        10.0,
+    );
+    let z = (edge / 2.0 - 1.0) / 0.1;
+    let t = normal_cdf(-4.0);
+    let want = (1.0 - t - normal_cdf(z)) / (1.0 - 2.0 * t);
+    let n = 1200;
+    let (status, v) = call(
+        "monte-carlo",
+        json!({"load": strong(2.0).json(), "tolerances": {"load.load_resistance_ohm": 0.1}, "samples": n, "seed": 3}),
+    );
+    assert_eq!(status, 200, "{v}");
+    let p = v["p_running"].as_f64().unwrap();
+    let se = (want * (1.0 - want) / n as f64).sqrt();
+    assert!((p - want).abs() <= 4.0 * se, "{p} against {want} ± {se}");
+    assert_eq!(v["load_tolerances"]["load.load_resistance_ohm"], 0.1);
+    assert_eq!(v["nominal"]["running"], true);
+    // Every sample's onset is the loaded machine's: with only R_l drawn, they straddle the
+    // nominal onset.
+    let onset = v["nominal"]["onset_t_h_k"].as_f64().unwrap();
+    let o = &v["onset_t_h_k"];
+    assert!(
+        o["p05"].as_f64().unwrap() < onset && o["p95"].as_f64().unwrap() > onset,
+        "{o}"
+    );
+    // A tolerance on a field the load does not have is refused, named.
+    let (status, v) = call(
+        "monte-carlo",
+        json!({"load": {"kind": "damper", "b_load": 1.0}, "tolerances": {"load.mass_kg": 0.1}}),
+    );
+    assert_eq!(status, 422, "{v}");
+    assert_eq!(v["fields"][0]["field"], "tolerances.load.mass_kg", "{v}");
+}

@@ -20,7 +20,7 @@ export const DEFAULT_VIEW = META.default_view;
 const VIEW_KEYS = Object.keys(DEFAULT_VIEW);
 /** What the root locus may sweep and a map axis be: a parameter, or a field of the load
  * (`load.<field>`). */
-const locusChoice = (state, v) => PARAM_NAMES.includes(v) || loadFieldNames(state.load).includes(v);
+const machineField = (state, v) => PARAM_NAMES.includes(v) || loadFieldNames(state.load).includes(v);
 const FIELD_KEYS = ["locus", "map_x", "map_y"];
 const CHOICES = {
   freq_unit: FREQ_UNITS,
@@ -151,7 +151,7 @@ export function applyView(state, view = {}) {
   state.ctl = checkedCtl(sim.controller);
   state.steps = checkedSteps(sim.t_h_steps);
   for (const k of VIEW_KEYS) {
-    if (FIELD_KEYS.includes(k) ? locusChoice(state, v[k]) : CHOICES[k].includes(v[k])) state[k] = v[k];
+    if (FIELD_KEYS.includes(k) ? machineField(state, v[k]) : CHOICES[k].includes(v[k])) state[k] = v[k];
   }
   const c = v.compare;
   state.compare = c && typeof c === "object" && PRESETS.some((p) => p.id === (c.preset ?? PRESETS[0].id))
@@ -166,7 +166,7 @@ export function applyView(state, view = {}) {
   const mc = v.monte_carlo;
   state.mc = mc && typeof mc === "object"
     ? {
-      tolerances: Object.fromEntries(Object.entries(mc.tolerances ?? {}).filter(([k, x]) => PARAM_NAMES.includes(k) && okTolerance(x))),
+      tolerances: Object.fromEntries(Object.entries(mc.tolerances ?? {}).filter(([k, x]) => machineField(state, k) && okTolerance(x))),
       samples: Number.isInteger(mc.samples) && mc.samples >= 1 && mc.samples <= MC_SAMPLES_MAX ? mc.samples : defaultMc().samples,
     }
     : defaultMc();
@@ -232,7 +232,7 @@ export function fromQuery(state, search, presetIds, plots) {
   if (steps !== null) state.steps = checkedSteps(steps.split(",").map((pair) => pair.split(":").map(Number)).map(([at_s, t_h]) => ({ at_s, t_h })));
   for (const k of VIEW_KEYS) {
     const v = q.get(k);
-    if (v && (FIELD_KEYS.includes(k) ? locusChoice(state, v) : CHOICES[k].includes(v))) state[k] = v;
+    if (v && (FIELD_KEYS.includes(k) ? machineField(state, v) : CHOICES[k].includes(v))) state[k] = v;
   }
   const unknowns = q.get("fit");
   if (unknowns !== null) state.fit.unknowns = unknowns.split(",").filter((n) => PARAM_NAMES.includes(n));
@@ -246,7 +246,7 @@ export function fromQuery(state, search, presetIds, plots) {
   const mc = q.get("mc");
   if (mc !== null) {
     state.mc.tolerances = Object.fromEntries(mc.split(",").map((kv) => kv.split(":"))
-      .map(([k, x]) => [k, Number(x)]).filter(([k, x]) => PARAM_NAMES.includes(k) && okTolerance(x)));
+      .map(([k, x]) => [k, Number(x)]).filter(([k, x]) => machineField(state, k) && okTolerance(x)));
   }
   const n = numberAt("mc_n");
   if (n !== null && Number.isInteger(n) && n >= 1 && n <= MC_SAMPLES_MAX) state.mc.samples = n;

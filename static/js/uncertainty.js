@@ -6,10 +6,10 @@
 
 import uPlot from "../vendor/uplot/uPlot.esm.js";
 import { describeError } from "./api.js";
-import { META, PARAMS, PARAM_NAMES } from "./boot.js";
+import { META, PARAM_NAMES } from "./boot.js";
 import { numberField } from "./dom.js";
 import { axis, followSize, hide, palette, show, sizeOf, text, vline, dpr as dprOf } from "./plot/kit.js";
-import { num, shown, shownUnit, units } from "./units.js";
+import { described, num, shown, shownUnit, units } from "./units.js";
 
 const $ = (id) => document.getElementById(id);
 const FIGURES = Object.fromEntries(META.sensitivity_figures.map((c) => [c.id, c]));
@@ -21,7 +21,9 @@ const pct = (x) => `${x >= 0 ? "+" : "−"}${Math.abs(100 * x).toFixed(2)} %`;
 export function ranked(s, figure) {
   const values = figure === "growth" ? s.growth_per_log_param : s.elasticities[figure];
   if (!values) return null;
-  return Object.entries(values)
+  // With a load its fields rank beside the parameters (`load.<field>`).
+  const load = s.load ? (figure === "growth" ? s.load.growth_per_log_field : s.load[figure]) : null;
+  return Object.entries({ ...values, ...(load ?? {}) })
     .map(([param, value]) => ({ param, value }))
     .sort((a, b) => Math.abs(b.value) - Math.abs(a.value) || a.param.localeCompare(b.param));
 }
@@ -58,7 +60,7 @@ export function createTornado(state, onPick) {
       b.className = "bar";
       b.dataset.param = param;
       b.dataset.value = String(value);
-      const label = Object.assign(document.createElement("span"), { className: "sym", textContent: PARAMS[param].symbol });
+      const label = Object.assign(document.createElement("span"), { className: "sym", textContent: described(param).symbol });
       const track = Object.assign(document.createElement("span"), { className: "track" });
       const fill = Object.assign(document.createElement("span"), { className: `fill ${value < 0 ? "neg" : "pos"}` });
       const w = (50 * Math.abs(value)) / top;
@@ -67,17 +69,17 @@ export function createTornado(state, onPick) {
       track.append(fill);
       const v = Object.assign(document.createElement("span"), { className: "val", textContent: `${signed(value)}${unit}` });
       // Its name is what it shows, and then what the symbol stands for.
-      const full = Object.assign(document.createElement("span"), { className: "visually-hidden", textContent: `, ${PARAMS[param].label}` });
+      const full = Object.assign(document.createElement("span"), { className: "visually-hidden", textContent: `, ${described(param).label}` });
       b.append(label, track, v, full);
-      b.title = `${PARAMS[param].label}: ${FIGURES[figure].description}. Click to sweep the root locus over it.`;
+      b.title = `${described(param).label}: ${FIGURES[figure].description}. Click to sweep the root locus over it.`;
       b.addEventListener("click", () => onPick(param));
       el.append(b);
     }
     el.dataset.ranks = rows.map((r) => r.param).join(",");
     const [a, b] = rows;
     note.textContent = figure === "growth"
-      ? `One per cent more ${PARAMS[a.param].symbol} changes the growth rate by ${num(a.value / 100, 3)} 1/s; then ${PARAMS[b.param].symbol} (${num(b.value / 100, 3)} 1/s).`
-      : `One per cent more ${PARAMS[a.param].symbol} moves the ${FIGURES[figure].label} by ${num(a.value, 3)} %; then ${PARAMS[b.param].symbol} (${num(b.value, 3)} %). The ${FIGURES[figure].label} is ${figureText(s, figure)} now.`;
+      ? `One per cent more ${described(a.param).symbol} changes the growth rate by ${num(a.value / 100, 3)} 1/s; then ${described(b.param).symbol} (${num(b.value / 100, 3)} 1/s).`
+      : `One per cent more ${described(a.param).symbol} moves the ${FIGURES[figure].label} by ${num(a.value, 3)} %; then ${described(b.param).symbol} (${num(b.value, 3)} %). The ${FIGURES[figure].label} is ${figureText(s, figure)} now.`;
   }
   return {
     show(answer) {
@@ -115,15 +117,19 @@ function figureText(s, figure) {
  */
 export function createMonteCarloPanel(state, onFormChange) {
   let r = null;
-  function build() {
+  let names = PARAM_NAMES; // the parameters, and the load's fields as `load.<field>`
+  /** The form for `list`: every parameter and the load's fields. */
+  function build(list = PARAM_NAMES) {
+    names = list;
     const grid = $("mc-tolerances");
     grid.replaceChildren();
-    for (const name of PARAM_NAMES) {
-      const { label, num: field, box } = numberField(`mc-t-${name}`, PARAMS[name].symbol, "%");
+    for (const name of names) {
+      const d = described(name);
+      const { label, num: field, box } = numberField(`mc-t-${name}`, d.symbol, "%");
       box.min = "0";
       box.step = "any";
-      label.title = PARAMS[name].label;
-      box.setAttribute("aria-label", `Tolerance of ${PARAMS[name].label}, per cent (one standard deviation)`);
+      label.title = d.label;
+      box.setAttribute("aria-label", `Tolerance of ${d.label}, per cent (one standard deviation)`);
       box.addEventListener("change", () => {
         const v = Number(box.value);
         const t = { ...state.mc.tolerances };
@@ -138,7 +144,7 @@ export function createMonteCarloPanel(state, onFormChange) {
         }
         box.removeAttribute("aria-invalid");
         $("mc-error").hidden = true;
-        state.mc.tolerances = Object.fromEntries(PARAM_NAMES.filter((n) => n in t).map((n) => [n, t[n]]));
+        state.mc.tolerances = Object.fromEntries(names.filter((n) => n in t).map((n) => [n, t[n]]));
         onFormChange();
       });
       grid.append(label, field);
@@ -162,7 +168,7 @@ export function createMonteCarloPanel(state, onFormChange) {
     });
   }
   function sync() {
-    for (const name of PARAM_NAMES) {
+    for (const name of names) {
       const box = $(`mc-t-${name}`);
       if (box && document.activeElement !== box) {
         box.value = name in state.mc.tolerances ? num(100 * state.mc.tolerances[name], 6) : "";

@@ -268,10 +268,10 @@ mod tests {
         let p = presets::b10b().params;
         let (x, y) = default_axes(&p, 10);
         let stop = Stop::armed();
-        assert!(design_map_until(&p, &x, &y, &stop).is_ok());
+        assert!(design_map_until(&p, &Load::None, &x, &y, &stop).is_ok());
         stop.request();
         assert_eq!(
-            design_map_until(&p, &x, &y, &stop),
+            design_map_until(&p, &Load::None, &x, &y, &stop),
             Err(AnalysisError::Stopped)
         );
     }

@@ -11,13 +11,15 @@ use std::f64::consts::PI;
 #[cfg(feature = "openapi")]
 use utoipa::ToSchema;
 
-use super::critical::critical_value;
+use super::critical::{critical_value, critical_value_loaded};
 use super::error::AnalysisError;
-use super::poles::{closed_loop, dominant, hurwitz, linear, rhp_count, running_by_routh};
+use super::poles::{
+    closed_loop, dominant, hurwitz, leading_pole, linear, rhp_count, running_by_routh,
+};
 use crate::impl_finite;
 use crate::model::linear::characteristic;
 use crate::model::params::Constraint;
-use crate::model::{FieldError, Linear, ParamName, Params, ranges};
+use crate::model::{FieldError, Linear, Load, ParamName, Params, ranges};
 use crate::numeric::math::libm;
 use crate::numeric::poly::aberth;
 use crate::numeric::{C64, Stop, roots, tolerance};
@@ -40,6 +42,9 @@ const Z95: f64 = 1.959_963_984_540_054;
 /// Relative standard deviations by parameter (0.05: five per cent); parameters left out are
 /// exact.
 pub type Tolerances = BTreeMap<ParamName, f64>;
+
+/// Relative standard deviations of the load's fields, by field name (`load_resistance_ohm`).
+pub type LoadTolerances = BTreeMap<&'static str, f64>;
 
 /// The 5th, 50th and 95th percentiles of a figure over the samples that have it.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -115,6 +120,9 @@ pub struct MonteCarlo {
     pub nominal: Nominal,
     /// Why a figure is null, by its key.
     pub undefined: BTreeMap<String, String>,
+    /// With a load: the tolerances of its fields, keyed `load.<field>` (left out without one).
+    #[serde(skip_serializing_if = "BTreeMap::is_empty")]
+    pub load_tolerances: BTreeMap<String, f64>,
 }
 impl_finite!(MonteCarlo {
     p_running,
@@ -146,6 +154,32 @@ pub fn check(tolerances: &Tolerances, samples: usize) -> Vec<FieldError> {
         ));
     }
     bad
+}
+
+/// Every bad load tolerance: a field the load does not have, or a value as `check` refuses it
+/// (named `tolerances.load.<field>`).
+pub fn check_load(load: &Load, tolerances: &LoadTolerances) -> Vec<FieldError> {
+    tolerances
+        .iter()
+        .filter_map(|(name, &s)| {
+            let field = format!("tolerances.load.{name}");
+            if load.get(name).is_none() {
+                Some(FieldError::new(
+                    field,
+                    s,
+                    format!("is not a field of the {} load", load.kind().kind),
+                ))
+            } else if !(s.is_finite() && (0.0..1.0).contains(&s)) {
+                Some(FieldError::new(
+                    field,
+                    s,
+                    "a relative standard deviation must be at least 0 and below 1",
+                ))
+            } else {
+                None
+            }
+        })
+        .collect()
 }
 
 /// The generator of sample `index`: its own ChaCha8 stream under the seed's key.
@@ -219,6 +253,68 @@ fn draw(
              displacer's): narrow the tolerances"
         ),
     ))
+}
+
+/// One load drawn around `load` as `draw` draws parameters: each toleranced field
+/// v·(1 + σz), drawn again while it is out of the field's range (negative, or zero where zero is
+/// not allowed).
+fn draw_load(
+    load: &Load,
+    tolerances: &[(&'static str, f64)],
+    rng: &mut ChaCha8Rng,
+    refused: &mut usize,
+) -> Load {
+    let mut out = *load;
+    for &(name, sigma) in tolerances {
+        let Some(nominal) = load.get(name) else {
+            continue;
+        };
+        let zero_ok = load
+            .kind()
+            .fields
+            .iter()
+            .find(|f| f.name == name)
+            .is_some_and(|f| f.zero_allowed);
+        loop {
+            let z = normal(rng);
+            if z.abs() > TRUNCATE_SIGMA {
+                continue;
+            }
+            let x = nominal * (1.0 + sigma * z);
+            if (x > 0.0 || (zero_ok && x == 0.0))
+                && let Ok(l) = out.with(name, x)
+            {
+                out = l;
+                break;
+            }
+            *refused += 1;
+        }
+    }
+    out
+}
+
+/// The active tolerances: the parameters' and the load's fields'.
+type Active<'a> = (&'a [(ParamName, f64)], &'a [(&'static str, f64)]);
+
+/// One sample of the engine with a load: whether it runs (its leading pole), its onset
+/// (`critical_value_loaded`) and its dominant pole.
+fn sample_loaded(
+    p: &Params,
+    load: &Load,
+    tolerances: Active,
+    seed: u64,
+    index: usize,
+) -> Result<Sample, AnalysisError> {
+    let mut rng = generator(seed, index);
+    let (q, mut refused) = draw(p, tolerances.0, &mut rng)?;
+    let l = draw_load(load, tolerances.1, &mut rng, &mut refused);
+    let top = leading_pole(&q, &l)?;
+    Ok(Sample {
+        running: top.re > tolerance::AXIS_REL * top.norm(),
+        onset: critical_value_loaded(&q, &l, ParamName::TH)?.value,
+        dominant: C64::new(top.re, top.im.abs()),
+        refused,
+    })
 }
 
 /// What one sample gives.
@@ -410,25 +506,69 @@ pub fn monte_carlo_on(
     stop: &Stop,
     threads: usize,
 ) -> Result<MonteCarlo, AnalysisError> {
-    AnalysisError::unless_any(check(tolerances, samples))?;
+    monte_carlo_loaded(
+        p,
+        (&Load::None, &LoadTolerances::new()),
+        tolerances,
+        samples,
+        seed,
+        stop,
+        threads,
+    )
+}
+
+/// `monte_carlo_on` for the engine with a load, its fields drawn with `load_tolerances` too (the
+/// bare engine's, with its fast paths, for no load).
+pub fn monte_carlo_loaded(
+    p: &Params,
+    (load, load_tolerances): (&Load, &LoadTolerances),
+    tolerances: &Tolerances,
+    samples: usize,
+    seed: u64,
+    stop: &Stop,
+    threads: usize,
+) -> Result<MonteCarlo, AnalysisError> {
+    let mut bad = check(tolerances, samples);
+    bad.extend(check_load(load, load_tolerances));
+    AnalysisError::unless_any(bad)?;
     let active: Vec<(ParamName, f64)> = tolerances
         .iter()
         .filter(|(_, s)| **s > 0.0)
         .map(|(n, s)| (*n, *s))
         .collect();
-    let lin = linear(p)?;
-    let warm = closed_loop(&lin)?;
-    let nominal_onset = critical_value(p, ParamName::TH, None)?.value;
-    let nominal = Nominal {
-        running: rhp_count(&warm) > 0,
-        onset_t_h_k: nominal_onset,
-        frequency_hz: dominant(&warm).im / (2.0 * PI),
+    let active_load: Vec<(&'static str, f64)> = load_tolerances
+        .iter()
+        .filter(|(_, s)| **s > 0.0)
+        .map(|(n, s)| (*n, *s))
+        .collect();
+    let (warm, nominal, nominal_onset) = if load.is_none() {
+        let warm = closed_loop(&linear(p)?)?;
+        let onset = critical_value(p, ParamName::TH, None)?.value;
+        let nominal = Nominal {
+            running: rhp_count(&warm) > 0,
+            onset_t_h_k: onset,
+            frequency_hz: dominant(&warm).im / (2.0 * PI),
+        };
+        (warm, nominal, onset)
+    } else {
+        let top = leading_pole(p, load)?;
+        let onset = critical_value_loaded(p, load, ParamName::TH)?.value;
+        let nominal = Nominal {
+            running: top.re > tolerance::AXIS_REL * top.norm(),
+            onset_t_h_k: onset,
+            frequency_hz: top.im.abs() / (2.0 * PI),
+        };
+        ([top; 4], nominal, onset)
     };
     let run = |range: std::ops::Range<usize>| -> Result<Vec<Sample>, AnalysisError> {
         range
             .map(|i| {
                 AnalysisError::unless_stopped(stop)?;
-                sample(p, &active, seed, i, &warm, nominal_onset)
+                if load.is_none() {
+                    sample(p, &active, seed, i, &warm, nominal_onset)
+                } else {
+                    sample_loaded(p, load, (&active, &active_load), seed, i)
+                }
             })
             .collect()
     };
@@ -494,6 +634,10 @@ pub fn monte_carlo_on(
         rejected_draws: results.iter().map(|s| s.refused).sum(),
         nominal,
         undefined,
+        load_tolerances: load_tolerances
+            .iter()
+            .map(|(n, s)| (format!("load.{n}"), *s))
+            .collect(),
     };
     if !crate::numeric::finite::Finite::is_finite(&out) {
         return Err(AnalysisError::ill(

@@ -6,6 +6,11 @@
 //! dλ/dp = −(∂c/∂p)(λ) / c′(λ). For a critical value v* of a parameter v, where the crossing
 //! condition C(v, p) vanishes (the Hurwitz determinant Δ3 for a pole pair crossing the axis, the
 //! constant coefficient a0 for a real pole through zero), dv*/dp = −(∂C/∂p) / (∂C/∂v).
+//!
+//! With a load the machine's polynomial is the loaded one (`model::linear::loaded_characteristic`)
+//! and the load's fields are differentiated too: ∂c/∂p by central differences of its
+//! coefficients in ln p (`tolerance::LOADED_SENSITIVITY_STEP_REL`), and a critical value's by the
+//! crossing pole's real part, dv*/dp = −(∂σ/∂p) / (∂σ/∂v).
 
 use serde::Serialize;
 use std::collections::BTreeMap;
@@ -13,11 +18,11 @@ use std::f64::consts::PI;
 #[cfg(feature = "openapi")]
 use utoipa::ToSchema;
 
-use super::critical::critical_value;
+use super::critical::{critical_value, critical_value_loaded};
 use super::error::AnalysisError;
-use super::poles::{closed_loop, dominant, hurwitz_of, linear};
-use crate::model::linear::characteristic_of;
-use crate::model::{ParamName, Params};
+use super::poles::{closed_loop, dominant, hurwitz_of, leading_pole, linear};
+use crate::model::linear::{characteristic_of, loaded_characteristic};
+use crate::model::{Field, Load, ParamName, Params};
 use crate::numeric::finite::Finite;
 use crate::numeric::{C64, Dual, Real, tolerance};
 
@@ -64,7 +69,33 @@ pub struct Sensitivity {
     pub growth_per_log_param: Option<BTreeMap<ParamName, f64>>,
     /// Why a figure has no sensitivities, by the figure's key.
     pub undefined: BTreeMap<String, String>,
+    /// With a load: the same figures' sensitivities to each of its fields (left out without one).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub load: Option<LoadSensitivity>,
 }
+
+/// The sensitivities to the load's fields, keyed `load.<field>`, as `Sensitivity` gives them for
+/// the parameters.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[cfg_attr(feature = "openapi", derive(ToSchema))]
+pub struct LoadSensitivity {
+    pub onset_t_h_k: Option<BTreeMap<String, f64>>,
+    pub frequency_hz: Option<BTreeMap<String, f64>>,
+    pub critical_b_p: Option<BTreeMap<String, f64>>,
+    pub growth_per_log_field: Option<BTreeMap<String, f64>>,
+}
+
+impl Finite for BTreeMap<String, f64> {
+    fn is_finite(&self) -> bool {
+        self.values().all(|v| v.is_finite())
+    }
+}
+crate::impl_finite!(LoadSensitivity {
+    onset_t_h_k,
+    frequency_hz,
+    critical_b_p,
+    growth_per_log_field
+});
 
 impl Finite for BTreeMap<ParamName, f64> {
     fn is_finite(&self) -> bool {
@@ -85,7 +116,8 @@ crate::impl_finite!(Figures {
 crate::impl_finite!(Sensitivity {
     figures,
     elasticities,
-    growth_per_log_param
+    growth_per_log_param,
+    load
 });
 
 /// The parameters as duals, differentiated along `name`.
@@ -247,6 +279,191 @@ pub fn sensitivity(p: &Params) -> Result<Sensitivity, AnalysisError> {
         },
         growth_per_log_param: growth,
         undefined,
+        load: None,
+    };
+    if !out.is_finite() {
+        return Err(AnalysisError::ill(
+            "a sensitivity is not finite; the parameters span too many orders of magnitude",
+        ));
+    }
+    Ok(out)
+}
+
+/// dλ/d ln f of the loaded machine's simple root `lambda` along every parameter and load field
+/// (in that order; 0 for a field at zero), from central differences of the loaded polynomial's
+/// value at λ; `Err` when λ is not simple.
+fn loaded_root_derivatives(
+    p: &Params,
+    load: &Load,
+    lambda: C64,
+) -> Result<Vec<(Field, C64)>, String> {
+    let c = loaded_characteristic(p, load);
+    let slope = c.derivative().eval(lambda);
+    // Simple as `tolerance::SIMPLE_ROOT_REL` says: against Σ k·|c_k|·|λ|^(k−1).
+    let size: f64 = c
+        .coef()
+        .iter()
+        .enumerate()
+        .skip(1)
+        .map(|(k, ck)| k as f64 * ck.abs() * lambda.norm().powi(k as i32 - 1))
+        .sum();
+    if slope.norm() <= tolerance::SIMPLE_ROOT_REL * size {
+        return Err(
+            "the dominant pole is not simple: it moves with the square root of a change".into(),
+        );
+    }
+    let h = tolerance::LOADED_SENSITIVITY_STEP_REL;
+    fields_of(load)
+        .into_iter()
+        .map(|f| {
+            let v = f.value(p, load).unwrap_or(0.0);
+            if v == 0.0 {
+                return Ok((f, C64::new(0.0, 0.0)));
+            }
+            let at = |x: f64| -> Result<C64, String> {
+                let (q, l) = f.apply(p, load, x).map_err(|e| e.to_string())?;
+                Ok(loaded_characteristic(&q, &l).eval(lambda))
+            };
+            let dc = (at(v * (1.0 + h))? - at(v * (1.0 - h))?) / ((1.0 + h).ln() - (1.0 - h).ln());
+            Ok((f, -dc / slope))
+        })
+        .collect()
+}
+
+/// Every parameter, then every field the load has (a capacitor left out is none).
+fn fields_of(load: &Load) -> Vec<Field> {
+    ParamName::ALL
+        .into_iter()
+        .map(Field::Param)
+        .chain(
+            load.values()
+                .into_iter()
+                .filter(|(_, v)| v.is_some())
+                .map(|(n, _)| Field::Load(n)),
+        )
+        .collect()
+}
+
+/// One figure's sensitivities, split: the parameters' and the load's fields'.
+type Split = (BTreeMap<ParamName, f64>, BTreeMap<String, f64>);
+
+/// Splits a map over fields into the parameters' and the load's.
+fn split(all: Vec<(Field, f64)>) -> Split {
+    let mut params = BTreeMap::new();
+    let mut load = BTreeMap::new();
+    for (f, v) in all {
+        match f {
+            Field::Param(n) => {
+                params.insert(n, v);
+            }
+            Field::Load(_) => {
+                load.insert(f.to_string(), v);
+            }
+        }
+    }
+    (params, load)
+}
+
+/// The sensitivities of `p` with `load`: the bare engine's (`sensitivity`) without one.
+pub fn sensitivity_loaded(p: &Params, load: &Load) -> Result<Sensitivity, AnalysisError> {
+    if load.is_none() {
+        return sensitivity(p);
+    }
+    let z = leading_pole(p, load)?;
+    let lambda = C64::new(z.re, z.im.abs());
+    let mut undefined = BTreeMap::new();
+    let real_pole = lambda.im <= tolerance::REAL_ROOT_IMAG_REL * lambda.norm();
+    let frequency = (!real_pole).then(|| lambda.im / (2.0 * PI));
+    if real_pole {
+        undefined.insert(
+            "frequency_hz".to_string(),
+            "the dominant pole is real: the engine does not oscillate, it has no frequency".into(),
+        );
+    }
+    let (mut growth, mut freq) = (None, None);
+    match loaded_root_derivatives(p, load, lambda) {
+        Ok(d) => {
+            growth = Some(split(d.iter().map(|(f, x)| (*f, x.re)).collect()));
+            if !real_pole {
+                freq = Some(split(
+                    d.iter().map(|(f, x)| (*f, x.im / lambda.im)).collect(),
+                ));
+            }
+        }
+        Err(why) => {
+            undefined.insert("growth_rate_per_s".to_string(), why.clone());
+            undefined.insert("frequency_hz".to_string(), why);
+        }
+    }
+    let mut critical = |name: ParamName, key: &str| -> Result<_, AnalysisError> {
+        let cv = critical_value_loaded(p, load, name)?;
+        let Some(v) = cv.value else {
+            undefined.insert(
+                key.to_string(),
+                cv.reason
+                    .unwrap_or_else(|| format!("no critical {name} in the searched range")),
+            );
+            return Ok((None, None));
+        };
+        let q = p.with(name, v)?;
+        let top = leading_pole(&q, load)?;
+        let crossing = C64::new(top.re, top.im.abs());
+        let e = loaded_root_derivatives(&q, load, crossing).and_then(|d| {
+            let along = d
+                .iter()
+                .find(|(f, _)| *f == Field::Param(name))
+                .map_or(0.0, |(_, x)| x.re);
+            if along.abs() <= tolerance::TRANSVERSAL_REL * crossing.norm().max(1.0) {
+                return Err(format!(
+                    "the poles touch the axis at {name} = {v:.6e} without crossing it: the critical \
+                     value moves with the square root of a change, not in proportion"
+                ));
+            }
+            Ok(split(
+                d.iter()
+                    .map(|(f, x)| {
+                        let e = if *f == Field::Param(name) {
+                            0.0
+                        } else {
+                            -x.re / along
+                        };
+                        (*f, e)
+                    })
+                    .collect(),
+            ))
+        });
+        match e {
+            Ok(e) => Ok((Some(v), Some(e))),
+            Err(why) => {
+                undefined.insert(key.to_string(), why);
+                Ok((Some(v), None))
+            }
+        }
+    };
+    let (onset, onset_e) = critical(ParamName::TH, "onset_t_h_k")?;
+    let (crit_bp, crit_bp_e) = critical(ParamName::BP, "critical_b_p")?;
+    let params = |m: &Option<Split>| m.as_ref().map(|m| m.0.clone());
+    let fields = |m: &Option<Split>| m.as_ref().map(|m| m.1.clone());
+    let out = Sensitivity {
+        figures: Figures {
+            onset_t_h_k: onset,
+            frequency_hz: frequency,
+            critical_b_p: crit_bp,
+            growth_rate_per_s: lambda.re,
+        },
+        elasticities: Elasticities {
+            onset_t_h_k: params(&onset_e),
+            frequency_hz: params(&freq),
+            critical_b_p: params(&crit_bp_e),
+        },
+        growth_per_log_param: params(&growth),
+        undefined,
+        load: Some(LoadSensitivity {
+            onset_t_h_k: fields(&onset_e),
+            frequency_hz: fields(&freq),
+            critical_b_p: fields(&crit_bp_e),
+            growth_per_log_field: fields(&growth),
+        }),
     };
     if !out.is_finite() {
         return Err(AnalysisError::ill(

@@ -252,7 +252,12 @@ pub(crate) fn engine_and_view(
         engine::positive("view.lin_y_m", view.lin_y_m, "metres", problems);
         if let Some(mc) = &view.monte_carlo {
             let samples = mc.samples.unwrap_or(monte_carlo::DEFAULT_SAMPLES);
-            for f in monte_carlo::check(&mc.tolerances.0, samples) {
+            let (tolerances, load_tolerances) = mc.tolerances.split();
+            let view_load = view.load.unwrap_or_default();
+            for f in monte_carlo::check(&tolerances, samples)
+                .into_iter()
+                .chain(monte_carlo::check_load(&view_load, &load_tolerances))
+            {
                 let mut f = Problem::from(f);
                 f.field = format!("view.monte_carlo.{}", f.field);
                 problems.push(f);

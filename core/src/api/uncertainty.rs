@@ -14,9 +14,11 @@ use super::Resolved;
 use super::engine::{self, Overrides, PresetRef};
 use super::error::{ApiError, Problem};
 use super::nonlinear::{LinearOptions, SimulateRequest, resolve_simulate};
-use crate::analysis::monte_carlo::{DEFAULT_SAMPLES, DEFAULT_SEED, MonteCarlo, monte_carlo_until};
-use crate::analysis::sensitivity::{Sensitivity, sensitivity};
-use crate::model::{Load, ParamName, ParamValues, PresetId};
+use crate::analysis::monte_carlo::{
+    DEFAULT_SAMPLES, DEFAULT_SEED, LoadTolerances, MonteCarlo, Tolerances, monte_carlo_loaded,
+};
+use crate::analysis::sensitivity::{Sensitivity, sensitivity_loaded};
+use crate::model::{Field, Load, ParamName, ParamValues, PresetId};
 use crate::nonlinear::harmonic::{HarmonicBalance, harmonic_balance_with};
 use crate::nonlinear::multi_harmonic::{DEFAULT_HARMONICS, MAX_HARMONICS};
 use crate::nonlinear::{Engine, SimConfig, SimOptions};
@@ -31,6 +33,9 @@ pub struct SensitivityRequest {
     pub preset: Option<PresetId>,
     #[serde(default)]
     pub params: Overrides,
+    /// What the piston drives (default none): its fields are differentiated too.
+    #[serde(default)]
+    pub load: Load,
 }
 
 /// Every figure's sensitivity to every parameter.
@@ -46,27 +51,50 @@ pub struct SensitivityResponse {
 pub fn resolve_sensitivity(
     req: SensitivityRequest,
     problems: &mut Vec<Problem>,
-) -> Option<Resolved<()>> {
+) -> Option<Resolved<Load>> {
     let (preset, params) = engine::resolve(req.preset, &req.params, problems);
+    let bad = req.load.problems();
+    let ok = bad.is_empty();
+    problems.extend(bad.into_iter().map(Problem::from));
     Some(Resolved {
         preset,
         params: params?,
-        part: (),
+        part: Some(req.load).filter(|_| ok)?,
     })
 }
 
-pub fn sensitivity_run(r: Resolved<()>) -> Result<SensitivityResponse, ApiError> {
+pub fn sensitivity_run(r: Resolved<Load>) -> Result<SensitivityResponse, ApiError> {
     Ok(SensitivityResponse {
         params: r.params.values(),
         preset: r.preset.into(),
-        sensitivity: sensitivity(&r.params)?,
+        sensitivity: sensitivity_loaded(&r.params, &r.part)?,
     })
 }
 
-/// Relative standard deviations by parameter name: 0.05 is five per cent.
+/// Relative standard deviations by parameter name, or by a field of the load as
+/// `load.<field>`: 0.05 is five per cent.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 #[serde(transparent)]
-pub struct ToleranceMap(pub BTreeMap<ParamName, f64>);
+pub struct ToleranceMap(pub BTreeMap<Field, f64>);
+
+impl ToleranceMap {
+    /// The parameters' tolerances and the load's fields'.
+    pub fn split(&self) -> (Tolerances, LoadTolerances) {
+        let mut params = Tolerances::new();
+        let mut load = LoadTolerances::new();
+        for (f, s) in &self.0 {
+            match f {
+                Field::Param(n) => {
+                    params.insert(*n, *s);
+                }
+                Field::Load(n) => {
+                    load.insert(n, *s);
+                }
+            }
+        }
+        (params, load)
+    }
+}
 
 #[cfg(feature = "openapi")]
 impl utoipa::PartialSchema for ToleranceMap {
@@ -74,8 +102,9 @@ impl utoipa::PartialSchema for ToleranceMap {
         let mut o = ObjectBuilder::new()
             .schema_type(Type::Object)
             .description(Some(
-                "Relative standard deviations (0.05: five per cent) by parameter name, each at \
-                 least 0 and below 1, at least one above 0; parameters left out are exact.",
+                "Relative standard deviations (0.05: five per cent) by parameter name or load field \
+                 (`load.<field>`, a field of the request's load), each at least 0 and below 1, at \
+                 least one above 0; parameters left out are exact.",
             ))
             .additional_properties(Some(AdditionalProperties::<Schema>::FreeForm(false)));
         for name in ParamName::ALL {
@@ -88,6 +117,16 @@ impl utoipa::PartialSchema for ToleranceMap {
                 .minimum(Some(0.0))
                 .exclusive_maximum(Some(1.0));
             o = o.property(name.as_str(), prop);
+        }
+        for name in crate::model::load::KEYS.iter().skip(1) {
+            let prop = ObjectBuilder::new()
+                .schema_type(Type::Number)
+                .description(Some(format!(
+                    "Relative standard deviation of the load's {name}"
+                )))
+                .minimum(Some(0.0))
+                .exclusive_maximum(Some(1.0));
+            o = o.property(format!("load.{name}"), prop);
         }
         o.into()
     }
@@ -106,6 +145,9 @@ pub struct MonteCarloRequest {
     /// The nominal engine.
     #[serde(default)]
     pub params: Overrides,
+    /// What the piston drives (default none); its fields may have tolerances too.
+    #[serde(default)]
+    pub load: Load,
     /// Normal, truncated at ±4 standard deviations and at each parameter's valid range.
     pub tolerances: ToleranceMap,
     /// Engines drawn (default 2000, at most 20000).
@@ -128,7 +170,9 @@ pub struct MonteCarloResponse {
 
 /// What a Monte Carlo request resolves to: tolerances, samples, seed.
 pub struct MonteCarloRun {
-    pub tolerances: BTreeMap<ParamName, f64>,
+    pub load: Load,
+    pub tolerances: Tolerances,
+    pub load_tolerances: LoadTolerances,
     pub samples: usize,
     pub seed: u64,
 }
@@ -139,16 +183,21 @@ pub fn resolve_monte_carlo(
 ) -> Option<Resolved<MonteCarloRun>> {
     let (preset, params) = engine::resolve(req.preset, &req.params, problems);
     let samples = req.samples.unwrap_or(DEFAULT_SAMPLES);
-    let tolerances = req.tolerances.0;
+    let (tolerances, load_tolerances) = req.tolerances.split();
     problems.extend(
         crate::analysis::monte_carlo::check(&tolerances, samples)
             .into_iter()
+            .chain(crate::analysis::monte_carlo::check_load(
+                &req.load,
+                &load_tolerances,
+            ))
+            .chain(req.load.problems())
             .map(Problem::from),
     );
-    if !tolerances.values().any(|s| *s > 0.0) {
+    if !req.tolerances.0.values().any(|s| *s > 0.0) {
         problems.push(Problem::new(
             "tolerances",
-            serde_json::to_value(&tolerances).unwrap_or_default(),
+            serde_json::to_value(&req.tolerances).unwrap_or_default(),
             format!(
                 "give at least one parameter a tolerance above 0 (known: {})",
                 ParamName::ALL.map(|n| n.as_str()).join(", ")
@@ -159,7 +208,9 @@ pub fn resolve_monte_carlo(
         preset,
         params: params?,
         part: MonteCarloRun {
+            load: req.load,
             tolerances,
+            load_tolerances,
             samples,
             seed: req.seed.unwrap_or(DEFAULT_SEED),
         },
@@ -174,7 +225,15 @@ pub fn monte_carlo_run(
     Ok(MonteCarloResponse {
         params: r.params.values(),
         preset: r.preset.into(),
-        monte_carlo: monte_carlo_until(&r.params, &m.tolerances, m.samples, m.seed, stop)?,
+        monte_carlo: monte_carlo_loaded(
+            &r.params,
+            (&m.load, &m.load_tolerances),
+            &m.tolerances,
+            m.samples,
+            m.seed,
+            stop,
+            std::thread::available_parallelism().map_or(1, |n| n.get()),
+        )?,
     })
 }
 

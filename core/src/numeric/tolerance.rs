@@ -337,3 +337,7 @@ pub const STEADY_REL: f64 = 0.01;
 
 /// The window over which a controlled stroke's variation is measured, s.
 pub const STEADY_WINDOW_S: f64 = 1.0;
+
+/// Relative step in ln(field) of the central differences of the loaded machine's sensitivities
+/// (truncation ~1e-12, rounding ~1e-10 of the derivative).
+pub const LOADED_SENSITIVITY_STEP_REL: f64 = 1e-6;

@@ -3,12 +3,12 @@
 
 import { $, setText } from "../dom.js";
 import { createBode, describeBode } from "../plot/bode.js";
-import { loadText } from "./machine.js";
+import { titled } from "./machine.js";
 
 export default function bode({ store, tip, freqUnit, panel }) {
   const chart = {
     ids: ["plot-mag", "plot-phase"],
-    title: () => `Bode plot of L(jω), ${loadText(store.inputs.load)}`,
+    title: () => titled(`Bode plot of L(jω)`, store.inputs.load),
     make: ([mag, phase]) => createBode(mag, phase, { tooltip: tip, freqUnit, onHover: (w) => panel("nyquist").highlight(w) }),
     fill(plot) {
       const a = store.result("analysis");

@@ -8,14 +8,14 @@ import { $, setText } from "../dom.js";
 import { LOAD_KINDS, sweepBody } from "../state.js";
 import { createLoadCurve } from "../timeplots.js";
 import { paramText, units } from "../units.js";
-import { initialLoad, loadText } from "./machine.js";
+import { initialLoad, titled } from "./machine.js";
 
 /** What a sweep answers: the machine and options, but not the swept field's value (the sweep
- * sets it). */
+ * sets it; the bare engine's sweep is of a damper, the same as a damper's). */
 const answers = (inputs) => {
   const body = sweepBody(inputs);
-  const main = body.load && LOAD_KINDS[body.load.kind].main_field;
-  return main ? { ...body, load: { ...body.load, [main]: undefined } } : body;
+  const load = body.load ?? { kind: "damper" };
+  return { ...body, load: { ...load, [LOAD_KINDS[load.kind].main_field]: undefined } };
 };
 
 export default function load({ store, tip, freqUnit, compute, edit }) {
@@ -28,7 +28,7 @@ export default function load({ store, tip, freqUnit, compute, edit }) {
   });
   const chart = {
     ids: ["plot-load"],
-    title: () => `Power against load, ${loadText(store.inputs.load)}`,
+    title: () => titled(`Power against load`, store.inputs.load),
     make: ([el]) => createLoadCurve(el, tip, setLoad, freqUnit),
     fill(plot) {
       const sweep = store.result("load"), sim = store.result("sim");

@@ -6,7 +6,7 @@ import { $, setText } from "../dom.js";
 import { createLocus, describeLocus } from "../plot/locus.js";
 import { loadFieldNames } from "../state.js";
 import { described, toStep } from "../units.js";
-import { loadText } from "./machine.js";
+import { titled } from "./machine.js";
 
 export default function locus({ store, tip, freqUnit, change }) {
   const grid = () => $("locus-grid").getAttribute("aria-pressed") === "true";
@@ -14,7 +14,7 @@ export default function locus({ store, tip, freqUnit, change }) {
   const cloud = () => (store.sameEngine("mc", "analysis") ? store.result("mc").poles : null);
   const chart = {
     ids: ["plot-locus"],
-    title: () => `Root locus over ${described(store.inputs.locus)?.symbol ?? store.inputs.locus}, ${loadText(store.inputs.load)}`,
+    title: () => titled(`Root locus over ${described(store.inputs.locus)?.symbol ?? store.inputs.locus}`, store.inputs.load),
     make: ([el]) => createLocus(el, {
       tooltip: tip,
       legend: el === $("plot-locus") ? $("locus-legend") : null,

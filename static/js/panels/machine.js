@@ -17,6 +17,10 @@ export function initialLoad(kind) {
   return Object.fromEntries([["kind", k.kind], ...k.fields.filter((f) => f.initial != null).map((f) => [f.name, f.initial])]);
 }
 
+/** A chart's title with the load its machine drives ("…, with a damper (b_load = 2 N·s/m)"); the
+ * bare engine's title as the paper's. */
+export const titled = (title, load) => (load ? `${title}, ${loadText(load)}` : title);
+
 /** "with a linear alternator (K = 2 N/A, …, R_l = 4 Ω)": which load a figure is of. */
 export function loadText(load) {
   if (!load) return "without load";

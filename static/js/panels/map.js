@@ -7,7 +7,7 @@ import { $, setText } from "../dom.js";
 import { createDesignMap, describeMap } from "../plot/map.js";
 import { currentParams, loadFieldNames, machineOf, setField } from "../state.js";
 import { described } from "../units.js";
-import { loadText } from "./machine.js";
+import { titled } from "./machine.js";
 
 /** Every value a map axis may be: the parameters, and the load's fields as `load.<field>`. */
 const values = (inputs) => ({
@@ -29,7 +29,7 @@ export default function map({ store, tip, freqUnit, choice, edit }) {
   };
   const chart = {
     ids: ["plot-map"],
-    title: () => `Design map ${described(state.map_x)?.symbol} × ${described(state.map_y)?.symbol}, ${loadText(state.load)}`,
+    title: () => titled(`Design map ${described(state.map_x)?.symbol} × ${described(state.map_y)?.symbol}`, state.load),
     make: ([el]) => createDesignMap(el, {
       tooltip: tip,
       freqUnit,

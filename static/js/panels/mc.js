@@ -2,12 +2,25 @@
 // change settles while the panel is near the screen, in the uncertainty lane; its onset histogram
 // here and its pole cloud on the root locus.
 
-import { engineOf } from "../state.js";
+import { PARAM_NAMES } from "../boot.js";
+import { loadFieldNames, machineOf } from "../state.js";
 import { createHistogram, createMonteCarloPanel } from "../uncertainty.js";
 
 export default function mc({ store, tip, touched }) {
   const form = createMonteCarloPanel(store.inputs, touched);
   form.build();
+  // The load's fields may be toleranced too; a tolerance of a field the load no longer has goes.
+  store.subscribe((s) => s.inputs.load?.kind ?? "none", () => {
+    const names = [...PARAM_NAMES, ...loadFieldNames(store.inputs.load)];
+    form.build(names);
+    const t = store.inputs.mc.tolerances;
+    if (Object.keys(t).some((k) => !names.includes(k))) {
+      store.change((s) => {
+        s.mc.tolerances = Object.fromEntries(Object.entries(t).filter(([k]) => names.includes(k)));
+      });
+    }
+    form.sync();
+  });
   store.subscribe((s) => s.inputs.mc, form.sync);
   const chart = {
     ids: ["plot-mc"],
@@ -26,7 +39,7 @@ export default function mc({ store, tip, touched }) {
       op: "monte-carlo",
       lane: "uncertainty",
       when: "settled",
-      body: { ...engineOf(inputs), tolerances: inputs.mc.tolerances, samples: inputs.mc.samples },
+      body: { ...machineOf(inputs), tolerances: inputs.mc.tolerances, samples: inputs.mc.samples },
     }),
     watch: (s) => [s.entry("mc"), s.inputs.freq_unit],
     render(r) {

@@ -5,7 +5,7 @@
 import { $, setText } from "../dom.js";
 import { createNyquist, describeNyquist } from "../plot/nyquist.js";
 import { units } from "../units.js";
-import { loadText } from "./machine.js";
+import { titled } from "./machine.js";
 
 export default function nyquist({ store, tip, freqUnit, panel, choice }) {
   const state = store.inputs;
@@ -13,7 +13,7 @@ export default function nyquist({ store, tip, freqUnit, panel, choice }) {
   const describing = () => (store.sameEngine("hb", "analysis") ? store.result("hb") : null);
   const chart = {
     ids: ["plot-nyquist"],
-    title: () => `Nyquist plot of L(jω), ${loadText(store.inputs.load)}`,
+    title: () => titled(`Nyquist plot of L(jω)`, store.inputs.load),
     make: ([el]) => createNyquist(el, { tooltip: tip, freqUnit, view: () => state.nyquist, onHover: (w) => panel("bode").highlight(w) }),
     fill(plot) {
       const a = store.result("analysis");

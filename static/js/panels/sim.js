@@ -7,7 +7,7 @@ import { $, setText } from "../dom.js";
 import { currentParams, simBody } from "../state.js";
 import { createSimPanel } from "../simpanel.js";
 import { createActuator, createPV, createTraces } from "../timeplots.js";
-import { loadText } from "./machine.js";
+import { titled } from "./machine.js";
 
 export const SIM_SETTLE_MS = 120;
 
@@ -22,9 +22,9 @@ export default function sim({ store, tip, freqUnit, touched, markInvalid, clearI
       if (r) plot.update(r);
     },
   });
-  const traces = { ids: ["plot-traces"], title: () => `x(t) and y(t), nonlinear, ${loadText(store.inputs.load)}`, ...filled(([el]) => createTraces(el, tip)) };
-  const pv = { ids: ["plot-pv"], title: () => `PV diagram of the last cycle, ${loadText(store.inputs.load)}`, ...filled(([el]) => createPV(el, tip)) };
-  const actuator = { ids: ["plot-actuator"], title: () => `The stroke controller's actuator, ${loadText(store.inputs.load)}`, ...filled(([el]) => createActuator(el, tip)) };
+  const traces = { ids: ["plot-traces"], title: () => titled(`x(t) and y(t), nonlinear`, store.inputs.load), ...filled(([el]) => createTraces(el, tip)) };
+  const pv = { ids: ["plot-pv"], title: () => titled(`PV diagram of the last cycle`, store.inputs.load), ...filled(([el]) => createPV(el, tip)) };
+  const actuator = { ids: ["plot-actuator"], title: () => titled(`The stroke controller's actuator`, store.inputs.load), ...filled(([el]) => createActuator(el, tip)) };
   let sims = 0;
   let drawn = null;
   return {

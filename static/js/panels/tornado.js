@@ -4,7 +4,7 @@
 
 import { MAIN_PARAMS } from "../boot.js";
 import { $ } from "../dom.js";
-import { engineOf } from "../state.js";
+import { machineOf } from "../state.js";
 import { createTornado } from "../uncertainty.js";
 
 export default function tornado({ store, choice }) {
@@ -19,7 +19,7 @@ export default function tornado({ store, choice }) {
   return {
     key: "tornado",
     element: "panel-uncertainty",
-    request: (inputs) => ({ op: "sensitivity", lane: "uncertainty", when: "settled", body: engineOf(inputs) }),
+    request: (inputs) => ({ op: "sensitivity", lane: "uncertainty", when: "settled", body: machineOf(inputs) }),
     watch: (s) => [s.entry("tornado"), s.inputs.sensitivity, s.inputs.locus],
     render(r) {
       if (r) chart.show(r);
