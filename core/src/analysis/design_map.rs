@@ -10,7 +10,7 @@ use utoipa::ToSchema;
 
 use super::error::AnalysisError;
 use super::locus::Sweep;
-use super::poles::{Tracker, rhp_count};
+use super::poles::{Tracker, leading_pole, rhp_count};
 use crate::impl_finite;
 use crate::model::{Field, Load, ParamName, Params};
 use crate::numeric::Stop;
@@ -85,12 +85,24 @@ pub fn design_map_until(
         let Ok((base, base_load)) = y_param.apply(p, load, yv) else {
             return Ok(vec![None; xs.len()]);
         };
-        // The machine's order: the load's states (the same over the row, as `check` made sure).
-        match base_load.states() {
-            0 => cells(Tracker::<4>::loaded(&base, x_param, base_load), &xs),
-            1 => cells(Tracker::<5>::loaded(&base, x_param, base_load), &xs),
-            _ => cells(Tracker::<6>::loaded(&base, x_param, base_load), &xs),
+        // A machine with the load's states: each cell's leading eigenvalue (no tracker of a
+        // fifth- or sixth-order machine in the workers' module, which the map alone would need).
+        if base_load.states() == 0 {
+            return cells(Tracker::<4>::loaded(&base, x_param, base_load), &xs);
         }
+        xs.iter()
+            .map(|&xv| {
+                let Ok((q, l)) = x_param.apply(&base, &base_load, xv) else {
+                    return Ok(None);
+                };
+                let lead = leading_pole(&q, &l)?;
+                Ok(Some((
+                    lead.re,
+                    lead.im.abs() / (2.0 * PI),
+                    rhp_count(&[lead]) > 0,
+                )))
+            })
+            .collect()
     };
     // Rows are independent: on as many threads as the host has (one where there are none, as in
     // the browser's WebAssembly).

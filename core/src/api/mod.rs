@@ -176,15 +176,14 @@ pub const ALL_OPS: Ops = !0;
 /// page's description of the model.
 pub const REDRAW_OPS: Ops =
     Op::Meta.bit() | Op::Presets.bit() | Op::Analysis.bit() | Op::Locus.bit();
-/// The nonlinear engine's work: the time domain, the load sweep, the harmonic balance.
-pub const NONLINEAR_OPS: Ops = Op::Simulate.bit() | Op::LoadSweep.bit() | Op::HarmonicBalance.bit();
-/// The linear model's heavier work: the design map, the fit, the sensitivities, the Monte Carlo,
-/// checking a configuration file.
-pub const LINEAR_OPS: Ops = Op::DesignMap.bit()
-    | Op::Fit.bit()
-    | Op::CheckConfig.bit()
-    | Op::Sensitivity.bit()
-    | Op::MonteCarlo.bit();
+/// The nonlinear engine's work: the time domain, the load sweep, the harmonic balance, and
+/// checking a configuration file (a saved view's simulation options, its stroke controller among
+/// them, are resolved as a run resolves them: the linear module need not carry that code).
+pub const NONLINEAR_OPS: Ops =
+    Op::Simulate.bit() | Op::LoadSweep.bit() | Op::HarmonicBalance.bit() | Op::CheckConfig.bit();
+/// The linear model's heavier work: the design map, the fit, the sensitivities, the Monte Carlo.
+pub const LINEAR_OPS: Ops =
+    Op::DesignMap.bit() | Op::Fit.bit() | Op::Sensitivity.bit() | Op::MonteCarlo.bit();
 
 /// The page's WebAssembly modules, by name, with the operations each serves. The main thread
 /// loads `redraw` to start; the workers load the others once the page has drawn. Each stays

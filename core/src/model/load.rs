@@ -14,10 +14,12 @@ use super::params::FieldError;
 use crate::numeric::C64;
 use crate::numeric::poly::Poly;
 
-/// What the piston drives. Absent or `{"kind": "none"}`: the bare engine of the paper.
+/// What the piston drives. Absent or `{"kind": "none"}`: the bare engine of the paper. Read
+/// through `Written` (a flat struct: a fraction of the code serde writes for an internally tagged
+/// enum, in every module that reads a load).
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 #[cfg_attr(feature = "openapi", derive(ToSchema))]
-#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+#[serde(tag = "kind", rename_all = "snake_case", try_from = "Written")]
 pub enum Load {
     #[default]
     None,
@@ -48,6 +50,96 @@ pub enum Load {
         stiffness_n_per_m: f64,
         damping_n_s_per_m: f64,
     },
+}
+
+/// The kinds by name, as `"kind"` writes them.
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+enum KindName {
+    None,
+    Damper,
+    Alternator,
+    SpringMassDamper,
+}
+
+/// A load as a request writes it: its kind and every field any kind has.
+#[derive(Debug, Clone, Copy, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Written {
+    kind: KindName,
+    b_load: Option<f64>,
+    motor_constant_n_per_a: Option<f64>,
+    coil_resistance_ohm: Option<f64>,
+    inductance_h: Option<f64>,
+    load_resistance_ohm: Option<f64>,
+    capacitance_f: Option<f64>,
+    mass_kg: Option<f64>,
+    stiffness_n_per_m: Option<f64>,
+    damping_n_s_per_m: Option<f64>,
+}
+
+impl TryFrom<Written> for Load {
+    type Error = String;
+
+    /// The kind's fields, each required but an optional one; a field of another kind refused.
+    fn try_from(w: Written) -> Result<Load, String> {
+        let given = [
+            ("b_load", w.b_load),
+            ("motor_constant_n_per_a", w.motor_constant_n_per_a),
+            ("coil_resistance_ohm", w.coil_resistance_ohm),
+            ("inductance_h", w.inductance_h),
+            ("load_resistance_ohm", w.load_resistance_ohm),
+            ("capacitance_f", w.capacitance_f),
+            ("mass_kg", w.mass_kg),
+            ("stiffness_n_per_m", w.stiffness_n_per_m),
+            ("damping_n_s_per_m", w.damping_n_s_per_m),
+        ];
+        let kind = &KINDS[w.kind as usize];
+        let names: Vec<&str> = kind.fields.iter().map(|f| f.name).collect();
+        if let Some((extra, _)) = given
+            .iter()
+            .find(|(n, v)| v.is_some() && !names.contains(n))
+        {
+            return Err(format!(
+                "unknown field `{extra}` for the {} load, expected {}",
+                kind.kind,
+                if names.is_empty() {
+                    "no other field".to_string()
+                } else {
+                    names
+                        .iter()
+                        .map(|n| format!("`{n}`"))
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                }
+            ));
+        }
+        let need = |n: &str| -> Result<f64, String> {
+            given
+                .iter()
+                .find(|(g, _)| *g == n)
+                .and_then(|(_, v)| *v)
+                .ok_or_else(|| format!("missing field `{n}` of the {} load", kind.kind))
+        };
+        Ok(match w.kind {
+            KindName::None => Load::None,
+            KindName::Damper => Load::Damper {
+                b_load: need("b_load")?,
+            },
+            KindName::Alternator => Load::Alternator {
+                motor_constant_n_per_a: need("motor_constant_n_per_a")?,
+                coil_resistance_ohm: need("coil_resistance_ohm")?,
+                inductance_h: need("inductance_h")?,
+                load_resistance_ohm: need("load_resistance_ohm")?,
+                capacitance_f: w.capacitance_f,
+            },
+            KindName::SpringMassDamper => Load::SpringMassDamper {
+                mass_kg: need("mass_kg")?,
+                stiffness_n_per_m: need("stiffness_n_per_m")?,
+                damping_n_s_per_m: need("damping_n_s_per_m")?,
+            },
+        })
+    }
 }
 
 /// One field of a load kind as a request names it and the page shows it: name, label, SI unit,

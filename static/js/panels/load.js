@@ -13,9 +13,8 @@ import { initialLoad, titled } from "./machine.js";
 /** What a sweep answers: the machine and options, but not the swept field's value (the sweep
  * sets it; the bare engine's sweep is of a damper, the same as a damper's). */
 const answers = (inputs) => {
-  const body = sweepBody(inputs);
-  const load = body.load ?? { kind: "damper" };
-  return { ...body, load: { ...load, [LOAD_KINDS[load.kind].main_field]: undefined } };
+  const { load = { kind: "damper" }, ...rest } = sweepBody(inputs);
+  return { ...rest, load: { ...load, [LOAD_KINDS[load.kind].main_field]: undefined } };
 };
 
 export default function load({ store, tip, freqUnit, compute, edit }) {
