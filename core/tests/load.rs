@@ -442,3 +442,31 @@ fn a_monte_carlo_over_a_load_field_runs_as_often_as_the_field_lands_past_its_edg
     assert_eq!(status, 422, "{v}");
     assert_eq!(v["fields"][0]["field"], "tolerances.load.mass_kg", "{v}");
 }
+
+#[test]
+fn a_fit_with_a_load_meets_the_loaded_machine_s_figures() {
+    // The onset under the alternator (386.8 K) as a target: fitting T_k alone from 280 K moves
+    // the written-out loaded machine's onset there.
+    let (status, v) = call(
+        "fit",
+        json!({"params": {"t_k": 280.0}, "load": ALTERNATOR.json(),
+            "fit": {"unknowns": ["t_k"], "targets": {"onset_t_h_k": 386.8177540660381}}}),
+    );
+    assert_eq!(status, 200, "{v}");
+    assert_eq!(v["converged"], true, "{v}");
+    let t_k = v["params"]["t_k"].as_f64().unwrap();
+    // b10b's own T_k gives that onset with this load: the fit finds it again.
+    assert!((t_k / 288.15 - 1.0).abs() < 1e-6, "{t_k}");
+    let onset = bisect(
+        |t| {
+            leading(&eigen(
+                &with(with(b10b(), "t_k", t_k), "t_h", t),
+                ALTERNATOR,
+            ))
+            .re > 0.0
+        },
+        300.0,
+        600.0,
+    );
+    assert!((onset - 386.8177540660381).abs() < 1e-6 * onset, "{onset}");
+}

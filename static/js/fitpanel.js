@@ -5,7 +5,7 @@
 import { describeError } from "./api.js";
 import { PARAMS, PARAM_NAMES } from "./boot.js";
 import { numberField } from "./dom.js";
-import { FIT_TARGETS, engineOf } from "./state.js";
+import { FIT_TARGETS, machineOf } from "./state.js";
 import { num, shown, shownUnit, units } from "./units.js";
 
 /** A target as the form shows it: frequencies in the page's unit, the rest as the API has them. */
@@ -121,7 +121,7 @@ export function createFitPanel(state, onFormChange, onApply, compute) {
     $("fit-run").disabled = true;
     try {
       const { ok, body } = await compute("fit", {
-        ...engineOf(state),
+        ...machineOf(state),
         fit: {
           unknowns: state.fit.unknowns,
           targets: state.fit.targets,

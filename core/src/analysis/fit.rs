@@ -11,13 +11,13 @@ use std::f64::consts::PI;
 #[cfg(feature = "openapi")]
 use utoipa::ToSchema;
 
-use super::critical::critical_value;
+use super::critical::{critical_value, critical_value_loaded};
 use super::error::AnalysisError;
 use super::frequency::LoopRoots;
 use super::margins::margins;
-use super::poles::{closed_loop, dominant, linear, rhp_count};
+use super::poles::{closed_loop, dominant, linear, linear_loaded, machine_closed_loop, rhp_count};
 use crate::impl_finite;
-use crate::model::{FieldError, ParamName, ParamValues, Params};
+use crate::model::{FieldError, Load, ParamName, ParamValues, Params};
 use crate::numeric::{Stop, tolerance};
 
 /// What was measured. At least one target; each left out is not fitted.
@@ -140,6 +140,7 @@ const Z95: f64 = 1.959_963_984_540_054;
 /// The covariance of the fitted ln(values) at `fitted` from the targets' standard deviations.
 fn uncertainty(
     fitted: &Params,
+    load: &Load,
     unknowns: &[ParamName],
     sigma: &[Option<f64>; 4],
     stop: &Stop,
@@ -150,9 +151,9 @@ fn uncertainty(
         AnalysisError::unless_stopped(stop)?;
         let name = unknowns[k];
         let q = fitted.with(name, fitted.get(name) * d.exp())?;
-        figures(&q)
+        figures_loaded(&q, load)
     };
-    let f0 = figures(fitted)?;
+    let f0 = figures_loaded(fitted, load)?;
     // Jacobian of the four figures against ln(value), central differences; None where a figure is
     // missing at either side.
     let mut jac = [[None; MAX_UNKNOWNS]; 4];
@@ -273,6 +274,21 @@ pub const MAX_UNKNOWNS: usize = 8;
 
 /// The model's four figures for `p`; each `None` where it does not exist (no onset in range, no
 /// crossover).
+/// The four figures of the machine `p` drives `load` with (the bare engine's, `figures`, for no
+/// load): the onset under load, the loaded machine's frequency and its loop's margins.
+pub fn figures_loaded(p: &Params, load: &Load) -> Result<[Option<f64>; 4], AnalysisError> {
+    if load.is_none() {
+        return figures(p);
+    }
+    let lin = linear_loaded(p, load)?;
+    let poles = machine_closed_loop(&lin)?;
+    let running = rhp_count(&poles) > 0;
+    let freq = dominant(&poles).im / (2.0 * PI);
+    let onset = critical_value_loaded(p, load, ParamName::TH)?.value;
+    let m = margins(&lin, &LoopRoots::new(&lin)?, running)?;
+    Ok([onset, Some(freq), m.gain_margin_db, m.phase_margin_deg])
+}
+
 pub fn figures(p: &Params) -> Result<[Option<f64>; 4], AnalysisError> {
     let lin = linear(p)?;
     let poles = closed_loop(&lin)?;
@@ -365,6 +381,8 @@ struct Problem {
     /// The host's request to stop: an evaluation then fails, and the optimizer ends.
     stop: Stop,
     base: ParamValues,
+    /// What the piston drives: the figures are the loaded machine's.
+    load: Load,
     unknowns: Vec<ParamName>,
     /// (index into the four figures, wanted value, scale).
     targets: Vec<(usize, f64, f64)>,
@@ -387,7 +405,9 @@ impl Problem {
         if self.stop.requested() {
             return None;
         }
-        let f = self.params_at(x).and_then(|p| figures(&p).ok());
+        let f = self
+            .params_at(x)
+            .and_then(|p| figures_loaded(&p, &self.load).ok());
         let r = self.targets.iter().map(|&(i, want, scale)| {
             f.and_then(|f| f[i])
                 .map_or(MISSING, |got| (got - want) / scale)
@@ -546,6 +566,19 @@ pub fn fit_with(
     uncertainties: Option<&Uncertainties>,
     stop: &Stop,
 ) -> Result<Fit, AnalysisError> {
+    fit_loaded(start, &Load::None, unknowns, targets, uncertainties, stop)
+}
+
+/// `fit_with` for the engine driving `load`: the targets are the loaded machine's figures (the
+/// load's fields stay as given).
+pub fn fit_loaded(
+    start: &Params,
+    load: &Load,
+    unknowns: &[ParamName],
+    targets: &Targets,
+    uncertainties: Option<&Uncertainties>,
+    stop: &Stop,
+) -> Result<Fit, AnalysisError> {
     check(start, unknowns, targets, uncertainties)?;
     let wanted = targets.wanted();
     let targets_ix: Vec<(usize, f64, f64)> = wanted
@@ -564,6 +597,7 @@ pub fn fit_with(
     let problem = Problem {
         stop: stop.clone(),
         base: start.values(),
+        load: *load,
         unknowns: unknowns.to_vec(),
         targets: targets_ix.clone(),
         x: x0.clone(),
@@ -576,7 +610,7 @@ pub fn fit_with(
     let fitted_params = problem
         .params_at(&problem.x)
         .ok_or_else(|| AnalysisError::ill("the fit left the valid parameters"))?;
-    let got = figures(&fitted_params)?;
+    let got = figures_loaded(&fitted_params, load)?;
 
     // Identifiability from the Jacobian at the solution.
     let jac = problem
@@ -628,7 +662,7 @@ pub fn fit_with(
         evaluations: report.number_of_evaluations,
         message,
         uncertainty: uncertainties
-            .map(|u| uncertainty(&fitted_params, unknowns, &u.given(), stop))
+            .map(|u| uncertainty(&fitted_params, load, unknowns, &u.given(), stop))
             .transpose()?,
     })
 }

@@ -388,7 +388,12 @@ mod module_tests {
         );
         assert_eq!(
             op_names(NONLINEAR_OPS),
-            ["simulate", "load-sweep", "harmonic-balance"]
+            [
+                "simulate",
+                "load-sweep",
+                "configs/check",
+                "harmonic-balance"
+            ]
         );
     }
 

@@ -7,7 +7,7 @@ use utoipa::ToSchema;
 use super::Resolved;
 use super::engine::{self, Overrides, PresetRef};
 use super::error::{ApiError, Problem};
-use crate::analysis::fit::{Fit, Targets, Uncertainties, fit_with};
+use crate::analysis::fit::{Fit, Targets, Uncertainties, fit_loaded};
 use crate::model::{Load, ParamName, ParamValues, Params, Preset, PresetId};
 use crate::nonlinear::power::load_sweep_until;
 use crate::nonlinear::{
@@ -196,24 +196,35 @@ pub struct FitRequest {
     /// The starting point: the known parameters and the unknowns' first guesses.
     #[serde(default)]
     pub params: Overrides,
+    /// What the piston drives (default none): the targets are the loaded machine's figures.
+    #[serde(default)]
+    pub load: Load,
     pub fit: FitFields,
 }
 
-pub fn resolve_fit(req: FitRequest, problems: &mut Vec<Problem>) -> Option<Resolved<FitFields>> {
+pub fn resolve_fit(
+    req: FitRequest,
+    problems: &mut Vec<Problem>,
+) -> Option<Resolved<(Load, FitFields)>> {
     let (preset, params) = engine::resolve(req.preset, &req.params, problems);
+    let bad = req.load.problems();
+    let ok = bad.is_empty();
+    problems.extend(bad.into_iter().map(Problem::from));
     Some(Resolved {
         preset,
         params: params?,
-        part: req.fit,
+        part: Some((req.load, req.fit)).filter(|_| ok)?,
     })
 }
 
-pub fn fit_run(r: Resolved<FitFields>, stop: &Stop) -> Result<Fit, ApiError> {
-    Ok(fit_with(
+pub fn fit_run(r: Resolved<(Load, FitFields)>, stop: &Stop) -> Result<Fit, ApiError> {
+    let (load, fit) = &r.part;
+    Ok(fit_loaded(
         &r.params,
-        &r.part.unknowns,
-        &r.part.targets,
-        r.part.uncertainties.as_ref(),
+        load,
+        &fit.unknowns,
+        &fit.targets,
+        fit.uncertainties.as_ref(),
         stop,
     )?)
 }
