@@ -10,12 +10,7 @@ mod loaded;
 use loaded::*;
 
 fn poles_of(v: &Value) -> Vec<C64> {
-    v["poles"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|z| C64::new(z["re"].as_f64().unwrap(), z["im"].as_f64().unwrap()))
-        .collect()
+    poles(&v["poles"])
 }
 
 /// Each of `want` has a pole of `got` within `POLE_REL`, one for one.
@@ -237,16 +232,7 @@ fn the_root_locus_over_the_load_resistance_crosses_where_the_written_out_machine
             .collect();
         // The plot samples are single precision.
         let want = eigen(&b10b(), strong(rl));
-        for w in &want {
-            let d = got
-                .iter()
-                .map(|g| (g - w).norm())
-                .fold(f64::INFINITY, f64::min);
-            assert!(
-                d <= 1e-6 * w.norm().max(1.0),
-                "R_l {rl}: {w} against {got:?}"
-            );
-        }
+        near_each(&got, &want, 1e-6, &format!("R_l {rl}"));
     }
     let crossings: Vec<&Value> = l["crossings"]
         .as_array()

@@ -13,16 +13,6 @@ fn simulate(body: Value) -> Value {
     v
 }
 
-fn poles(v: &Value) -> Vec<stirling_lab::numeric::C64> {
-    v.as_array()
-        .unwrap()
-        .iter()
-        .map(|z| {
-            stirling_lab::numeric::C64::new(z["re"].as_f64().unwrap(), z["im"].as_f64().unwrap())
-        })
-        .collect()
-}
-
 /// The Jacobian of the nonlinear model by central differences: exact for the linear parts, to
 /// the step squared for the pressure.
 const JACOBIAN_REL: f64 = 1e-6;
@@ -43,17 +33,7 @@ fn the_simulated_machine_linearizes_to_each_kind_s_written_out_state_matrix() {
         let got = poles(&v["simulation"]["linearized"]["poles"]);
         let want = eigen(&p, load);
         assert_eq!(got.len(), want.len(), "{}", load.json());
-        for w in &want {
-            let d = got
-                .iter()
-                .map(|g| (g - w).norm())
-                .fold(f64::INFINITY, f64::min);
-            assert!(
-                d <= JACOBIAN_REL * w.norm(),
-                "{}: {w} missing from {got:?}",
-                load.json()
-            );
-        }
+        near_each(&got, &want, JACOBIAN_REL, &load.json().to_string());
         assert_eq!(v["simulation"]["config"]["load"], load.json());
     }
 }

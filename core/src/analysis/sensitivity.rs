@@ -18,7 +18,7 @@ use std::f64::consts::PI;
 #[cfg(feature = "openapi")]
 use utoipa::ToSchema;
 
-use super::critical::{critical_value, critical_value_loaded};
+use super::critical::{CriticalValue, critical_value, critical_value_loaded};
 use super::error::AnalysisError;
 use super::poles::{closed_loop, dominant, hurwitz_of, leading_pole, linear};
 use crate::model::linear::{characteristic_of, loaded_characteristic};
@@ -85,11 +85,6 @@ pub struct LoadSensitivity {
     pub growth_per_log_field: Option<BTreeMap<String, f64>>,
 }
 
-impl Finite for BTreeMap<String, f64> {
-    fn is_finite(&self) -> bool {
-        self.values().all(|v| v.is_finite())
-    }
-}
 crate::impl_finite!(LoadSensitivity {
     onset_t_h_k,
     frequency_hz,
@@ -97,11 +92,6 @@ crate::impl_finite!(LoadSensitivity {
     growth_per_log_field
 });
 
-impl Finite for BTreeMap<ParamName, f64> {
-    fn is_finite(&self) -> bool {
-        self.values().all(|v| v.is_finite())
-    }
-}
 crate::impl_finite!(Elasticities {
     onset_t_h_k,
     frequency_hz,
@@ -244,25 +234,12 @@ pub fn sensitivity(p: &Params) -> Result<Sensitivity, AnalysisError> {
             "the dominant pole is real: the engine does not oscillate, it has no frequency".into(),
         );
     }
-    let mut critical =
-        |name: ParamName, key: &str| -> Result<(Option<f64>, Option<Elasticity>), AnalysisError> {
-            let cv = critical_value(p, name, None)?;
-            let Some(v) = cv.value else {
-                undefined.insert(
-                    key.to_string(),
-                    cv.reason
-                        .unwrap_or_else(|| format!("no critical {name} in the searched range")),
-                );
-                return Ok((None, None));
-            };
-            match critical_elasticities(p, name, v) {
-                Ok(e) => Ok((Some(v), Some(e))),
-                Err(why) => {
-                    undefined.insert(key.to_string(), why);
-                    Ok((Some(v), None))
-                }
-            }
-        };
+    let mut critical = |name: ParamName, key: &str| -> Result<_, AnalysisError> {
+        let cv = critical_value(p, name, None)?;
+        Ok(with_elasticities(&mut undefined, key, cv, |v| {
+            critical_elasticities(p, name, v)
+        }))
+    };
     let (onset, onset_e) = critical(ParamName::TH, "onset_t_h_k")?;
     let (crit_bp, crit_bp_e) = critical(ParamName::BP, "critical_b_p")?;
     let out = Sensitivity {
@@ -364,6 +341,69 @@ fn split(all: Vec<(Field, f64)>) -> Split {
     (params, load)
 }
 
+/// A critical value with its elasticities, or (noted in `undefined` under `key`) why there is no
+/// value or no elasticities of it.
+fn with_elasticities<E>(
+    undefined: &mut BTreeMap<String, String>,
+    key: &str,
+    cv: CriticalValue,
+    elasticities: impl FnOnce(f64) -> Result<E, String>,
+) -> (Option<f64>, Option<E>) {
+    let Some(v) = cv.value else {
+        let name = cv.param;
+        undefined.insert(
+            key.to_string(),
+            cv.reason
+                .unwrap_or_else(|| format!("no critical {name} in the searched range")),
+        );
+        return (None, None);
+    };
+    match elasticities(v) {
+        Ok(e) => (Some(v), Some(e)),
+        Err(why) => {
+            undefined.insert(key.to_string(), why);
+            (Some(v), None)
+        }
+    }
+}
+
+/// The elasticities of the loaded machine's critical value of `name` (at `value`) to every
+/// parameter and load field, through the crossing pole's real part: dv*/dln f = −(∂σ/∂ln f) /
+/// (∂σ/∂ln v) (0 for `name` itself, which the critical value replaces).
+fn loaded_critical_elasticities(
+    p: &Params,
+    load: &Load,
+    name: ParamName,
+    value: f64,
+) -> Result<Split, String> {
+    let q = p.with(name, value).map_err(|e| e.to_string())?;
+    let top = leading_pole(&q, load).map_err(|e| e.to_string())?;
+    let crossing = C64::new(top.re, top.im.abs());
+    let d = loaded_root_derivatives(&q, load, crossing)?;
+    let along = d
+        .iter()
+        .find(|(f, _)| *f == Field::Param(name))
+        .map_or(0.0, |(_, x)| x.re);
+    if along.abs() <= tolerance::TRANSVERSAL_REL * crossing.norm().max(1.0) {
+        return Err(format!(
+            "the poles touch the axis at {name} = {value:.6e} without crossing it: the critical \
+             value moves with the square root of a change, not in proportion"
+        ));
+    }
+    Ok(split(
+        d.iter()
+            .map(|(f, x)| {
+                let e = if *f == Field::Param(name) {
+                    0.0
+                } else {
+                    -x.re / along
+                };
+                (*f, e)
+            })
+            .collect(),
+    ))
+}
+
 /// The sensitivities of `p` with `load`: the bare engine's (`sensitivity`) without one.
 pub fn sensitivity_loaded(p: &Params, load: &Load) -> Result<Sensitivity, AnalysisError> {
     if load.is_none() {
@@ -397,48 +437,9 @@ pub fn sensitivity_loaded(p: &Params, load: &Load) -> Result<Sensitivity, Analys
     }
     let mut critical = |name: ParamName, key: &str| -> Result<_, AnalysisError> {
         let cv = critical_value_loaded(p, load, name)?;
-        let Some(v) = cv.value else {
-            undefined.insert(
-                key.to_string(),
-                cv.reason
-                    .unwrap_or_else(|| format!("no critical {name} in the searched range")),
-            );
-            return Ok((None, None));
-        };
-        let q = p.with(name, v)?;
-        let top = leading_pole(&q, load)?;
-        let crossing = C64::new(top.re, top.im.abs());
-        let e = loaded_root_derivatives(&q, load, crossing).and_then(|d| {
-            let along = d
-                .iter()
-                .find(|(f, _)| *f == Field::Param(name))
-                .map_or(0.0, |(_, x)| x.re);
-            if along.abs() <= tolerance::TRANSVERSAL_REL * crossing.norm().max(1.0) {
-                return Err(format!(
-                    "the poles touch the axis at {name} = {v:.6e} without crossing it: the critical \
-                     value moves with the square root of a change, not in proportion"
-                ));
-            }
-            Ok(split(
-                d.iter()
-                    .map(|(f, x)| {
-                        let e = if *f == Field::Param(name) {
-                            0.0
-                        } else {
-                            -x.re / along
-                        };
-                        (*f, e)
-                    })
-                    .collect(),
-            ))
-        });
-        match e {
-            Ok(e) => Ok((Some(v), Some(e))),
-            Err(why) => {
-                undefined.insert(key.to_string(), why);
-                Ok((Some(v), None))
-            }
-        }
+        Ok(with_elasticities(&mut undefined, key, cv, |v| {
+            loaded_critical_elasticities(p, load, name, v)
+        }))
     };
     let (onset, onset_e) = critical(ParamName::TH, "onset_t_h_k")?;
     let (crit_bp, crit_bp_e) = critical(ParamName::BP, "critical_b_p")?;

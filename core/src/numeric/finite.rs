@@ -31,6 +31,13 @@ impl<A: Finite, B: Finite> Finite for (A, B) {
     }
 }
 
+/// A map of numbers by any key (sensitivities by parameter or by load field).
+impl<K> Finite for std::collections::BTreeMap<K, f64> {
+    fn is_finite(&self) -> bool {
+        self.values().all(|v| v.is_finite())
+    }
+}
+
 impl<T: Finite> Finite for Vec<T> {
     fn is_finite(&self) -> bool {
         self.iter().all(Finite::is_finite)

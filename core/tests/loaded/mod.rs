@@ -162,3 +162,23 @@ pub fn bisect(mut runs: impl FnMut(f64) -> bool, mut lo: f64, mut hi: f64) -> f6
     }
     0.5 * (lo + hi)
 }
+
+/// A list of poles as an answer writes them, `[{"re", "im", ...}]`.
+pub fn poles(v: &Value) -> Vec<C64> {
+    v.as_array()
+        .unwrap()
+        .iter()
+        .map(|z| C64::new(z["re"].as_f64().unwrap(), z["im"].as_f64().unwrap()))
+        .collect()
+}
+
+/// Each of `want` has a value of `got` within `rel` of its size (at least 1).
+pub fn near_each(got: &[C64], want: &[C64], rel: f64, what: &str) {
+    for w in want {
+        let d = got
+            .iter()
+            .map(|g| (g - w).norm())
+            .fold(f64::INFINITY, f64::min);
+        assert!(d <= rel * w.norm().max(1.0), "{what}: {w} against {got:?}");
+    }
+}
