@@ -232,7 +232,13 @@ test("Bode: labels clear of the marks, a hover that snaps to and names each cros
   const xOf = (hz) => over.x + (Math.log(hz / lo) / Math.log(hi / lo)) * over.width;
   const hz = (w) => w / (2 * Math.PI);
   // 6 px off the phase crossover at 9.69 Hz, the hover snaps to it and names it with its margin.
-  await page.mouse.move(xOf(hz(a.margins.phase_crossovers[0].w_rad_s)) + 6, over.y + over.height / 2);
+  // A pointer moves in many events; one synthetic event can land while the page is still busy
+  // drawing on two busy cores, so the hover moves by a pixel until the tooltip shows.
+  const x0 = xOf(hz(a.margins.phase_crossovers[0].w_rad_s)) + 6;
+  for (let k = 0; k < 20 && await page.locator("#tooltip").isHidden(); k++) {
+    await page.mouse.move(x0 + (k % 2), over.y + over.height / 2);
+    await page.waitForTimeout(100);
+  }
   await page.waitForSelector("#tooltip:not([hidden])");
   assert.match(await text(page, "#tooltip"), /phase crossover \(∠L = −180°\): gain margin -15\.88 dB/);
   assert.match(await text(page, "#tooltip"), /f = 9\.(69|70) Hz/);
