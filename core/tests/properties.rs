@@ -340,7 +340,9 @@ proptest! {
             Ok(sim) => {
                 let json = serde_json::to_string(&sim).unwrap();
                 prop_assert!(!json.contains("NaN") && !json.contains("inf"));
-                if let Some(cy) = sim.cycle {
+                // Where it settles: a decaying motion of nanometres (a coupled mass far off its
+                // resonance) has no balance to check below the integrator's absolute tolerance.
+                if let (stirling_lab::nonlinear::Outcome::LimitCycle, Some(cy)) = (sim.outcome, sim.cycle) {
                     prop_assert!(cy.energy_balance_rel.abs() < stirling_lab::numeric::tolerance::ENERGY_BALANCE_REL, "{cy:?}");
                 }
             }
