@@ -22,7 +22,6 @@ use utoipa::ToSchema;
 use crate::analysis::critical::{Crossing, crossing_loaded};
 use crate::analysis::poles::leading_pole;
 use crate::impl_finite;
-use crate::model::load::Parts;
 use crate::model::{FieldError, Load, ParamName, Params};
 use crate::numeric::tolerance::{self, SETTLED_REL, STEADY_REL, STEADY_WINDOW_S};
 
@@ -308,11 +307,6 @@ impl Controller {
                 ],
             },
         }
-    }
-
-    /// The load with the actuator's field at `value`.
-    pub fn applied(&self, parts: Parts, value: f64) -> Parts {
-        parts.with(self.field, value)
     }
 }
 

@@ -449,8 +449,6 @@ pub struct LoadTerms {
     /// Power into the load and lost on the way (the coil's resistance), W.
     pub load_w: f64,
     pub lost_w: f64,
-    /// The alternator's current, A (0 for other kinds).
-    pub current_a: f64,
 }
 
 /// What one evaluation of the model gives besides the derivatives.
@@ -603,7 +601,7 @@ impl Engine {
     /// The load at state `s`: as configured, or with the controller's field where it moves it.
     pub fn load_at(&self, s: &State) -> Parts {
         match (&self.c.controller, self.action(s)) {
-            (Some(c), Some(a)) => c.applied(self.parts, a.value),
+            (Some(c), Some(a)) => self.parts.with(c.field, a.value),
             _ => self.parts,
         }
     }
@@ -634,7 +632,6 @@ impl Engine {
                     d2: if c.is_some() { i } else { 0.0 },
                     load_w: r_l * i * i,
                     lost_w: r_c * i * i,
-                    current_a: i,
                 }
             }
             Parts::Coupled(Coupled { m, k, c }) => {
