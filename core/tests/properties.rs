@@ -732,3 +732,58 @@ proptest! {
         }
     }
 }
+
+/// Ascending coefficients of `scale`·∏(s − r) over real roots `reals` and conjugate pairs
+/// `pairs` (each pair's upper member), expanded here.
+fn from_roots(scale: f64, reals: &[f64], pairs: &[C64]) -> Vec<f64> {
+    let mut c = vec![scale];
+    let times = |c: &[f64], f: &[f64]| -> Vec<f64> {
+        let mut out = vec![0.0; c.len() + f.len() - 1];
+        for (i, a) in c.iter().enumerate() {
+            for (j, b) in f.iter().enumerate() {
+                out[i + j] += a * b;
+            }
+        }
+        out
+    };
+    for r in reals {
+        c = times(&c, &[-r, 1.0]);
+    }
+    for z in pairs {
+        c = times(&c, &[z.norm_sqr(), -2.0 * z.re, 1.0]);
+    }
+    c
+}
+
+/// A root of size 10^[-1, 2] whose real part is at least 2 % of its size, either side.
+fn clear_root() -> impl Strategy<Value = C64> {
+    (-1.0f64..2.0, 0.02f64..1.0, any::<bool>(), 0.0f64..1.0).prop_map(|(mag, lean, right, turn)| {
+        let r = 10f64.powf(mag);
+        let re = if right { lean * r } else { -lean * r };
+        C64::new(re, (r * r - re * re).max(0.0).sqrt() * turn)
+    })
+}
+
+proptest! {
+    #![proptest_config(config(400))]
+
+    /// The Routh array of any degree (the loaded machine's polynomial, up to the alternator
+    /// with its capacitor and beyond) against roots chosen here: where every root is clear of the
+    /// axis it answers, and says whether one is in the right half-plane; where the count written
+    /// here answers too, they agree.
+    #[test]
+    fn the_routh_array_of_any_degree_finds_a_right_half_plane_root_chosen_here(
+        reals in proptest::collection::vec(clear_root(), 0..3),
+        pairs in proptest::collection::vec(clear_root(), 1..4),
+        scale in prop_oneof![0.5f64..2e3, -2e3f64..-0.5],
+    ) {
+        let reals: Vec<f64> = reals.iter().map(|z| z.re.signum() * z.norm()).collect();
+        let c = from_roots(scale, &reals, &pairs);
+        let right = reals.iter().any(|r| *r > 0.0) || pairs.iter().any(|z| z.re > 0.0);
+        let got = stirling_lab::analysis::poles::routh_running(&c);
+        prop_assert_eq!(got, Some(right), "{:?} {:?} {:?}", reals, pairs, c);
+        if let Some(n) = common::routh(&c) {
+            prop_assert_eq!(n > 0, right, "{:?}", c);
+        }
+    }
+}

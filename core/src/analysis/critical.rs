@@ -8,7 +8,7 @@ use serde::Serialize;
 use utoipa::ToSchema;
 
 use super::error::AnalysisError;
-use super::poles::{Tracker, hurwitz, leading_pole, running_by_routh};
+use super::poles::{Tracker, hurwitz, leading_pole, running_by_routh, running_by_routh_loaded};
 use crate::impl_finite;
 use crate::model::{Load, ParamName, Params, ranges};
 use crate::numeric::{C64, LogScale, roots, tolerance};
@@ -250,8 +250,9 @@ pub enum Crossing {
 /// Where the leading pole of the loaded machine (the load's states included) crosses the
 /// imaginary axis as one quantity — a parameter, or a field of the load — goes over `(lo, hi)`,
 /// nearest its current value. `at(v)` is the machine with the quantity at `v`, or `None` where
-/// that value is not valid. Without the bare engine's Routh array and Hurwitz polish: the
-/// crossing is located on the leading pole's real part to `tolerance::ROOT_REL`.
+/// that value is not valid. The grid's running states from the loaded polynomial's Routh array
+/// (the poles where it cannot tell); without the bare engine's Hurwitz polish: the crossing is
+/// located on the leading pole's real part to `tolerance::ROOT_REL`.
 pub fn crossing_loaded(
     what: &str,
     current: f64,
@@ -268,9 +269,16 @@ pub fn crossing_loaded(
             at(v).ok_or_else(|| AnalysisError::ill("a value outside the model's domain"))?;
         leading_pole(&p, &load)
     };
+    // Running or stalled at each grid point: the Routh array where it is clear, the poles where not.
     let mut s = Vec::with_capacity(g.len());
     for &v in &g {
-        s.push(snapped(abscissa(v)?));
+        let (p, load) =
+            at(v).ok_or_else(|| AnalysisError::ill("a value outside the model's domain"))?;
+        s.push(match running_by_routh_loaded(&p, &load)? {
+            Some(true) => 1.0,
+            Some(false) => -1.0,
+            None => snapped(abscissa(v)?),
+        });
     }
     let Some(i) = nearest_change(&g, &s, current) else {
         return Ok(Crossing::Never { runs: s[0] > 0.0 });

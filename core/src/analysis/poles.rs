@@ -188,6 +188,39 @@ impl<'a, const N: usize> Tracker<'a, N> {
     }
 }
 
+/// The leading pole (largest real part) of the machine along one quantity, each value's poles
+/// started from the last value's: a `Tracker` of the machine's order, for a scan that asks many
+/// nearby values (the matched load's).
+pub enum Along<'a> {
+    Four(Tracker<'a, 4>),
+    Five(Tracker<'a, 5>),
+    Six(Tracker<'a, 6>),
+}
+
+impl<'a> Along<'a> {
+    /// Along `name` for the engine with `load`, whose order it keeps.
+    pub fn new(base: &'a Params, name: Field, load: Load) -> Self {
+        match load.states() {
+            0 => Along::Four(Tracker::loaded(base, name, load)),
+            1 => Along::Five(Tracker::loaded(base, name, load)),
+            _ => Along::Six(Tracker::loaded(base, name, load)),
+        }
+    }
+
+    pub fn leading(&mut self, v: f64) -> Result<C64, AnalysisError> {
+        fn top(z: &[C64]) -> C64 {
+            z.iter()
+                .copied()
+                .fold(z[0], |m, z| if z.re > m.re { z } else { m })
+        }
+        Ok(match self {
+            Along::Four(t) => top(&t.poles(v)?),
+            Along::Five(t) => top(&t.poles(v)?),
+            Along::Six(t) => top(&t.poles(v)?),
+        })
+    }
+}
+
 /// The closed-loop poles sorted dominant first (largest real part; positive imaginary part first
 /// within a conjugate pair).
 pub fn closed_loop(lin: &Linear) -> Result<[C64; 4], AnalysisError> {
@@ -283,6 +316,70 @@ pub fn running_by_routh(p: &Params) -> Result<Option<bool>, AnalysisError> {
     Ok(Some(changes > 0))
 }
 
+/// Whether the machine with `load` runs, from the Routh array of its characteristic polynomial
+/// (`routh_running`), the whole state matrix checked as `leading_pole` checks it; the bare
+/// engine's quartic as `running_by_routh`. `None` where the array cannot tell: ask the poles.
+pub fn running_by_routh_loaded(p: &Params, load: &Load) -> Result<Option<bool>, AnalysisError> {
+    if load.is_none() {
+        return running_by_routh(p);
+    }
+    check_state(&loaded_state_matrix(p, load))?;
+    Ok(routh_running(loaded_characteristic(p, load).coef()))
+}
+
+/// Whether a real polynomial (ascending coefficients `c`, any degree) has a root in the open
+/// right half-plane, from the first column of its Routh array: a sign change there is a root
+/// there. `None` when an entry of that column is zero to within rounding — below
+/// `tolerance::ROUTH_REL` of the terms it is the difference of (the second coefficient and the
+/// constant term against their neighbours) — a root on or near the axis, or when a coefficient
+/// is not finite or the leading one is zero.
+pub fn routh_running(c: &[f64]) -> Option<bool> {
+    let n = c.len().checked_sub(1)?;
+    let near_zero = |v: f64, scale: f64| v.abs() <= tolerance::ROUTH_REL * scale;
+    let at = |k: usize| if k <= n { c[k] } else { 0.0 };
+    if n == 0
+        || c[n] == 0.0
+        || c.iter().any(|v| !v.is_finite())
+        || near_zero(c[0], at(1).abs() + at(2).abs())
+    {
+        return None;
+    }
+    // The first two rows: the coefficients of every other power, from the highest down.
+    let width = n / 2 + 1;
+    let row = |first: usize| -> Vec<f64> {
+        (0..width)
+            .map(|j| first.checked_sub(2 * j).map_or(0.0, at))
+            .collect()
+    };
+    let (mut upper, mut lower) = (row(n), row(n - 1));
+    if near_zero(lower[0], upper[0].abs() + at_row(&upper, 1).abs()) {
+        return None;
+    }
+    let mut column = vec![upper[0], lower[0]];
+    for _ in 2..=n {
+        let f = upper[0] / lower[0];
+        let next: Vec<f64> = (0..width)
+            .map(|j| at_row(&upper, j + 1) - f * at_row(&lower, j + 1))
+            .collect();
+        let scale = at_row(&upper, 1).abs() + (f * at_row(&lower, 1)).abs();
+        if !next[0].is_finite() || near_zero(next[0], scale) {
+            return None;
+        }
+        column.push(next[0]);
+        upper = std::mem::replace(&mut lower, next);
+    }
+    let changes = column
+        .windows(2)
+        .filter(|w| (w[0] > 0.0) != (w[1] > 0.0))
+        .count();
+    Some(changes > 0)
+}
+
+/// Entry `j` of a Routh row, 0 past its end.
+fn at_row(row: &[f64], j: usize) -> f64 {
+    row.get(j).copied().unwrap_or(0.0)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -316,6 +413,35 @@ mod tests {
             let e = check_state(&with(v)).unwrap_err().to_string();
             assert!(e.contains(says), "{v:e}: {e}");
         }
+    }
+
+    #[test]
+    fn the_routh_array_leaves_roots_on_or_near_the_axis_to_the_poles() {
+        // (s + 1)(s² + ε s + 1): its pair on the left, on the right, on the axis or too near it.
+        let with = |e: f64| [1.0, 1.0 + e, 1.0 + e, 1.0];
+        assert_eq!(routh_running(&with(1e-3)), Some(false));
+        assert_eq!(routh_running(&with(-1e-3)), Some(true));
+        assert_eq!(routh_running(&with(0.0)), None);
+        assert_eq!(routh_running(&with(1e-12)), None);
+        assert_eq!(routh_running(&with(-1e-12)), None);
+        // A root at or next to zero: the constant term vanishes against its neighbours.
+        assert_eq!(routh_running(&[0.0, 2.0, 3.0, 1.0]), None);
+        assert_eq!(routh_running(&[1e-12, 2.0, 3.0, 1.0]), None);
+        assert_eq!(routh_running(&[1e-6, 2.0, 3.0, 1.0]), Some(false));
+        assert_eq!(routh_running(&[-1e-6, 2.0, 3.0, 1.0]), Some(true));
+        // s² + 1: the second row starts at zero; s² + 1e-12 s + 1 next to it.
+        assert_eq!(routh_running(&[1.0, 0.0, 1.0]), None);
+        assert_eq!(routh_running(&[1.0, 1e-12, 1.0]), None);
+        assert_eq!(routh_running(&[1.0, 1e-6, 1.0]), Some(false));
+        // First degree; a constant, a zero leading coefficient, a non-finite coefficient.
+        assert_eq!(routh_running(&[2.0, 1.0]), Some(false));
+        assert_eq!(routh_running(&[-2.0, 1.0]), Some(true));
+        assert_eq!(routh_running(&[-2.0, -1.0]), Some(false));
+        assert_eq!(routh_running(&[3.0]), None);
+        assert_eq!(routh_running(&[]), None);
+        assert_eq!(routh_running(&[1.0, 2.0, 0.0]), None);
+        assert_eq!(routh_running(&[1.0, f64::NAN, 1.0]), None);
+        assert_eq!(routh_running(&[1.0, 2.0, f64::INFINITY]), None);
     }
 
     #[test]

@@ -11,11 +11,12 @@ use utoipa::ToSchema;
 
 use super::critical::{Crossing, crossing_loaded};
 use super::error::AnalysisError;
-use super::poles::leading_pole;
+use super::poles::Along;
 use crate::impl_finite;
 use crate::model::linear::Coefficients;
-use crate::model::{Load, Params};
+use crate::model::{Field, Load, Params};
 use crate::numeric::{C64, LogScale, roots, tolerance};
+use std::cell::RefCell;
 
 /// The loaded machine's power at a stroke.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -102,9 +103,10 @@ pub fn matched(p: &Params, load: &Load, y: f64) -> Result<Matched, AnalysisError
         .main_range()
         .expect("a load other than none has a main field");
     let field = format!("load.{name}");
+    let along = RefCell::new(Along::new(p, Field::Load(name), *load));
     let eval = |v: f64| -> Option<Point> {
         let l = load.with(name, v).ok()?;
-        let z = leading_pole(p, &l).ok()?;
+        let z = along.borrow_mut().leading(v).ok()?;
         let w = z.im.abs();
         Some(Point {
             runs: z.re > tolerance::AXIS_REL * z.norm(),
