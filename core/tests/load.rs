@@ -138,6 +138,80 @@ fn the_matched_load_is_the_most_power_of_a_scan_at_the_stroke() {
     let here = v["power"]["load_power_w"].as_f64().unwrap();
     let want = power(4.0).unwrap();
     assert!((here / want - 1.0).abs() < 1e-9, "{here} against {want}");
+    // The efficiency: the load's share of what the piston's motion dissipates at s = jω — the
+    // load, the coil, the piston's b_p and the rod's b on ẋ − ẏ, the displacer's X/Y from its
+    // row of the state matrix written out.
+    let load = TestLoad::Alternator(k, rc, l, 4.0, None);
+    let a = state_matrix(&p, load);
+    let w = leading(&eigen(&p, load)).im.abs();
+    let s = C64::new(0.0, w);
+    let x_per_y = (s * a[(1, 3)] + a[(1, 2)]) / (s * s - s * a[(1, 1)] - a[(1, 0)]);
+    let current = (s * k * y / (s * l + rc + 4.0)).norm();
+    let g = |key: &str| p[key].as_f64().unwrap();
+    let friction = 0.5 * (w * y).powi(2) * (g("b_p") + g("b") * (x_per_y - 1.0).norm_sqr());
+    let (into_load, coil) = (0.5 * 4.0 * current.powi(2), 0.5 * rc * current.powi(2));
+    let efficiency = into_load / (into_load + coil + friction);
+    let got = v["power"]["efficiency"].as_f64().unwrap();
+    assert!(
+        (got / efficiency - 1.0).abs() < 1e-9,
+        "{got} against {efficiency}"
+    );
+    let f = v["power"]["frequency_hz"].as_f64().unwrap();
+    assert!(
+        (f * 2.0 * std::f64::consts::PI / w - 1.0).abs() < 1e-9,
+        "{f} {w}"
+    );
+    assert_eq!(v["power"]["y_amplitude_m"], y);
+    // The matched load's frequency is its own machine's.
+    let w_best = leading(&eigen(&p, TestLoad::Alternator(k, rc, l, value, None)))
+        .im
+        .abs();
+    let f_best = m["frequency_hz"].as_f64().unwrap();
+    assert!((f_best * 2.0 * std::f64::consts::PI / w_best - 1.0).abs() < 1e-9);
+}
+
+#[test]
+fn the_matched_load_may_lie_at_either_end_of_its_range_or_at_a_lower_edge() {
+    let y = 0.004;
+    let matched = |params: Value, load: TestLoad| {
+        let v = call(
+            "analysis",
+            json!({"preset": "b10b", "params": params, "load": load.json(), "linear": {"y_amplitude_m": y}}),
+        );
+        assert_eq!(v.0, 200, "{}", v.1);
+        v.1["power"]["matched"].clone()
+    };
+    // Hot enough to run with the damper's largest b_load (50 N·s/m): its power ½ b ω² Y² is
+    // largest at the range's end, which is no stall edge.
+    let hot = with(b10b(), "t_h", 4000.0);
+    let top = leading(&eigen(&hot, TestLoad::Damper(50.0)));
+    assert!(top.re > 0.0);
+    let m = matched(json!({"t_h": 4000.0}), TestLoad::Damper(0.1));
+    assert_eq!(m["value"], 50.0, "{m}");
+    assert!(m["reason"].is_null(), "{m}");
+    let want = 0.5 * 50.0 * (top.im * y).powi(2);
+    let got = m["load_power_w"].as_f64().unwrap();
+    assert!((got / want - 1.0).abs() < 1e-9, "{got} against {want}");
+    // A weak alternator without coil resistance and with almost no inductance: its power
+    // ½ R_l K²ω²Y² / (R_l² + ω²L²) falls for R_l above ωL ≈ 1e-3 Ω, so the range's first
+    // value (0.01 Ω) is best, the engine running there.
+    let weak = |rl| TestLoad::Alternator(0.1, 0.0, 1e-5, rl, None);
+    assert!(leading(&eigen(&b10b(), weak(0.01))).re > 0.0);
+    let m = matched(json!({}), weak(1.0));
+    assert_eq!(m["value"], 0.01, "{m}");
+    assert!(m["reason"].is_null(), "{m}");
+    // A strong alternator (K = 4 N/A) stalls the engine below a load resistance: the power
+    // grows toward lower R_l, so the best running value is that edge, found here by bisection.
+    let strong = |rl| TestLoad::Alternator(4.0, 0.5, 0.01, rl, None);
+    let edge = bisect(
+        |rl| leading(&eigen(&b10b(), strong(rl))).re > 0.0,
+        0.5,
+        10.0,
+    );
+    let m = matched(json!({}), strong(4.0));
+    let value = m["value"].as_f64().unwrap();
+    assert!((value / edge - 1.0).abs() < 1e-6, "{value} against {edge}");
+    assert!(m["reason"].as_str().unwrap().contains("stalls"), "{m}");
 }
 
 #[test]

@@ -223,6 +223,18 @@ fn proposed_gains_make_a_stable_amplitude_loop_and_requested_ones_are_judged() {
     let r = f("reference");
     let want_g = (sigma(r * 1.001) - sigma(r * 0.999)) / (1.001f64.ln() - 0.999f64.ln());
     assert!((g / want_g - 1.0).abs() < 1e-3, "{g} against {want_g}");
+    // The frequency the estimate uses: the leading pole's at the reference.
+    let w = leading(&eigen(
+        &b10b(),
+        TestLoad::Alternator(r, 0.5, 0.01, 4.0, None),
+    ))
+    .im
+    .abs();
+    let hz = f("frequency_hz");
+    assert!(
+        (hz * 2.0 * std::f64::consts::PI / w - 1.0).abs() < 1e-6,
+        "{hz} {w}"
+    );
     assert_eq!(c["gains_proposed"], true);
     assert!(
         loop_roots(tau, g * f("kp"), g * f("ki"))
@@ -277,6 +289,13 @@ fn a_controller_or_a_step_that_cannot_be_is_refused_naming_its_field() {
     assert_eq!(f, "sim.controller.acts_on");
     let (f, _) = refused(ALTERNATOR.json(), stroke(None, 0.5));
     assert_eq!(f, "sim.controller.y_amplitude_m");
+    // Exactly at the piston's stop, or zero: refused too.
+    let plain = simulate(json!({"sim": {"duration_s": 0.1, "samples": 5}}));
+    let stop = plain["simulation"]["config"]["y_stop_m"].as_f64().unwrap();
+    for y in [stop, 0.0] {
+        let (f, _) = refused(ALTERNATOR.json(), stroke(None, y));
+        assert_eq!(f, "sim.controller.y_amplitude_m", "{y}");
+    }
     let (f, _) = refused(
         ALTERNATOR.json(),
         json!({"duration_s": 5.0, "t_h_steps": [{"at_s": 6.0, "t_h": 700.0}]}),
@@ -296,4 +315,23 @@ fn a_controller_or_a_step_that_cannot_be_is_refused_naming_its_field() {
         .as_f64()
         .unwrap();
     assert!((r - 1.87).abs() < 0.005, "{r}");
+}
+
+#[test]
+fn a_damper_s_controller_starts_at_the_critical_load_with_a_floor_below_its_range() {
+    // b_load's range starts at zero (0 to 50 N·s/m): the actuator's floor is a ten-thousandth
+    // of its top, and it starts where the written-out machine neither grows nor decays.
+    let v = simulate(json!({"load": {"kind": "damper", "b_load": 1.0},
+        "sim": {"duration_s": 0.2, "samples": 20,
+                "controller": {"kind": "stroke", "y_amplitude_m": 0.003}}}));
+    let c = &v["simulation"]["config"]["controller"];
+    assert_eq!(c["acts_on"], "load.b_load");
+    assert_eq!(c["range"], json!([50.0 * 1e-4, 50.0]));
+    let edge = bisect(
+        |b| leading(&eigen(&b10b(), TestLoad::Damper(b))).re > 0.0,
+        0.0,
+        50.0,
+    );
+    let r = c["reference"].as_f64().unwrap();
+    assert!((r / edge - 1.0).abs() < 1e-6, "{r} against {edge}");
 }

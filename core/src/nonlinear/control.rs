@@ -100,13 +100,11 @@ impl_finite!(Controller {
     frequency_hz
 });
 
-/// Whether τs³ + s² + a·s + b (a = g·kp, b = g·ki) has every root in the left half-plane; with
-/// b = 0 the integral state is absent and the loop is τs² + s + a.
+/// Whether τs³ + s² + a·s + b (a = g·kp, b = g·ki) has every root in the left half-plane: Routh's
+/// first column τ, 1, a − τb, b all positive; with b = 0 the integral state is absent and the
+/// loop is τs² + s + a, stable for τ > 0 and a > 0 — the same condition.
 pub fn amplitude_loop_stable(tau: f64, a: f64, b: f64) -> bool {
-    if b == 0.0 {
-        return tau > 0.0 && a > 0.0;
-    }
-    tau > 0.0 && a > 0.0 && b > 0.0 && a > tau * b
+    tau > 0.0 && b >= 0.0 && a > tau * b
 }
 
 impl ControllerOptions {
@@ -397,5 +395,183 @@ pub fn report(
             initial: actuator.0,
             r#final: actuator.1,
         },
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_amplitude_loop_is_stable_where_its_routh_column_is_positive() {
+        // τs³ + s² + a·s + b with τ = 0.1, b = 10: a − τb = a − 1.
+        assert!(amplitude_loop_stable(0.1, 2.0, 10.0));
+        assert!(
+            !amplitude_loop_stable(0.1, 1.0, 10.0),
+            "a = τb: a pair on the axis"
+        );
+        assert!(!amplitude_loop_stable(0.1, 0.5, 10.0));
+        assert!(!amplitude_loop_stable(0.0, 2.0, 10.0), "τ = 0");
+        assert!(!amplitude_loop_stable(-0.1, 2.0, 10.0));
+        assert!(
+            !amplitude_loop_stable(0.1, 2.0, -10.0),
+            "b < 0: a root on the right"
+        );
+        // Without the integral: τs² + s + a.
+        assert!(amplitude_loop_stable(0.1, 1.0, 0.0));
+        assert!(
+            !amplitude_loop_stable(0.1, 0.0, 0.0),
+            "a = 0: a root at zero"
+        );
+        assert!(!amplitude_loop_stable(0.1, -1.0, 0.0));
+        assert!(!amplitude_loop_stable(0.0, 1.0, 0.0));
+    }
+
+    fn controller(reference: f64, range: (f64, f64)) -> Controller {
+        Controller {
+            y_amplitude_set_m: 0.003,
+            acts_on: "load.motor_constant_n_per_a".into(),
+            field: "motor_constant_n_per_a",
+            kp: 2.0,
+            ki: 0.5,
+            gains_proposed: false,
+            reference,
+            range,
+            growth_slope_per_s: 1.0,
+            filter_s: 0.2,
+            frequency_hz: 10.0,
+            loop_stable: true,
+            loop_note: None,
+        }
+    }
+
+    /// The estimator with amplitude `a` (its filtered variance a²/2) and the integral `i`.
+    fn estimator(a: f64, i: f64) -> Estimator {
+        Estimator {
+            integral: i,
+            mean: [0.001, 0.0005],
+            square: [3e-6, 0.5 * a * a],
+        }
+    }
+
+    #[test]
+    fn the_actuator_is_the_reference_times_the_exponential_of_the_pi_law_within_its_range() {
+        let y = 0.0025;
+        // A at 2 mm against 3 mm: e = 1/3.
+        let c = controller(4.0, (0.1, 20.0));
+        let act = c.act(y, &estimator(0.002, 0.1));
+        let e = 1.0 / 3.0;
+        let raw = 4.0 * (2.0 * e + 0.5 * 0.1_f64).exp();
+        assert!((act.value / raw - 1.0).abs() < 1e-12, "{} {raw}", act.value);
+        assert!((act.d.integral - e).abs() < 1e-12);
+        // The filters: the mean's two of 4 cycles (0.4 s at 10 Hz), the square's two of τ/2.
+        let (t_mean, t_square) = (0.4, 0.1);
+        let dev = y - 0.0005;
+        let want = [
+            (y - 0.001) / t_mean,
+            (0.001 - 0.0005) / t_mean,
+            (dev * dev - 3e-6) / t_square,
+            (3e-6 - 2e-6) / t_square,
+        ];
+        let got = [
+            act.d.mean[0],
+            act.d.mean[1],
+            act.d.square[0],
+            act.d.square[1],
+        ];
+        for (g, w) in got.iter().zip(want) {
+            assert!((g / w - 1.0).abs() < 1e-12, "{got:?} against {want:?}");
+        }
+    }
+
+    #[test]
+    fn the_integral_stops_while_the_actuator_is_held_at_a_limit_the_error_pushes_past() {
+        let y = 0.0;
+        // Above the top (8.2 against 5) with the error pushing up: held, the integral stopped.
+        let c = controller(4.0, (0.1, 5.0));
+        let act = c.act(y, &estimator(0.002, 0.1));
+        assert_eq!(act.value, 5.0);
+        assert_eq!(act.d.integral, 0.0);
+        // Above the top but the error pulling down (the integral holds it up): it integrates.
+        let act = c.act(y, &estimator(0.0036, 2.0));
+        let e = (0.003 - 0.0036) / 0.003;
+        assert!(4.0 * (2.0 * e + 0.5 * 2.0_f64).exp() > 5.0);
+        assert_eq!(act.value, 5.0);
+        assert!((act.d.integral - e).abs() < 1e-12, "{}", act.d.integral);
+        // Below the floor with the error pushing down: held, stopped.
+        let c = controller(0.2, (0.1, 5.0));
+        let act = c.act(y, &estimator(0.009, 0.1));
+        assert_eq!(act.value, 0.1);
+        assert_eq!(act.d.integral, 0.0);
+        // Below the floor but the error pushing up (the integral holds it down): it integrates.
+        let act = c.act(y, &estimator(0.002, -4.0));
+        assert_eq!(act.value, 0.1);
+        assert!((act.d.integral - 1.0 / 3.0).abs() < 1e-12);
+    }
+
+    /// Cycles every 0.1 s from 0 to 20 s: `a(t)` each.
+    fn cycles(a: impl Fn(f64) -> f64) -> Vec<(f64, f64)> {
+        (0..=200)
+            .map(|k| (k as f64 * 0.1, a(k as f64 * 0.1)))
+            .collect()
+    }
+
+    #[test]
+    fn the_report_times_the_settling_from_the_step_and_judges_the_last_second() {
+        let c = controller(4.0, (0.1, 20.0));
+        let set = 0.003;
+        // Knocked 10 % out at the step at 8 s, back in the band from 10.05 s on (the cycle at
+        // 10.1 s), alternating 0.2 % apart over the last second.
+        let run = cycles(|t| {
+            set * if (8.0..10.05).contains(&t) {
+                1.1
+            } else if (t * 10.0).round() as i64 % 2 == 0 {
+                1.0
+            } else {
+                1.002
+            }
+        });
+        let r = report(&c, &run, (4.0, 6.0), 8.0, 20.0);
+        assert!(r.settled);
+        let settling = r.settling_time_s.unwrap();
+        assert!((settling - 2.1).abs() < 1e-9, "{settling}");
+        assert!(r.error_rel.abs() < 1e-12, "{}", r.error_rel);
+        assert!(
+            (r.variation_rel - 0.002).abs() < 1e-9,
+            "{}",
+            r.variation_rel
+        );
+        assert_eq!(r.actuator.field, "load.motor_constant_n_per_a");
+        assert_eq!((r.actuator.initial, r.actuator.r#final), (4.0, 6.0));
+        // Never disturbed (the step at 0): in the band from 10.1 s all the same.
+        let r = report(&c, &run, (4.0, 6.0), 0.0, 20.0);
+        assert!((r.settling_time_s.unwrap() - 10.1).abs() < 1e-9);
+        // The last cycle 3 % out: not settled, and no settling time.
+        let off = cycles(|t| set * if t > 19.95 { 1.03 } else { 1.0 });
+        let r = report(&c, &off, (4.0, 6.0), 8.0, 20.0);
+        assert!(!r.settled);
+        assert!(r.settling_time_s.is_none());
+        assert!((r.error_rel - 0.03).abs() < 1e-9);
+        // In the band but varying 1.5 % over the last second: not steady, so not settled.
+        let wobbly = cycles(|t| {
+            set * if (t * 10.0).round() as i64 % 2 == 0 {
+                0.99
+            } else {
+                1.005
+            }
+        });
+        let r = report(&c, &wobbly, (4.0, 6.0), 8.0, 20.0);
+        assert!(!r.settled);
+        assert!(r.settling_time_s.is_none());
+        assert!((r.variation_rel - 0.015).abs() < 1e-9);
+        // Fewer than two cycles in the last second: the variation is unknown, reported as 1.
+        let sparse = [(5.0, set), (19.5, set)];
+        let r = report(&c, &sparse, (4.0, 6.0), 0.0, 20.0);
+        assert!(!r.settled);
+        assert_eq!(r.variation_rel, 1.0);
+        // No cycle at all.
+        let r = report(&c, &[], (4.0, 6.0), 0.0, 20.0);
+        assert!(!r.settled);
+        assert_eq!(r.error_rel, -1.0);
     }
 }
