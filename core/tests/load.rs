@@ -530,3 +530,16 @@ fn a_fit_with_a_load_meets_the_loaded_machine_s_figures() {
     );
     assert!((onset - 386.8177540660381).abs() < 1e-6 * onset, "{onset}");
 }
+
+#[test]
+fn a_machine_that_dissipates_nothing_at_the_piston_has_an_efficiency_of_zero() {
+    // No rod or piston damping and an undamped coupled mass: nothing is spent, nothing taken.
+    let v = call(
+        "analysis",
+        json!({"preset": "b10b", "params": {"b": 0.0, "b_p": 0.0},
+               "load": TestLoad::Smd(1.0, 1000.0, 0.0).json()}),
+    );
+    assert_eq!(v.0, 200, "{}", v.1);
+    assert_eq!(v.1["power"]["load_power_w"], 0.0);
+    assert_eq!(v.1["power"]["efficiency"], 0.0);
+}

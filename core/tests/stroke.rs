@@ -236,6 +236,8 @@ fn proposed_gains_make_a_stable_amplitude_loop_and_requested_ones_are_judged() {
         "{hz} {w}"
     );
     assert_eq!(c["gains_proposed"], true);
+    // The actuator's limits: K's own range, 0.1 to 20 N/A.
+    assert_eq!(c["range"], json!([0.1, 20.0]));
     assert!(
         loop_roots(tau, g * f("kp"), g * f("ki"))
             .iter()

@@ -376,8 +376,9 @@ pub fn report(
     let entered = after
         .iter()
         .rposition(|(_, a)| rel(*a).abs() > SETTLED_REL)
-        .map_or(Some(0), |k| (k + 1 < after.len()).then_some(k + 1))
-        .and_then(|k| after.get(k));
+        .map_or(0, |k| k + 1);
+    // None when the last cycle is out of the band.
+    let entered = after.get(entered);
     ControlReport {
         y_amplitude_set_m: set,
         settled,
@@ -501,6 +502,12 @@ mod tests {
         // Below the floor with the error pushing down: held, stopped.
         let c = controller(0.2, (0.1, 5.0));
         let act = c.act(y, &estimator(0.009, 0.1));
+        assert_eq!(act.value, 0.1);
+        assert_eq!(act.d.integral, 0.0);
+        // Below the floor, the error pushing down less strongly than ki is large (ki·e < 0
+        // although ki + e > 0): still held and stopped.
+        let act = c.act(y, &estimator(0.0036, -2.0));
+        assert!(0.2 * (2.0 * -0.2 + 0.5 * -2.0_f64).exp() < 0.1);
         assert_eq!(act.value, 0.1);
         assert_eq!(act.d.integral, 0.0);
         // Below the floor but the error pushing up (the integral holds it down): it integrates.
