@@ -80,6 +80,27 @@ fn the_onset_under_load_is_where_the_written_out_machine_starts_to_run() {
         "{core} against {loaded}"
     );
     assert_eq!(v["critical"]["t_h"], v["onset_t_h_k"]);
+    // Each loaded critical value is where the written-out machine changes, and the side it runs
+    // on is the one reported.
+    let details = v["critical"]["details"].as_array().unwrap();
+    let names: Vec<&str> = details
+        .iter()
+        .map(|d| d["param"].as_str().unwrap())
+        .collect();
+    assert_eq!(names, ["t_h", "b", "b_p"]);
+    let mut found = 0;
+    for d in details {
+        let Some(value) = d["value"].as_f64() else {
+            continue;
+        };
+        found += 1;
+        let name = d["param"].as_str().unwrap();
+        let runs_at = |x: f64| leading(&eigen(&with(b10b(), name, x), ALTERNATOR)).re > 0.0;
+        let above = d["runs_above"].as_bool().unwrap();
+        assert_eq!(runs_at(value * 1.001), above, "{name} {d}");
+        assert_eq!(runs_at(value * 0.999), !above, "{name} {d}");
+    }
+    assert!(found >= 2, "{details:?}");
 }
 
 #[test]

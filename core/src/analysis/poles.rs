@@ -433,6 +433,8 @@ mod tests {
         assert_eq!(routh_running(&[1.0, 0.0, 1.0]), None);
         assert_eq!(routh_running(&[1.0, 1e-12, 1.0]), None);
         assert_eq!(routh_running(&[1.0, 1e-6, 1.0]), Some(false));
+        // Against the sum of the terms, not their product: s² + 5e-10 s + 1e-8.
+        assert_eq!(routh_running(&[1e-8, 5e-10, 1.0]), None);
         // First degree; a constant, a zero leading coefficient, a non-finite coefficient.
         assert_eq!(routh_running(&[2.0, 1.0]), Some(false));
         assert_eq!(routh_running(&[-2.0, 1.0]), Some(true));
