@@ -189,35 +189,51 @@ impl<'a, const N: usize> Tracker<'a, N> {
 }
 
 /// The leading pole (largest real part) of the machine along one quantity, each value's poles
-/// started from the last value's: a `Tracker` of the machine's order, for a scan that asks many
-/// nearby values (the matched load's).
-pub enum Along<'a> {
-    Four(Tracker<'a, 4>),
-    Five(Tracker<'a, 5>),
-    Six(Tracker<'a, 6>),
+/// started from the last value's by Aberth–Ehrlich on the characteristic polynomial (the state
+/// matrix's eigenvalues first, and where the iteration does not converge): for a scan that asks
+/// many nearby values (the matched load's). One code for every order, unlike `Tracker`: the
+/// nonlinear module carries it too, and three copies of it would cost 17 kB there.
+pub struct Along<'a> {
+    base: &'a Params,
+    name: Field,
+    load: Load,
+    last: Option<Vec<C64>>,
 }
 
 impl<'a> Along<'a> {
-    /// Along `name` for the engine with `load`, whose order it keeps.
+    /// Along `name` for the engine with `load`.
     pub fn new(base: &'a Params, name: Field, load: Load) -> Self {
-        match load.states() {
-            0 => Along::Four(Tracker::loaded(base, name, load)),
-            1 => Along::Five(Tracker::loaded(base, name, load)),
-            _ => Along::Six(Tracker::loaded(base, name, load)),
+        Along {
+            base,
+            name,
+            load,
+            last: None,
         }
     }
 
     pub fn leading(&mut self, v: f64) -> Result<C64, AnalysisError> {
-        fn top(z: &[C64]) -> C64 {
-            z.iter()
-                .copied()
-                .fold(z[0], |m, z| if z.re > m.re { z } else { m })
-        }
-        Ok(match self {
-            Along::Four(t) => top(&t.poles(v)?),
-            Along::Five(t) => top(&t.poles(v)?),
-            Along::Six(t) => top(&t.poles(v)?),
-        })
+        let (p, load) = self.name.apply(self.base, &self.load, v)?;
+        let m = loaded_state_matrix(&p, &load);
+        check_state(&m)?;
+        let c = loaded_characteristic(&p, &load);
+        let warm = self
+            .last
+            .take()
+            .filter(|z| z.len() == c.degree())
+            .and_then(|mut z| aberth(c.coef(), &mut z).then_some(z));
+        let z = match warm {
+            Some(z) => z,
+            None => eigenvalues(m)
+                .or_else(|| c.roots())
+                .filter(|z| !z.is_empty())
+                .ok_or_else(|| AnalysisError::ill("the eigenvalue iteration did not converge"))?,
+        };
+        let top = z
+            .iter()
+            .copied()
+            .fold(z[0], |m, z| if z.re > m.re { z } else { m });
+        self.last = Some(z);
+        Ok(top)
     }
 }
 
