@@ -378,9 +378,17 @@ test("the presets have short, distinct names and say in one line why each is the
     assert.ok(w < width - 24, `"${name}" fits the selector (${w} of ${width} px)`);
   }
   const summaries = new Set();
+  let before = await text(page, "#preset-summary");
   for (const v of await page.locator("#preset option").evaluateAll((os) => os.map((o) => o.value))) {
+    const was = await page.locator("#preset").inputValue();
     await page.selectOption("#preset", v);
+    // The summary is written when the preset's answer is drawn: wait for it to be this preset's
+    // (a new text, unless the preset was the one shown already).
+    if (v !== was) {
+      await page.waitForFunction((prev) => document.querySelector("#preset-summary").textContent.trim() !== prev, before.trim(), { timeout: 10000 });
+    }
     const s = await text(page, "#preset-summary");
+    before = s;
     assert.ok(s.length > 20 && !s.includes("\n"), s);
     summaries.add(s);
   }
