@@ -159,6 +159,9 @@ for (const mode of MODES) {
     await student.page.locator("#s-b_p").focus();
     for (let i = 0; i < 300; i++) await student.page.keyboard.press("ArrowLeft");
     await student.page.waitForFunction(() => document.getElementById("status").dataset.state === "running");
+    // The address is written once the keys settle, not on every press: wait for it.
+    await student.page.waitForFunction(() => new URL(location.href).searchParams.get("b_p") === "5", null, { timeout: 10000 });
+    await student.page.waitForFunction(() => /Unsaved variant/.test(document.getElementById("saved-banner").innerText), null, { timeout: 10000 });
     const variant = new URL(student.page.url());
     assert.equal(variant.pathname, `/c/${id}`);
     assert.equal(Number(variant.searchParams.get("b_p")), 5);
