@@ -82,13 +82,26 @@ pub fn machine_closed_loop(lin: &Linear) -> Result<Vec<C64>, AnalysisError> {
 pub fn leading_pole(p: &Params, load: &Load) -> Result<C64, AnalysisError> {
     let m = loaded_state_matrix(p, load);
     check_state(&m)?;
-    let z = eigenvalues(m)
-        .or_else(|| loaded_characteristic(p, load).roots())
+    Ok(rightmost(&cold_poles(m, &loaded_characteristic(p, load))?))
+}
+
+/// Every pole from the checked state matrix `m`, the characteristic polynomial's roots `c` where
+/// the eigenvalue iteration does not converge.
+fn cold_poles(
+    m: nalgebra::DMatrix<f64>,
+    c: &crate::numeric::Poly,
+) -> Result<Vec<C64>, AnalysisError> {
+    eigenvalues(m)
+        .or_else(|| c.roots())
         .filter(|z| !z.is_empty())
-        .ok_or_else(|| AnalysisError::ill("the eigenvalue iteration did not converge"))?;
-    Ok(z.iter()
+        .ok_or_else(|| AnalysisError::ill("the eigenvalue iteration did not converge"))
+}
+
+/// The pole of largest real part (the first of equals).
+fn rightmost(z: &[C64]) -> C64 {
+    z.iter()
         .copied()
-        .fold(z[0], |m, z| if z.re > m.re { z } else { m }))
+        .fold(z[0], |m, z| if z.re > m.re { z } else { m })
 }
 
 fn check_state<R: Dim, C: Dim, S: Storage<f64, R, C>>(
@@ -223,15 +236,9 @@ impl<'a> Along<'a> {
             .and_then(|mut z| aberth(c.coef(), &mut z).then_some(z));
         let z = match warm {
             Some(z) => z,
-            None => eigenvalues(m)
-                .or_else(|| c.roots())
-                .filter(|z| !z.is_empty())
-                .ok_or_else(|| AnalysisError::ill("the eigenvalue iteration did not converge"))?,
+            None => cold_poles(m, &c)?,
         };
-        let top = z
-            .iter()
-            .copied()
-            .fold(z[0], |m, z| if z.re > m.re { z } else { m });
+        let top = rightmost(&z);
         self.last = Some(z);
         Ok(top)
     }
