@@ -8,8 +8,11 @@ use serde::Serialize;
 use utoipa::ToSchema;
 
 use super::error::AnalysisError;
-use super::poles::{Tracker, hurwitz, leading_pole, running_by_routh, running_by_routh_loaded};
+use super::poles::{
+    Tracker, hurwitz, hurwitz_penultimate, leading_pole, running_by_routh, running_by_routh_loaded,
+};
 use crate::impl_finite;
+use crate::model::linear::loaded_characteristic;
 use crate::model::{Load, ParamName, Params, ranges};
 use crate::numeric::{C64, LogScale, roots, tolerance};
 
@@ -251,8 +254,9 @@ pub enum Crossing {
 /// imaginary axis as one quantity — a parameter, or a field of the load — goes over `(lo, hi)`,
 /// nearest its current value. `at(v)` is the machine with the quantity at `v`, or `None` where
 /// that value is not valid. The grid's running states from the loaded polynomial's Routh array
-/// (the poles where it cannot tell); without the bare engine's Hurwitz polish: the crossing is
-/// located on the leading pole's real part to `tolerance::ROOT_REL`.
+/// (the poles where it cannot tell); the crossing is located to `tolerance::ROOT_REL` on the
+/// loaded polynomial's Hurwitz determinant Δ_{n−1} (`on_hurwitz`), or on the leading pole's real
+/// part where that determinant cannot tell.
 pub fn crossing_loaded(
     what: &str,
     current: f64,
@@ -283,10 +287,38 @@ pub fn crossing_loaded(
     let Some(i) = nearest_change(&g, &s, current) else {
         return Ok(Crossing::Never { runs: s[0] > 0.0 });
     };
+    let (bracket, signs) = ((g[i], g[i + 1]), (s[i], s[i + 1]));
+    let value = on_hurwitz(&at, &mut abscissa, bracket, signs)
+        .unwrap_or_else(|| refine(&mut abscissa, bracket, signs));
     Ok(Crossing::At {
-        value: refine(&mut abscissa, (g[i], g[i + 1]), (s[i], s[i + 1])),
+        value,
         runs_above: s[i + 1] > 0.0,
     })
+}
+
+/// The crossing inside the bracket (a, b) located on the loaded polynomial's Hurwitz determinant
+/// Δ_{n−1} (zero where a pole pair is on the axis; a small determinant against the eigenvalues of
+/// the state matrix at each step) by Brent's method, and taken when the leading pole there is on
+/// the axis (`tolerance::CROSSING_CHECK_REL`). `None` where an end is marginal, where Δ_{n−1}
+/// does not change sign (a real pole crossing through zero) or where its root is not the
+/// crossing (two real poles ±r): the caller refines on the poles then.
+fn on_hurwitz(
+    at: &impl Fn(f64) -> Option<(Params, Load)>,
+    abscissa: &mut dyn FnMut(f64) -> Result<C64, AnalysisError>,
+    (a, b): (f64, f64),
+    (sa, sb): (f64, f64),
+) -> Option<f64> {
+    if sa == 0.0 || sb == 0.0 {
+        return None;
+    }
+    let delta = |v: f64| {
+        at(v).map_or(f64::NAN, |(p, load)| {
+            hurwitz_penultimate(loaded_characteristic(&p, &load).coef())
+        })
+    };
+    let v = roots::brent(delta, a, b, b)?;
+    let z = abscissa(v).ok()?;
+    (z.re.abs() <= tolerance::CROSSING_CHECK_REL * z.norm()).then_some(v)
 }
 
 /// The critical value of parameter `name` for the engine with its load, searched as

@@ -310,6 +310,31 @@ pub fn hurwitz_of<R: Real>(c: &[R; 5]) -> R {
     a1 * a2 * a3 - a0 * a3 * a3 - a4 * a1 * a1
 }
 
+/// The Hurwitz determinant Δ_{n−1} of a real polynomial of degree n ≥ 2 (ascending coefficients
+/// `c`): the determinant of the leading (n−1)×(n−1) block of its Hurwitz matrix
+/// H_ij = a_{n−2j+i} (1-based, a_k = 0 outside 0..=n). By Orlando's formula it is
+/// (−1)^{n(n−1)/2}·a_n^{n−1}·Π_{i<j}(s_i + s_j) over the roots s: zero where a pole pair sits on
+/// the imaginary axis (and where two real roots are ±r), of opposite signs on the two sides of a
+/// pair's crossing. For the quartic it is `hurwitz_of`'s Δ3. NaN below degree 2.
+pub fn hurwitz_penultimate(c: &[f64]) -> f64 {
+    let Some(n) = c.len().checked_sub(1).filter(|&n| n >= 2) else {
+        return f64::NAN;
+    };
+    let a = |k: isize| {
+        usize::try_from(k)
+            .ok()
+            .filter(|&k| k <= n)
+            .map_or(0.0, |k| c[k])
+    };
+    let n_i = n as isize;
+    nalgebra::DMatrix::from_fn(
+        n - 1,
+        n - 1,
+        |i, j| a(n_i - 2 * j as isize + i as isize - 1),
+    )
+    .determinant()
+}
+
 /// Whether the engine runs, from the Routh array of its characteristic polynomial: exact for a
 /// clear case at a few dozen flops, no roots needed. `None` when a first-column entry is zero to
 /// within rounding (a pole on or near the axis): ask the poles instead.
@@ -378,23 +403,21 @@ pub fn routh_running(c: &[f64]) -> Option<bool> {
     if near_zero(lower[0], upper[0].abs() + at_row(&upper, 1).abs()) {
         return None;
     }
-    let mut column = vec![upper[0], lower[0]];
+    // The first column's sign changes, counted as each row is made; the next row is written over
+    // the upper one (entry j reads only the entries after it), then the two swap.
+    let mut changes = usize::from((upper[0] > 0.0) != (lower[0] > 0.0));
     for _ in 2..=n {
         let f = upper[0] / lower[0];
-        let next: Vec<f64> = (0..width)
-            .map(|j| at_row(&upper, j + 1) - f * at_row(&lower, j + 1))
-            .collect();
         let scale = at_row(&upper, 1).abs() + (f * at_row(&lower, 1)).abs();
-        if !next[0].is_finite() || near_zero(next[0], scale) {
+        for j in 0..width {
+            upper[j] = at_row(&upper, j + 1) - f * at_row(&lower, j + 1);
+        }
+        if !upper[0].is_finite() || near_zero(upper[0], scale) {
             return None;
         }
-        column.push(next[0]);
-        upper = std::mem::replace(&mut lower, next);
+        changes += usize::from((upper[0] > 0.0) != (lower[0] > 0.0));
+        std::mem::swap(&mut upper, &mut lower);
     }
-    let changes = column
-        .windows(2)
-        .filter(|w| (w[0] > 0.0) != (w[1] > 0.0))
-        .count();
     Some(changes > 0)
 }
 
@@ -467,6 +490,118 @@ mod tests {
         assert_eq!(routh_running(&[1.0, 2.0, 0.0]), None);
         assert_eq!(routh_running(&[1.0, f64::NAN, 1.0]), None);
         assert_eq!(routh_running(&[1.0, 2.0, f64::INFINITY]), None);
+    }
+
+    /// The ascending coefficients of a_n·Π(s − r) over `roots`, multiplied out in complex
+    /// arithmetic (the roots come in conjugate pairs, so the imaginary parts cancel).
+    fn from_roots(a_n: f64, roots: &[C64]) -> Vec<f64> {
+        let mut c = vec![C64::new(a_n, 0.0)];
+        for &r in roots {
+            let mut next = vec![C64::new(0.0, 0.0); c.len() + 1];
+            for (k, &ck) in c.iter().enumerate() {
+                next[k + 1] += ck;
+                next[k] -= ck * r;
+            }
+            c = next;
+        }
+        c.iter().map(|z| z.re).collect()
+    }
+
+    /// Orlando's formula: Δ_{n−1} = (−1)^{n(n−1)/2}·a_n^{n−1}·Π_{i<j}(s_i + s_j).
+    fn orlando(a_n: f64, roots: &[C64]) -> f64 {
+        let n = roots.len();
+        let mut prod = C64::new(1.0, 0.0);
+        for i in 0..n {
+            for j in i + 1..n {
+                prod *= roots[i] + roots[j];
+            }
+        }
+        let sign = if (n * (n - 1) / 2).is_multiple_of(2) {
+            1.0
+        } else {
+            -1.0
+        };
+        sign * a_n.powi(n as i32 - 1) * prod.re
+    }
+
+    #[test]
+    fn the_hurwitz_determinant_of_any_degree_is_orlando_s_product_of_root_sums() {
+        let cases: [(f64, Vec<C64>); 4] = [
+            (2.0, vec![c(-1.0, 3.0), c(-1.0, -3.0), c(-0.5, 0.0)]),
+            (
+                1.5,
+                vec![
+                    c(-0.2, 5.0),
+                    c(-0.2, -5.0),
+                    c(-3.0, 1.0),
+                    c(-3.0, -1.0),
+                    c(-7.0, 0.0),
+                ],
+            ),
+            (
+                0.5,
+                vec![
+                    c(0.3, 2.0),
+                    c(0.3, -2.0),
+                    c(-1.0, 4.0),
+                    c(-1.0, -4.0),
+                    c(-2.0, 0.0),
+                    c(-9.0, 0.0),
+                ],
+            ),
+            (
+                3.0,
+                vec![
+                    c(-0.1, 80.0),
+                    c(-0.1, -80.0),
+                    c(-40.0, 9.0),
+                    c(-40.0, -9.0),
+                    c(-250.0, 0.0),
+                ],
+            ),
+        ];
+        for (a_n, roots) in &cases {
+            let (got, want) = (
+                hurwitz_penultimate(&from_roots(*a_n, roots)),
+                orlando(*a_n, roots),
+            );
+            assert!(
+                (got - want).abs() <= 1e-9 * want.abs(),
+                "{roots:?}: {got} vs {want}"
+            );
+        }
+        // The quartic's is Δ3 = a1·a2·a3 − a0·a3² − a4·a1².
+        let q = [7.0, 3.0, 11.0, 2.0, 0.5];
+        let delta3 = q[1] * q[2] * q[3] - q[0] * q[3] * q[3] - q[4] * q[1] * q[1];
+        assert!((hurwitz_penultimate(&q) - delta3).abs() <= 1e-12 * delta3.abs());
+        // A pair crossing the axis turns its sign; on the axis it is zero.
+        let fifth = |re: f64| {
+            from_roots(
+                1.0,
+                &[
+                    c(re, 2.0),
+                    c(re, -2.0),
+                    c(-1.0, 1.0),
+                    c(-1.0, -1.0),
+                    c(-3.0, 0.0),
+                ],
+            )
+        };
+        let (left, right) = (
+            hurwitz_penultimate(&fifth(-1e-3)),
+            hurwitz_penultimate(&fifth(1e-3)),
+        );
+        assert!(left * right < 0.0, "{left} {right}");
+        assert!(hurwitz_penultimate(&fifth(0.0)).abs() <= 1e-12 * left.abs() * 1e3);
+        // Two real roots ±r zero it too, off the axis: why the crossing is checked on the poles.
+        let mirrored = from_roots(
+            1.0,
+            &[c(2.0, 0.0), c(-2.0, 0.0), c(-1.0, 1.0), c(-1.0, -1.0)],
+        );
+        assert!(hurwitz_penultimate(&mirrored).abs() <= 1e-12);
+        assert!(hurwitz_penultimate(&[1.0, 2.0]).is_nan());
+        assert!(hurwitz_penultimate(&[1.0]).is_nan());
+        assert!(hurwitz_penultimate(&[]).is_nan());
     }
 
     #[test]

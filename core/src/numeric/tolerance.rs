@@ -83,6 +83,11 @@ pub const REAL_ROOT_IMAG_REL: f64 = 1e-6;
 /// of its magnitude; such a configuration is flagged as marginal.
 pub const AXIS_REL: f64 = 1e-10;
 
+/// A loaded machine's crossing located on its Hurwitz determinant Δ_{n−1} is taken when the
+/// leading pole there has |Re| below this fraction of its magnitude: a pair on the axis to the
+/// eigenvalues' rounding, not two real poles ±r (which zero Δ_{n−1} too, at |Re| = |s|).
+pub const CROSSING_CHECK_REL: f64 = 1e-6;
+
 /// Largest phase step of 1 + L(jw) between two Nyquist samples before the interval is bisected.
 pub const NYQUIST_MAX_STEP_RAD: f64 = 0.25;
 
