@@ -111,7 +111,7 @@ pub const LOCUS_REFINE_BUDGET: usize = 3;
 pub const CRITICAL_GRID: usize = 96;
 
 /// The matched load: samples of the load's main field over its range before the best is refined.
-pub const MATCH_SCAN_POINTS: usize = 64;
+pub const MATCH_SCAN_POINTS: usize = 32;
 
 /// The matched load: the golden-section search stops at this fraction of its bracket (the power
 /// is flat at its maximum, so the value is known to about the square root of rounding anyway).
