@@ -68,12 +68,18 @@ pub fn linear_loaded(p: &Params, load: &Load) -> Result<Linear, AnalysisError> {
     Ok(Linear::loaded(p, load))
 }
 
+/// The poles' order everywhere: largest real part first, the positive imaginary part first within
+/// a conjugate pair (one comparator, so one sort in each module's code).
+pub fn dominant_first(a: &C64, b: &C64) -> std::cmp::Ordering {
+    b.re.total_cmp(&a.re).then(b.im.total_cmp(&a.im))
+}
+
 /// Every closed-loop pole of the machine (the load's included), sorted as `closed_loop`.
 pub fn machine_closed_loop(lin: &Linear) -> Result<Vec<C64>, AnalysisError> {
     let mut poles = lin
         .machine_poles()
         .ok_or_else(|| AnalysisError::ill("the eigenvalue iteration did not converge"))?;
-    poles.sort_by(|a, b| b.re.total_cmp(&a.re).then(b.im.total_cmp(&a.im)));
+    poles.sort_by(dominant_first);
     Ok(poles)
 }
 
@@ -250,7 +256,7 @@ pub fn closed_loop(lin: &Linear) -> Result<[C64; 4], AnalysisError> {
     let mut poles = lin
         .poles()
         .ok_or_else(|| AnalysisError::ill("the eigenvalue iteration did not converge"))?;
-    poles.sort_by(|a, b| b.re.total_cmp(&a.re).then(b.im.total_cmp(&a.im)));
+    poles.sort_by(dominant_first);
     Ok(poles)
 }
 
@@ -320,18 +326,11 @@ pub fn hurwitz_penultimate(c: &[f64]) -> f64 {
     let Some(n) = c.len().checked_sub(1).filter(|&n| n >= 2) else {
         return f64::NAN;
     };
-    let a = |k: isize| {
-        usize::try_from(k)
-            .ok()
-            .filter(|&k| k <= n)
-            .map_or(0.0, |k| c[k])
-    };
-    let n_i = n as isize;
-    nalgebra::DMatrix::from_fn(
-        n - 1,
-        n - 1,
-        |i, j| a(n_i - 2 * j as isize + i as isize - 1),
-    )
+    let a = |k: usize| if k <= n { c[k] } else { 0.0 };
+    // Entry (i, j) = a_{n−2j+i−1} (0-based); below a_0 is zero.
+    nalgebra::DMatrix::from_fn(n - 1, n - 1, |i, j| {
+        (n + i).checked_sub(2 * j + 1).map_or(0.0, a)
+    })
     .determinant()
 }
 
@@ -574,6 +573,10 @@ mod tests {
         let q = [7.0, 3.0, 11.0, 2.0, 0.5];
         let delta3 = q[1] * q[2] * q[3] - q[0] * q[3] * q[3] - q[4] * q[1] * q[1];
         assert!((hurwitz_penultimate(&q) - delta3).abs() <= 1e-12 * delta3.abs());
+        // a3 = 0 puts a zero in the first pivot's place (the rows swap): Δ3 = −a4·a1².
+        assert_eq!(hurwitz_penultimate(&[7.0, 3.0, 11.0, 0.0, 0.5]), -0.5 * 9.0);
+        // No odd terms (s⁴ + 2s² + 1, all on the axis): a zero column, Δ3 = 0.
+        assert_eq!(hurwitz_penultimate(&[1.0, 0.0, 2.0, 0.0, 1.0]), 0.0);
         // A pair crossing the axis turns its sign; on the axis it is zero.
         let fifth = |re: f64| {
             from_roots(

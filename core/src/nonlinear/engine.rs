@@ -12,7 +12,7 @@ use nalgebra::DMatrix;
 use std::f64::consts::PI;
 
 use super::control::{Action, Controller, ControllerOptions, Estimator};
-use crate::analysis::{AnalysisError, Pole};
+use crate::analysis::{AnalysisError, Pole, poles};
 use crate::impl_finite;
 use crate::model::load::{Circuit, Coupled, Parts};
 use crate::model::{FieldError, Load, ParamName, Params};
@@ -823,7 +823,7 @@ pub fn linearize(e: &Engine) -> Result<Linearized, AnalysisError> {
         .complex_eigenvalues();
     // The scaled Jacobian is D⁻¹ J D: the same eigenvalues, in 1/s.
     let mut z: Vec<C64> = eig.iter().copied().collect();
-    z.sort_by(|a, b| b.re.total_cmp(&a.re).then(b.im.total_cmp(&a.im)));
+    z.sort_by(poles::dominant_first);
     let top = z[0];
     Ok(Linearized {
         running: top.re > 0.0,
