@@ -467,6 +467,8 @@ fn the_hot_side_must_be_hotter_than_the_cold_side_wherever_parameters_enter() {
     // Every request that takes an engine refuses it the same way, saved views and live states too.
     let cold = json!({"params": {"t_h": 250}});
     let sampled = json!({"params": {"t_h": 250}, "tolerances": {"k_d": 0.05}});
+    let designed = json!({"params": {"t_h": 250}, "variables": {"k_d": {}},
+                          "requirements": {"frequency_hz": {"min": 10}}});
     for (path, body) in [
         ("/api/analysis", &cold),
         ("/api/locus", &cold),
@@ -475,6 +477,7 @@ fn the_hot_side_must_be_hotter_than_the_cold_side_wherever_parameters_enter() {
         ("/api/harmonic-balance", &cold),
         ("/api/sensitivity", &cold),
         ("/api/monte-carlo", &sampled),
+        ("/api/design", &designed),
         ("/api/load-sweep", &cold),
         ("/api/live", &cold),
     ] {

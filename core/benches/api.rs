@@ -53,6 +53,15 @@ fn bench(c: &mut Criterion) {
     c.bench_function("api_design_map_200x200", |b| {
         b.iter(|| call(Op::DesignMap, black_box(map), &cx))
     });
+    // Design to requirements, the issue's figure: three variables, two requirements, 16 starts
+    // (the alternator on the piston; the design nearest b10b that starts below 400 K and runs at
+    // 13 to 14 Hz).
+    let problem = format!(
+        r#"{{{alternator},"variables":{{"k_d":{{}},"m_d":{{}},"a":{{}}}},"requirements":{{"onset_t_h_k":{{"max":400}},"frequency_hz":{{"min":13,"max":14}}}},"starts":16}}"#
+    );
+    c.bench_function("api_design_3_variables_2_requirements", |b| {
+        b.iter(|| call(Op::Design, black_box(problem.as_bytes()), &cx))
+    });
     let sim = br#"{"sim":{"duration_s":2}}"#;
     c.bench_function("api_simulate_2s", |b| {
         b.iter(|| call(Op::Simulate, black_box(sim), &cx))

@@ -15,6 +15,7 @@ use stirling_lab::analysis::fit::Fit;
 use stirling_lab::api::analysis::{
     AnalysisRequest, AnalysisResponse, DesignMapRequest, LocusResponse,
 };
+use stirling_lab::api::design::{DesignRequest, DesignResponse};
 use stirling_lab::api::meta::Meta;
 use stirling_lab::api::nonlinear::{
     FitRequest, LoadSweepRequest, SimulateRequest, SimulateResponse,
@@ -259,6 +260,17 @@ pub async fn post_sensitivity(State(state): State<AppState>, JsonBody(body): Jso
     ))]
 pub async fn post_monte_carlo(State(state): State<AppState>, JsonBody(body): JsonBody) -> Response {
     post(&state, Op::MonteCarlo, body).await
+}
+
+#[utoipa::path(post, path = "/api/design", tag = "analysis",
+    request_body = DesignRequest,
+    responses(
+        (status = 200, description = "Design to requirements: the loaded machine's parameters (1 to 8 variables, parameters or load fields, within their bounds) that meet bands on its figures (onset T_h, frequency, growth rate, margins, critical b_p, load power, power density, moving mass), optimising one figure or, without an objective, nearest the current design; COBYLA from seeded starts, every design checked by the full analysis; up to ten distinct candidates, the binding requirements, and where none meets them, which fall short and by how much", body = DesignResponse),
+        (status = 400, description = "Malformed JSON", body = ErrorBody),
+        (status = 422, description = "Unknown or invalid fields, each named (a variable the load lacks, bounds out of order or outside the parameter's domain, a band without bounds, a power requirement without a load, starts outside 1 to 64)", body = ErrorBody),
+    ))]
+pub async fn post_design(State(state): State<AppState>, JsonBody(body): JsonBody) -> Response {
+    post(&state, Op::Design, body).await
 }
 
 #[utoipa::path(post, path = "/api/harmonic-balance", tag = "nonlinear",

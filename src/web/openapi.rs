@@ -39,6 +39,7 @@ use stirling_lab::model::PresetId;
         api::post_sensitivity,
         api::post_monte_carlo,
         api::post_harmonic_balance,
+        api::post_design,
         configs::save,
         configs::check,
         configs::get,

@@ -82,6 +82,16 @@ function requests(seed, base) {
       samples: 20 + Math.floor(r() * 600),
       ...(r() < 0.5 ? { seed: Math.floor(r() * 1e6) } : {}),
     }]);
+    // Design to requirements (issue 23): a few, with few starts (each is a search).
+    if (i < 6) out.push(["design", {
+      ...engine(),
+      ...(r() < 0.5 ? { load: load().load } : {}),
+      variables: Object.fromEntries([pick(["k_d", "m_d"]), pick(["a", "b_p"])].map((n) => [n, {}])),
+      requirements: { frequency_hz: { min: between(10, 12), max: between(13, 16) }, ...(r() < 0.5 ? { onset_t_h_k: { max: between(350, 500) } } : {}) },
+      ...(r() < 0.5 ? { objective: { [pick(["minimize", "maximize"])]: pick(["onset_t_h_k", "growth_rate_per_s", "moving_mass_kg"]) } } : {}),
+      starts: 1 + Math.floor(r() * 4),
+      seed: Math.floor(r() * 1e6),
+    }]);
     out.push(["harmonic-balance", {
       ...machine({ ...sim(), duration_s: undefined, samples: undefined }),
       ...(r() < 0.3 ? { harmonics: 1 + Math.floor(r() * 40) } : {}),

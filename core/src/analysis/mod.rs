@@ -2,6 +2,7 @@
 //! response, margins, and the operating summary that gathers them.
 
 pub mod critical;
+pub mod design;
 pub mod design_map;
 pub mod error;
 pub mod fit;

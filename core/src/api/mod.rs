@@ -7,6 +7,7 @@
 pub mod analysis;
 pub mod configs;
 pub mod decode;
+pub mod design;
 pub mod engine;
 pub mod error;
 pub mod live;
@@ -55,10 +56,11 @@ pub enum Op {
     Sensitivity,
     MonteCarlo,
     HarmonicBalance,
+    Design,
 }
 
 impl Op {
-    pub const ALL: [Op; 12] = [
+    pub const ALL: [Op; 13] = [
         Op::Meta,
         Op::Presets,
         Op::Analysis,
@@ -71,6 +73,7 @@ impl Op {
         Op::Sensitivity,
         Op::MonteCarlo,
         Op::HarmonicBalance,
+        Op::Design,
     ];
 
     pub fn name(self) -> &'static str {
@@ -87,6 +90,7 @@ impl Op {
             Op::Sensitivity => "sensitivity",
             Op::MonteCarlo => "monte-carlo",
             Op::HarmonicBalance => "harmonic-balance",
+            Op::Design => "design",
         }
     }
 
@@ -184,14 +188,18 @@ pub const NONLINEAR_OPS: Ops =
 /// The linear model's heavier work: the design map, the fit, the sensitivities, the Monte Carlo.
 pub const LINEAR_OPS: Ops =
     Op::DesignMap.bit() | Op::Fit.bit() | Op::Sensitivity.bit() | Op::MonteCarlo.bit();
+/// Design to requirements: the solver, and the full analysis every design it returns is checked
+/// by (in the linear module they would take it past issue 20's 300 kB).
+pub const DESIGN_OPS: Ops = Op::Design.bit();
 
 /// The page's WebAssembly modules, by name, with the operations each serves. The main thread
 /// loads `redraw` to start; the workers load the others once the page has drawn. Each stays
 /// small (a module holds the code of its own operations only), and every operation is in one.
-pub const MODULES: [(&str, Ops); 3] = [
+pub const MODULES: [(&str, Ops); 4] = [
     ("redraw", REDRAW_OPS),
     ("nonlinear", NONLINEAR_OPS),
     ("linear", LINEAR_OPS),
+    ("design", DESIGN_OPS),
 ];
 
 /// The names of the operations in `ops`, in `Op::ALL` order.
@@ -343,6 +351,9 @@ fn run<const OPS: Ops>(
                 u::monte_carlo_run(r, stop)
             })
         }
+        Op::Design if on(Op::Design) => serve(value, problems, design::resolve_design, |r| {
+            design::design_run(r, stop)
+        }),
         Op::HarmonicBalance if on(Op::HarmonicBalance) => {
             serve(value, problems, u::resolve_harmonic_balance, |r| {
                 u::harmonic_balance_run(r, stop)

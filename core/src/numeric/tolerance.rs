@@ -346,3 +346,23 @@ pub const STEADY_WINDOW_S: f64 = 1.0;
 /// Relative step in ln(field) of the central differences of the loaded machine's sensitivities
 /// (truncation ~1e-12, rounding ~1e-10 of the derivative).
 pub const LOADED_SENSITIVITY_STEP_REL: f64 = 1e-6;
+
+/// Design to requirements (`analysis::design`): the solver aims this fraction of each bound's
+/// scale inside it, so that a design it returns meets the bound outright.
+pub const DESIGN_INSIDE_REL: f64 = 1e-4;
+/// A met requirement binds (limits the optimum) when its slack is within this fraction of its
+/// bound's scale.
+pub const DESIGN_BINDING_REL: f64 = 1e-3;
+/// A requirement whose figure the machine does not have counts as missed by this much (in units
+/// of its bound's scale), and an objective it does not have costs this.
+pub const DESIGN_MISSING_MARGIN: f64 = 1.0;
+pub const DESIGN_MISSING_COST: f64 = 1e3;
+/// The solver's first step and its last, in the variables' normalised coordinates (each range
+/// is 0 to 1), and its evaluations per variable and start.
+pub const DESIGN_RHO_BEGIN: f64 = 0.1;
+pub const DESIGN_X_TOL: f64 = 1e-5;
+pub const DESIGN_EVALS_PER_VARIABLE: usize = 60;
+/// Two designs are one when no normalised coordinate differs by more than this.
+pub const DESIGN_DISTINCT: f64 = 1e-3;
+/// Designs returned at most.
+pub const DESIGN_CANDIDATES: usize = 10;

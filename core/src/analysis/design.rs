@@ -1,0 +1,708 @@
+//! Design to requirements: the parameters (and the load's fields) that make the loaded machine
+//! meet stated requirements on its figures, optimising one figure or, without an objective,
+//! staying nearest the current design. Powell's COBYLA (the `cobyla` crate: linear
+//! approximations of the objective and of each requirement, the requirements kept as separate
+//! constraints) runs from seeded starts in each variable's normalised coordinate — logarithmic
+//! where its range starts above zero — and every design returned is checked by the full analysis
+//! (`summarize_loaded`), whose figures are the ones reported.
+
+use serde::{Deserialize, Serialize};
+use std::cell::RefCell;
+use std::collections::BTreeMap;
+#[cfg(feature = "openapi")]
+use utoipa::ToSchema;
+
+use super::critical::critical_value_loaded;
+use super::error::AnalysisError;
+use super::frequency::LoopRoots;
+use super::margins::margins;
+use super::monte_carlo::{generator, uniform};
+use super::poles::{dominant, linear_loaded, machine_closed_loop, rhp_count};
+use super::summary::summarize_loaded;
+use crate::impl_finite;
+use crate::model::{Field, Load, ParamName, ParamValues, Params};
+use crate::nonlinear::engine::default_stop_m;
+use crate::numeric::{Stop, tolerance};
+
+/// A figure of the loaded machine that a requirement bounds or an objective optimises.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(ToSchema))]
+#[serde(rename_all = "snake_case")]
+pub enum Figure {
+    /// The onset T_h with the load, K.
+    #[serde(rename = "onset_t_h_k")]
+    OnsetTHK,
+    /// The dominant pole's frequency, Hz.
+    FrequencyHz,
+    /// The dominant pole's real part, 1/s (positive: running).
+    GrowthRatePerS,
+    GainMarginDb,
+    PhaseMarginDeg,
+    /// The critical piston–wall damping with the load, N·s/m.
+    #[serde(rename = "critical_b_p")]
+    CriticalBP,
+    /// The load's power at the stroke asked (`linear.y_amplitude_m`) and the dominant frequency, W.
+    LoadPowerW,
+    /// That power over the moving mass, W/kg.
+    PowerDensityWPerKg,
+    /// m_d + m_p and a load's own mass, kg.
+    MovingMassKg,
+}
+
+/// What the page and the answers say of a figure: its label, its unit, and the smallest scale a
+/// requirement on it is measured against (a bound's own size where larger).
+pub struct FigureInfo {
+    pub id: Figure,
+    pub label: &'static str,
+    pub unit: &'static str,
+    pub scale: f64,
+}
+
+/// Every figure, in `Figure` order: the one list the API, its checks and the page read.
+pub const FIGURES: [FigureInfo; 9] = {
+    const fn f(id: Figure, label: &'static str, unit: &'static str, scale: f64) -> FigureInfo {
+        FigureInfo {
+            id,
+            label,
+            unit,
+            scale,
+        }
+    }
+    [
+        f(Figure::OnsetTHK, "Onset T_h", "K", 1.0),
+        f(Figure::FrequencyHz, "Frequency", "Hz", 0.1),
+        f(Figure::GrowthRatePerS, "Growth rate", "1/s", 0.1),
+        f(Figure::GainMarginDb, "Gain margin", "dB", 1.0),
+        f(Figure::PhaseMarginDeg, "Phase margin", "°", 1.0),
+        f(Figure::CriticalBP, "Critical b_p", "N·s/m", 0.01),
+        f(Figure::LoadPowerW, "Load power", "W", 1e-3),
+        f(Figure::PowerDensityWPerKg, "Power density", "W/kg", 1e-3),
+        f(Figure::MovingMassKg, "Moving mass", "kg", 1e-3),
+    ]
+};
+
+impl Figure {
+    pub const ALL: [Figure; 9] = {
+        let mut all = [Figure::OnsetTHK; 9];
+        let mut i = 0;
+        while i < 9 {
+            all[i] = FIGURES[i].id;
+            i += 1;
+        }
+        all
+    };
+
+    pub fn info(self) -> &'static FigureInfo {
+        &FIGURES[self as usize]
+    }
+
+    /// Its name in a request.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Figure::OnsetTHK => "onset_t_h_k",
+            Figure::FrequencyHz => "frequency_hz",
+            Figure::GrowthRatePerS => "growth_rate_per_s",
+            Figure::GainMarginDb => "gain_margin_db",
+            Figure::PhaseMarginDeg => "phase_margin_deg",
+            Figure::CriticalBP => "critical_b_p",
+            Figure::LoadPowerW => "load_power_w",
+            Figure::PowerDensityWPerKg => "power_density_w_per_kg",
+            Figure::MovingMassKg => "moving_mass_kg",
+        }
+    }
+
+    /// Whether it exists only for a machine with a load.
+    pub fn needs_load(self) -> bool {
+        matches!(self, Figure::LoadPowerW | Figure::PowerDensityWPerKg)
+    }
+}
+
+/// Every figure of one design; `None` where the machine has none (no crossing in the searched
+/// range, no crossover of the loop, no load).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
+#[cfg_attr(feature = "openapi", derive(ToSchema))]
+pub struct Figures {
+    pub onset_t_h_k: Option<f64>,
+    pub frequency_hz: Option<f64>,
+    pub growth_rate_per_s: Option<f64>,
+    pub gain_margin_db: Option<f64>,
+    pub phase_margin_deg: Option<f64>,
+    pub critical_b_p: Option<f64>,
+    pub load_power_w: Option<f64>,
+    pub power_density_w_per_kg: Option<f64>,
+    pub moving_mass_kg: Option<f64>,
+}
+impl_finite!(Figures {
+    onset_t_h_k,
+    frequency_hz,
+    growth_rate_per_s,
+    gain_margin_db,
+    phase_margin_deg,
+    critical_b_p,
+    load_power_w,
+    power_density_w_per_kg,
+    moving_mass_kg
+});
+
+impl Figures {
+    pub fn get(&self, f: Figure) -> Option<f64> {
+        match f {
+            Figure::OnsetTHK => self.onset_t_h_k,
+            Figure::FrequencyHz => self.frequency_hz,
+            Figure::GrowthRatePerS => self.growth_rate_per_s,
+            Figure::GainMarginDb => self.gain_margin_db,
+            Figure::PhaseMarginDeg => self.phase_margin_deg,
+            Figure::CriticalBP => self.critical_b_p,
+            Figure::LoadPowerW => self.load_power_w,
+            Figure::PowerDensityWPerKg => self.power_density_w_per_kg,
+            Figure::MovingMassKg => self.moving_mass_kg,
+        }
+    }
+
+    /// The figures of `wanted` (all of them for the full check) of the machine `p` with `load`,
+    /// its power at piston amplitude `y`: each from the same function the analysis uses, and only
+    /// what is asked computed (the onset's search is the costly one).
+    pub fn of(p: &Params, load: &Load, y: f64, wanted: &[Figure]) -> Result<Self, AnalysisError> {
+        let asks = |f: &[Figure]| f.iter().any(|w| wanted.contains(w));
+        let mut out = Figures {
+            moving_mass_kg: Some(p.m_d + p.m_p + load.get("mass_kg").unwrap_or(0.0)),
+            ..Default::default()
+        };
+        use Figure::*;
+        if asks(&[
+            FrequencyHz,
+            GrowthRatePerS,
+            GainMarginDb,
+            PhaseMarginDeg,
+            LoadPowerW,
+            PowerDensityWPerKg,
+        ]) {
+            let lin = linear_loaded(p, load)?;
+            let poles = machine_closed_loop(&lin)?;
+            let dom = dominant(&poles);
+            out.frequency_hz = Some(dom.im / (2.0 * std::f64::consts::PI));
+            out.growth_rate_per_s = Some(dom.re);
+            if !load.is_none() {
+                let w = dom.im.abs();
+                let power = load.power(w, y).load_w;
+                out.load_power_w = Some(power);
+                out.power_density_w_per_kg = out.moving_mass_kg.map(|m| power / m);
+            }
+            if asks(&[GainMarginDb, PhaseMarginDeg]) {
+                let m = margins(&lin, &LoopRoots::new(&lin)?, rhp_count(&poles) > 0)?;
+                out.gain_margin_db = m.gain_margin_db;
+                out.phase_margin_deg = m.phase_margin_deg;
+            }
+        }
+        if asks(&[OnsetTHK]) {
+            out.onset_t_h_k = critical_value_loaded(p, load, ParamName::TH)?.value;
+        }
+        if asks(&[CriticalBP]) {
+            out.critical_b_p = critical_value_loaded(p, load, ParamName::BP)?.value;
+        }
+        Ok(out)
+    }
+
+    /// Every figure from the full analysis (the summary the page shows): the check of a design
+    /// before it is returned.
+    pub fn checked(p: &Params, load: &Load, y: f64) -> Result<Self, AnalysisError> {
+        let (s, _) = summarize_loaded(p, load, 2)?;
+        let mass = p.m_d + p.m_p + load.get("mass_kg").unwrap_or(0.0);
+        let power = (!load.is_none()).then(|| load.power(s.w_rad_s.abs(), y).load_w);
+        Ok(Figures {
+            onset_t_h_k: s.critical.t_h,
+            frequency_hz: Some(s.frequency_hz),
+            growth_rate_per_s: Some(s.growth_rate_per_s),
+            gain_margin_db: s.margins.gain_margin_db,
+            phase_margin_deg: s.margins.phase_margin_deg,
+            critical_b_p: s.critical.b_p,
+            load_power_w: power,
+            power_density_w_per_kg: power.map(|w| w / mass),
+            moving_mass_kg: Some(mass),
+        })
+    }
+}
+
+/// A requirement's band: at least `min`, at most `max` (one or both).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(ToSchema))]
+#[serde(deny_unknown_fields)]
+pub struct Band {
+    pub min: Option<f64>,
+    pub max: Option<f64>,
+}
+
+/// One variable: a parameter or a load field, between `from` and `to` (SI units).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Variable {
+    pub field: Field,
+    pub from: f64,
+    pub to: f64,
+}
+
+impl Variable {
+    /// Logarithmic when the range starts above zero.
+    fn log(&self) -> bool {
+        self.from > 0.0
+    }
+
+    /// The value at normalised coordinate `u` in [0, 1].
+    pub fn at(&self, u: f64) -> f64 {
+        let u = u.clamp(0.0, 1.0);
+        if self.log() {
+            self.from * (self.to / self.from).powf(u)
+        } else {
+            self.from + (self.to - self.from) * u
+        }
+    }
+
+    /// The normalised coordinate of `v`, clamped into [0, 1].
+    pub fn coordinate(&self, v: f64) -> f64 {
+        let u = if self.log() {
+            (v.max(f64::MIN_POSITIVE) / self.from).ln() / (self.to / self.from).ln()
+        } else {
+            (v - self.from) / (self.to - self.from)
+        };
+        if u.is_nan() { 0.0 } else { u.clamp(0.0, 1.0) }
+    }
+
+    /// The distance from `v0` to `v` the nearest design is measured in: ln(v/v0) on a log range,
+    /// the change over the range's width on a linear one.
+    fn step(&self, v0: f64, v: f64) -> f64 {
+        if self.log() && v0 > 0.0 {
+            (v / v0).ln()
+        } else {
+            (v - v0) / (self.to - self.from)
+        }
+    }
+}
+
+/// What the design optimises.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(ToSchema))]
+#[serde(rename_all = "snake_case")]
+pub enum Objective {
+    Minimize(Figure),
+    Maximize(Figure),
+}
+
+/// A design problem, checked.
+#[derive(Debug, Clone)]
+pub struct Problem {
+    pub base: Params,
+    pub load: Load,
+    /// The stroke the load's power is figured at (`None`: each design's default stop).
+    pub y_amplitude_m: Option<f64>,
+    pub variables: Vec<Variable>,
+    pub requirements: Vec<(Figure, Band)>,
+    pub objective: Option<Objective>,
+    pub seed: u64,
+    pub starts: usize,
+}
+
+/// A requirement at one design.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[cfg_attr(feature = "openapi", derive(ToSchema))]
+pub struct Met {
+    pub value: Option<f64>,
+    pub min: Option<f64>,
+    pub max: Option<f64>,
+    pub met: bool,
+    /// How far inside the band the value is (negative: outside), in the figure's unit: the
+    /// smaller of value − min and max − value.
+    pub slack: Option<f64>,
+}
+impl_finite!(Met {
+    value,
+    min,
+    max,
+    slack
+});
+
+/// One design.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[cfg_attr(feature = "openapi", derive(ToSchema))]
+pub struct Candidate {
+    pub params: ParamValues,
+    pub load: Load,
+    /// The variables' values, by name.
+    #[cfg_attr(feature = "openapi", schema(value_type = BTreeMap<String, f64>))]
+    pub variables: BTreeMap<Field, f64>,
+    pub figures: Figures,
+    #[cfg_attr(feature = "openapi", schema(value_type = BTreeMap<String, Met>))]
+    pub requirements: BTreeMap<Figure, Met>,
+    /// The objective's figure (absent without an objective).
+    pub objective: Option<f64>,
+    /// The log distance from the current design: √Σ ln(v/v₀)² (a linear range's change over its
+    /// width).
+    pub distance: f64,
+}
+impl_finite!(Candidate {
+    figures,
+    objective,
+    distance
+});
+
+/// The answer to a design problem.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[cfg_attr(feature = "openapi", derive(ToSchema))]
+pub struct Design {
+    /// Whether the best design meets every requirement.
+    pub feasible: bool,
+    /// The best design (the least short of the requirements where none meets them).
+    pub best: Option<Candidate>,
+    /// Up to ten distinct designs, best first, feasible ones before the others.
+    pub candidates: Vec<Candidate>,
+    /// The requirements that limit the optimum (met with no room left) or, infeasible, those the
+    /// best attempt falls short of.
+    pub binding: Vec<Figure>,
+    pub reason: Option<String>,
+    /// Machines evaluated by the solver.
+    pub evaluations: usize,
+    pub starts: usize,
+    pub seed: u64,
+}
+
+/// One evaluated point of the search.
+#[derive(Debug, Clone)]
+struct Point {
+    u: Vec<f64>,
+    /// The requirements' normalised margins, one per side (≥ 0: met).
+    margins: Vec<f64>,
+    /// What is minimised: ± the objective's figure over its scale, or the squared distance.
+    cost: f64,
+}
+
+impl Point {
+    fn shortfall(&self) -> f64 {
+        self.margins.iter().map(|m| (-m).max(0.0)).sum()
+    }
+
+    fn feasible(&self) -> bool {
+        self.margins.iter().all(|&m| m >= 0.0)
+    }
+}
+
+impl Problem {
+    fn machine(&self, u: &[f64]) -> Option<(Params, Load)> {
+        let (mut p, mut load) = (self.base, self.load);
+        for (v, &u) in self.variables.iter().zip(u) {
+            (p, load) = v.field.apply(&p, &load, v.at(u)).ok()?;
+        }
+        Some((p, load))
+    }
+
+    fn stroke(&self, p: &Params) -> f64 {
+        self.y_amplitude_m.unwrap_or_else(|| default_stop_m(p))
+    }
+
+    fn wanted(&self) -> Vec<Figure> {
+        let mut w: Vec<Figure> = self.requirements.iter().map(|(f, _)| *f).collect();
+        if let Some(Objective::Minimize(f) | Objective::Maximize(f)) = self.objective {
+            w.push(f);
+        }
+        w
+    }
+
+    /// The bounds of each requirement side, with the scale its margin is measured against.
+    fn sides(&self) -> Vec<(Figure, f64, bool, f64)> {
+        let mut out = Vec::new();
+        for &(f, band) in &self.requirements {
+            let scale = |b: f64| b.abs().max(f.info().scale);
+            if let Some(min) = band.min {
+                out.push((f, min, true, scale(min)));
+            }
+            if let Some(max) = band.max {
+                out.push((f, max, false, scale(max)));
+            }
+        }
+        out
+    }
+
+    /// The value a requirement judges: the figure, or where the onset search finds no crossing,
+    /// the end of its range the engine lies beyond (running throughout: below the lowest T_h).
+    fn judged(&self, f: Figure, figures: &Figures, p: &Params, load: &Load) -> Option<f64> {
+        figures.get(f).or_else(|| {
+            (f == Figure::OnsetTHK).then(|| {
+                let (lo, hi) = crate::model::ranges::searched(p, ParamName::TH);
+                let runs = Figures::of(p, load, 0.0, &[Figure::GrowthRatePerS])
+                    .ok()
+                    .and_then(|g| g.growth_rate_per_s)
+                    .is_some_and(|g| g > 0.0);
+                if runs { lo } else { hi }
+            })
+        })
+    }
+
+    fn evaluate(&self, u: &[f64], objective_scale: f64, wanted: &[Figure]) -> Point {
+        let sides = self.sides();
+        let failed = Point {
+            u: u.to_vec(),
+            margins: vec![-tolerance::DESIGN_MISSING_MARGIN; sides.len()],
+            cost: tolerance::DESIGN_MISSING_COST,
+        };
+        let Some((p, load)) = self.machine(u) else {
+            return failed;
+        };
+        let Ok(figures) = Figures::of(&p, &load, self.stroke(&p), wanted) else {
+            return failed;
+        };
+        let margins = sides
+            .iter()
+            .map(|&(f, bound, is_min, scale)| {
+                self.judged(f, &figures, &p, &load)
+                    .map_or(-tolerance::DESIGN_MISSING_MARGIN, |v| {
+                        if is_min {
+                            (v - bound) / scale
+                        } else {
+                            (bound - v) / scale
+                        }
+                    })
+            })
+            .collect();
+        let cost = match self.objective {
+            Some(Objective::Minimize(f)) => figures
+                .get(f)
+                .map_or(tolerance::DESIGN_MISSING_COST, |v| v / objective_scale),
+            Some(Objective::Maximize(f)) => figures
+                .get(f)
+                .map_or(tolerance::DESIGN_MISSING_COST, |v| -v / objective_scale),
+            None => self.distance(&p, &load).powi(2),
+        };
+        Point {
+            u: u.to_vec(),
+            margins,
+            cost,
+        }
+    }
+
+    fn distance(&self, p: &Params, load: &Load) -> f64 {
+        self.variables
+            .iter()
+            .map(|v| {
+                let v0 = v.field.value(&self.base, &self.load).unwrap_or(v.from);
+                let now = v.field.value(p, load).unwrap_or(v0);
+                v.step(v0, now).powi(2)
+            })
+            .sum::<f64>()
+            .sqrt()
+    }
+
+    fn candidate(&self, u: &[f64]) -> Result<Candidate, AnalysisError> {
+        let (p, load) = self
+            .machine(u)
+            .ok_or_else(|| AnalysisError::ill("a design outside the model's domain"))?;
+        let figures = Figures::checked(&p, &load, self.stroke(&p))?;
+        let requirements = self
+            .requirements
+            .iter()
+            .map(|&(f, band)| {
+                let value = figures.get(f);
+                let judged = self.judged(f, &figures, &p, &load);
+                let slack = judged.map(|v| {
+                    let below = band.max.map_or(f64::INFINITY, |m| m - v);
+                    let above = band.min.map_or(f64::INFINITY, |m| v - m);
+                    below.min(above)
+                });
+                let met = slack.is_some_and(|s| s >= 0.0);
+                (
+                    f,
+                    Met {
+                        value,
+                        min: band.min,
+                        max: band.max,
+                        met,
+                        slack,
+                    },
+                )
+            })
+            .collect();
+        Ok(Candidate {
+            params: p.values(),
+            load,
+            variables: self
+                .variables
+                .iter()
+                .map(|v| (v.field, v.field.value(&p, &load).unwrap_or(f64::NAN)))
+                .collect(),
+            objective: match self.objective {
+                Some(Objective::Minimize(f) | Objective::Maximize(f)) => figures.get(f),
+                None => None,
+            },
+            distance: self.distance(&p, &load),
+            figures,
+            requirements,
+        })
+    }
+
+    /// Where each search starts: the current design (clamped into the bounds), then points drawn
+    /// uniformly in the normalised coordinates from the seed's stream.
+    fn start_points(&self) -> Vec<Vec<f64>> {
+        let here: Vec<f64> = self
+            .variables
+            .iter()
+            .map(|v| v.coordinate(v.field.value(&self.base, &self.load).unwrap_or(v.from)))
+            .collect();
+        let mut out = vec![here];
+        for k in 1..self.starts {
+            let mut rng = generator(self.seed, k);
+            out.push(self.variables.iter().map(|_| uniform(&mut rng)).collect());
+        }
+        out
+    }
+}
+
+/// Solves `problem`: each start's COBYLA run to `tolerance::DESIGN_X_TOL` in the normalised
+/// coordinates (at most `tolerance::DESIGN_EVALS_PER_VARIABLE` evaluations per variable and
+/// start), the distinct ends ranked, the best ten checked by the full analysis.
+pub fn design(problem: &Problem, stop: &Stop) -> Result<Design, AnalysisError> {
+    let n = problem.variables.len();
+    let wanted = problem.wanted();
+    let base_u: Vec<f64> = problem.start_points().swap_remove(0);
+    let objective_scale = match problem.objective {
+        Some(Objective::Minimize(f) | Objective::Maximize(f)) => problem
+            .machine(&base_u)
+            .and_then(|(p, l)| Figures::of(&p, &l, problem.stroke(&p), &[f]).ok())
+            .and_then(|g| g.get(f))
+            .map_or(f.info().scale, |v| v.abs().max(f.info().scale)),
+        None => 1.0,
+    };
+    let sides = problem.sides().len();
+    let evaluations = RefCell::new(0usize);
+    let last: RefCell<Option<Point>> = RefCell::new(None);
+    let eval = |u: &[f64]| -> Point {
+        if let Some(p) = last.borrow().as_ref().filter(|p| p.u == u) {
+            return p.clone();
+        }
+        *evaluations.borrow_mut() += 1;
+        let p = problem.evaluate(u, objective_scale, &wanted);
+        *last.borrow_mut() = Some(p.clone());
+        p
+    };
+    let mut ends: Vec<Point> = Vec::new();
+    for start in problem.start_points() {
+        if stop.requested() {
+            break;
+        }
+        let cost = |u: &[f64], _: &mut ()| eval(u).cost;
+        // Each requirement side a constraint, aimed a little inside its bound
+        // (`tolerance::DESIGN_INSIDE_REL`) so that the solver's last rounding leaves it met.
+        let cons: Vec<Box<dyn cobyla::Func<()> + '_>> = (0..sides)
+            .map(|k| {
+                let eval = &eval;
+                Box::new(move |u: &[f64], _: &mut ()| {
+                    eval(u).margins[k] - tolerance::DESIGN_INSIDE_REL
+                }) as Box<dyn cobyla::Func<()> + '_>
+            })
+            .collect();
+        let cons: Vec<&dyn cobyla::Func<()>> = cons.iter().map(|c| c.as_ref()).collect();
+        let x = match cobyla::minimize(
+            cost,
+            &start,
+            &vec![(0.0, 1.0); n],
+            &cons,
+            (),
+            tolerance::DESIGN_EVALS_PER_VARIABLE * n.max(1),
+            cobyla::RhoBeg::All(tolerance::DESIGN_RHO_BEGIN),
+            Some(cobyla::StopTols {
+                xtol_abs: vec![tolerance::DESIGN_X_TOL; n],
+                ..Default::default()
+            }),
+        ) {
+            Ok((_, x, _)) | Err((_, x, _)) => x,
+        };
+        ends.push(eval(&x));
+    }
+    // Feasible ends by cost, then the others by how far short they fall; one of each cluster.
+    ends.sort_by(|a, b| {
+        b.feasible().cmp(&a.feasible()).then(if a.feasible() {
+            a.cost.total_cmp(&b.cost)
+        } else {
+            a.shortfall().total_cmp(&b.shortfall())
+        })
+    });
+    let mut distinct: Vec<Point> = Vec::new();
+    for e in ends {
+        let near = |d: &Point| {
+            d.u.iter()
+                .zip(&e.u)
+                .all(|(a, b)| (a - b).abs() <= tolerance::DESIGN_DISTINCT)
+        };
+        if !distinct.iter().any(near) {
+            distinct.push(e);
+        }
+    }
+    let mut candidates = Vec::new();
+    for point in distinct.iter().take(tolerance::DESIGN_CANDIDATES) {
+        if let Ok(c) = problem.candidate(&point.u) {
+            candidates.push(c);
+        }
+    }
+    let best = candidates.first().cloned();
+    let feasible = best
+        .as_ref()
+        .is_some_and(|b| b.requirements.values().all(|m| m.met));
+    let binding = best
+        .as_ref()
+        .map_or_else(Vec::new, |b| binding_of(b, feasible));
+    let reason = match &best {
+        None => Some("no design inside the variables' bounds could be analysed".to_string()),
+        Some(b) if !feasible => Some(shortfall_reason(b)),
+        Some(_) => None,
+    };
+    Ok(Design {
+        feasible,
+        best,
+        candidates,
+        binding,
+        reason,
+        evaluations: evaluations.into_inner(),
+        starts: problem.starts,
+        seed: problem.seed,
+    })
+}
+
+/// The requirements that bind at `best`: unmet ones where it is infeasible, met ones with no
+/// room left (slack within `tolerance::DESIGN_BINDING_REL` of the bound's scale) where it is not.
+fn binding_of(best: &Candidate, feasible: bool) -> Vec<Figure> {
+    best.requirements
+        .iter()
+        .filter(|(f, m)| {
+            if !feasible {
+                return !m.met;
+            }
+            let scale = m
+                .min
+                .into_iter()
+                .chain(m.max)
+                .map(|b| b.abs().max(f.info().scale))
+                .fold(0.0, f64::max);
+            m.slack
+                .is_some_and(|s| s <= tolerance::DESIGN_BINDING_REL * scale)
+        })
+        .map(|(f, _)| *f)
+        .collect()
+}
+
+/// Why the best attempt is not a design: each requirement it misses and by how much.
+fn shortfall_reason(best: &Candidate) -> String {
+    let missed: Vec<String> = best
+        .requirements
+        .iter()
+        .filter(|(_, m)| !m.met)
+        .map(|(f, m)| {
+            let info = f.info();
+            let short = m.slack.map_or("it has no value there".to_string(), |s| {
+                format!("{:.4} {} short", -s, info.unit)
+            });
+            let reached = m
+                .value
+                .map_or("no value".to_string(), |v| format!("{v:.4} {}", info.unit));
+            format!("{} ({}) reaches {reached}: {short}", f.as_str(), info.label)
+        })
+        .collect();
+    format!(
+        "no design within the variables' bounds meets every requirement; the best attempt: {}",
+        missed.join("; ")
+    )
+}

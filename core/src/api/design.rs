@@ -1,0 +1,259 @@
+//! Design to requirements over the API: `POST /api/design`.
+
+use serde::{Deserialize, Serialize};
+use serde_json::{Value, json};
+use std::collections::BTreeMap;
+#[cfg(feature = "openapi")]
+use utoipa::ToSchema;
+
+use super::Resolved;
+use super::engine::{self, Overrides, PresetRef};
+use super::error::{ApiError, Problem};
+use super::nonlinear::LinearOptions;
+use crate::analysis::design::{
+    Band, Design, Figure, Objective, Problem as DesignProblem, Variable,
+};
+use crate::analysis::monte_carlo::DEFAULT_SEED;
+use crate::model::{Field, Load, ParamValues, Params, PresetId, ranges};
+use crate::numeric::Stop;
+
+/// Variables a design may have at most.
+pub const MAX_VARIABLES: usize = 8;
+/// Starts of the search when none are asked, and at most.
+pub const DEFAULT_STARTS: usize = 16;
+pub const MAX_STARTS: usize = 64;
+
+/// A variable's bounds (default: its shown range, a load field's range).
+#[derive(Debug, Clone, Copy, Default, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(ToSchema))]
+#[serde(deny_unknown_fields)]
+pub struct Bounds {
+    pub from: Option<f64>,
+    pub to: Option<f64>,
+}
+
+/// `POST /api/design`.
+#[derive(Debug, Clone, Default, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(ToSchema))]
+#[serde(deny_unknown_fields)]
+pub struct DesignRequest {
+    #[serde(default)]
+    pub preset: Option<PresetId>,
+    #[serde(default)]
+    pub params: Overrides,
+    /// What the piston drives (default none): its fields may be variables.
+    #[serde(default)]
+    pub load: Load,
+    /// The stroke the load's power is figured at (default: each design's piston stop).
+    #[serde(default)]
+    pub linear: LinearOptions,
+    /// One to eight parameters or load fields (`k_d`, `load.load_resistance_ohm`) with bounds.
+    #[cfg_attr(feature = "openapi", schema(value_type = BTreeMap<String, Bounds>))]
+    #[serde(default)]
+    pub variables: BTreeMap<Field, Bounds>,
+    /// Bands on the loaded machine's figures, each with a min, a max or both.
+    #[cfg_attr(feature = "openapi", schema(value_type = BTreeMap<String, Band>))]
+    #[serde(default)]
+    pub requirements: BTreeMap<Figure, Band>,
+    /// `{"minimize": figure}` or `{"maximize": figure}`; without it, the design nearest the
+    /// current one that meets the requirements.
+    #[serde(default)]
+    pub objective: Option<Objective>,
+    /// The seed of the starting points (default 1).
+    #[serde(default)]
+    pub seed: Option<u64>,
+    /// Starts of the search, 1 to 64 (default 16): the current design, then seeded points.
+    #[cfg_attr(feature = "openapi", schema(minimum = 1, maximum = 64))]
+    #[serde(default)]
+    pub starts: Option<usize>,
+}
+
+/// The answer: the designs, with the engine they started from.
+#[derive(Debug, Clone, Serialize)]
+#[cfg_attr(feature = "openapi", derive(ToSchema))]
+pub struct DesignResponse {
+    /// The current design's parameters.
+    pub params: ParamValues,
+    pub preset: PresetRef,
+    #[serde(flatten)]
+    pub design: Design,
+}
+
+/// The range a field is varied over by default: a parameter's shown range, a load field's.
+fn default_bounds(p: &Params, load: &Load, field: Field) -> (f64, f64) {
+    match field {
+        Field::Param(n) => {
+            let r = ranges::shown(p, n);
+            (r.from, r.to)
+        }
+        Field::Load(name) => load
+            .kind()
+            .fields
+            .iter()
+            .find(|f| f.name == name)
+            .map_or((0.0, 0.0), |f| (f.from, f.to)),
+    }
+}
+
+fn number(v: f64) -> Value {
+    serde_json::Number::from_f64(v).map_or(Value::Null, Value::Number)
+}
+
+fn check_variables(
+    req: &DesignRequest,
+    p: &Params,
+    problems: &mut Vec<Problem>,
+) -> Option<Vec<Variable>> {
+    let n = req.variables.len();
+    if !(1..=MAX_VARIABLES).contains(&n) {
+        problems.push(Problem::new(
+            "variables",
+            json!(n),
+            format!("give 1 to {MAX_VARIABLES} variables (parameters or load fields), not {n}"),
+        ));
+        return None;
+    }
+    let mut out = Vec::new();
+    let before = problems.len();
+    for (&field, b) in &req.variables {
+        let key = format!("variables.{field}");
+        if !field.is_of(&req.load) {
+            problems.push(Problem::new(
+                key,
+                Value::Null,
+                format!("the load ({}) has no field {field}", req.load.kind().kind),
+            ));
+            continue;
+        }
+        let (lo, hi) = default_bounds(p, &req.load, field);
+        let (from, to) = (b.from.unwrap_or(lo), b.to.unwrap_or(hi));
+        if !(from.is_finite() && to.is_finite() && from < to) {
+            problems.push(Problem::new(
+                key,
+                json!({"from": number(from), "to": number(to)}),
+                "from must be below to, both finite",
+            ));
+            continue;
+        }
+        let mut ok = true;
+        for (end, v) in [("from", from), ("to", to)] {
+            if let Err(e) = field.apply(p, &req.load, v) {
+                let why = field
+                    .reason_in(&e)
+                    .map_or_else(|| e.to_string(), |f| f.reason.clone());
+                problems.push(Problem::new(format!("{key}.{end}"), number(v), why));
+                ok = false;
+            }
+        }
+        if ok {
+            out.push(Variable { field, from, to });
+        }
+    }
+    (problems.len() == before).then_some(out)
+}
+
+fn check_requirements(req: &DesignRequest, problems: &mut Vec<Problem>) -> Vec<(Figure, Band)> {
+    let bare = req.load.is_none();
+    let mut out = Vec::new();
+    for (&f, band) in &req.requirements {
+        let key = format!("requirements.{}", f.as_str());
+        let shown = json!({"min": band.min.map(number), "max": band.max.map(number)});
+        if band.min.is_none() && band.max.is_none() {
+            problems.push(Problem::new(key, shown, "give a min, a max or both"));
+        } else if band.min.into_iter().chain(band.max).any(|v| !v.is_finite()) {
+            problems.push(Problem::new(
+                key,
+                shown,
+                "the bounds must be finite numbers",
+            ));
+        } else if band.min.zip(band.max).is_some_and(|(lo, hi)| lo > hi) {
+            problems.push(Problem::new(key, shown, "min must not be above max"));
+        } else if bare && f.needs_load() {
+            problems.push(Problem::new(
+                key,
+                shown,
+                "the bare engine drives nothing: give a load to require its power",
+            ));
+        } else {
+            out.push((f, *band));
+        }
+    }
+    out
+}
+
+pub fn resolve_design(
+    req: DesignRequest,
+    problems: &mut Vec<Problem>,
+) -> Option<Resolved<DesignProblem>> {
+    let (preset, params) = engine::resolve(req.preset, &req.params, problems);
+    let load_problems = req.load.problems();
+    let load_ok = load_problems.is_empty();
+    problems.extend(load_problems.into_iter().map(Problem::from));
+    let requirements = check_requirements(&req, problems);
+    if let Some(Objective::Minimize(f) | Objective::Maximize(f)) = req.objective
+        && req.load.is_none()
+        && f.needs_load()
+    {
+        problems.push(Problem::new(
+            "objective",
+            json!(f.as_str()),
+            "the bare engine drives nothing: give a load to optimise its power",
+        ));
+    }
+    if req.requirements.is_empty() && req.objective.is_none() {
+        problems.push(Problem::new(
+            "requirements",
+            json!({}),
+            "give at least one requirement or an objective",
+        ));
+    }
+    let starts = req.starts.unwrap_or(DEFAULT_STARTS);
+    if !(1..=MAX_STARTS).contains(&starts) {
+        problems.push(Problem::new(
+            "starts",
+            json!(starts),
+            format!("starts must be a whole number from 1 to {MAX_STARTS}"),
+        ));
+    }
+    if let Some(y) = req.linear.y_amplitude_m
+        && !(y.is_finite() && y > 0.0)
+    {
+        problems.push(Problem::new(
+            "linear.y_amplitude_m",
+            number(y),
+            "the stroke must be a positive number of metres",
+        ));
+    }
+    let params = params?;
+    let variables = if load_ok {
+        check_variables(&req, &params, problems)?
+    } else {
+        return None;
+    };
+    Some(Resolved {
+        preset,
+        params,
+        part: DesignProblem {
+            base: params,
+            load: req.load,
+            y_amplitude_m: req.linear.y_amplitude_m,
+            variables,
+            requirements,
+            objective: req.objective,
+            seed: req.seed.unwrap_or(DEFAULT_SEED),
+            starts,
+        },
+    })
+}
+
+pub fn design_run(r: Resolved<DesignProblem>, stop: &Stop) -> Result<DesignResponse, ApiError> {
+    let design = crate::analysis::design::design(&r.part, stop)?;
+    if stop.requested() {
+        return Err(ApiError::Stopped);
+    }
+    Ok(DesignResponse {
+        params: r.params.values(),
+        preset: r.preset.into(),
+        design,
+    })
+}

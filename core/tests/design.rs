@@ -1,0 +1,387 @@
+//! Design to requirements (`POST /api/design`), against the loaded machine written out in the
+//! tests (`loaded`): its eigenvalues by nalgebra, its onset by a bisection here, its load power
+//! from the alternator's circuit written here; a dense grid search for the objective.
+
+use serde_json::{Value, json};
+use stirling_lab::numeric::C64;
+
+mod loaded;
+use loaded::*;
+
+stirling_lab::one_libm!();
+
+/// The alternator: K = 2 N/A, R_c = 0.5 Ω, L = 10 mH, R_l = 4 Ω.
+const ALTERNATOR: TestLoad = TestLoad::Alternator(2.0, 0.5, 0.01, 4.0, None);
+
+fn design(body: Value) -> Value {
+    let (status, v) = call("design", body);
+    assert_eq!(status, 200, "{v}");
+    v
+}
+
+/// The parameters of a design, as the written-out machine takes them.
+fn params_of(d: &Value) -> serde_json::Map<String, Value> {
+    d["params"].as_object().unwrap().clone()
+}
+
+/// The alternator of a design, with its load resistance as the design has it.
+fn alternator_of(d: &Value) -> TestLoad {
+    let l = &d["load"];
+    let g = |k: &str| l[k].as_f64().unwrap();
+    TestLoad::Alternator(
+        g("motor_constant_n_per_a"),
+        g("coil_resistance_ohm"),
+        g("inductance_h"),
+        g("load_resistance_ohm"),
+        None,
+    )
+}
+
+fn frequency_hz(p: &serde_json::Map<String, Value>, load: TestLoad) -> f64 {
+    leading_upper(&eigen(p, load)).im / (2.0 * std::f64::consts::PI)
+}
+
+/// The leading pole, its upper member where it is a pair.
+fn leading_upper(z: &[C64]) -> C64 {
+    let top = leading(z);
+    C64::new(top.re, top.im.abs())
+}
+
+/// The onset T_h by bisection on the written-out machine's eigenvalues between T_k and 1500 K.
+fn onset_k(p: &serde_json::Map<String, Value>, load: TestLoad) -> f64 {
+    let t_k = p["t_k"].as_f64().unwrap();
+    bisect(
+        |t| leading(&eigen(&with(p.clone(), "t_h", t), load)).re > 0.0,
+        t_k * 1.001,
+        1500.0,
+    )
+}
+
+/// The alternator's load power at piston amplitude y and the machine's frequency: the current
+/// amplitude K·ω·y / |R_c + R_l + jωL| through R_l, ½ R_l i².
+fn load_power_w(p: &serde_json::Map<String, Value>, load: TestLoad, y: f64) -> f64 {
+    let TestLoad::Alternator(k, rc, l, rl, None) = load else {
+        panic!("the tests' power is an alternator's without a capacitor")
+    };
+    let w = leading_upper(&eigen(p, load)).im;
+    let i = k * w * y / C64::new(rc + rl, w * l).norm();
+    0.5 * rl * i * i
+}
+
+/// Small deterministic factors for the hidden engines (a linear congruential generator).
+fn factors(seed: u64, n: usize) -> Vec<f64> {
+    let mut s = seed;
+    (0..n)
+        .map(|_| {
+            s = s
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            let u = (s >> 11) as f64 / (1u64 << 53) as f64;
+            0.6 * (1.6f64 / 0.6).powf(u)
+        })
+        .collect()
+}
+
+#[test]
+fn requirements_taken_from_hidden_engines_are_met_by_the_designs_found() {
+    let base = b10b();
+    for seed in 1..=4 {
+        // A hidden engine: b10b with its displacer spring, displacer mass and area changed.
+        let f = factors(seed, 3);
+        let mut hidden = base.clone();
+        for (name, x) in ["k_d", "m_d", "a"].iter().zip(&f) {
+            let v = base[*name].as_f64().unwrap() * x;
+            hidden.insert((*name).into(), json!(v));
+        }
+        let (freq, onset) = (
+            frequency_hz(&hidden, ALTERNATOR),
+            onset_k(&hidden, ALTERNATOR),
+        );
+        let bounds = |name: &str| {
+            let v = base[name].as_f64().unwrap();
+            json!({"from": v * 0.5, "to": v * 2.0})
+        };
+        let v = design(json!({
+            "load": ALTERNATOR.json(),
+            "variables": {"k_d": bounds("k_d"), "m_d": bounds("m_d"), "a": bounds("a")},
+            "requirements": {
+                "frequency_hz": {"min": freq * 0.99, "max": freq * 1.01},
+                "onset_t_h_k": {"max": onset + 2.0},
+            },
+        }));
+        assert_eq!(v["feasible"], true, "hidden {f:?}: {}", v["reason"]);
+        // Every design said to meet the requirements does, on the machine written out here.
+        let candidates = v["candidates"].as_array().unwrap();
+        assert!(!candidates.is_empty());
+        assert_eq!(candidates[0], v["best"]);
+        for c in candidates {
+            let all_met = c["requirements"]
+                .as_object()
+                .unwrap()
+                .values()
+                .all(|m| m["met"] == true);
+            if !all_met {
+                continue;
+            }
+            let p = params_of(c);
+            let (got_f, got_onset) = (frequency_hz(&p, ALTERNATOR), onset_k(&p, ALTERNATOR));
+            assert!(
+                got_f >= freq * 0.99 && got_f <= freq * 1.01,
+                "{got_f} Hz outside {freq} ± 1 %"
+            );
+            assert!(
+                got_onset <= onset + 2.0,
+                "onset {got_onset} above {onset} + 2"
+            );
+            let reported = c["figures"]["onset_t_h_k"].as_f64().unwrap();
+            assert!(
+                (reported - got_onset).abs() < 1e-6,
+                "{reported} vs {got_onset}"
+            );
+            for name in ["k_d", "m_d", "a"] {
+                let (x, lo, hi) = (
+                    p[name].as_f64().unwrap(),
+                    bounds(name)["from"].as_f64().unwrap(),
+                    bounds(name)["to"].as_f64().unwrap(),
+                );
+                assert!(x >= lo && x <= hi, "{name} = {x} outside [{lo}, {hi}]");
+                assert_eq!(c["variables"][name].as_f64().unwrap(), x);
+            }
+        }
+        // Without an objective the best is the feasible design nearest the current one: no
+        // feasible candidate is nearer.
+        let best_distance = v["best"]["distance"].as_f64().unwrap();
+        for c in candidates {
+            if c["requirements"]
+                .as_object()
+                .unwrap()
+                .values()
+                .all(|m| m["met"] == true)
+            {
+                assert!(c["distance"].as_f64().unwrap() >= best_distance);
+            }
+        }
+    }
+}
+
+#[test]
+fn the_most_power_found_is_at_least_a_dense_grid_s_over_two_variables() {
+    // Maximise the load power at 4 mm over the displacer spring and the load resistance, with
+    // the frequency held between 13.5 and 14.5 Hz.
+    let y = 0.004;
+    let base = b10b();
+    let (kd_lo, kd_hi) = (100.0_f64, 1000.0_f64);
+    let (rl_lo, rl_hi) = (0.1_f64, 20.0_f64);
+    let v = design(json!({
+        "load": ALTERNATOR.json(),
+        "linear": {"y_amplitude_m": y},
+        "variables": {
+            "k_d": {"from": kd_lo, "to": kd_hi},
+            "load.load_resistance_ohm": {"from": rl_lo, "to": rl_hi},
+        },
+        "requirements": {"frequency_hz": {"min": 13.5, "max": 14.5}},
+        "objective": {"maximize": "load_power_w"},
+    }));
+    assert_eq!(v["feasible"], true, "{}", v["reason"]);
+    let best = &v["best"];
+    let (p, load) = (params_of(best), alternator_of(best));
+    let power = load_power_w(&p, load, y);
+    let reported = best["objective"].as_f64().unwrap();
+    assert!(
+        (reported / power - 1.0).abs() < 1e-9,
+        "{reported} vs {power}"
+    );
+    assert_eq!(best["figures"]["load_power_w"], best["objective"]);
+    let f = frequency_hz(&p, load);
+    assert!((13.5..=14.5).contains(&f), "{f}");
+    // The grid: 60 × 60, log-spaced, each point's frequency and power written out here.
+    let n = 60;
+    let mut grid_best = 0.0_f64;
+    for i in 0..n {
+        for j in 0..n {
+            let kd = kd_lo * (kd_hi / kd_lo).powf(i as f64 / (n - 1) as f64);
+            let rl = rl_lo * (rl_hi / rl_lo).powf(j as f64 / (n - 1) as f64);
+            let p = with(base.clone(), "k_d", kd);
+            let load = TestLoad::Alternator(2.0, 0.5, 0.01, rl, None);
+            if (13.5..=14.5).contains(&frequency_hz(&p, load)) {
+                grid_best = grid_best.max(load_power_w(&p, load, y));
+            }
+        }
+    }
+    assert!(grid_best > 0.0, "the grid has feasible points");
+    assert!(
+        power >= grid_best * (1.0 - 1e-6),
+        "design {power} W below the grid's {grid_best} W"
+    );
+}
+
+#[test]
+fn requirements_no_design_meets_are_named_with_the_shortfall() {
+    // An onset below T_k (288.15 K) cannot be: no engine starts colder than its cold side.
+    let v = design(json!({
+        "load": ALTERNATOR.json(),
+        "variables": {"k_d": {}, "a": {}},
+        "requirements": {"onset_t_h_k": {"max": 250.0}},
+    }));
+    assert_eq!(v["feasible"], false);
+    assert_eq!(v["binding"], json!(["onset_t_h_k"]));
+    let met = &v["best"]["requirements"]["onset_t_h_k"];
+    assert_eq!(met["met"], false);
+    let (value, slack) = (
+        met["value"].as_f64().unwrap(),
+        met["slack"].as_f64().unwrap(),
+    );
+    assert!(value > 288.15, "{value}");
+    assert!((slack - (250.0 - value)).abs() < 1e-9, "{slack} {value}");
+    let reason = v["reason"].as_str().unwrap();
+    assert!(
+        reason.contains("onset_t_h_k") && reason.contains("short"),
+        "{reason}"
+    );
+    // A frequency the bounds cannot reach: k_d and m_d within a factor of three of b10b's move it
+    // by far less than to 200 Hz; the frequency is named, the onset (met everywhere) is not.
+    let v = design(json!({
+        "variables": {"k_d": {}, "m_d": {}},
+        "requirements": {"frequency_hz": {"min": 200.0}, "onset_t_h_k": {"max": 1400.0}},
+    }));
+    assert_eq!(v["feasible"], false);
+    assert_eq!(v["binding"], json!(["frequency_hz"]));
+    let short = v["best"]["requirements"]["frequency_hz"]["slack"]
+        .as_f64()
+        .unwrap();
+    let reached = v["best"]["figures"]["frequency_hz"].as_f64().unwrap();
+    assert!((short - (reached - 200.0)).abs() < 1e-9);
+    let p = params_of(&v["best"]);
+    assert!((frequency_hz(&p, TestLoad::None) / reached - 1.0).abs() < 1e-9);
+}
+
+#[test]
+fn a_stalled_engine_is_started_by_the_nearest_change_that_runs_it() {
+    // b10b at 340 K is stalled (its onset is 360 K); over the piston friction and the displacer
+    // spring, the nearest design that grows at 0.05/s or more.
+    let v = design(json!({
+        "params": {"t_h": 340.0},
+        "variables": {"b_p": {}, "k_d": {}},
+        "requirements": {"growth_rate_per_s": {"min": 0.05}},
+    }));
+    assert_eq!(v["feasible"], true, "{}", v["reason"]);
+    let p = params_of(&v["best"]);
+    let growth = leading(&eigen(&p, TestLoad::None)).re;
+    assert!(growth >= 0.05, "{growth}");
+    // Nearest: the growth requirement binds (more change than needed would be farther).
+    assert_eq!(v["binding"], json!(["growth_rate_per_s"]));
+    assert!(growth < 0.0501, "{growth}");
+}
+
+#[test]
+fn the_same_seed_gives_the_same_bytes() {
+    let body = json!({
+        "load": ALTERNATOR.json(),
+        "variables": {"k_d": {}, "m_d": {}},
+        "requirements": {"frequency_hz": {"min": 12.0, "max": 13.0}},
+        "objective": {"minimize": "onset_t_h_k"},
+        "seed": 7,
+        "starts": 6,
+    });
+    let once = design(body.clone());
+    assert_eq!(once, design(body.clone()));
+    assert_eq!(
+        (once["seed"].clone(), once["starts"].clone()),
+        (json!(7), json!(6))
+    );
+    let mut reseeded = body.clone();
+    reseeded["seed"] = json!(8);
+    assert_eq!(design(reseeded)["seed"], 8);
+}
+
+#[test]
+fn a_bad_problem_is_refused_naming_the_field_and_the_reason() {
+    let alt = ALTERNATOR.json();
+    let one = json!({"k_d": {}});
+    let freq = json!({"frequency_hz": {"min": 10.0}});
+    let nine: serde_json::Map<String, Value> =
+        ["a", "a_r", "b", "b_d", "b_p", "k_d", "k_p", "m_d", "m_p"]
+            .iter()
+            .map(|n| (n.to_string(), json!({})))
+            .collect();
+    for (body, field, says) in [
+        (json!({"requirements": freq}), "variables", "1 to 8"),
+        (
+            json!({"variables": nine, "requirements": freq}),
+            "variables",
+            "not 9",
+        ),
+        (
+            json!({"variables": {"k_x": {}}, "requirements": freq}),
+            "variables",
+            "",
+        ),
+        (
+            json!({"variables": {"load.load_resistance_ohm": {}}, "requirements": freq}),
+            "variables.load.load_resistance_ohm",
+            "has no field",
+        ),
+        (
+            json!({"variables": {"k_d": {"from": 500.0, "to": 100.0}}, "requirements": freq}),
+            "variables.k_d",
+            "below",
+        ),
+        (
+            json!({"variables": {"k_d": {"from": -1.0, "to": 100.0}}, "requirements": freq}),
+            "variables.k_d.from",
+            "",
+        ),
+        (
+            json!({"variables": one, "requirements": {"speed": {"min": 1}}}),
+            "requirements",
+            "",
+        ),
+        (
+            json!({"variables": one, "requirements": {"frequency_hz": {}}}),
+            "requirements.frequency_hz",
+            "min, a max",
+        ),
+        (
+            json!({"variables": one, "requirements": {"frequency_hz": {"min": 14, "max": 13}}}),
+            "requirements.frequency_hz",
+            "not be above",
+        ),
+        (
+            json!({"variables": one, "requirements": {"load_power_w": {"min": 0.05}}}),
+            "requirements.load_power_w",
+            "give a load",
+        ),
+        (
+            json!({"variables": one, "objective": {"maximize": "load_power_w"}}),
+            "objective",
+            "give a load",
+        ),
+        (json!({"variables": one}), "requirements", "an objective"),
+        (
+            json!({"variables": one, "requirements": freq, "starts": 0}),
+            "starts",
+            "1 to 64",
+        ),
+        (
+            json!({"variables": one, "requirements": freq, "starts": 65}),
+            "starts",
+            "1 to 64",
+        ),
+        (
+            json!({"load": alt, "variables": one, "requirements": freq, "linear": {"y_amplitude_m": -1.0}}),
+            "linear.y_amplitude_m",
+            "",
+        ),
+    ] {
+        let (status, v) = call("design", body.clone());
+        assert_eq!(status, 422, "{body}: {v}");
+        let problems = v["fields"].as_array().unwrap_or_else(|| panic!("{v}"));
+        assert!(
+            problems
+                .iter()
+                .any(|p| p["field"].as_str().unwrap().starts_with(field)
+                    && p["reason"].as_str().unwrap().contains(says)),
+            "{body}: want {field} ({says}), got {v}"
+        );
+    }
+}
