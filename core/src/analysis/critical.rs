@@ -288,7 +288,12 @@ pub fn crossing_loaded(
         return Ok(Crossing::Never { runs: s[0] > 0.0 });
     };
     let (bracket, signs) = ((g[i], g[i + 1]), (s[i], s[i + 1]));
-    let value = on_hurwitz(&at, &mut abscissa, bracket, signs)
+    let delta = |v: f64| {
+        at(v).map_or(f64::NAN, |(p, load)| {
+            hurwitz_penultimate(loaded_characteristic(&p, &load).coef())
+        })
+    };
+    let value = on_hurwitz(delta, &mut abscissa, bracket, signs)
         .unwrap_or_else(|| refine(&mut abscissa, bracket, signs));
     Ok(Crossing::At {
         value,
@@ -297,13 +302,13 @@ pub fn crossing_loaded(
 }
 
 /// The crossing inside the bracket (a, b) located on the loaded polynomial's Hurwitz determinant
-/// Δ_{n−1} (zero where a pole pair is on the axis; a small determinant against the eigenvalues of
-/// the state matrix at each step) by Brent's method, and taken when the leading pole there is on
+/// Δ_{n−1} there, `delta(v)` (zero where a pole pair is on the axis; a small determinant against
+/// the eigenvalues of the state matrix at each step) by Brent's method, and taken when the leading pole there is on
 /// the axis (`tolerance::CROSSING_CHECK_REL`). `None` where an end is marginal, where Δ_{n−1}
 /// does not change sign (a real pole crossing through zero) or where its root is not the
 /// crossing (two real poles ±r): the caller refines on the poles then.
 fn on_hurwitz(
-    at: &impl Fn(f64) -> Option<(Params, Load)>,
+    delta: impl FnMut(f64) -> f64,
     abscissa: &mut dyn FnMut(f64) -> Result<C64, AnalysisError>,
     (a, b): (f64, f64),
     (sa, sb): (f64, f64),
@@ -311,11 +316,6 @@ fn on_hurwitz(
     if sa == 0.0 || sb == 0.0 {
         return None;
     }
-    let delta = |v: f64| {
-        at(v).map_or(f64::NAN, |(p, load)| {
-            hurwitz_penultimate(loaded_characteristic(&p, &load).coef())
-        })
-    };
     let v = roots::brent(delta, a, b, b)?;
     let z = abscissa(v).ok()?;
     (z.re.abs() <= tolerance::CROSSING_CHECK_REL * z.norm()).then_some(v)
@@ -413,6 +413,44 @@ mod search_tests {
 
     fn increasing(g: &[f64]) -> bool {
         g.windows(2).all(|w| w[0] < w[1])
+    }
+
+    #[test]
+    fn the_hurwitz_crossing_is_taken_only_where_the_leading_pole_is_on_the_axis() {
+        // A pair σ(v) ± 10j with σ = v − 2 (crossing at v = 2) beside a real pole at −3: its Δ is
+        // a multiple of the pair's 2σ times the sums with the real pole.
+        let pair = |v: f64| C64::new(v - 2.0, 10.0);
+        let delta = |v: f64| {
+            let (z, r) = (pair(v), C64::new(-3.0, 0.0));
+            ((z + z.conj()) * (z + r) * (z.conj() + r)).re
+        };
+        let mut lead = |v: f64| Ok(pair(v));
+        let v = on_hurwitz(delta, &mut lead, (1.0, 3.5), (-1.0, 1.0)).unwrap();
+        assert!((v - 2.0).abs() < 1e-12, "{v}");
+        // A marginal end: left to the poles.
+        for signs in [(0.0, 1.0), (-1.0, 0.0)] {
+            assert_eq!(on_hurwitz(delta, &mut lead, (1.0, 3.5), signs), None);
+        }
+        // No sign change of Δ in the bracket.
+        assert_eq!(on_hurwitz(delta, &mut lead, (2.5, 3.5), (-1.0, 1.0)), None);
+        // Two real poles ±r at v = 0 (r = 1 + v, −1 − 3v): Δ changes sign there, but the leading
+        // pole is r = 1, far from the axis, so the root is not the crossing.
+        let mirrored = |v: f64| (1.0 + v) + (-1.0 - 3.0 * v);
+        let mut real_lead = |v: f64| Ok(C64::new(1.0 + v, 0.0));
+        assert_eq!(
+            on_hurwitz(mirrored, &mut real_lead, (-0.5, 0.5), (-1.0, 1.0)),
+            None
+        );
+        // Just off the axis by the check's tolerance: taken; past it: not.
+        let mut near =
+            |rel: f64| move |_: f64| Ok(C64::new(rel * 10.0, 10.0) / (1.0 + rel * rel).sqrt());
+        let inside = tolerance::CROSSING_CHECK_REL * 0.5;
+        let outside = tolerance::CROSSING_CHECK_REL * 2.0;
+        assert!(on_hurwitz(delta, &mut near(inside), (1.0, 3.5), (-1.0, 1.0)).is_some());
+        assert_eq!(
+            on_hurwitz(delta, &mut near(outside), (1.0, 3.5), (-1.0, 1.0)),
+            None
+        );
     }
 
     #[test]

@@ -480,6 +480,13 @@ mod tests {
         assert_eq!(routh_running(&[1.0, 1e-6, 1.0]), Some(false));
         // Against the sum of the terms, not their product: s² + 5e-10 s + 1e-8.
         assert_eq!(routh_running(&[1e-8, 5e-10, 1.0]), None);
+        // The constant term against a1 + a2 (2e-3), not a1·a2 (1e-6).
+        assert_eq!(routh_running(&[1e-13, 1e-3, 1e-3, 1.0]), None);
+        // A later row's entry against its two terms' sum: 3e-15 of 2e-3 is zero, of their
+        // product 1e-6 it would not be; 1e-8 of a1 + f·a0 = 2e-3 is not zero, of a1 + f + a0 it
+        // would be.
+        assert_eq!(routh_running(&[1e-3, 1e-3 + 3e-15, 1.0, 1.0]), None);
+        assert_eq!(routh_running(&[1e-6, 1e-3 + 1e-8, 1e-3, 1.0]), Some(false));
         // First degree; a constant, a zero leading coefficient, a non-finite coefficient.
         assert_eq!(routh_running(&[2.0, 1.0]), Some(false));
         assert_eq!(routh_running(&[-2.0, 1.0]), Some(true));

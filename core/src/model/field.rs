@@ -165,4 +165,30 @@ mod tests {
         assert!(!Field::Load("mass_kg").is_of(&damper));
         assert_eq!(Field::Load("b_load").unit(), "N·s/m");
     }
+
+    #[cfg(feature = "openapi")]
+    #[test]
+    fn the_schema_is_a_string_of_every_parameter_and_load_field() {
+        use utoipa::PartialSchema;
+        let v = serde_json::to_value(Field::schema()).unwrap();
+        assert_eq!(v["type"], "string", "{v}");
+        let names: Vec<&str> = v["enum"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|n| n.as_str().unwrap())
+            .collect();
+        assert_eq!(names.len(), ParamName::ALL.len() + KEYS.len() - 1);
+        for n in [
+            "t_h",
+            "k_d",
+            "load.load_resistance_ohm",
+            "load.b_load",
+            "load.capacitance_f",
+        ] {
+            assert!(names.contains(&n), "{n}: {names:?}");
+        }
+        assert!(!names.contains(&"load.kind"));
+        assert!(v["description"].as_str().unwrap().contains("load.<field>"));
+    }
 }
