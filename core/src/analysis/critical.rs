@@ -442,7 +442,7 @@ mod search_tests {
             None
         );
         // Just off the axis by the check's tolerance: taken; past it: not.
-        let mut near =
+        let near =
             |rel: f64| move |_: f64| Ok(C64::new(rel * 10.0, 10.0) / (1.0 + rel * rel).sqrt());
         let inside = tolerance::CROSSING_CHECK_REL * 0.5;
         let outside = tolerance::CROSSING_CHECK_REL * 2.0;
