@@ -62,6 +62,14 @@ fn bench(c: &mut Criterion) {
     c.bench_function("api_design_3_variables_2_requirements", |b| {
         b.iter(|| call(Op::Design, black_box(problem.as_bytes()), &cx))
     });
+    // A 20-point front over three variables: the load power at 4 mm against the onset, over
+    // k_d, m_d and the load resistance, the frequency held between 12 and 15 Hz.
+    let front = format!(
+        r#"{{{alternator},"linear":{{"y_amplitude_m":0.004}},"variables":{{"k_d":{{}},"m_d":{{}},"load.load_resistance_ohm":{{}}}},"requirements":{{"frequency_hz":{{"min":12,"max":15}}}},"pareto":{{"x":{{"maximize":"load_power_w"}},"y":{{"minimize":"onset_t_h_k"}},"points":20}}}}"#
+    );
+    c.bench_function("api_design_pareto_20_points", |b| {
+        b.iter(|| call(Op::Design, black_box(front.as_bytes()), &cx))
+    });
     let sim = br#"{"sim":{"duration_s":2}}"#;
     c.bench_function("api_simulate_2s", |b| {
         b.iter(|| call(Op::Simulate, black_box(sim), &cx))

@@ -358,6 +358,27 @@ fn a_bad_problem_is_refused_naming_the_field_and_the_reason() {
         ),
         (json!({"variables": one}), "requirements", "an objective"),
         (
+            json!({"variables": one, "objective": {"minimize": "onset_t_h_k"},
+                   "pareto": {"x": {"minimize": "onset_t_h_k"}, "y": {"maximize": "frequency_hz"}}}),
+            "pareto",
+            "not both",
+        ),
+        (
+            json!({"variables": one, "pareto": {"x": {"minimize": "onset_t_h_k"}, "y": {"maximize": "onset_t_h_k"}}}),
+            "pareto.y",
+            "two different",
+        ),
+        (
+            json!({"variables": one, "pareto": {"x": {"minimize": "onset_t_h_k"}, "y": {"maximize": "frequency_hz"}, "points": 2}}),
+            "pareto.points",
+            "3 to 50",
+        ),
+        (
+            json!({"variables": one, "pareto": {"x": {"maximize": "load_power_w"}, "y": {"maximize": "frequency_hz"}}}),
+            "pareto.x",
+            "give a load",
+        ),
+        (
             json!({"variables": one, "requirements": freq, "starts": 0}),
             "starts",
             "1 to 64",
@@ -383,5 +404,71 @@ fn a_bad_problem_is_refused_naming_the_field_and_the_reason() {
                     && p["reason"].as_str().unwrap().contains(says)),
             "{body}: want {field} ({says}), got {v}"
         );
+    }
+}
+
+#[test]
+fn a_pareto_front_of_power_against_onset_is_not_beaten_by_a_grid() {
+    // The load resistance trades power for onset: nearer the matched load the piston is damped
+    // harder and starts later. Over k_d and R_l, the frequency held between 12 and 15 Hz.
+    let y = 0.004;
+    let base = b10b();
+    let (kd_lo, kd_hi) = (100.0_f64, 1000.0_f64);
+    let (rl_lo, rl_hi) = (0.1_f64, 20.0_f64);
+    let v = design(json!({
+        "load": ALTERNATOR.json(),
+        "linear": {"y_amplitude_m": y},
+        "variables": {
+            "k_d": {"from": kd_lo, "to": kd_hi},
+            "load.load_resistance_ohm": {"from": rl_lo, "to": rl_hi},
+        },
+        "requirements": {"frequency_hz": {"min": 12.0, "max": 15.0}},
+        "pareto": {"x": {"maximize": "load_power_w"}, "y": {"minimize": "onset_t_h_k"}, "points": 8},
+        "starts": 6,
+    }));
+    assert_eq!(v["feasible"], true, "{}", v["reason"]);
+    let front = v["front"].as_array().unwrap();
+    assert!(front.len() >= 4, "{} designs on the front", front.len());
+    let mut figures = Vec::new();
+    for d in front {
+        let (p, load) = (params_of(d), alternator_of(d));
+        let f = frequency_hz(&p, load);
+        assert!((12.0..=15.0).contains(&f), "{f}");
+        let (power, onset) = (load_power_w(&p, load, y), onset_k(&p, load));
+        let reported = (
+            d["figures"]["load_power_w"].as_f64().unwrap(),
+            d["figures"]["onset_t_h_k"].as_f64().unwrap(),
+        );
+        assert!(
+            (reported.0 / power - 1.0).abs() < 1e-9,
+            "{reported:?} {power}"
+        );
+        assert!((reported.1 - onset).abs() < 1e-6, "{reported:?} {onset}");
+        figures.push((power, onset));
+    }
+    // Best power first; along the front the onset falls as the power does; none dominates another.
+    for w in figures.windows(2) {
+        assert!(w[0].0 >= w[1].0 && w[0].1 >= w[1].1 - 1e-9, "{figures:?}");
+    }
+    // No point of a 20 × 20 grid (frequency in its band) is clearly better in both.
+    let n = 20;
+    for i in 0..n {
+        for j in 0..n {
+            let kd = kd_lo * (kd_hi / kd_lo).powf(i as f64 / (n - 1) as f64);
+            let rl = rl_lo * (rl_hi / rl_lo).powf(j as f64 / (n - 1) as f64);
+            let p = with(base.clone(), "k_d", kd);
+            let load = TestLoad::Alternator(2.0, 0.5, 0.01, rl, None);
+            let runs_hot = leading(&eigen(&with(p.clone(), "t_h", 1500.0), load)).re > 0.0;
+            if !runs_hot || !(12.0..=15.0).contains(&frequency_hz(&p, load)) {
+                continue; // stalled at every T_h to 1500 K: no onset to compare
+            }
+            let (power, onset) = (load_power_w(&p, load, y), onset_k(&p, load));
+            for &(fp, fo) in &figures {
+                assert!(
+                    !(power > fp * 1.01 && onset < fo - 0.5),
+                    "grid k_d {kd}, R_l {rl}: {power} W, {onset} K beats the front's {fp} W, {fo} K"
+                );
+            }
+        }
     }
 }

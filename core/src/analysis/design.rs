@@ -286,6 +286,23 @@ pub enum Objective {
     Maximize(Figure),
 }
 
+impl Objective {
+    pub fn figure(self) -> Figure {
+        match self {
+            Objective::Minimize(f) | Objective::Maximize(f) => f,
+        }
+    }
+}
+
+/// A two-objective front: each `{"minimize" | "maximize": figure}`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(ToSchema))]
+#[serde(deny_unknown_fields)]
+pub struct Pareto {
+    pub x: Objective,
+    pub y: Objective,
+}
+
 /// A design problem, checked.
 #[derive(Debug, Clone)]
 pub struct Problem {
@@ -296,6 +313,9 @@ pub struct Problem {
     pub variables: Vec<Variable>,
     pub requirements: Vec<(Figure, Band)>,
     pub objective: Option<Objective>,
+    /// A front between two objectives, of `front_points` designs, instead of one objective.
+    pub pareto: Option<Pareto>,
+    pub front_points: usize,
     pub seed: u64,
     pub starts: usize,
 }
@@ -353,6 +373,10 @@ pub struct Design {
     pub best: Option<Candidate>,
     /// Up to ten distinct designs, best first, feasible ones before the others.
     pub candidates: Vec<Candidate>,
+    /// With `pareto`: the designs none of which is better in both objectives, best in x first
+    /// (empty where the requirements cannot be met).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub front: Option<Vec<Candidate>>,
     /// The requirements that limit the optimum (met with no room left) or, infeasible, those the
     /// best attempt falls short of.
     pub binding: Vec<Figure>,
@@ -398,8 +422,9 @@ impl Problem {
 
     fn wanted(&self) -> Vec<Figure> {
         let mut w: Vec<Figure> = self.requirements.iter().map(|(f, _)| *f).collect();
-        if let Some(Objective::Minimize(f) | Objective::Maximize(f)) = self.objective {
-            w.push(f);
+        w.extend(self.objective.map(Objective::figure));
+        if let Some(p) = self.pareto {
+            w.extend([p.x.figure(), p.y.figure()]);
         }
         w
     }
@@ -552,16 +577,16 @@ impl Problem {
     }
 }
 
-/// Solves `problem`: each start's COBYLA run to `tolerance::DESIGN_X_TOL` in the normalised
-/// coordinates (at most `tolerance::DESIGN_EVALS_PER_VARIABLE` evaluations per variable and
-/// start), the distinct ends ranked, the best ten checked by the full analysis.
-pub fn design(problem: &Problem, stop: &Stop) -> Result<Design, AnalysisError> {
+/// The ends of the searches from `starts` (normalised coordinates), ranked — feasible ones by
+/// cost, then the others by how far short they fall — one of each cluster, and the machines
+/// evaluated.
+fn solve(problem: &Problem, starts: &[Vec<f64>], stop: &Stop) -> (Vec<Point>, usize) {
     let n = problem.variables.len();
     let wanted = problem.wanted();
-    let base_u: Vec<f64> = problem.start_points().swap_remove(0);
     let objective_scale = match problem.objective {
-        Some(Objective::Minimize(f) | Objective::Maximize(f)) => problem
-            .machine(&base_u)
+        Some(Objective::Minimize(f) | Objective::Maximize(f)) => starts
+            .first()
+            .and_then(|u| problem.machine(u))
             .and_then(|(p, l)| Figures::of(&p, &l, problem.stroke(&p), &[f]).ok())
             .and_then(|g| g.get(f))
             .map_or(f.info().scale, |v| v.abs().max(f.info().scale)),
@@ -580,7 +605,7 @@ pub fn design(problem: &Problem, stop: &Stop) -> Result<Design, AnalysisError> {
         p
     };
     let mut ends: Vec<Point> = Vec::new();
-    for start in problem.start_points() {
+    for start in starts {
         if stop.requested() {
             break;
         }
@@ -598,7 +623,7 @@ pub fn design(problem: &Problem, stop: &Stop) -> Result<Design, AnalysisError> {
         let cons: Vec<&dyn cobyla::Func<()>> = cons.iter().map(|c| c.as_ref()).collect();
         let x = match cobyla::minimize(
             cost,
-            &start,
+            start,
             &vec![(0.0, 1.0); n],
             &cons,
             (),
@@ -613,7 +638,6 @@ pub fn design(problem: &Problem, stop: &Stop) -> Result<Design, AnalysisError> {
         };
         ends.push(eval(&x));
     }
-    // Feasible ends by cost, then the others by how far short they fall; one of each cluster.
     ends.sort_by(|a, b| {
         b.feasible().cmp(&a.feasible()).then(if a.feasible() {
             a.cost.total_cmp(&b.cost)
@@ -632,6 +656,15 @@ pub fn design(problem: &Problem, stop: &Stop) -> Result<Design, AnalysisError> {
             distinct.push(e);
         }
     }
+    (distinct, evaluations.into_inner())
+}
+
+/// Solves `problem`: each start's COBYLA run to `tolerance::DESIGN_X_TOL` in the normalised
+/// coordinates (at most `tolerance::DESIGN_EVALS_PER_VARIABLE` evaluations per variable and
+/// start), the distinct ends ranked, the best ten checked by the full analysis; with `pareto`,
+/// the front between its two objectives instead of one best.
+pub fn design(problem: &Problem, stop: &Stop) -> Result<Design, AnalysisError> {
+    let (distinct, mut evaluations) = solve(problem, &problem.start_points(), stop);
     let mut candidates = Vec::new();
     for point in distinct.iter().take(tolerance::DESIGN_CANDIDATES) {
         if let Ok(c) = problem.candidate(&point.u) {
@@ -650,16 +683,145 @@ pub fn design(problem: &Problem, stop: &Stop) -> Result<Design, AnalysisError> {
         Some(b) if !feasible => Some(shortfall_reason(b)),
         Some(_) => None,
     };
+    let front = match problem.pareto {
+        Some(pareto) if feasible => {
+            let (front, more) = pareto_front(problem, pareto, stop);
+            evaluations += more;
+            Some(front)
+        }
+        Some(_) => Some(Vec::new()),
+        None => None,
+    };
     Ok(Design {
         feasible,
         best,
         candidates,
+        front,
         binding,
         reason,
-        evaluations: evaluations.into_inner(),
+        evaluations,
         starts: problem.starts,
         seed: problem.seed,
     })
+}
+
+/// A two-objective front: `x` optimised while `y` is held to each of `points` levels between
+/// its value at x's optimum and its own optimum (the ε-constraint method), each level's search
+/// started from the last level's design and a few seeded points; dominated designs dropped.
+fn pareto_front(problem: &Problem, pareto: Pareto, stop: &Stop) -> (Vec<Candidate>, usize) {
+    let along = |objective: Objective, extra: Option<(Figure, Band)>| {
+        let mut p = problem.clone();
+        p.objective = Some(objective);
+        p.pareto = None;
+        if let Some((f, band)) = extra {
+            match p.requirements.iter_mut().find(|(g, _)| *g == f) {
+                Some((_, b)) => {
+                    b.min = max_of(b.min, band.min);
+                    b.max = min_of(b.max, band.max);
+                }
+                None => p.requirements.push((f, band)),
+            }
+        }
+        p
+    };
+    let seeds = problem.start_points();
+    let few = &seeds[..seeds.len().min(tolerance::DESIGN_FRONT_STARTS)];
+    let mut evaluations = 0;
+    let mut ends = |p: &Problem, starts: &[Vec<f64>]| {
+        let (d, n) = solve(p, starts, stop);
+        evaluations += n;
+        d.into_iter().find(Point::feasible)
+    };
+    let y_figure = pareto.y.figure();
+    let (Some(x_best), Some(y_best)) = (
+        ends(&along(pareto.x, None), &seeds),
+        ends(&along(pareto.y, None), &seeds),
+    ) else {
+        return (Vec::new(), evaluations);
+    };
+    let y_at = |u: &[f64]| {
+        problem
+            .machine(u)
+            .and_then(|(m, l)| Figures::of(&m, &l, problem.stroke(&m), &[y_figure]).ok())
+            .and_then(|f| f.get(y_figure))
+    };
+    let (Some(y_from), Some(y_to)) = (y_at(&x_best.u), y_at(&y_best.u)) else {
+        return (Vec::new(), evaluations);
+    };
+    let mut points = vec![x_best.u.clone()];
+    let mut last = x_best.u.clone();
+    let levels = problem.front_points.max(2);
+    for k in 1..levels - 1 {
+        if stop.requested() {
+            break;
+        }
+        let eps = y_from + (y_to - y_from) * k as f64 / (levels - 1) as f64;
+        let band = match pareto.y {
+            Objective::Minimize(_) => Band {
+                min: None,
+                max: Some(eps),
+            },
+            Objective::Maximize(_) => Band {
+                min: Some(eps),
+                max: None,
+            },
+        };
+        let mut starts = vec![last.clone()];
+        starts.extend(few.iter().cloned());
+        if let Some(end) = ends(&along(pareto.x, Some((y_figure, band))), &starts) {
+            last = end.u.clone();
+            points.push(end.u);
+        }
+    }
+    points.push(y_best.u);
+    let mut front: Vec<Candidate> = points
+        .iter()
+        .filter_map(|u| problem.candidate(u).ok())
+        .filter(|c| c.requirements.values().all(|m| m.met))
+        .collect();
+    let value = |c: &Candidate, o: Objective| {
+        let v = c.figures.get(o.figure()).unwrap_or(f64::NAN);
+        if matches!(o, Objective::Maximize(_)) {
+            v
+        } else {
+            -v
+        }
+    };
+    let dominated = |c: &Candidate, by: &Candidate| {
+        let (cx, cy, bx, by_) = (
+            value(c, pareto.x),
+            value(c, pareto.y),
+            value(by, pareto.x),
+            value(by, pareto.y),
+        );
+        bx >= cx && by_ >= cy && (bx > cx || by_ > cy)
+    };
+    let kept: Vec<bool> = front
+        .iter()
+        .map(|c| !front.iter().any(|d| dominated(c, d)))
+        .collect();
+    let mut i = 0;
+    front.retain(|_| {
+        i += 1;
+        kept[i - 1]
+    });
+    front.sort_by(|a, b| value(b, pareto.x).total_cmp(&value(a, pareto.x)));
+    front.dedup_by(|a, b| a.variables == b.variables);
+    (front, evaluations)
+}
+
+fn max_of(a: Option<f64>, b: Option<f64>) -> Option<f64> {
+    match (a, b) {
+        (Some(a), Some(b)) => Some(a.max(b)),
+        (a, b) => a.or(b),
+    }
+}
+
+fn min_of(a: Option<f64>, b: Option<f64>) -> Option<f64> {
+    match (a, b) {
+        (Some(a), Some(b)) => Some(a.min(b)),
+        (a, b) => a.or(b),
+    }
 }
 
 /// The requirements that bind at `best`: unmet ones where it is infeasible, met ones with no

@@ -11,7 +11,7 @@ use super::engine::{self, Overrides, PresetRef};
 use super::error::{ApiError, Problem};
 use super::nonlinear::LinearOptions;
 use crate::analysis::design::{
-    Band, Design, Figure, Objective, Problem as DesignProblem, Variable,
+    Band, Design, Figure, Objective, Pareto, Problem as DesignProblem, Variable,
 };
 use crate::analysis::monte_carlo::DEFAULT_SEED;
 use crate::model::{Field, Load, ParamValues, Params, PresetId, ranges};
@@ -22,6 +22,21 @@ pub const MAX_VARIABLES: usize = 8;
 /// Starts of the search when none are asked, and at most.
 pub const DEFAULT_STARTS: usize = 16;
 pub const MAX_STARTS: usize = 64;
+/// Designs on a Pareto front when none are asked, and the most.
+pub const DEFAULT_FRONT_POINTS: usize = 20;
+pub const MAX_FRONT_POINTS: usize = 50;
+
+/// A two-objective front: `x` and `y` each `{"minimize" | "maximize": figure}`.
+#[derive(Debug, Clone, Copy, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(ToSchema))]
+#[serde(deny_unknown_fields)]
+pub struct ParetoRequest {
+    pub x: Objective,
+    pub y: Objective,
+    /// Designs along the front, 3 to 50 (default 20).
+    #[cfg_attr(feature = "openapi", schema(minimum = 3, maximum = 50))]
+    pub points: Option<usize>,
+}
 
 /// A variable's bounds (default: its shown range, a load field's range).
 #[derive(Debug, Clone, Copy, Default, Deserialize)]
@@ -59,6 +74,9 @@ pub struct DesignRequest {
     /// current one that meets the requirements.
     #[serde(default)]
     pub objective: Option<Objective>,
+    /// A front between two objectives instead of one (not with `objective`).
+    #[serde(default)]
+    pub pareto: Option<ParetoRequest>,
     /// The seed of the starting points (default 1).
     #[serde(default)]
     pub seed: Option<u64>,
@@ -190,21 +208,50 @@ pub fn resolve_design(
     let load_ok = load_problems.is_empty();
     problems.extend(load_problems.into_iter().map(Problem::from));
     let requirements = check_requirements(&req, problems);
-    if let Some(Objective::Minimize(f) | Objective::Maximize(f)) = req.objective
-        && req.load.is_none()
-        && f.needs_load()
-    {
-        problems.push(Problem::new(
-            "objective",
-            json!(f.as_str()),
-            "the bare engine drives nothing: give a load to optimise its power",
-        ));
+    let aims = req.objective.map(|o| ("objective", o)).into_iter().chain(
+        req.pareto
+            .into_iter()
+            .flat_map(|p| [("pareto.x", p.x), ("pareto.y", p.y)]),
+    );
+    for (key, o) in aims {
+        if req.load.is_none() && o.figure().needs_load() {
+            problems.push(Problem::new(
+                key,
+                json!(o.figure().as_str()),
+                "the bare engine drives nothing: give a load to optimise its power",
+            ));
+        }
     }
-    if req.requirements.is_empty() && req.objective.is_none() {
+    if let Some(p) = req.pareto {
+        if req.objective.is_some() {
+            problems.push(Problem::new(
+                "pareto",
+                Value::Null,
+                "give an objective or a Pareto front, not both",
+            ));
+        }
+        if p.x.figure() == p.y.figure() {
+            problems.push(Problem::new(
+                "pareto.y",
+                json!(p.y.figure().as_str()),
+                "a front needs two different figures",
+            ));
+        }
+        if let Some(n) = p.points
+            && !(3..=MAX_FRONT_POINTS).contains(&n)
+        {
+            problems.push(Problem::new(
+                "pareto.points",
+                json!(n),
+                format!("points must be a whole number from 3 to {MAX_FRONT_POINTS}"),
+            ));
+        }
+    }
+    if req.requirements.is_empty() && req.objective.is_none() && req.pareto.is_none() {
         problems.push(Problem::new(
             "requirements",
             json!({}),
-            "give at least one requirement or an objective",
+            "give at least one requirement, an objective or a Pareto front",
         ));
     }
     let starts = req.starts.unwrap_or(DEFAULT_STARTS);
@@ -240,6 +287,11 @@ pub fn resolve_design(
             variables,
             requirements,
             objective: req.objective,
+            pareto: req.pareto.map(|p| Pareto { x: p.x, y: p.y }),
+            front_points: req
+                .pareto
+                .and_then(|p| p.points)
+                .unwrap_or(DEFAULT_FRONT_POINTS),
             seed: req.seed.unwrap_or(DEFAULT_SEED),
             starts,
         },

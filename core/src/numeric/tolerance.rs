@@ -360,9 +360,12 @@ pub const DESIGN_MISSING_COST: f64 = 1e3;
 /// The solver's first step and its last, in the variables' normalised coordinates (each range
 /// is 0 to 1), and its evaluations per variable and start.
 pub const DESIGN_RHO_BEGIN: f64 = 0.1;
-pub const DESIGN_X_TOL: f64 = 1e-5;
+pub const DESIGN_X_TOL: f64 = 1e-4;
 pub const DESIGN_EVALS_PER_VARIABLE: usize = 60;
 /// Two designs are one when no normalised coordinate differs by more than this.
 pub const DESIGN_DISTINCT: f64 = 1e-3;
 /// Designs returned at most.
 pub const DESIGN_CANDIDATES: usize = 10;
+/// A Pareto front's level after the first two starts from the last level's design and this many
+/// of the seeded points.
+pub const DESIGN_FRONT_STARTS: usize = 1;
