@@ -472,3 +472,89 @@ fn a_pareto_front_of_power_against_onset_is_not_beaten_by_a_grid() {
         }
     }
 }
+
+#[test]
+fn start_it_here_finds_the_smallest_changes_that_start_a_stalled_engine() {
+    // b10b at 340 K is stalled (onset 360 K).
+    let (status, v) = call("start-here", json!({"params": {"t_h": 340.0}}));
+    assert_eq!(status, 200, "{v}");
+    assert_eq!(v["running"], false);
+    assert_eq!(v["target_per_s"], 0.5);
+    let base = with(b10b(), "t_h", 340.0);
+    let growth = |p: &serde_json::Map<String, Value>| leading(&eigen(p, TestLoad::None)).re;
+    assert!((v["growth_rate_per_s"].as_f64().unwrap() - growth(&base)).abs() < 1e-9);
+    let single = v["single"].as_array().unwrap();
+    assert!(single.len() >= 3, "{v}");
+    let mut last = 0.0;
+    for c in single {
+        let p = params_of(c);
+        assert!(growth(&p) >= 0.5, "{c}");
+        // One field changed, the rest as they were.
+        let to = c["to"].as_object().unwrap();
+        assert_eq!(to.len(), 1);
+        let (name, value) = to.iter().next().unwrap();
+        for (k, x) in &base {
+            if k != name {
+                assert_eq!(&p[k], x, "{name} changed {k} too");
+            }
+        }
+        assert_eq!(p[name].as_f64().unwrap(), value.as_f64().unwrap());
+        // The smallest change of that field: where the growth first reaches the margin, on the
+        // way from its value to the one found (a bisection on the written-out machine).
+        let (from, found) = (c["from"][name].as_f64().unwrap(), value.as_f64().unwrap());
+        let edge = bisect(
+            |x| growth(&with(base.clone(), name, x)) >= 0.5,
+            from.min(found),
+            from.max(found),
+        );
+        let span = (found - from).abs();
+        assert!(
+            (found - edge).abs() <= 2e-3 * span.max(edge.abs() * 1e-3),
+            "{name}: {found} against the edge {edge}"
+        );
+        // Ranked by distance.
+        let d = c["distance"].as_f64().unwrap();
+        assert!(d >= last, "{single:?}");
+        last = d;
+    }
+    let pairs = v["pairs"].as_array().unwrap();
+    assert!(!pairs.is_empty());
+    for c in pairs {
+        assert_eq!(c["to"].as_object().unwrap().len(), 2);
+        assert!(growth(&params_of(c)) >= 0.5, "{c}");
+    }
+    // Two fields can always do at least what one does.
+    let best_single = single[0]["distance"].as_f64().unwrap();
+    let best_pair = pairs[0]["distance"].as_f64().unwrap();
+    assert!(
+        best_pair <= best_single * 1.01,
+        "{best_pair} > {best_single}"
+    );
+}
+
+#[test]
+fn start_it_here_stalls_a_running_engine_and_refuses_a_bad_margin() {
+    let (status, v) = call(
+        "start-here",
+        json!({"load": ALTERNATOR.json(), "margin_per_s": 1.0}),
+    );
+    assert_eq!(status, 200, "{v}");
+    assert_eq!(v["running"], true);
+    assert_eq!(v["target_per_s"], -1.0);
+    for c in v["single"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .chain(v["pairs"].as_array().unwrap())
+    {
+        let p = params_of(c);
+        let load = alternator_of(c);
+        assert!(leading(&eigen(&p, load)).re <= -1.0, "{c}");
+    }
+    assert!(!v["single"].as_array().unwrap().is_empty());
+    for bad in [json!(0.0), json!(-1.0)] {
+        let (status, v) = call("start-here", json!({"margin_per_s": bad}));
+        assert_eq!(status, 422);
+        assert_eq!(v["fields"][0]["field"], "margin_per_s", "{v}");
+    }
+}

@@ -15,7 +15,9 @@ use stirling_lab::analysis::fit::Fit;
 use stirling_lab::api::analysis::{
     AnalysisRequest, AnalysisResponse, DesignMapRequest, LocusResponse,
 };
-use stirling_lab::api::design::{DesignRequest, DesignResponse};
+use stirling_lab::api::design::{
+    DesignRequest, DesignResponse, StartHereRequest, StartHereResponse,
+};
 use stirling_lab::api::meta::Meta;
 use stirling_lab::api::nonlinear::{
     FitRequest, LoadSweepRequest, SimulateRequest, SimulateResponse,
@@ -271,6 +273,17 @@ pub async fn post_monte_carlo(State(state): State<AppState>, JsonBody(body): Jso
     ))]
 pub async fn post_design(State(state): State<AppState>, JsonBody(body): JsonBody) -> Response {
     post(&state, Op::Design, body).await
+}
+
+#[utoipa::path(post, path = "/api/start-here", tag = "analysis",
+    request_body = StartHereRequest,
+    responses(
+        (status = 200, description = "Start it here: for a stalled engine the smallest single-field and two-field changes (every parameter but T_h, and the load's fields, each over its shown range; log distance) that start it at its current T_h with growth rate margin_per_s, ranked; for a running one the changes that stall it to −margin_per_s; each checked by the full analysis", body = StartHereResponse),
+        (status = 400, description = "Malformed JSON", body = ErrorBody),
+        (status = 422, description = "Unknown or invalid fields, each named (the margin must be positive)", body = ErrorBody),
+    ))]
+pub async fn post_start_here(State(state): State<AppState>, JsonBody(body): JsonBody) -> Response {
+    post(&state, Op::StartHere, body).await
 }
 
 #[utoipa::path(post, path = "/api/harmonic-balance", tag = "nonlinear",

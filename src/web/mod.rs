@@ -87,6 +87,7 @@ pub fn app(state: AppState) -> Router {
         .route("/monte-carlo", post(api::post_monte_carlo))
         .route("/harmonic-balance", post(api::post_harmonic_balance))
         .route("/design", post(api::post_design))
+        .route("/start-here", post(api::post_start_here))
         .route("/configs", post(configs::save))
         .route("/configs/check", post(configs::check))
         .route("/configs/{id}", get(configs::get))

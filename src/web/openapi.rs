@@ -40,6 +40,7 @@ use stirling_lab::model::PresetId;
         api::post_monte_carlo,
         api::post_harmonic_balance,
         api::post_design,
+        api::post_start_here,
         configs::save,
         configs::check,
         configs::get,

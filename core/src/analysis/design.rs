@@ -868,3 +868,171 @@ fn shortfall_reason(best: &Candidate) -> String {
         missed.join("; ")
     )
 }
+
+/// One way to start (or stall) the engine: the fields changed, from what to what, and how far.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[cfg_attr(feature = "openapi", derive(ToSchema))]
+pub struct Change {
+    #[cfg_attr(feature = "openapi", schema(value_type = BTreeMap<String, f64>))]
+    pub from: BTreeMap<Field, f64>,
+    #[cfg_attr(feature = "openapi", schema(value_type = BTreeMap<String, f64>))]
+    pub to: BTreeMap<Field, f64>,
+    /// The log distance of the change (as a design's `distance`).
+    pub distance: f64,
+    /// The changed machine's growth rate, 1/s (checked by the full analysis).
+    pub growth_rate_per_s: f64,
+    pub params: ParamValues,
+    pub load: Load,
+}
+impl_finite!(Change {
+    distance,
+    growth_rate_per_s
+});
+
+/// "Start it here": the smallest changes of one field, and of two, that start a stalled engine
+/// at its current T_h with the growth rate `target_per_s` (or stall a running one to
+/// −`target_per_s`), each nearest by log distance, ranked.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[cfg_attr(feature = "openapi", derive(ToSchema))]
+pub struct StartHere {
+    pub running: bool,
+    pub growth_rate_per_s: f64,
+    /// The growth rate the changes reach: +margin to start a stalled engine, −margin to stall a
+    /// running one.
+    pub target_per_s: f64,
+    /// Single-field changes, smallest first (at most `tolerance::START_HERE_RANKED`).
+    pub single: Vec<Change>,
+    /// Two-field changes, smallest first.
+    pub pairs: Vec<Change>,
+    pub evaluations: usize,
+}
+impl_finite!(StartHere {
+    growth_rate_per_s,
+    target_per_s
+});
+
+/// The fields "Start it here" may change: every parameter but T_h (the engine is asked to start
+/// where it is), and the load's fields it has.
+fn changeable(load: &Load) -> Vec<Field> {
+    ParamName::ALL
+        .into_iter()
+        .filter(|&n| n != ParamName::TH)
+        .map(Field::Param)
+        .chain(
+            load.kind()
+                .fields
+                .iter()
+                .filter(|f| load.get(f.name).is_some())
+                .map(|f| Field::Load(f.name)),
+        )
+        .collect()
+}
+
+/// The smallest one- and two-field changes that start the engine `p` with `load` at its T_h to
+/// a growth rate of `margin` (or stall a running one to −`margin`), each field over its shown
+/// range (a load field over its own), `tolerance::START_HERE_STARTS` starts each.
+pub fn start_here(
+    p: &Params,
+    load: &Load,
+    margin: f64,
+    stop: &Stop,
+) -> Result<StartHere, AnalysisError> {
+    let growth = Figures::of(p, load, 0.0, &[Figure::GrowthRatePerS])?
+        .growth_rate_per_s
+        .unwrap_or(0.0);
+    let running = growth > 0.0;
+    let band = if running {
+        Band {
+            min: None,
+            max: Some(-margin),
+        }
+    } else {
+        Band {
+            min: Some(margin),
+            max: None,
+        }
+    };
+    let fields = changeable(load);
+    let variable = |field: Field| {
+        let (from, to) = match field {
+            Field::Param(n) => {
+                let r = crate::model::ranges::shown(p, n);
+                (r.from, r.to)
+            }
+            Field::Load(name) => load
+                .kind()
+                .fields
+                .iter()
+                .find(|f| f.name == name)
+                .map_or((0.0, 0.0), |f| (f.from, f.to)),
+        };
+        Variable { field, from, to }
+    };
+    let mut evaluations = 0;
+    let mut nearest = |vars: Vec<Variable>| -> Option<Change> {
+        let problem = Problem {
+            base: *p,
+            load: *load,
+            y_amplitude_m: None,
+            variables: vars,
+            requirements: vec![(Figure::GrowthRatePerS, band)],
+            objective: None,
+            pareto: None,
+            front_points: 0,
+            seed: super::monte_carlo::DEFAULT_SEED,
+            starts: tolerance::START_HERE_STARTS,
+        };
+        let (ends, n) = solve(&problem, &problem.start_points(), stop);
+        evaluations += n;
+        let end = ends.into_iter().find(Point::feasible)?;
+        let c = problem.candidate(&end.u).ok()?;
+        c.requirements.values().all(|m| m.met).then(|| Change {
+            from: problem
+                .variables
+                .iter()
+                .map(|v| (v.field, v.field.value(p, load).unwrap_or(f64::NAN)))
+                .collect(),
+            to: c.variables.clone(),
+            distance: c.distance,
+            growth_rate_per_s: c.figures.growth_rate_per_s.unwrap_or(f64::NAN),
+            params: c.params,
+            load: c.load,
+        })
+    };
+    let rank = |mut v: Vec<Change>| {
+        v.sort_by(|a, b| a.distance.total_cmp(&b.distance));
+        v.truncate(tolerance::START_HERE_RANKED);
+        v
+    };
+    // Fields whose range is a point (none, for the presets) cannot change.
+    let fields: Vec<Field> = fields
+        .into_iter()
+        .filter(|&f| {
+            let v = variable(f);
+            v.from < v.to
+        })
+        .collect();
+    let single = rank(
+        fields
+            .iter()
+            .filter_map(|&f| nearest(vec![variable(f)]))
+            .collect(),
+    );
+    let mut pairs = Vec::new();
+    for (i, &a) in fields.iter().enumerate() {
+        for &b in &fields[i + 1..] {
+            if stop.requested() {
+                break;
+            }
+            pairs.extend(nearest(vec![variable(a), variable(b)]));
+        }
+    }
+    Ok(StartHere {
+        running,
+        growth_rate_per_s: growth,
+        target_per_s: if running { -margin } else { margin },
+        single,
+        pairs: rank(pairs),
+        evaluations,
+    })
+}

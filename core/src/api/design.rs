@@ -11,7 +11,8 @@ use super::engine::{self, Overrides, PresetRef};
 use super::error::{ApiError, Problem};
 use super::nonlinear::LinearOptions;
 use crate::analysis::design::{
-    Band, Design, Figure, Objective, Pareto, Problem as DesignProblem, Variable,
+    Band, Design, Figure, Objective, Pareto, Problem as DesignProblem, StartHere, Variable,
+    start_here,
 };
 use crate::analysis::monte_carlo::DEFAULT_SEED;
 use crate::model::{Field, Load, ParamValues, Params, PresetId, ranges};
@@ -307,5 +308,74 @@ pub fn design_run(r: Resolved<DesignProblem>, stop: &Stop) -> Result<DesignRespo
         params: r.params.values(),
         preset: r.preset.into(),
         design,
+    })
+}
+
+/// `POST /api/start-here`: the smallest changes that start the engine where it is (or stall it).
+#[derive(Debug, Clone, Default, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(ToSchema))]
+#[serde(deny_unknown_fields)]
+pub struct StartHereRequest {
+    #[serde(default)]
+    pub preset: Option<PresetId>,
+    #[serde(default)]
+    pub params: Overrides,
+    #[serde(default)]
+    pub load: Load,
+    /// The growth rate a change must reach, 1/s (default 0.5): a stalled engine is started to
+    /// +margin, a running one stalled to −margin.
+    #[cfg_attr(feature = "openapi", schema(exclusive_minimum = 0))]
+    #[serde(default)]
+    pub margin_per_s: Option<f64>,
+}
+
+#[derive(Debug, Clone, Serialize)]
+#[cfg_attr(feature = "openapi", derive(ToSchema))]
+pub struct StartHereResponse {
+    pub params: ParamValues,
+    pub preset: PresetRef,
+    #[serde(flatten)]
+    pub start_here: StartHere,
+}
+
+pub fn resolve_start_here(
+    req: StartHereRequest,
+    problems: &mut Vec<Problem>,
+) -> Option<Resolved<(Load, f64)>> {
+    let (preset, params) = engine::resolve(req.preset, &req.params, problems);
+    let bad = req.load.problems();
+    let load_ok = bad.is_empty();
+    problems.extend(bad.into_iter().map(Problem::from));
+    let margin = req
+        .margin_per_s
+        .unwrap_or(crate::numeric::tolerance::START_HERE_MARGIN_PER_S);
+    if !(margin.is_finite() && margin > 0.0) {
+        problems.push(Problem::new(
+            "margin_per_s",
+            number(margin),
+            "the margin must be a positive growth rate, 1/s",
+        ));
+        return None;
+    }
+    Some(Resolved {
+        preset,
+        params: params?,
+        part: (Some(req.load).filter(|_| load_ok)?, margin),
+    })
+}
+
+pub fn start_here_run(
+    r: Resolved<(Load, f64)>,
+    stop: &Stop,
+) -> Result<StartHereResponse, ApiError> {
+    let (load, margin) = r.part;
+    let start_here = start_here(&r.params, &load, margin, stop)?;
+    if stop.requested() {
+        return Err(ApiError::Stopped);
+    }
+    Ok(StartHereResponse {
+        params: r.params.values(),
+        preset: r.preset.into(),
+        start_here,
     })
 }

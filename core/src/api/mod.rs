@@ -57,10 +57,11 @@ pub enum Op {
     MonteCarlo,
     HarmonicBalance,
     Design,
+    StartHere,
 }
 
 impl Op {
-    pub const ALL: [Op; 13] = [
+    pub const ALL: [Op; 14] = [
         Op::Meta,
         Op::Presets,
         Op::Analysis,
@@ -74,6 +75,7 @@ impl Op {
         Op::MonteCarlo,
         Op::HarmonicBalance,
         Op::Design,
+        Op::StartHere,
     ];
 
     pub fn name(self) -> &'static str {
@@ -91,6 +93,7 @@ impl Op {
             Op::MonteCarlo => "monte-carlo",
             Op::HarmonicBalance => "harmonic-balance",
             Op::Design => "design",
+            Op::StartHere => "start-here",
         }
     }
 
@@ -188,9 +191,9 @@ pub const NONLINEAR_OPS: Ops =
 /// The linear model's heavier work: the design map, the fit, the sensitivities, the Monte Carlo.
 pub const LINEAR_OPS: Ops =
     Op::DesignMap.bit() | Op::Fit.bit() | Op::Sensitivity.bit() | Op::MonteCarlo.bit();
-/// Design to requirements: the solver, and the full analysis every design it returns is checked
-/// by (in the linear module they would take it past issue 20's 300 kB).
-pub const DESIGN_OPS: Ops = Op::Design.bit();
+/// Design to requirements and "Start it here": the solver, and the full analysis every design it
+/// returns is checked by (in the linear module they would take it past issue 20's 300 kB).
+pub const DESIGN_OPS: Ops = Op::Design.bit() | Op::StartHere.bit();
 
 /// The page's WebAssembly modules, by name, with the operations each serves. The main thread
 /// loads `redraw` to start; the workers load the others once the page has drawn. Each stays
@@ -354,6 +357,11 @@ fn run<const OPS: Ops>(
         Op::Design if on(Op::Design) => serve(value, problems, design::resolve_design, |r| {
             design::design_run(r, stop)
         }),
+        Op::StartHere if on(Op::StartHere) => {
+            serve(value, problems, design::resolve_start_here, |r| {
+                design::start_here_run(r, stop)
+            })
+        }
         Op::HarmonicBalance if on(Op::HarmonicBalance) => {
             serve(value, problems, u::resolve_harmonic_balance, |r| {
                 u::harmonic_balance_run(r, stop)

@@ -369,3 +369,8 @@ pub const DESIGN_CANDIDATES: usize = 10;
 /// A Pareto front's level after the first two starts from the last level's design and this many
 /// of the seeded points.
 pub const DESIGN_FRONT_STARTS: usize = 1;
+/// "Start it here": the growth rate a change must reach when none is asked, 1/s; the starts of
+/// each one- or two-field search; the changes of each kind returned.
+pub const START_HERE_MARGIN_PER_S: f64 = 0.5;
+pub const START_HERE_STARTS: usize = 3;
+pub const START_HERE_RANKED: usize = 5;
