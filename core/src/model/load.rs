@@ -764,5 +764,188 @@ mod tests {
         let want = (C64::new(1.0, 0.0) - zl) * k;
         assert!((at(smd) - want).norm() <= 1e-12 * want.norm());
         assert!(Load::None.stiffness().is_none());
+        // stiffness_at is the same ratio, and 0 without a load.
+        for l in [alternator(None), alternator(Some(0.02)), smd] {
+            let want = at(l);
+            assert!(
+                (l.stiffness_at(s) - want).norm() <= 1e-12 * want.norm(),
+                "{l:?}"
+            );
+        }
+        assert_eq!(Load::None.stiffness_at(s), C64::new(0.0, 0.0));
+    }
+
+    #[test]
+    fn each_kind_s_power_is_its_dissipation_written_out() {
+        let (w, y) = (80.0, 0.004);
+        let v = w * y;
+        let damper = Load::Damper { b_load: 3.0 }.power(w, y);
+        assert_eq!((damper.load_w, damper.lost_w), (0.5 * 3.0 * v * v, 0.0));
+        // The alternator: i = K v / |R_c + R_l + j(ωL − 1/(ωC))|, ½ R i² in each resistance.
+        for c in [None, Some(0.002)] {
+            let x = 80.0 * 0.01 - c.map_or(0.0, |c| 1.0 / (80.0 * c));
+            let i = 2.0 * v / (4.5f64 * 4.5 + x * x).sqrt();
+            let got = alternator(c).power(w, y);
+            assert!(
+                (got.load_w - 0.5 * 4.0 * i * i).abs() <= 1e-12 * got.load_w,
+                "{c:?}"
+            );
+            assert!(
+                (got.lost_w - 0.5 * 0.5 * i * i).abs() <= 1e-12 * got.lost_w,
+                "{c:?}"
+            );
+        }
+        // A circuit with no impedance at all carries nothing (rather than dividing by zero).
+        let short = Load::Alternator {
+            motor_constant_n_per_a: 2.0,
+            coil_resistance_ohm: 0.0,
+            inductance_h: 0.0,
+            load_resistance_ohm: 0.0,
+            capacitance_f: None,
+        };
+        let p = short.power(w, y);
+        assert_eq!((p.load_w, p.lost_w), (0.0, 0.0));
+        // The coupled mass: Z = k Y / (k − m ω² + j c ω), its damper's ½ c (ω |Z|)².
+        let (m, k, c) = (1.5, 2000.0, 7.0);
+        let smd = Load::SpringMassDamper {
+            mass_kg: m,
+            stiffness_n_per_m: k,
+            damping_n_s_per_m: c,
+        };
+        let (re, im) = (k - m * w * w, c * w);
+        let z = k * y / (re * re + im * im).sqrt();
+        let got = smd.power(w, y);
+        let want = 0.5 * c * (w * z) * (w * z);
+        assert!(
+            (got.load_w - want).abs() <= 1e-12 * want,
+            "{} vs {want}",
+            got.load_w
+        );
+        assert_eq!(got.lost_w, 0.0);
+        let none = Load::None.power(w, y);
+        assert_eq!((none.load_w, none.lost_w), (0.0, 0.0));
+    }
+
+    #[test]
+    fn a_field_set_changes_that_field_alone_checked_or_not() {
+        let smd = Load::SpringMassDamper {
+            mass_kg: 1.5,
+            stiffness_n_per_m: 2000.0,
+            damping_n_s_per_m: 7.0,
+        };
+        for (load, name, want) in [
+            (
+                alternator(None),
+                "motor_constant_n_per_a",
+                Load::Alternator {
+                    motor_constant_n_per_a: 3.0,
+                    coil_resistance_ohm: 0.5,
+                    inductance_h: 0.01,
+                    load_resistance_ohm: 4.0,
+                    capacitance_f: None,
+                },
+            ),
+            (
+                alternator(None),
+                "coil_resistance_ohm",
+                Load::Alternator {
+                    motor_constant_n_per_a: 2.0,
+                    coil_resistance_ohm: 3.0,
+                    inductance_h: 0.01,
+                    load_resistance_ohm: 4.0,
+                    capacitance_f: None,
+                },
+            ),
+            (
+                alternator(None),
+                "inductance_h",
+                Load::Alternator {
+                    motor_constant_n_per_a: 2.0,
+                    coil_resistance_ohm: 0.5,
+                    inductance_h: 3.0,
+                    load_resistance_ohm: 4.0,
+                    capacitance_f: None,
+                },
+            ),
+            (
+                alternator(None),
+                "load_resistance_ohm",
+                Load::Alternator {
+                    motor_constant_n_per_a: 2.0,
+                    coil_resistance_ohm: 0.5,
+                    inductance_h: 0.01,
+                    load_resistance_ohm: 3.0,
+                    capacitance_f: None,
+                },
+            ),
+            (alternator(None), "capacitance_f", alternator(Some(3.0))),
+            (
+                smd,
+                "mass_kg",
+                Load::SpringMassDamper {
+                    mass_kg: 3.0,
+                    stiffness_n_per_m: 2000.0,
+                    damping_n_s_per_m: 7.0,
+                },
+            ),
+            (
+                smd,
+                "stiffness_n_per_m",
+                Load::SpringMassDamper {
+                    mass_kg: 1.5,
+                    stiffness_n_per_m: 3.0,
+                    damping_n_s_per_m: 7.0,
+                },
+            ),
+            (
+                smd,
+                "damping_n_s_per_m",
+                Load::SpringMassDamper {
+                    mass_kg: 1.5,
+                    stiffness_n_per_m: 2000.0,
+                    damping_n_s_per_m: 3.0,
+                },
+            ),
+            (
+                Load::Damper { b_load: 2.0 },
+                "b_load",
+                Load::Damper { b_load: 3.0 },
+            ),
+        ] {
+            assert_eq!(load.with(name, 3.0).unwrap(), want, "{name}");
+            assert_eq!(load.parts().with(name, 3.0), want.parts(), "{name}");
+        }
+        // An unknown name leaves the unchecked parts as they are.
+        assert_eq!(
+            alternator(None).parts().with("mass_kg", 3.0),
+            alternator(None).parts()
+        );
+        assert_eq!(smd.parts().with("b_load", 3.0), smd.parts());
+    }
+
+    #[test]
+    fn only_a_circuit_with_no_resistance_and_no_coil_is_refused_as_undefined() {
+        let circuit = |r_c: f64, l: f64, r_l: f64| Load::Alternator {
+            motor_constant_n_per_a: 2.0,
+            coil_resistance_ohm: r_c,
+            inductance_h: l,
+            load_resistance_ohm: r_l,
+            capacitance_f: None,
+        };
+        assert_eq!(
+            circuit(0.0, 0.0, 0.0).problems()[0].field,
+            "load.load_resistance_ohm"
+        );
+        for (r_c, l, r_l) in [
+            (1.0, 0.0, 1.0),
+            (0.0, 0.0, 1.0),
+            (1.0, 0.0, 0.0),
+            (0.0, 0.01, 0.0),
+        ] {
+            assert!(
+                circuit(r_c, l, r_l).problems().is_empty(),
+                "{r_c} {l} {r_l}"
+            );
+        }
     }
 }
