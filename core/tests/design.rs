@@ -558,3 +558,65 @@ fn start_it_here_stalls_a_running_engine_and_refuses_a_bad_margin() {
         assert_eq!(v["fields"][0]["field"], "margin_per_s", "{v}");
     }
 }
+
+#[test]
+fn the_page_learns_the_figures_and_limits_from_meta() {
+    let (_, m) = call("meta", json!({}));
+    let figures = m["design_figures"].as_array().unwrap();
+    let ids: Vec<&str> = figures.iter().map(|f| f["id"].as_str().unwrap()).collect();
+    assert_eq!(
+        ids,
+        [
+            "onset_t_h_k",
+            "frequency_hz",
+            "growth_rate_per_s",
+            "gain_margin_db",
+            "phase_margin_deg",
+            "critical_b_p",
+            "load_power_w",
+            "power_density_w_per_kg",
+            "moving_mass_kg"
+        ]
+    );
+    for f in figures {
+        let id = f["id"].as_str().unwrap();
+        assert!(
+            !f["label"].as_str().unwrap().is_empty() && f["unit"].is_string(),
+            "{f}"
+        );
+        assert_eq!(
+            f["needs_load"],
+            id.starts_with("load_power") || id.starts_with("power_density"),
+            "{id}"
+        );
+        // Each is a requirement the API takes: a problem refused only for its variables.
+        let (status, v) = call(
+            "design",
+            json!({"load": ALTERNATOR.json(), "variables": {}, "requirements": {id: {"min": 1.0}}}),
+        );
+        assert_eq!(status, 422);
+        let named: Vec<&str> = v["fields"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|p| p["field"].as_str().unwrap())
+            .collect();
+        assert_eq!(named, ["variables"], "{id}: {v}");
+    }
+    let l = &m["limits"];
+    assert_eq!(
+        (
+            l["design_variables_max"].clone(),
+            l["design_starts_max"].clone()
+        ),
+        (json!(8), json!(64))
+    );
+    assert_eq!(
+        (
+            l["design_starts_default"].clone(),
+            l["design_front_points_default"].clone()
+        ),
+        (json!(16), json!(20))
+    );
+    assert_eq!(l["design_front_points_max"], 50);
+}

@@ -2,6 +2,8 @@
 //! units, the choices each view offers, the simulation's fields, the fit's targets and the limits
 //! the checks enforce. Served to the page by both hosts; the page keeps no copy of its own.
 
+use super::design;
+use crate::analysis::design::{FIGURES, Figure};
 use serde::Serialize;
 #[cfg(feature = "openapi")]
 use utoipa::ToSchema;
@@ -77,6 +79,22 @@ pub struct Limits {
     pub tolerance_below: f64,
     pub harmonics_max: usize,
     pub harmonics_default: usize,
+    pub design_variables_max: usize,
+    pub design_starts_max: usize,
+    pub design_starts_default: usize,
+    pub design_front_points_max: usize,
+    pub design_front_points_default: usize,
+}
+
+/// A figure a design requirement bounds or an objective optimises (`analysis::design::FIGURES`).
+#[derive(Debug, Clone, Serialize)]
+#[cfg_attr(feature = "openapi", derive(ToSchema))]
+pub struct DesignFigure {
+    pub id: Figure,
+    pub label: &'static str,
+    pub unit: &'static str,
+    /// Only a machine with a load has it (its power).
+    pub needs_load: bool,
 }
 
 /// The view a page opens with when nothing else is asked for.
@@ -116,6 +134,8 @@ pub struct Meta {
     /// The tolerances the Monte Carlo form starts with (relative standard deviations).
     #[cfg_attr(feature = "openapi", schema(value_type = Object))]
     pub monte_carlo_tolerances: BTreeMap<ParamName, f64>,
+    /// The figures design requirements and objectives name, in order.
+    pub design_figures: Vec<DesignFigure>,
     pub default_view: DefaultView,
     pub limits: Limits,
 }
@@ -237,6 +257,15 @@ pub fn meta() -> Meta {
             (ParamName::BD, 0.1),
             (ParamName::TH, 0.02),
         ]),
+        design_figures: FIGURES
+            .iter()
+            .map(|f| DesignFigure {
+                id: f.id,
+                label: f.label,
+                unit: f.unit,
+                needs_load: f.id.needs_load(),
+            })
+            .collect(),
         default_view: DefaultView {
             freq_unit: FreqUnit::Hz,
             locus: DEFAULT_LOCUS_PARAM,
@@ -260,6 +289,11 @@ pub fn meta() -> Meta {
             tolerance_below: 1.0,
             harmonics_max: MAX_HARMONICS,
             harmonics_default: DEFAULT_HARMONICS,
+            design_variables_max: design::MAX_VARIABLES,
+            design_starts_max: design::MAX_STARTS,
+            design_starts_default: design::DEFAULT_STARTS,
+            design_front_points_max: design::MAX_FRONT_POINTS,
+            design_front_points_default: design::DEFAULT_FRONT_POINTS,
         },
     }
 }
