@@ -620,3 +620,118 @@ fn the_page_learns_the_figures_and_limits_from_meta() {
     );
     assert_eq!(l["design_front_points_max"], 50);
 }
+
+#[test]
+fn each_figure_is_named_as_the_request_names_it_and_found_in_its_table() {
+    use stirling_lab::analysis::design::{FIGURES, Figure};
+    for (i, info) in FIGURES.iter().enumerate() {
+        assert_eq!(info.id as usize, i);
+        assert!(std::ptr::eq(info.id.info(), info));
+        assert_eq!(serde_json::to_value(info.id).unwrap(), info.id.as_str());
+        let back: Figure = serde_json::from_value(json!(info.id.as_str())).unwrap();
+        assert_eq!(back, info.id);
+        assert!(info.scale > 0.0);
+    }
+}
+
+#[test]
+fn a_variable_s_coordinate_is_logarithmic_above_zero_and_linear_from_it() {
+    use stirling_lab::analysis::design::Variable;
+    use stirling_lab::model::{Field, ParamName};
+    let log = Variable {
+        field: Field::Param(ParamName::KD),
+        from: 10.0,
+        to: 1000.0,
+    };
+    for (u, v) in [
+        (0.0, 10.0),
+        (0.5, 100.0),
+        (1.0, 1000.0),
+        (0.25, 10.0 * 10f64.powf(0.5)),
+    ] {
+        assert!((log.at(u) / v - 1.0).abs() < 1e-12, "{u}: {}", log.at(u));
+        assert!(
+            (log.coordinate(v) - u).abs() < 1e-12,
+            "{v}: {}",
+            log.coordinate(v)
+        );
+    }
+    // Outside the range: clamped to its ends.
+    assert_eq!(log.at(-0.5), 10.0);
+    assert!((log.at(1.5) / 1000.0 - 1.0).abs() < 1e-12);
+    assert_eq!(log.coordinate(1.0), 0.0);
+    assert_eq!(log.coordinate(1e6), 1.0);
+    let lin = Variable {
+        field: Field::Param(ParamName::BP),
+        from: 0.0,
+        to: 20.0,
+    };
+    for (u, v) in [(0.0, 0.0), (0.25, 5.0), (1.0, 20.0)] {
+        assert_eq!(lin.at(u), v);
+        assert_eq!(lin.coordinate(v), u);
+    }
+    assert_eq!(lin.coordinate(-3.0), 0.0);
+    assert_eq!(lin.coordinate(f64::NAN), 0.0);
+}
+
+#[test]
+fn a_design_s_distance_is_its_log_change_and_its_slack_the_room_inside_its_band() {
+    // k_d doubled (log range) and b_p moved by a quarter of its linear range from b10b's.
+    let base = b10b();
+    let (kd, bp) = (base["k_d"].as_f64().unwrap(), base["b_p"].as_f64().unwrap());
+    let v = design(json!({
+        "variables": {"k_d": {"from": kd * 2.0, "to": kd * 4.0}, "b_p": {"from": bp + 5.0, "to": bp + 25.0}},
+        "requirements": {"frequency_hz": {"max": 1000.0}},
+        "starts": 1,
+    }));
+    let best = &v["best"];
+    // The nearest allowed is the lower end of both ranges.
+    let (got_kd, got_bp) = (
+        best["variables"]["k_d"].as_f64().unwrap(),
+        best["variables"]["b_p"].as_f64().unwrap(),
+    );
+    assert!((got_kd / (2.0 * kd) - 1.0).abs() < 1e-3, "{got_kd}");
+    assert!((got_bp - (bp + 5.0)).abs() < 0.02, "{got_bp}");
+    // Both ranges start above zero, so both are logarithmic.
+    let want = ((got_kd / kd).ln().powi(2) + (got_bp / bp).ln().powi(2)).sqrt();
+    assert!(
+        (best["distance"].as_f64().unwrap() - want).abs() < 1e-12,
+        "{best}"
+    );
+    let f = best["figures"]["frequency_hz"].as_f64().unwrap();
+    let met = &best["requirements"]["frequency_hz"];
+    assert_eq!(met["slack"].as_f64().unwrap(), 1000.0 - f);
+    assert_eq!(
+        (met["min"].clone(), met["max"].clone(), met["met"].clone()),
+        (Value::Null, json!(1000.0), json!(true))
+    );
+    // Far inside its band, the requirement does not bind.
+    assert_eq!(v["binding"], json!([]));
+    assert_eq!(v["reason"], Value::Null);
+    // A range from zero is linear: the change over its width. Half b10b's growth asks more b_p.
+    let g0 = leading(&eigen(&base, TestLoad::None)).re;
+    let v = design(json!({
+        "variables": {"b_p": {"from": 0.0, "to": 20.0}},
+        "requirements": {"growth_rate_per_s": {"max": g0 / 2.0}},
+        "starts": 1,
+    }));
+    let got_bp = v["best"]["variables"]["b_p"].as_f64().unwrap();
+    assert!(got_bp > bp, "{got_bp}");
+    let d = v["best"]["distance"].as_f64().unwrap();
+    assert!((d - (got_bp - bp) / 20.0).abs() < 1e-12, "{d} {got_bp}");
+    assert_eq!(v["binding"], json!(["growth_rate_per_s"]));
+    // A band met on both sides reports the nearer side's room.
+    let v = design(json!({
+        "variables": {"k_d": {}},
+        "requirements": {"frequency_hz": {"min": 1.0, "max": 100.0}},
+        "starts": 1,
+    }));
+    let f = v["best"]["figures"]["frequency_hz"].as_f64().unwrap();
+    let slack = v["best"]["requirements"]["frequency_hz"]["slack"]
+        .as_f64()
+        .unwrap();
+    assert_eq!(slack, (f - 1.0).min(100.0 - f));
+    // Already feasible: the current design itself, at no distance.
+    assert_eq!(v["best"]["distance"], 0.0);
+    assert_eq!(v["best"]["params"], json!(base));
+}

@@ -82,16 +82,6 @@ pub const FIGURES: [FigureInfo; 9] = {
 };
 
 impl Figure {
-    pub const ALL: [Figure; 9] = {
-        let mut all = [Figure::OnsetTHK; 9];
-        let mut i = 0;
-        while i < 9 {
-            all[i] = FIGURES[i].id;
-            i += 1;
-        }
-        all
-    };
-
     pub fn info(self) -> &'static FigureInfo {
         &FIGURES[self as usize]
     }
@@ -595,12 +585,18 @@ fn solve(problem: &Problem, starts: &[Vec<f64>], stop: &Stop) -> (Vec<Point>, us
     let sides = problem.sides().len();
     let evaluations = RefCell::new(0usize);
     let last: RefCell<Option<Point>> = RefCell::new(None);
+    // The best feasible point a search has met: COBYLA returns its last iterate, which may lie a
+    // step away from a better point it passed (the current design, already feasible).
+    let met: RefCell<Option<Point>> = RefCell::new(None);
     let eval = |u: &[f64]| -> Point {
         if let Some(p) = last.borrow().as_ref().filter(|p| p.u == u) {
             return p.clone();
         }
         *evaluations.borrow_mut() += 1;
         let p = problem.evaluate(u, objective_scale, &wanted);
+        if p.feasible() && met.borrow().as_ref().is_none_or(|m| p.cost < m.cost) {
+            *met.borrow_mut() = Some(p.clone());
+        }
         *last.borrow_mut() = Some(p.clone());
         p
     };
@@ -609,6 +605,7 @@ fn solve(problem: &Problem, starts: &[Vec<f64>], stop: &Stop) -> (Vec<Point>, us
         if stop.requested() {
             break;
         }
+        *met.borrow_mut() = None;
         let cost = |u: &[f64], _: &mut ()| eval(u).cost;
         // Each requirement side a constraint, aimed a little inside its bound
         // (`tolerance::DESIGN_INSIDE_REL`) so that the solver's last rounding leaves it met.
@@ -636,7 +633,11 @@ fn solve(problem: &Problem, starts: &[Vec<f64>], stop: &Stop) -> (Vec<Point>, us
         ) {
             Ok((_, x, _)) | Err((_, x, _)) => x,
         };
-        ends.push(eval(&x));
+        let end = eval(&x);
+        ends.push(match met.take() {
+            Some(m) if !end.feasible() || m.cost < end.cost => m,
+            _ => end,
+        });
     }
     ends.sort_by(|a, b| {
         b.feasible().cmp(&a.feasible()).then(if a.feasible() {
