@@ -70,6 +70,10 @@ fn bench(c: &mut Criterion) {
     c.bench_function("api_design_pareto_20_points", |b| {
         b.iter(|| call(Op::Design, black_box(front.as_bytes()), &cx))
     });
+    // "Start it here" for b10b stalled at 340 K: 13 single fields and 78 pairs.
+    c.bench_function("api_start_here_b10b_340_k", |b| {
+        b.iter(|| call(Op::StartHere, black_box(br#"{"params":{"t_h":340}}"#), &cx))
+    });
     let sim = br#"{"sim":{"duration_s":2}}"#;
     c.bench_function("api_simulate_2s", |b| {
         b.iter(|| call(Op::Simulate, black_box(sim), &cx))
