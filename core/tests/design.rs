@@ -68,6 +68,24 @@ fn load_power_w(p: &serde_json::Map<String, Value>, load: TestLoad, y: f64) -> f
     0.5 * rl * i * i
 }
 
+/// The ranges of k_d and R_l the objective and front tests search.
+const KD: (f64, f64) = (100.0, 1000.0);
+const RL: (f64, f64) = (0.1, 20.0);
+
+/// b10b with the alternator on an n × n log grid of k_d and R_l over `KD` and `RL`.
+fn kd_rl_grid(n: usize) -> Vec<(serde_json::Map<String, Value>, TestLoad)> {
+    let at = |(lo, hi): (f64, f64), i: usize| lo * (hi / lo).powf(i as f64 / (n - 1) as f64);
+    let base = b10b();
+    let mut out = Vec::new();
+    for i in 0..n {
+        for j in 0..n {
+            let load = TestLoad::Alternator(2.0, 0.5, 0.01, at(RL, j), None);
+            out.push((with(base.clone(), "k_d", at(KD, i)), load));
+        }
+    }
+    out
+}
+
 /// Small deterministic factors for the hidden engines (a linear congruential generator).
 fn factors(seed: u64, n: usize) -> Vec<f64> {
     let mut s = seed;
@@ -169,9 +187,7 @@ fn the_most_power_found_is_at_least_a_dense_grid_s_over_two_variables() {
     // Maximise the load power at 4 mm over the displacer spring and the load resistance, with
     // the frequency held between 13.5 and 14.5 Hz.
     let y = 0.004;
-    let base = b10b();
-    let (kd_lo, kd_hi) = (100.0_f64, 1000.0_f64);
-    let (rl_lo, rl_hi) = (0.1_f64, 20.0_f64);
+    let ((kd_lo, kd_hi), (rl_lo, rl_hi)) = (KD, RL);
     let v = design(json!({
         "load": ALTERNATOR.json(),
         "linear": {"y_amplitude_m": y},
@@ -195,17 +211,10 @@ fn the_most_power_found_is_at_least_a_dense_grid_s_over_two_variables() {
     let f = frequency_hz(&p, load);
     assert!((13.5..=14.5).contains(&f), "{f}");
     // The grid: 60 × 60, log-spaced, each point's frequency and power written out here.
-    let n = 60;
     let mut grid_best = 0.0_f64;
-    for i in 0..n {
-        for j in 0..n {
-            let kd = kd_lo * (kd_hi / kd_lo).powf(i as f64 / (n - 1) as f64);
-            let rl = rl_lo * (rl_hi / rl_lo).powf(j as f64 / (n - 1) as f64);
-            let p = with(base.clone(), "k_d", kd);
-            let load = TestLoad::Alternator(2.0, 0.5, 0.01, rl, None);
-            if (13.5..=14.5).contains(&frequency_hz(&p, load)) {
-                grid_best = grid_best.max(load_power_w(&p, load, y));
-            }
+    for (p, load) in kd_rl_grid(60) {
+        if (13.5..=14.5).contains(&frequency_hz(&p, load)) {
+            grid_best = grid_best.max(load_power_w(&p, load, y));
         }
     }
     assert!(grid_best > 0.0, "the grid has feasible points");
@@ -412,9 +421,7 @@ fn a_pareto_front_of_power_against_onset_is_not_beaten_by_a_grid() {
     // The load resistance trades power for onset: nearer the matched load the piston is damped
     // harder and starts later. Over k_d and R_l, the frequency held between 12 and 15 Hz.
     let y = 0.004;
-    let base = b10b();
-    let (kd_lo, kd_hi) = (100.0_f64, 1000.0_f64);
-    let (rl_lo, rl_hi) = (0.1_f64, 20.0_f64);
+    let ((kd_lo, kd_hi), (rl_lo, rl_hi)) = (KD, RL);
     let v = design(json!({
         "load": ALTERNATOR.json(),
         "linear": {"y_amplitude_m": y},
@@ -451,24 +458,18 @@ fn a_pareto_front_of_power_against_onset_is_not_beaten_by_a_grid() {
         assert!(w[0].0 >= w[1].0 && w[0].1 >= w[1].1 - 1e-9, "{figures:?}");
     }
     // No point of a 20 × 20 grid (frequency in its band) is clearly better in both.
-    let n = 20;
-    for i in 0..n {
-        for j in 0..n {
-            let kd = kd_lo * (kd_hi / kd_lo).powf(i as f64 / (n - 1) as f64);
-            let rl = rl_lo * (rl_hi / rl_lo).powf(j as f64 / (n - 1) as f64);
-            let p = with(base.clone(), "k_d", kd);
-            let load = TestLoad::Alternator(2.0, 0.5, 0.01, rl, None);
-            let runs_hot = leading(&eigen(&with(p.clone(), "t_h", 1500.0), load)).re > 0.0;
-            if !runs_hot || !(12.0..=15.0).contains(&frequency_hz(&p, load)) {
-                continue; // stalled at every T_h to 1500 K: no onset to compare
-            }
-            let (power, onset) = (load_power_w(&p, load, y), onset_k(&p, load));
-            for &(fp, fo) in &figures {
-                assert!(
-                    !(power > fp * 1.01 && onset < fo - 0.5),
-                    "grid k_d {kd}, R_l {rl}: {power} W, {onset} K beats the front's {fp} W, {fo} K"
-                );
-            }
+    for (p, load) in kd_rl_grid(20) {
+        let runs_hot = leading(&eigen(&with(p.clone(), "t_h", 1500.0), load)).re > 0.0;
+        if !runs_hot || !(12.0..=15.0).contains(&frequency_hz(&p, load)) {
+            continue; // stalled at every T_h to 1500 K: no onset to compare
+        }
+        let (power, onset) = (load_power_w(&p, load, y), onset_k(&p, load));
+        for &(fp, fo) in &figures {
+            assert!(
+                !(power > fp * 1.01 && onset < fo - 0.5),
+                "grid {p:?} {}: {power} W, {onset} K beats the front's {fp} W, {fo} K",
+                load.json()
+            );
         }
     }
 }

@@ -912,6 +912,23 @@ impl_finite!(StartHere {
     target_per_s
 });
 
+/// The range a field is varied over by default: a parameter's shown range, a load field's own
+/// ((0, 0) for a field the load lacks).
+pub fn shown_bounds(p: &Params, load: &Load, field: Field) -> (f64, f64) {
+    match field {
+        Field::Param(n) => {
+            let r = crate::model::ranges::shown(p, n);
+            (r.from, r.to)
+        }
+        Field::Load(name) => load
+            .kind()
+            .fields
+            .iter()
+            .find(|f| f.name == name)
+            .map_or((0.0, 0.0), |f| (f.from, f.to)),
+    }
+}
+
 /// The fields "Start it here" may change: every parameter but T_h (the engine is asked to start
 /// where it is), and the load's fields it has.
 fn changeable(load: &Load) -> Vec<Field> {
@@ -955,18 +972,7 @@ pub fn start_here(
     };
     let fields = changeable(load);
     let variable = |field: Field| {
-        let (from, to) = match field {
-            Field::Param(n) => {
-                let r = crate::model::ranges::shown(p, n);
-                (r.from, r.to)
-            }
-            Field::Load(name) => load
-                .kind()
-                .fields
-                .iter()
-                .find(|f| f.name == name)
-                .map_or((0.0, 0.0), |f| (f.from, f.to)),
-        };
+        let (from, to) = shown_bounds(p, load, field);
         Variable { field, from, to }
     };
     let mut evaluations = 0;

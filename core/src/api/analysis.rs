@@ -219,14 +219,10 @@ pub fn resolve_analysis(
     let locus = engine::check(params.as_ref(), preset, problems, |p| {
         req.locus.resolve(p, &req.load)
     });
-    let load_problems = req.load.problems();
-    let load_ok = load_problems.is_empty();
-    problems.extend(load_problems.into_iter().map(Problem::from));
+    let load = engine::load(req.load, problems);
     let y = req.linear.y_amplitude_m;
     engine::positive("linear.y_amplitude_m", y, "metres", problems);
-    if !load_ok {
-        return None;
-    }
+    load?;
     Some(Resolved {
         preset,
         params: params?,

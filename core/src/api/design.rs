@@ -12,10 +12,10 @@ use super::error::{ApiError, Problem};
 use super::nonlinear::LinearOptions;
 use crate::analysis::design::{
     Band, Design, Figure, Objective, Pareto, Problem as DesignProblem, StartHere, Variable,
-    start_here,
+    shown_bounds, start_here,
 };
 use crate::analysis::monte_carlo::DEFAULT_SEED;
-use crate::model::{Field, Load, ParamValues, Params, PresetId, ranges};
+use crate::model::{Field, Load, ParamValues, Params, PresetId};
 use crate::numeric::Stop;
 
 /// Variables a design may have at most.
@@ -98,22 +98,6 @@ pub struct DesignResponse {
     pub design: Design,
 }
 
-/// The range a field is varied over by default: a parameter's shown range, a load field's.
-fn default_bounds(p: &Params, load: &Load, field: Field) -> (f64, f64) {
-    match field {
-        Field::Param(n) => {
-            let r = ranges::shown(p, n);
-            (r.from, r.to)
-        }
-        Field::Load(name) => load
-            .kind()
-            .fields
-            .iter()
-            .find(|f| f.name == name)
-            .map_or((0.0, 0.0), |f| (f.from, f.to)),
-    }
-}
-
 fn number(v: f64) -> Value {
     serde_json::Number::from_f64(v).map_or(Value::Null, Value::Number)
 }
@@ -144,7 +128,7 @@ fn check_variables(
             ));
             continue;
         }
-        let (lo, hi) = default_bounds(p, &req.load, field);
+        let (lo, hi) = shown_bounds(p, &req.load, field);
         let (from, to) = (b.from.unwrap_or(lo), b.to.unwrap_or(hi));
         if !(from.is_finite() && to.is_finite() && from < to) {
             problems.push(Problem::new(
@@ -205,9 +189,7 @@ pub fn resolve_design(
     problems: &mut Vec<Problem>,
 ) -> Option<Resolved<DesignProblem>> {
     let (preset, params) = engine::resolve(req.preset, &req.params, problems);
-    let load_problems = req.load.problems();
-    let load_ok = load_problems.is_empty();
-    problems.extend(load_problems.into_iter().map(Problem::from));
+    let load = engine::load(req.load, problems);
     let requirements = check_requirements(&req, problems);
     let aims = req.objective.map(|o| ("objective", o)).into_iter().chain(
         req.pareto
@@ -263,21 +245,15 @@ pub fn resolve_design(
             format!("starts must be a whole number from 1 to {MAX_STARTS}"),
         ));
     }
-    if let Some(y) = req.linear.y_amplitude_m
-        && !(y.is_finite() && y > 0.0)
-    {
-        problems.push(Problem::new(
-            "linear.y_amplitude_m",
-            number(y),
-            "the stroke must be a positive number of metres",
-        ));
-    }
+    engine::positive(
+        "linear.y_amplitude_m",
+        req.linear.y_amplitude_m,
+        "metres",
+        problems,
+    );
     let params = params?;
-    let variables = if load_ok {
-        check_variables(&req, &params, problems)?
-    } else {
-        return None;
-    };
+    load?;
+    let variables = check_variables(&req, &params, problems)?;
     Some(Resolved {
         preset,
         params,
@@ -343,9 +319,7 @@ pub fn resolve_start_here(
     problems: &mut Vec<Problem>,
 ) -> Option<Resolved<(Load, f64)>> {
     let (preset, params) = engine::resolve(req.preset, &req.params, problems);
-    let bad = req.load.problems();
-    let load_ok = bad.is_empty();
-    problems.extend(bad.into_iter().map(Problem::from));
+    let load = engine::load(req.load, problems);
     let margin = req
         .margin_per_s
         .unwrap_or(crate::numeric::tolerance::START_HERE_MARGIN_PER_S);
@@ -360,7 +334,7 @@ pub fn resolve_start_here(
     Some(Resolved {
         preset,
         params: params?,
-        part: (Some(req.load).filter(|_| load_ok)?, margin),
+        part: (load?, margin),
     })
 }
 

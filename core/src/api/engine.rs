@@ -116,6 +116,14 @@ pub fn check<T>(
     }
 }
 
+/// The load checked: its problems go to `problems`, and it is `None` when it has one.
+pub fn load(load: crate::model::Load, problems: &mut Vec<Problem>) -> Option<crate::model::Load> {
+    let bad = load.problems();
+    let ok = bad.is_empty();
+    problems.extend(bad.into_iter().map(Problem::from));
+    ok.then_some(load)
+}
+
 /// A problem for a value of `field` that is not a positive number.
 pub fn positive(field: &str, v: Option<f64>, unit: &str, problems: &mut Vec<Problem>) {
     if let Some(y) = v

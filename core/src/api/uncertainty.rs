@@ -53,13 +53,11 @@ pub fn resolve_sensitivity(
     problems: &mut Vec<Problem>,
 ) -> Option<Resolved<Load>> {
     let (preset, params) = engine::resolve(req.preset, &req.params, problems);
-    let bad = req.load.problems();
-    let ok = bad.is_empty();
-    problems.extend(bad.into_iter().map(Problem::from));
+    let load = engine::load(req.load, problems);
     Some(Resolved {
         preset,
         params: params?,
-        part: Some(req.load).filter(|_| ok)?,
+        part: load?,
     })
 }
 
