@@ -82,7 +82,8 @@ function requests(seed, base) {
       samples: 20 + Math.floor(r() * 600),
       ...(r() < 0.5 ? { seed: Math.floor(r() * 1e6) } : {}),
     }]);
-    // Design to requirements (issue 23): a few, with few starts (each is a search).
+    // Design to requirements and "Start it here" (issue 23): a few (each is many searches).
+    if (i < 2) out.push(["start-here", { ...engine(), ...(r() < 0.5 ? { margin_per_s: between(0.1, 2) } : {}) }]);
     if (i < 6) out.push(["design", {
       ...engine(),
       ...(r() < 0.5 ? { load: load().load } : {}),
@@ -139,16 +140,18 @@ test("the module in the page and the server send the same bytes for the same req
     assert.ok(Buffer.from(here.bytes).equals(Buffer.from(there)), op);
   }
   // Each endpoint was tried on at least 50 requests, most of which it answered.
+  // (The design's and start-here's searches, a few each: at least one answered.)
+  const FEW = { design: 6, "start-here": 2 };
   for (const [op, n] of Object.entries(seen)) {
-    assert.ok(n.ok + n.refused >= 50, `${op}: ${JSON.stringify(n)}`);
-    assert.ok(n.ok > n.refused, `${op}: ${JSON.stringify(n)}`);
+    assert.ok(n.ok + n.refused >= (FEW[op] ?? 50), `${op}: ${JSON.stringify(n)}`);
+    assert.ok(FEW[op] ? n.ok >= 1 : n.ok > n.refused, `${op}: ${JSON.stringify(n)}`);
   }
   // A malformed body and an unknown operation are answered alike too; a module refuses the
   // operations it does not hold.
   assert.equal(core.raw("analysis", "{bad").status, 400);
   assert.equal(parse(core.raw("nothing", "{}")).status, 404);
   assert.equal(parse(instances.redraw.raw("simulate", "{}")).status, 404);
-  assert.deepEqual(Object.keys(modules).sort(), ["linear", "nonlinear", "redraw"]);
+  assert.deepEqual(Object.keys(modules).sort(), ["design", "linear", "nonlinear", "redraw"]);
 });
 
 test("without the module the page computes on the server and says so", async () => {
