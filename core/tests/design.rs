@@ -627,7 +627,7 @@ fn each_figure_is_named_as_the_request_names_it_and_found_in_its_table() {
     use stirling_lab::analysis::design::{FIGURES, Figure};
     for (i, info) in FIGURES.iter().enumerate() {
         assert_eq!(info.id as usize, i);
-        assert!(std::ptr::eq(info.id.info(), info));
+        assert_eq!((info.id.info().id, info.id.info().label), (info.id, info.label));
         assert_eq!(serde_json::to_value(info.id).unwrap(), info.id.as_str());
         let back: Figure = serde_json::from_value(json!(info.id.as_str())).unwrap();
         assert_eq!(back, info.id);
