@@ -627,7 +627,10 @@ fn each_figure_is_named_as_the_request_names_it_and_found_in_its_table() {
     use stirling_lab::analysis::design::{FIGURES, Figure};
     for (i, info) in FIGURES.iter().enumerate() {
         assert_eq!(info.id as usize, i);
-        assert_eq!((info.id.info().id, info.id.info().label), (info.id, info.label));
+        assert_eq!(
+            (info.id.info().id, info.id.info().label),
+            (info.id, info.label)
+        );
         assert_eq!(serde_json::to_value(info.id).unwrap(), info.id.as_str());
         let back: Figure = serde_json::from_value(json!(info.id.as_str())).unwrap();
         assert_eq!(back, info.id);
@@ -735,4 +738,62 @@ fn a_design_s_distance_is_its_log_change_and_its_slack_the_room_inside_its_band(
     // Already feasible: the current design itself, at no distance.
     assert_eq!(v["best"]["distance"], 0.0);
     assert_eq!(v["best"]["params"], json!(base));
+}
+
+#[test]
+fn the_solver_s_figures_are_those_of_the_full_analysis_and_of_the_machine_written_out() {
+    use stirling_lab::analysis::design::{FIGURES, Figure, Figures};
+    use stirling_lab::model::{Load, ParamName, presets};
+    let all: Vec<Figure> = FIGURES.iter().map(|f| f.id).collect();
+    let smd = Load::SpringMassDamper {
+        mass_kg: 0.3,
+        stiffness_n_per_m: 4000.0,
+        damping_n_s_per_m: 3.0,
+    };
+    let alt = Load::Alternator {
+        motor_constant_n_per_a: 2.0,
+        coil_resistance_ohm: 0.5,
+        inductance_h: 0.01,
+        load_resistance_ohm: 4.0,
+        capacitance_f: None,
+    };
+    let base = presets::b10b().params;
+    let y = 0.004;
+    // Running and stalled (340 K), bare and loaded.
+    for t_h in [340.0, 600.0] {
+        let p = base.with(ParamName::TH, t_h).unwrap();
+        for load in [Load::None, alt, smd] {
+            let lean = Figures::of(&p, &load, y, &all).unwrap();
+            let full = Figures::checked(&p, &load, y).unwrap();
+            assert_eq!(lean, full, "{t_h} K {load:?}");
+            // Only what is asked is computed; the mass always is.
+            let mass = Figures::of(&p, &load, y, &[Figure::MovingMassKg]).unwrap();
+            let extra = if let Load::SpringMassDamper { mass_kg, .. } = load {
+                mass_kg
+            } else {
+                0.0
+            };
+            assert_eq!(mass.moving_mass_kg, Some(p.m_d + p.m_p + extra));
+            assert_eq!(
+                (mass.frequency_hz, mass.onset_t_h_k, mass.gain_margin_db),
+                (None, None, None)
+            );
+        }
+    }
+    // The power density against the power written out here, over the moving mass.
+    let p = base;
+    let f = Figures::of(&p, &alt, y, &[Figure::PowerDensityWPerKg]).unwrap();
+    let power = load_power_w(&b10b(), ALTERNATOR, y);
+    assert!((f.load_power_w.unwrap() / power - 1.0).abs() < 1e-9);
+    let density = f.power_density_w_per_kg.unwrap();
+    assert!(
+        (density / (power / (p.m_d + p.m_p)) - 1.0).abs() < 1e-9,
+        "{density}"
+    );
+    // The bare engine has no load power.
+    let bare = Figures::of(&p, &Load::None, y, &all).unwrap();
+    assert_eq!(
+        (bare.load_power_w, bare.power_density_w_per_kg),
+        (None, None)
+    );
 }
