@@ -797,3 +797,57 @@ fn the_solver_s_figures_are_those_of_the_full_analysis_and_of_the_machine_writte
         (None, None)
     );
 }
+
+#[test]
+fn a_log_range_from_a_zero_value_measures_its_change_linearly() {
+    // b_p at 0 and a range from 1 to 10: ln(v/0) has no value, so the change over the width.
+    let v = design(json!({
+        "params": {"b_p": 0.0},
+        "variables": {"b_p": {"from": 1.0, "to": 10.0}},
+        "requirements": {"frequency_hz": {"max": 1000.0}},
+        "starts": 1,
+    }));
+    let got = v["best"]["variables"]["b_p"].as_f64().unwrap();
+    assert!((got - 1.0).abs() < 1e-3, "{got}");
+    let d = v["best"]["distance"].as_f64().unwrap();
+    assert!((d - got / 9.0).abs() < 1e-12, "{d} for b_p = {got}");
+}
+
+#[test]
+fn where_no_onset_is_found_the_requirement_is_judged_at_the_searched_range_s_end() {
+    // Piston friction of 1000 N·s/m and more stalls b10b at every T_h the onset search tries (to
+    // ten times T_h, 6000 K): its onset is past that end, and the requirement misses by as much.
+    let v = design(json!({
+        "variables": {"b_p": {"from": 1000.0, "to": 2000.0}},
+        "requirements": {"onset_t_h_k": {"max": 400.0}},
+        "starts": 2,
+    }));
+    assert_eq!(v["feasible"], false);
+    let met = &v["best"]["requirements"]["onset_t_h_k"];
+    assert_eq!(met["value"], Value::Null);
+    assert_eq!(met["slack"].as_f64().unwrap(), 400.0 - 6000.0);
+    assert!(
+        v["reason"].as_str().unwrap().contains("no value"),
+        "{}",
+        v["reason"]
+    );
+}
+
+#[test]
+fn designs_that_miss_are_ranked_by_how_far_they_miss() {
+    // No onset below 250 K: every start's end misses; the best misses least.
+    let v = design(json!({
+        "load": ALTERNATOR.json(),
+        "variables": {"k_d": {}, "a": {}, "m_d": {}},
+        "requirements": {"onset_t_h_k": {"max": 250.0}},
+        "starts": 8,
+    }));
+    let onsets: Vec<f64> = v["candidates"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| c["figures"]["onset_t_h_k"].as_f64().unwrap())
+        .collect();
+    assert!(onsets.len() >= 2, "{onsets:?}");
+    assert!(onsets.windows(2).all(|w| w[0] <= w[1] + 1e-9), "{onsets:?}");
+}
