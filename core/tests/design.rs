@@ -294,6 +294,23 @@ fn the_same_seed_gives_the_same_bytes() {
     });
     let once = design(body.clone());
     assert_eq!(once, design(body.clone()));
+    // Every start evaluates machines; the count is theirs.
+    let evaluations = once["evaluations"].as_u64().unwrap();
+    assert!(evaluations >= 6 * 10, "{evaluations}");
+    // The candidates are distinct designs.
+    let c = once["candidates"].as_array().unwrap();
+    for (i, a) in c.iter().enumerate() {
+        for b in &c[i + 1..] {
+            let differ = ["k_d", "m_d"].iter().any(|n| {
+                let (x, y) = (
+                    a["variables"][n].as_f64().unwrap(),
+                    b["variables"][n].as_f64().unwrap(),
+                );
+                (x / y - 1.0).abs() > 1e-4
+            });
+            assert!(differ, "{a} and {b}");
+        }
+    }
     assert_eq!(
         (once["seed"].clone(), once["starts"].clone()),
         (json!(7), json!(6))
@@ -434,6 +451,7 @@ fn a_pareto_front_of_power_against_onset_is_not_beaten_by_a_grid() {
         "starts": 6,
     }));
     assert_eq!(v["feasible"], true, "{}", v["reason"]);
+    assert!(v["evaluations"].as_u64().unwrap() > 6 * 2 * 10);
     let front = v["front"].as_array().unwrap();
     assert!(front.len() >= 4, "{} designs on the front", front.len());
     let mut figures = Vec::new();
@@ -457,6 +475,25 @@ fn a_pareto_front_of_power_against_onset_is_not_beaten_by_a_grid() {
     for w in figures.windows(2) {
         assert!(w[0].0 >= w[1].0 && w[0].1 >= w[1].1 - 1e-9, "{figures:?}");
     }
+    // The levels between the two ends fill the front: no gap of more than half its onset span.
+    let span = figures[0].1 - figures.last().unwrap().1;
+    assert!(span > 1.0, "{figures:?}");
+    assert!(
+        figures.windows(2).all(|w| w[0].1 - w[1].1 <= 0.5 * span),
+        "{figures:?}"
+    );
+    // A front whose requirements cannot be met is empty.
+    let v = design(json!({
+        "load": ALTERNATOR.json(),
+        "variables": {"k_d": {}},
+        "requirements": {"frequency_hz": {"min": 500.0}},
+        "pareto": {"x": {"maximize": "load_power_w"}, "y": {"minimize": "onset_t_h_k"}, "points": 4},
+        "starts": 2,
+    }));
+    assert_eq!(
+        (v["feasible"].clone(), v["front"].clone()),
+        (json!(false), json!([]))
+    );
     // No point of a 20 × 20 grid (frequency in its band) is clearly better in both.
     for (p, load) in kd_rl_grid(20) {
         let runs_hot = leading(&eigen(&with(p.clone(), "t_h", 1500.0), load)).re > 0.0;

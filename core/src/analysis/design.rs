@@ -633,11 +633,10 @@ fn solve(problem: &Problem, starts: &[Vec<f64>], stop: &Stop) -> (Vec<Point>, us
         ) {
             Ok((_, x, _)) | Err((_, x, _)) => x,
         };
+        // The last iterate, evaluated, is among the points met: the best feasible one is at
+        // least as good where there is one.
         let end = eval(&x);
-        ends.push(match met.take() {
-            Some(m) if !end.feasible() || m.cost < end.cost => m,
-            _ => end,
-        });
+        ends.push(met.take().unwrap_or(end));
     }
     ends.sort_by(|a, b| {
         b.feasible().cmp(&a.feasible()).then(if a.feasible() {
