@@ -101,10 +101,21 @@ impl Figure {
         }
     }
 
+    /// The scale a margin against `bound` is measured in: the bound's size, at least the
+    /// figure's own smallest scale.
+    pub fn scale_of(self, bound: f64) -> f64 {
+        bound.abs().max(self.info().scale)
+    }
+
     /// Whether it exists only for a machine with a load.
     pub fn needs_load(self) -> bool {
         matches!(self, Figure::LoadPowerW | Figure::PowerDensityWPerKg)
     }
+}
+
+/// m_d + m_p and a load's own mass, kg.
+fn moving_mass_kg(p: &Params, load: &Load) -> f64 {
+    p.m_d + p.m_p + load.get("mass_kg").unwrap_or(0.0)
 }
 
 /// Every figure of one design; `None` where the machine has none (no crossing in the searched
@@ -155,7 +166,7 @@ impl Figures {
     pub fn of(p: &Params, load: &Load, y: f64, wanted: &[Figure]) -> Result<Self, AnalysisError> {
         let asks = |f: &[Figure]| f.iter().any(|w| wanted.contains(w));
         let mut out = Figures {
-            moving_mass_kg: Some(p.m_d + p.m_p + load.get("mass_kg").unwrap_or(0.0)),
+            moving_mass_kg: Some(moving_mass_kg(p, load)),
             ..Default::default()
         };
         use Figure::*;
@@ -197,7 +208,7 @@ impl Figures {
     /// before it is returned.
     pub fn checked(p: &Params, load: &Load, y: f64) -> Result<Self, AnalysisError> {
         let (s, _) = summarize_loaded(p, load, 2)?;
-        let mass = p.m_d + p.m_p + load.get("mass_kg").unwrap_or(0.0);
+        let mass = moving_mass_kg(p, load);
         let power = (!load.is_none()).then(|| load.power(s.w_rad_s.abs(), y).load_w);
         Ok(Figures {
             onset_t_h_k: s.critical.t_h,
@@ -423,12 +434,11 @@ impl Problem {
     fn sides(&self) -> Vec<(Figure, f64, bool, f64)> {
         let mut out = Vec::new();
         for &(f, band) in &self.requirements {
-            let scale = |b: f64| b.abs().max(f.info().scale);
             if let Some(min) = band.min {
-                out.push((f, min, true, scale(min)));
+                out.push((f, min, true, f.scale_of(min)));
             }
             if let Some(max) = band.max {
-                out.push((f, max, false, scale(max)));
+                out.push((f, max, false, f.scale_of(max)));
             }
         }
         out
@@ -440,17 +450,28 @@ impl Problem {
         figures.get(f).or_else(|| {
             (f == Figure::OnsetTHK).then(|| {
                 let (lo, hi) = crate::model::ranges::searched(p, ParamName::TH);
-                let runs = Figures::of(p, load, 0.0, &[Figure::GrowthRatePerS])
-                    .ok()
-                    .and_then(|g| g.growth_rate_per_s)
+                // The growth rate where the figures have it already, else its poles alone.
+                let runs = figures
+                    .growth_rate_per_s
+                    .or_else(|| {
+                        Figures::of(p, load, 0.0, &[Figure::GrowthRatePerS])
+                            .ok()
+                            .and_then(|g| g.growth_rate_per_s)
+                    })
                     .is_some_and(|g| g > 0.0);
                 if runs { lo } else { hi }
             })
         })
     }
 
-    fn evaluate(&self, u: &[f64], objective_scale: f64, wanted: &[Figure]) -> Point {
-        let sides = self.sides();
+    /// The point at `u`, its margins against `sides` (`Problem::sides`, made once per search).
+    fn evaluate(
+        &self,
+        u: &[f64],
+        sides: &[(Figure, f64, bool, f64)],
+        objective_scale: f64,
+        wanted: &[Figure],
+    ) -> Point {
         let failed = Point {
             u: u.to_vec(),
             margins: vec![-tolerance::DESIGN_MISSING_MARGIN; sides.len()],
@@ -579,10 +600,10 @@ fn solve(problem: &Problem, starts: &[Vec<f64>], stop: &Stop) -> (Vec<Point>, us
             .and_then(|u| problem.machine(u))
             .and_then(|(p, l)| Figures::of(&p, &l, problem.stroke(&p), &[f]).ok())
             .and_then(|g| g.get(f))
-            .map_or(f.info().scale, |v| v.abs().max(f.info().scale)),
+            .map_or(f.info().scale, |v| f.scale_of(v)),
         None => 1.0,
     };
-    let sides = problem.sides().len();
+    let sides = problem.sides();
     let evaluations = RefCell::new(0usize);
     let last: RefCell<Option<Point>> = RefCell::new(None);
     // The best feasible point a search has met: COBYLA returns its last iterate, which may lie a
@@ -593,7 +614,7 @@ fn solve(problem: &Problem, starts: &[Vec<f64>], stop: &Stop) -> (Vec<Point>, us
             return p.clone();
         }
         *evaluations.borrow_mut() += 1;
-        let p = problem.evaluate(u, objective_scale, &wanted);
+        let p = problem.evaluate(u, &sides, objective_scale, &wanted);
         if p.feasible() && met.borrow().as_ref().is_none_or(|m| p.cost < m.cost) {
             *met.borrow_mut() = Some(p.clone());
         }
@@ -609,7 +630,7 @@ fn solve(problem: &Problem, starts: &[Vec<f64>], stop: &Stop) -> (Vec<Point>, us
         let cost = |u: &[f64], _: &mut ()| eval(u).cost;
         // Each requirement side a constraint, aimed a little inside its bound
         // (`tolerance::DESIGN_INSIDE_REL`) so that the solver's last rounding leaves it met.
-        let cons: Vec<Box<dyn cobyla::Func<()> + '_>> = (0..sides)
+        let cons: Vec<Box<dyn cobyla::Func<()> + '_>> = (0..sides.len())
             .map(|k| {
                 let eval = &eval;
                 Box::new(move |u: &[f64], _: &mut ()| {
@@ -774,7 +795,7 @@ fn pareto_front(problem: &Problem, pareto: Pareto, stop: &Stop) -> (Vec<Candidat
         }
     }
     points.push(y_best.u);
-    let mut front: Vec<Candidate> = points
+    let front: Vec<Candidate> = points
         .iter()
         .filter_map(|u| problem.candidate(u).ok())
         .filter(|c| c.requirements.values().all(|m| m.met))
@@ -796,15 +817,11 @@ fn pareto_front(problem: &Problem, pareto: Pareto, stop: &Stop) -> (Vec<Candidat
         );
         bx >= cx && by_ >= cy && (bx > cx || by_ > cy)
     };
-    let kept: Vec<bool> = front
+    let mut front: Vec<Candidate> = front
         .iter()
-        .map(|c| !front.iter().any(|d| dominated(c, d)))
+        .filter(|c| !front.iter().any(|d| dominated(c, d)))
+        .cloned()
         .collect();
-    let mut i = 0;
-    front.retain(|_| {
-        i += 1;
-        kept[i - 1]
-    });
     front.sort_by(|a, b| value(b, pareto.x).total_cmp(&value(a, pareto.x)));
     front.dedup_by(|a, b| a.variables == b.variables);
     (front, evaluations)
@@ -837,7 +854,7 @@ fn binding_of(best: &Candidate, feasible: bool) -> Vec<Figure> {
                 .min
                 .into_iter()
                 .chain(m.max)
-                .map(|b| b.abs().max(f.info().scale))
+                .map(|b| f.scale_of(b))
                 .fold(0.0, f64::max);
             m.slack
                 .is_some_and(|s| s <= tolerance::DESIGN_BINDING_REL * scale)
