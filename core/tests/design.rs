@@ -247,6 +247,9 @@ fn requirements_no_design_meets_are_named_with_the_shortfall() {
         reason.contains("onset_t_h_k") && reason.contains("short"),
         "{reason}"
     );
+    // The one requirement is not met even alone; nothing conflicts.
+    assert_eq!(v["unmet_alone"], json!(["onset_t_h_k"]));
+    assert_eq!(v["conflicts"], json!([]));
     // A frequency the bounds cannot reach: k_d and m_d within a factor of three of b10b's move it
     // by far less than to 200 Hz; the frequency is named, the onset (met everywhere) is not.
     let v = design(json!({
@@ -262,6 +265,91 @@ fn requirements_no_design_meets_are_named_with_the_shortfall() {
     assert!((short - (reached - 200.0)).abs() < 1e-9);
     let p = params_of(&v["best"]);
     assert!((frequency_hz(&p, TestLoad::None) / reached - 1.0).abs() < 1e-9);
+    // The frequency cannot be met even alone; the onset can: no pair conflicts.
+    assert_eq!(v["unmet_alone"], json!(["frequency_hz"]));
+    assert_eq!(v["conflicts"], json!([]));
+    assert!(
+        v["reason"]
+            .as_str()
+            .unwrap()
+            .contains("Not met even alone: frequency_hz")
+    );
+}
+
+/// The issue's problem: start below 330 K, run at 13–14 Hz, at least 50 mW at 4 mm, over k_d,
+/// m_d and A with its alternator.
+fn the_issue_s_problem(requirements: Value) -> Value {
+    json!({
+        "load": ALTERNATOR.json(),
+        "linear": {"y_amplitude_m": 0.004},
+        "variables": {"k_d": {"from": 100.0, "to": 1800.0}, "m_d": {"from": 0.025, "to": 0.225},
+                      "a": {"from": 3.4e-4, "to": 3.0e-3}},
+        "requirements": requirements,
+    })
+}
+
+#[test]
+fn the_issue_s_problem_names_the_requirements_that_conflict_and_a_grid_agrees() {
+    let v = design(the_issue_s_problem(json!({
+        "onset_t_h_k": {"max": 330.0},
+        "frequency_hz": {"min": 13.0, "max": 14.0},
+        "load_power_w": {"min": 0.05},
+    })));
+    assert_eq!(v["feasible"], false);
+    // Each can be met alone; 13–14 Hz neither with the onset below 330 K nor with 50 mW.
+    assert_eq!(v["unmet_alone"], json!([]));
+    assert_eq!(
+        v["conflicts"],
+        json!([
+            ["onset_t_h_k", "frequency_hz"],
+            ["frequency_hz", "load_power_w"]
+        ])
+    );
+    let reason = v["reason"].as_str().unwrap();
+    assert!(
+        reason.contains("Met alone but not together: onset_t_h_k with frequency_hz; frequency_hz with load_power_w"),
+        "{reason}"
+    );
+    // A 12³ log grid over the same bounds, by the machine written out here: some designs run at
+    // 13–14 Hz, none of them with 50 mW at 4 mm or running at 330 K.
+    let n = 12;
+    let at = |lo: f64, hi: f64, i: usize| lo * (hi / lo).powf(i as f64 / (n - 1) as f64);
+    let mut in_band = 0;
+    for i in 0..n {
+        for j in 0..n {
+            for k in 0..n {
+                let p = with(
+                    with(
+                        with(b10b(), "k_d", at(100.0, 1800.0, i)),
+                        "m_d",
+                        at(0.025, 0.225, j),
+                    ),
+                    "a",
+                    at(3.4e-4, 3.0e-3, k),
+                );
+                let f = frequency_hz(&p, ALTERNATOR);
+                if !(13.0..=14.0).contains(&f) {
+                    continue;
+                }
+                in_band += 1;
+                let power = load_power_w(&p, ALTERNATOR, 0.004);
+                assert!(power < 0.05, "{power} W at {f} Hz");
+                // An onset below 330 K: running at 330 K already.
+                let at_330 = leading(&eigen(&with(p.clone(), "t_h", 330.0), ALTERNATOR));
+                assert!(at_330.re < 0.0, "runs at 330 K at {f} Hz");
+            }
+        }
+    }
+    assert!(in_band >= 10, "{in_band} grid designs at 13–14 Hz");
+    // The pair that does not conflict: a design meeting both, by the machine written out here.
+    let v = design(the_issue_s_problem(json!({
+        "onset_t_h_k": {"max": 330.0},
+        "load_power_w": {"min": 0.05},
+    })));
+    assert_eq!(v["feasible"], true);
+    let p = params_of(&v["best"]);
+    assert!(onset_k(&p, ALTERNATOR) <= 330.0 + 1e-6);
+    assert!(load_power_w(&p, ALTERNATOR, 0.004) >= 0.05 * (1.0 - 1e-9));
 }
 
 #[test]
@@ -887,4 +975,283 @@ fn designs_that_miss_are_ranked_by_how_far_they_miss() {
         .collect();
     assert!(onsets.len() >= 2, "{onsets:?}");
     assert!(onsets.windows(2).all(|w| w[0] <= w[1] + 1e-9), "{onsets:?}");
+}
+
+#[test]
+fn a_saved_view_keeps_its_design_problem_and_names_what_is_wrong_in_it() {
+    use stirling_lab::api::configs::check;
+    let engine = |view: Value| json!({"name": "d", "preset": "b10b", "params": {}, "view": view});
+    // As the page saves it: half filled in is not wrong; an old view without one opens as before.
+    for view in [
+        json!({"locus": "k_d"}),
+        json!({"design": {}}),
+        json!({"design": {"variables": {"k_d": {}}, "requirements": {}}}),
+        json!({"load": {"kind": "alternator", "motor_constant_n_per_a": 2, "coil_resistance_ohm": 0.5,
+                        "inductance_h": 0.01, "load_resistance_ohm": 4},
+               "design": {"variables": {"k_d": {"from": 20000, "to": 60000}, "load.load_resistance_ohm": {}},
+                          "requirements": {"onset_t_h_k": {"max": 330}, "load_power_w": {"min": 0.05}},
+                          "objective": {"maximize": "power_density_w_per_kg"}, "seed": 3, "starts": 8}}),
+    ] {
+        let c = check(engine(view.clone())).unwrap_or_else(|e| panic!("{view}: {e:?}"));
+        assert_eq!(c.view, Some(view), "the view is kept as sent");
+    }
+    let refused = |view: Value| -> Vec<(String, String)> {
+        match check(engine(view)) {
+            Err(stirling_lab::api::ApiError::Invalid(p)) => {
+                p.into_iter().map(|p| (p.field, p.reason)).collect()
+            }
+            other => panic!("not refused: {other:?}"),
+        }
+    };
+    let named = |view: Value, field: &str, words: &str| {
+        let got = refused(view.clone());
+        assert!(
+            got.iter().any(|(f, r)| f == field && r.contains(words)),
+            "{view}: {got:?}"
+        );
+    };
+    named(
+        json!({"design": {"requirements": {"frequency_hz": {"min": 14, "max": 13}}}}),
+        "view.design.requirements.frequency_hz",
+        "min must not be above max",
+    );
+    named(
+        json!({"design": {"requirements": {"load_power_w": {"min": 0.05}}}}),
+        "view.design.requirements.load_power_w",
+        "drives nothing",
+    );
+    named(
+        json!({"design": {"variables": {"load.load_resistance_ohm": {}}}}),
+        "view.design.variables.load.load_resistance_ohm",
+        "has no field",
+    );
+    named(
+        json!({"design": {"variables": {"k_d": {"from": -1, "to": 5}}}}),
+        "view.design.variables.k_d.from",
+        "",
+    );
+    named(
+        json!({"design": {"starts": 0}}),
+        "view.design.starts",
+        "1 to 64",
+    );
+    named(
+        json!({"design": {"objective": {"minimize": "onset_t_h_k"},
+                            "pareto": {"x": {"minimize": "onset_t_h_k"}, "y": {"maximize": "frequency_hz"}}}}),
+        "view.design.pareto",
+        "not both",
+    );
+    // An unknown key or figure is refused by the view's own reading, as every view field is.
+    assert!(check(engine(json!({"design": {"wishes": 1}}))).is_err());
+    assert!(
+        check(engine(
+            json!({"design": {"requirements": {"speed": {"min": 1}}}})
+        ))
+        .is_err()
+    );
+}
+
+static REPORTS: std::sync::Mutex<Vec<(usize, usize)>> = std::sync::Mutex::new(Vec::new());
+
+fn heard(done: usize, total: usize) {
+    REPORTS.lock().unwrap().push((done, total));
+}
+
+#[test]
+fn a_long_search_tells_the_host_how_far_it_is() {
+    use stirling_lab::api::{Context, Stop, call_named};
+    let body = json!({"preset": "b10b", "variables": {"k_d": {}, "m_d": {}},
+                      "requirements": {"frequency_hz": {"min": 13.0, "max": 14.0}}, "starts": 5});
+    let stop = Stop::never().with_progress(heard);
+    let reply = call_named(
+        "design",
+        body.to_string().as_bytes(),
+        &Context::default(),
+        &stop,
+    );
+    assert_eq!(reply.status, 200);
+    let got = std::mem::take(&mut *REPORTS.lock().unwrap());
+    // One report a start's run, counted up to the five starts, and the end said.
+    assert_eq!(got, vec![(1, 5), (2, 5), (3, 5), (4, 5), (5, 5), (5, 5)]);
+    // A front counts its levels' runs too: 5 starts, 2 × 5 for its two ends, and its 3 inner
+    // levels from the last level's design and one seeded start each.
+    let front = json!({"preset": "b10b", "variables": {"k_d": {}, "m_d": {}},
+                       "requirements": {"frequency_hz": {"min": 13.0, "max": 14.0}}, "starts": 5,
+                       "pareto": {"x": {"minimize": "onset_t_h_k"}, "y": {"maximize": "frequency_hz"}, "points": 5}});
+    let reply = call_named(
+        "design",
+        front.to_string().as_bytes(),
+        &Context::default(),
+        &stop,
+    );
+    assert_eq!(reply.status, 200);
+    let got = std::mem::take(&mut *REPORTS.lock().unwrap());
+    let total = 5 + 2 * 5 + 3 * (1 + 1);
+    assert!(got.iter().all(|&(d, t)| t == total && d <= t), "{got:?}");
+    assert!(got.windows(2).all(|w| w[0].0 <= w[1].0), "{got:?}");
+    assert_eq!(got.last(), Some(&(total, total)));
+}
+
+#[test]
+fn a_design_pinned_as_a_keeps_its_load_in_the_view() {
+    use stirling_lab::api::configs::check;
+    let alternator = json!({"kind": "alternator", "motor_constant_n_per_a": 2, "coil_resistance_ohm": 0.5,
+                            "inductance_h": 0.01, "load_resistance_ohm": 4});
+    let view = json!({"compare": {"preset": "b10b", "params": {"k_d": 400}, "load": alternator}});
+    let c = check(json!({"name": "d", "params": {}, "view": view.clone()})).unwrap();
+    assert_eq!(c.view, Some(view));
+    // A's load is checked as any load is, named under view.compare.
+    let bad = json!({"compare": {"params": {}, "load": {"kind": "alternator", "motor_constant_n_per_a": -2,
+                     "coil_resistance_ohm": 0.5, "inductance_h": 0.01, "load_resistance_ohm": 4}}});
+    match check(json!({"name": "d", "params": {}, "view": bad})) {
+        Err(stirling_lab::api::ApiError::Invalid(p)) => assert!(
+            p.iter().any(|p| p.field.starts_with("view.compare.")
+                && p.field.ends_with("motor_constant_n_per_a")),
+            "{p:?}"
+        ),
+        other => panic!("not refused: {other:?}"),
+    }
+}
+
+#[test]
+fn an_infeasible_problem_counts_its_diagnosis_in_its_progress_and_its_evaluations() {
+    use stirling_lab::api::{Context, Stop, call_named};
+    // Two requirements that conflict (13–14 Hz and 50 mW at 4 mm), each met alone: the search
+    // from four starts, then each alone and the pair again from the same four starts.
+    let problem = |requirements: Value| {
+        let mut b = the_issue_s_problem(requirements);
+        b["starts"] = json!(4);
+        b
+    };
+    let both = json!({"frequency_hz": {"min": 13.0, "max": 14.0}, "load_power_w": {"min": 0.05}});
+    let stop = Stop::never().with_progress(heard_infeasible);
+    let reply = call_named(
+        "design",
+        problem(both.clone()).to_string().as_bytes(),
+        &Context::default(),
+        &stop,
+    );
+    assert_eq!(reply.status, 200);
+    let v: Value = serde_json::from_slice(&reply.body).unwrap();
+    assert_eq!(v["feasible"], false);
+    assert_eq!(v["conflicts"], json!([["frequency_hz", "load_power_w"]]));
+    let got = std::mem::take(&mut *INFEASIBLE.lock().unwrap());
+    // 4 runs counted of 4, then the diagnosis's 3 × 4 more: 16 in all, each run once, the end said.
+    let mut want: Vec<(usize, usize)> = (1..=4).map(|d| (d, 4)).collect();
+    want.extend((5..=16).map(|d| (d, 16)));
+    want.push((16, 16));
+    assert_eq!(got, want);
+    // Its evaluations: the search, each requirement's alone (the same problem and starts as
+    // asking for it alone) and the pair's (the same search as the first, again): twice the
+    // search's and the two alone.
+    let alone = |r: Value| design(problem(r))["evaluations"].as_u64().unwrap();
+    let f = alone(json!({"frequency_hz": {"min": 13.0, "max": 14.0}}));
+    let p = alone(json!({"load_power_w": {"min": 0.05}}));
+    let total = v["evaluations"].as_u64().unwrap();
+    assert!(
+        f > 0 && p > 0 && total > f + p,
+        "{total} after {f} and {p} alone"
+    );
+    assert_eq!(
+        (total - f - p) % 2,
+        0,
+        "{total} = 2 × the search + {f} + {p}"
+    );
+}
+
+static INFEASIBLE: std::sync::Mutex<Vec<(usize, usize)>> = std::sync::Mutex::new(Vec::new());
+
+fn heard_infeasible(done: usize, total: usize) {
+    INFEASIBLE.lock().unwrap().push((done, total));
+}
+
+#[test]
+fn eight_variables_are_taken_and_a_refused_band_or_bound_is_shown_as_sent() {
+    // The most variables a problem may have, each over its shown range, one start.
+    let eight: serde_json::Map<String, Value> =
+        ["a", "a_r", "b", "b_d", "b_p", "k_d", "k_p", "m_d"]
+            .iter()
+            .map(|n| (n.to_string(), json!({})))
+            .collect();
+    let v = design(
+        json!({"variables": eight, "requirements": {"frequency_hz": {"min": 10.0}}, "starts": 1}),
+    );
+    assert_eq!(v["best"]["variables"].as_object().unwrap().len(), 8);
+    // What was refused, as it was sent: a band's ends, a variable's bounds.
+    let (status, v) = call(
+        "design",
+        json!({"variables": {"k_d": {"from": 500.0, "to": 100.0}},
+               "requirements": {"frequency_hz": {"min": 14, "max": 13}}}),
+    );
+    assert_eq!(status, 422);
+    let shown = |field: &str| {
+        v["fields"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|f| f["field"] == field)
+            .unwrap_or_else(|| panic!("{field} in {v}"))["value"]
+            .clone()
+    };
+    assert_eq!(
+        shown("requirements.frequency_hz"),
+        json!({"min": 14.0, "max": 13.0})
+    );
+    assert_eq!(shown("variables.k_d"), json!({"from": 500.0, "to": 100.0}));
+    // A band may be a point (min = max); a variable's range may not.
+    let (status, _) = call(
+        "design",
+        json!({"variables": {"k_d": {}}, "requirements": {"frequency_hz": {"min": 13, "max": 13}}, "starts": 1}),
+    );
+    assert_eq!(status, 200);
+    let (status, v) = call(
+        "design",
+        json!({"variables": {"k_d": {"from": 500.0, "to": 500.0}}, "requirements": {"frequency_hz": {"min": 13}}}),
+    );
+    assert_eq!(status, 422);
+    assert!(v.to_string().contains("from must be below to"), "{v}");
+}
+
+#[test]
+fn a_seed_past_the_documents_int64_is_refused_naming_it() {
+    // 2^63: a u64, past the int64 every integer of the OpenAPI document is.
+    let big = json!(9223372036854775808_u64);
+    for (op, body, field) in [
+        (
+            "design",
+            json!({"variables": {"k_d": {}}, "requirements": {"frequency_hz": {"min": 10.0}}, "seed": big}),
+            "seed",
+        ),
+        (
+            "monte-carlo",
+            json!({"tolerances": {"k_d": 0.05}, "samples": 10, "seed": big}),
+            "seed",
+        ),
+        (
+            "configs/check",
+            json!({"name": "d", "params": {}, "view": {"design": {"seed": big}}}),
+            "view.design.seed",
+        ),
+    ] {
+        let (status, v) = call(op, body);
+        assert_eq!(status, 422, "{op}: {v}");
+        assert!(
+            v["fields"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .any(|f| f["field"] == field
+                    && f["reason"]
+                        .as_str()
+                        .unwrap()
+                        .contains("9223372036854775807")),
+            "{op}: {v}"
+        );
+    }
+    // The largest is taken.
+    let (status, _) = call(
+        "design",
+        json!({"variables": {"k_d": {}}, "requirements": {"frequency_hz": {"min": 10.0}}, "seed": 9223372036854775807_u64, "starts": 1}),
+    );
+    assert_eq!(status, 200);
 }

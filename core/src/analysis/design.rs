@@ -7,7 +7,7 @@
 //! (`summarize_loaded`), whose figures are the ones reported.
 
 use serde::{Deserialize, Serialize};
-use std::cell::RefCell;
+use std::cell::{Cell, RefCell};
 use std::collections::BTreeMap;
 #[cfg(feature = "openapi")]
 use utoipa::ToSchema;
@@ -381,6 +381,10 @@ pub struct Design {
     /// The requirements that limit the optimum (met with no room left) or, infeasible, those the
     /// best attempt falls short of.
     pub binding: Vec<Figure>,
+    /// Infeasible: the requirements no design within the bounds meets even alone.
+    pub unmet_alone: Vec<Figure>,
+    /// Infeasible: the pairs of requirements each met alone that no design meets together.
+    pub conflicts: Vec<[Figure; 2]>,
     pub reason: Option<String>,
     /// Machines evaluated by the solver.
     pub evaluations: usize,
@@ -588,10 +592,45 @@ impl Problem {
     }
 }
 
+/// How far a search is: each start's run counted against the runs it will make at most, and
+/// the host told (`Stop::progress`).
+struct Runs<'a> {
+    stop: &'a Stop,
+    done: Cell<usize>,
+    total: Cell<usize>,
+}
+
+impl<'a> Runs<'a> {
+    fn new(stop: &'a Stop, total: usize) -> Self {
+        Runs {
+            stop,
+            done: Cell::new(0),
+            total: Cell::new(total),
+        }
+    }
+
+    fn one(&self) {
+        self.done.set(self.done.get() + 1);
+        let total = self.total.get();
+        self.stop.progress(self.done.get().min(total), total);
+    }
+
+    /// More runs than counted at first (an infeasible problem's diagnosis).
+    fn more(&self, runs: usize) {
+        self.total.set(self.total.get() + runs);
+    }
+
+    /// The work is over, however many runs it skipped.
+    fn end(&self) {
+        let total = self.total.get();
+        self.stop.progress(total, total);
+    }
+}
+
 /// The ends of the searches from `starts` (normalised coordinates), ranked — feasible ones by
 /// cost, then the others by how far short they fall — one of each cluster, and the machines
 /// evaluated.
-fn solve(problem: &Problem, starts: &[Vec<f64>], stop: &Stop) -> (Vec<Point>, usize) {
+fn solve(problem: &Problem, starts: &[Vec<f64>], runs: &Runs) -> (Vec<Point>, usize) {
     let n = problem.variables.len();
     let wanted = problem.wanted();
     let objective_scale = match problem.objective {
@@ -623,7 +662,7 @@ fn solve(problem: &Problem, starts: &[Vec<f64>], stop: &Stop) -> (Vec<Point>, us
     };
     let mut ends: Vec<Point> = Vec::new();
     for start in starts {
-        if stop.requested() {
+        if runs.stop.requested() {
             break;
         }
         *met.borrow_mut() = None;
@@ -658,6 +697,7 @@ fn solve(problem: &Problem, starts: &[Vec<f64>], stop: &Stop) -> (Vec<Point>, us
         // least as good where there is one.
         let end = eval(&x);
         ends.push(met.take().unwrap_or(end));
+        runs.one();
     }
     ends.sort_by(|a, b| {
         b.feasible().cmp(&a.feasible()).then(if a.feasible() {
@@ -685,7 +725,12 @@ fn solve(problem: &Problem, starts: &[Vec<f64>], stop: &Stop) -> (Vec<Point>, us
 /// start), the distinct ends ranked, the best ten checked by the full analysis; with `pareto`,
 /// the front between its two objectives instead of one best.
 pub fn design(problem: &Problem, stop: &Stop) -> Result<Design, AnalysisError> {
-    let (distinct, mut evaluations) = solve(problem, &problem.start_points(), stop);
+    let front_runs = problem.pareto.map_or(0, |_| {
+        let few = problem.starts.min(tolerance::DESIGN_FRONT_STARTS);
+        2 * problem.starts + problem.front_points.max(2).saturating_sub(2) * (1 + few)
+    });
+    let runs = Runs::new(stop, problem.starts + front_runs);
+    let (distinct, mut evaluations) = solve(problem, &problem.start_points(), &runs);
     let mut candidates = Vec::new();
     for point in distinct.iter().take(tolerance::DESIGN_CANDIDATES) {
         if let Ok(c) = problem.candidate(&point.u) {
@@ -699,26 +744,36 @@ pub fn design(problem: &Problem, stop: &Stop) -> Result<Design, AnalysisError> {
     let binding = best
         .as_ref()
         .map_or_else(Vec::new, |b| binding_of(b, feasible));
+    let (unmet_alone, conflicts) = if feasible || best.is_none() {
+        (Vec::new(), Vec::new())
+    } else {
+        let (alone, pairs, more) = diagnose(problem, &runs);
+        evaluations += more;
+        (alone, pairs)
+    };
     let reason = match &best {
         None => Some("no design inside the variables' bounds could be analysed".to_string()),
-        Some(b) if !feasible => Some(shortfall_reason(b)),
+        Some(b) if !feasible => Some(shortfall_reason(b, &unmet_alone, &conflicts)),
         Some(_) => None,
     };
     let front = match problem.pareto {
         Some(pareto) if feasible => {
-            let (front, more) = pareto_front(problem, pareto, stop);
+            let (front, more) = pareto_front(problem, pareto, &runs);
             evaluations += more;
             Some(front)
         }
         Some(_) => Some(Vec::new()),
         None => None,
     };
+    runs.end();
     Ok(Design {
         feasible,
         best,
         candidates,
         front,
         binding,
+        unmet_alone,
+        conflicts,
         reason,
         evaluations,
         starts: problem.starts,
@@ -729,7 +784,7 @@ pub fn design(problem: &Problem, stop: &Stop) -> Result<Design, AnalysisError> {
 /// A two-objective front: `x` optimised while `y` is held to each of `points` levels between
 /// its value at x's optimum and its own optimum (the ε-constraint method), each level's search
 /// started from the last level's design and a few seeded points; dominated designs dropped.
-fn pareto_front(problem: &Problem, pareto: Pareto, stop: &Stop) -> (Vec<Candidate>, usize) {
+fn pareto_front(problem: &Problem, pareto: Pareto, runs: &Runs) -> (Vec<Candidate>, usize) {
     let along = |objective: Objective, extra: Option<(Figure, Band)>| {
         let mut p = problem.clone();
         p.objective = Some(objective);
@@ -749,7 +804,7 @@ fn pareto_front(problem: &Problem, pareto: Pareto, stop: &Stop) -> (Vec<Candidat
     let few = &seeds[..seeds.len().min(tolerance::DESIGN_FRONT_STARTS)];
     let mut evaluations = 0;
     let mut ends = |p: &Problem, starts: &[Vec<f64>]| {
-        let (d, n) = solve(p, starts, stop);
+        let (d, n) = solve(p, starts, runs);
         evaluations += n;
         d.into_iter().find(Point::feasible)
     };
@@ -773,7 +828,7 @@ fn pareto_front(problem: &Problem, pareto: Pareto, stop: &Stop) -> (Vec<Candidat
     let mut last = x_best.u.clone();
     let levels = problem.front_points.max(2);
     for k in 1..levels - 1 {
-        if stop.requested() {
+        if runs.stop.requested() {
             break;
         }
         let eps = y_from + (y_to - y_from) * k as f64 / (levels - 1) as f64;
@@ -863,8 +918,56 @@ fn binding_of(best: &Candidate, feasible: bool) -> Vec<Figure> {
         .collect()
 }
 
-/// Why the best attempt is not a design: each requirement it misses and by how much.
-fn shortfall_reason(best: &Candidate) -> String {
+/// Which requirements of an infeasible problem no design meets even alone, and which pairs of
+/// those met alone conflict: each searched as a problem of its own (no objective) from
+/// `tolerance::DESIGN_DIAGNOSE_STARTS` of the starts. With the evaluations it took.
+fn diagnose(problem: &Problem, runs: &Runs) -> (Vec<Figure>, Vec<[Figure; 2]>, usize) {
+    let reqs = &problem.requirements;
+    let k = reqs.len();
+    if k < 2 {
+        return (reqs.iter().map(|(f, _)| *f).collect(), Vec::new(), 0);
+    }
+    let starts: Vec<Vec<f64>> = problem
+        .start_points()
+        .into_iter()
+        .take(tolerance::DESIGN_DIAGNOSE_STARTS)
+        .collect();
+    runs.more((k + k * (k - 1) / 2) * starts.len());
+    let mut evaluations = 0;
+    let mut meets = |subset: Vec<(Figure, Band)>| {
+        let mut p = problem.clone();
+        p.requirements = subset;
+        p.objective = None;
+        p.pareto = None;
+        let (ends, n) = solve(&p, &starts, runs);
+        evaluations += n;
+        // A design met by the search is checked by the full analysis, as every design is.
+        ends.iter().filter(|e| e.feasible()).any(|e| {
+            p.candidate(&e.u)
+                .is_ok_and(|c| c.requirements.values().all(|m| m.met))
+        })
+    };
+    let alone: Vec<bool> = reqs.iter().map(|&r| meets(vec![r])).collect();
+    let mut conflicts = Vec::new();
+    for i in 0..k {
+        for j in i + 1..k {
+            if alone[i] && alone[j] && !meets(vec![reqs[i], reqs[j]]) {
+                conflicts.push([reqs[i].0, reqs[j].0]);
+            }
+        }
+    }
+    let unmet = reqs
+        .iter()
+        .zip(&alone)
+        .filter(|(_, ok)| !**ok)
+        .map(|((f, _), _)| *f)
+        .collect();
+    (unmet, conflicts, evaluations)
+}
+
+/// Why the best attempt is not a design: each requirement it misses and by how much, and which
+/// cannot be met alone or together.
+fn shortfall_reason(best: &Candidate, unmet: &[Figure], conflicts: &[[Figure; 2]]) -> String {
     let missed: Vec<String> = best
         .requirements
         .iter()
@@ -880,10 +983,22 @@ fn shortfall_reason(best: &Candidate) -> String {
             format!("{} ({}) reaches {reached}: {short}", f.as_str(), info.label)
         })
         .collect();
-    format!(
+    let mut why = format!(
         "no design within the variables' bounds meets every requirement; the best attempt: {}",
         missed.join("; ")
-    )
+    );
+    if !unmet.is_empty() {
+        let names: Vec<&str> = unmet.iter().map(|f| f.as_str()).collect();
+        why += &format!(". Not met even alone: {}", names.join(", "));
+    }
+    if !conflicts.is_empty() {
+        let pairs: Vec<String> = conflicts
+            .iter()
+            .map(|[a, b]| format!("{} with {}", a.as_str(), b.as_str()))
+            .collect();
+        why += &format!(". Met alone but not together: {}", pairs.join("; "));
+    }
+    why
 }
 
 /// One way to start (or stall) the engine: the fields changed, from what to what, and how far.
@@ -991,6 +1106,19 @@ pub fn start_here(
         let (from, to) = shown_bounds(p, load, field);
         Variable { field, from, to }
     };
+    // Fields whose range is a point (none, for the presets) cannot change.
+    let fields: Vec<Field> = fields
+        .into_iter()
+        .filter(|&f| {
+            let v = variable(f);
+            v.from < v.to
+        })
+        .collect();
+    let n = fields.len();
+    let runs = Runs::new(
+        stop,
+        (n + n * n.saturating_sub(1) / 2) * tolerance::START_HERE_STARTS,
+    );
     let mut evaluations = 0;
     let mut nearest = |vars: Vec<Variable>| -> Option<Change> {
         let problem = Problem {
@@ -1005,7 +1133,7 @@ pub fn start_here(
             seed: super::monte_carlo::DEFAULT_SEED,
             starts: tolerance::START_HERE_STARTS,
         };
-        let (ends, n) = solve(&problem, &problem.start_points(), stop);
+        let (ends, n) = solve(&problem, &problem.start_points(), &runs);
         evaluations += n;
         let end = ends.into_iter().find(Point::feasible)?;
         let c = problem.candidate(&end.u).ok()?;
@@ -1027,14 +1155,6 @@ pub fn start_here(
         v.truncate(tolerance::START_HERE_RANKED);
         v
     };
-    // Fields whose range is a point (none, for the presets) cannot change.
-    let fields: Vec<Field> = fields
-        .into_iter()
-        .filter(|&f| {
-            let v = variable(f);
-            v.from < v.to
-        })
-        .collect();
     let single = rank(
         fields
             .iter()
@@ -1050,6 +1170,7 @@ pub fn start_here(
             pairs.extend(nearest(vec![variable(a), variable(b)]));
         }
     }
+    runs.end();
     Ok(StartHere {
         running,
         growth_rate_per_s: growth,

@@ -81,6 +81,12 @@ pub struct View {
     pub sensitivity: Option<SensitivityFigure>,
     /// The Monte Carlo form: tolerances and sample count.
     pub monte_carlo: Option<MonteCarloView>,
+    /// The Design panel's problem as filled in (a `DesignSpec`: its variables against the view's
+    /// load). Passed over here and read on its own (`engine_and_view`'s `design`): read as part
+    /// of the view, its reader would be compiled into the view's, path tracking and all, and take
+    /// the nonlinear module past 300 kB.
+    #[cfg_attr(feature = "openapi", schema(value_type = Option<super::design::DesignSpec>))]
+    pub design: Option<serde::de::IgnoredAny>,
 }
 
 /// The figure a tornado chart ranks the parameters by: its elasticity (the relative change per
@@ -125,6 +131,9 @@ pub struct CompareWith {
     pub preset: Option<PresetId>,
     #[serde(default)]
     pub params: Overrides,
+    /// What A's piston drives (absent: none, as a view saved before A kept its load).
+    #[serde(default)]
+    pub load: Option<Load>,
 }
 
 /// How the Nyquist plot is framed.
@@ -212,8 +221,13 @@ pub fn check(body: Value) -> Result<CheckedConfig, ApiError> {
         Some(s) => (!s.is_empty()).then_some(s),
         None => None,
     };
-    let (preset, params) =
-        engine_and_view(req.preset, req.params, req.view.as_ref(), &mut problems);
+    let (preset, params) = engine_and_view(
+        req.preset,
+        req.params,
+        req.view.as_ref(),
+        design_of(view_sent.as_ref()),
+        &mut problems,
+    );
     match (name, params) {
         (Some(name), Some(params)) if problems.is_empty() => Ok(CheckedConfig {
             name,
@@ -226,6 +240,11 @@ pub fn check(body: Value) -> Result<CheckedConfig, ApiError> {
     }
 }
 
+/// The design problem of a view as sent (`view.design`), if it has one.
+pub(crate) fn design_of(view: Option<&Value>) -> Option<&Value> {
+    view.and_then(|v| v.get("design")).filter(|d| !d.is_null())
+}
+
 /// The engine and the view of a configuration (saved, exported or published live), checked:
 /// `params` is required, every parameter and every view field is checked against the engine, and
 /// every problem is added to `problems`. The preset and the full parameters, when the engine is valid.
@@ -233,6 +252,7 @@ pub(crate) fn engine_and_view(
     preset: Option<PresetId>,
     overrides: Option<Overrides>,
     view: Option<&View>,
+    design: Option<&Value>,
     problems: &mut Vec<Problem>,
 ) -> (PresetId, Option<ParamValues>) {
     if overrides.is_none() && !problems.iter().any(|p| p.field == "params") {
@@ -247,6 +267,17 @@ pub(crate) fn engine_and_view(
             engine::resolve(a.preset, &a.params, problems);
             for f in &mut problems[before..] {
                 f.field = format!("view.compare.params.{}", f.field);
+            }
+            let before = problems.len();
+            problems.extend(
+                a.load
+                    .unwrap_or_default()
+                    .problems()
+                    .into_iter()
+                    .map(Problem::from),
+            );
+            for f in &mut problems[before..] {
+                f.field = format!("view.compare.{}", f.field);
             }
         }
         engine::positive("view.lin_y_m", view.lin_y_m, "metres", problems);
@@ -265,6 +296,9 @@ pub(crate) fn engine_and_view(
         }
         // The view's simulation options against the engine saved with it (stops scale with it).
         let load = view.load.unwrap_or_default();
+        if let Some(spec) = design {
+            super::design::check_view(spec, params.as_ref(), &load, problems);
+        }
         let before = problems.len();
         for (name, f) in [
             ("locus", view.locus),

@@ -59,6 +59,13 @@ pub fn read<T: DeserializeOwned>(mut value: Value) -> (Option<T>, Vec<Problem>) 
     (None, problems)
 }
 
+/// `value` read as `T` strictly (as `read` reads it) but without the path of what is refused:
+/// serde's reason alone, which names an unknown field or choice. For a part of a request read on
+/// its own, where tracking the path would compile a second reader of every type it holds.
+pub fn read_plain<T: DeserializeOwned>(value: &Value) -> Result<T, String> {
+    T::deserialize(Strict(value)).map_err(|e| friendly(&e.to_string()))
+}
+
 /// A JSON value read as serde_json reads it, except that a struct is only ever read from an object.
 struct Strict<'a>(&'a Value);
 

@@ -1,7 +1,7 @@
 //! Design to requirements over the API: `POST /api/design`.
 
 use serde::{Deserialize, Serialize};
-use serde_json::{Value, json};
+use serde_json::Value;
 use std::collections::BTreeMap;
 #[cfg(feature = "openapi")]
 use utoipa::ToSchema;
@@ -48,21 +48,12 @@ pub struct Bounds {
     pub to: Option<f64>,
 }
 
-/// `POST /api/design`.
+/// The problem a design solves, without the engine: what a saved view keeps (`view.design`, the
+/// page's Design panel as filled in) and a request sends beside the engine.
 #[derive(Debug, Clone, Default, Deserialize)]
 #[cfg_attr(feature = "openapi", derive(ToSchema))]
 #[serde(deny_unknown_fields)]
-pub struct DesignRequest {
-    #[serde(default)]
-    pub preset: Option<PresetId>,
-    #[serde(default)]
-    pub params: Overrides,
-    /// What the piston drives (default none): its fields may be variables.
-    #[serde(default)]
-    pub load: Load,
-    /// The stroke the load's power is figured at (default: each design's piston stop).
-    #[serde(default)]
-    pub linear: LinearOptions,
+pub struct DesignSpec {
     /// One to eight parameters or load fields (`k_d`, `load.load_resistance_ohm`) with bounds.
     #[cfg_attr(feature = "openapi", schema(value_type = BTreeMap<String, Bounds>))]
     #[serde(default)]
@@ -79,12 +70,73 @@ pub struct DesignRequest {
     #[serde(default)]
     pub pareto: Option<ParetoRequest>,
     /// The seed of the starting points (default 1).
+    #[cfg_attr(
+        feature = "openapi",
+        schema(minimum = 0, maximum = 9223372036854775807_u64)
+    )]
     #[serde(default)]
     pub seed: Option<u64>,
     /// Starts of the search, 1 to 64 (default 16): the current design, then seeded points.
     #[cfg_attr(feature = "openapi", schema(minimum = 1, maximum = 64))]
     #[serde(default)]
     pub starts: Option<usize>,
+}
+
+/// `POST /api/design`: the engine, its load and stroke, and the problem (`DesignSpec`'s fields,
+/// side by side with the engine's).
+#[derive(Debug, Clone, Default, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(ToSchema))]
+#[serde(deny_unknown_fields)]
+pub struct DesignRequest {
+    #[serde(default)]
+    pub preset: Option<PresetId>,
+    #[serde(default)]
+    pub params: Overrides,
+    /// What the piston drives (default none): its fields may be variables.
+    #[serde(default)]
+    pub load: Load,
+    /// The stroke the load's power is figured at (default: each design's piston stop).
+    #[serde(default)]
+    pub linear: LinearOptions,
+    /// As `DesignSpec.variables`.
+    #[cfg_attr(feature = "openapi", schema(value_type = BTreeMap<String, Bounds>))]
+    #[serde(default)]
+    pub variables: BTreeMap<Field, Bounds>,
+    /// As `DesignSpec.requirements`.
+    #[cfg_attr(feature = "openapi", schema(value_type = BTreeMap<String, Band>))]
+    #[serde(default)]
+    pub requirements: BTreeMap<Figure, Band>,
+    /// As `DesignSpec.objective`.
+    #[serde(default)]
+    pub objective: Option<Objective>,
+    /// As `DesignSpec.pareto`.
+    #[serde(default)]
+    pub pareto: Option<ParetoRequest>,
+    /// As `DesignSpec.seed`.
+    #[cfg_attr(
+        feature = "openapi",
+        schema(minimum = 0, maximum = 9223372036854775807_u64)
+    )]
+    #[serde(default)]
+    pub seed: Option<u64>,
+    /// As `DesignSpec.starts`.
+    #[cfg_attr(feature = "openapi", schema(minimum = 1, maximum = 64))]
+    #[serde(default)]
+    pub starts: Option<usize>,
+}
+
+impl DesignRequest {
+    /// The problem, apart from the engine.
+    fn spec(&self) -> DesignSpec {
+        DesignSpec {
+            variables: self.variables.clone(),
+            requirements: self.requirements.clone(),
+            objective: self.objective,
+            pareto: self.pareto,
+            seed: self.seed,
+            starts: self.starts,
+        }
+    }
 }
 
 /// The answer: the designs, with the engine they started from.
@@ -102,45 +154,57 @@ fn number(v: f64) -> Value {
     serde_json::Number::from_f64(v).map_or(Value::Null, Value::Number)
 }
 
+/// `{a: x, b: y}`, a missing or non-finite end as null: a band or a pair of bounds as refused.
+fn ends(a: &str, x: Option<f64>, b: &str, y: Option<f64>) -> Value {
+    let at = |v: Option<f64>| v.map_or(Value::Null, number);
+    Value::Object(
+        [(a.to_string(), at(x)), (b.to_string(), at(y))]
+            .into_iter()
+            .collect(),
+    )
+}
+
 fn check_variables(
-    req: &DesignRequest,
+    spec: &DesignSpec,
     p: &Params,
+    load: &Load,
+    complete: bool,
     problems: &mut Vec<Problem>,
 ) -> Option<Vec<Variable>> {
-    let n = req.variables.len();
-    if !(1..=MAX_VARIABLES).contains(&n) {
+    let n = spec.variables.len();
+    if n > MAX_VARIABLES || (complete && n == 0) {
         problems.push(Problem::new(
             "variables",
-            json!(n),
+            Value::from(n),
             format!("give 1 to {MAX_VARIABLES} variables (parameters or load fields), not {n}"),
         ));
         return None;
     }
     let mut out = Vec::new();
     let before = problems.len();
-    for (&field, b) in &req.variables {
+    for (&field, b) in &spec.variables {
         let key = format!("variables.{field}");
-        if !field.is_of(&req.load) {
+        if !field.is_of(load) {
             problems.push(Problem::new(
                 key,
                 Value::Null,
-                format!("the load ({}) has no field {field}", req.load.kind().kind),
+                format!("the load ({}) has no field {field}", load.kind().kind),
             ));
             continue;
         }
-        let (lo, hi) = shown_bounds(p, &req.load, field);
+        let (lo, hi) = shown_bounds(p, load, field);
         let (from, to) = (b.from.unwrap_or(lo), b.to.unwrap_or(hi));
         if !(from.is_finite() && to.is_finite() && from < to) {
             problems.push(Problem::new(
                 key,
-                json!({"from": number(from), "to": number(to)}),
+                ends("from", Some(from), "to", Some(to)),
                 "from must be below to, both finite",
             ));
             continue;
         }
         let mut ok = true;
         for (end, v) in [("from", from), ("to", to)] {
-            if let Err(e) = field.apply(p, &req.load, v) {
+            if let Err(e) = field.apply(p, load, v) {
                 let why = field
                     .reason_in(&e)
                     .map_or_else(|| e.to_string(), |f| f.reason.clone());
@@ -155,12 +219,16 @@ fn check_variables(
     (problems.len() == before).then_some(out)
 }
 
-fn check_requirements(req: &DesignRequest, problems: &mut Vec<Problem>) -> Vec<(Figure, Band)> {
-    let bare = req.load.is_none();
+fn check_requirements(
+    spec: &DesignSpec,
+    load: &Load,
+    problems: &mut Vec<Problem>,
+) -> Vec<(Figure, Band)> {
+    let bare = load.is_none();
     let mut out = Vec::new();
-    for (&f, band) in &req.requirements {
+    for (&f, band) in &spec.requirements {
         let key = format!("requirements.{}", f.as_str());
-        let shown = json!({"min": band.min.map(number), "max": band.max.map(number)});
+        let shown = ends("min", band.min, "max", band.max);
         if band.min.is_none() && band.max.is_none() {
             problems.push(Problem::new(key, shown, "give a min, a max or both"));
         } else if band.min.into_iter().chain(band.max).any(|v| !v.is_finite()) {
@@ -184,29 +252,24 @@ fn check_requirements(req: &DesignRequest, problems: &mut Vec<Problem>) -> Vec<(
     out
 }
 
-pub fn resolve_design(
-    req: DesignRequest,
-    problems: &mut Vec<Problem>,
-) -> Option<Resolved<DesignProblem>> {
-    let (preset, params) = engine::resolve(req.preset, &req.params, problems);
-    let load = engine::load(req.load, problems);
-    let requirements = check_requirements(&req, problems);
-    let aims = req.objective.map(|o| ("objective", o)).into_iter().chain(
-        req.pareto
+/// The objective, the front and the starts: each problem named.
+fn check_aims(spec: &DesignSpec, load: &Load, complete: bool, problems: &mut Vec<Problem>) {
+    let aims = spec.objective.map(|o| ("objective", o)).into_iter().chain(
+        spec.pareto
             .into_iter()
             .flat_map(|p| [("pareto.x", p.x), ("pareto.y", p.y)]),
     );
     for (key, o) in aims {
-        if req.load.is_none() && o.figure().needs_load() {
+        if load.is_none() && o.figure().needs_load() {
             problems.push(Problem::new(
                 key,
-                json!(o.figure().as_str()),
+                Value::from(o.figure().as_str()),
                 "the bare engine drives nothing: give a load to optimise its power",
             ));
         }
     }
-    if let Some(p) = req.pareto {
-        if req.objective.is_some() {
+    if let Some(p) = spec.pareto {
+        if spec.objective.is_some() {
             problems.push(Problem::new(
                 "pareto",
                 Value::Null,
@@ -216,7 +279,7 @@ pub fn resolve_design(
         if p.x.figure() == p.y.figure() {
             problems.push(Problem::new(
                 "pareto.y",
-                json!(p.y.figure().as_str()),
+                Value::from(p.y.figure().as_str()),
                 "a front needs two different figures",
             ));
         }
@@ -225,26 +288,64 @@ pub fn resolve_design(
         {
             problems.push(Problem::new(
                 "pareto.points",
-                json!(n),
+                Value::from(n),
                 format!("points must be a whole number from 3 to {MAX_FRONT_POINTS}"),
             ));
         }
     }
-    if req.requirements.is_empty() && req.objective.is_none() && req.pareto.is_none() {
+    if complete && spec.requirements.is_empty() && spec.objective.is_none() && spec.pareto.is_none()
+    {
         problems.push(Problem::new(
             "requirements",
-            json!({}),
+            Value::Object(Default::default()),
             "give at least one requirement, an objective or a Pareto front",
         ));
     }
-    let starts = req.starts.unwrap_or(DEFAULT_STARTS);
+    engine::seed("seed", spec.seed, problems);
+    let starts = spec.starts.unwrap_or(DEFAULT_STARTS);
     if !(1..=MAX_STARTS).contains(&starts) {
         problems.push(Problem::new(
             "starts",
-            json!(starts),
+            Value::from(starts),
             format!("starts must be a whole number from 1 to {MAX_STARTS}"),
         ));
     }
+}
+
+/// A saved view's design problem (`view.design`), checked against the view's engine and load:
+/// every value it holds is named where it is wrong, but a problem still being filled in (no
+/// variable, no requirement yet) is not wrong.
+pub(crate) fn check_view(
+    raw: &Value,
+    p: Option<&Params>,
+    load: &Load,
+    problems: &mut Vec<Problem>,
+) {
+    let spec = match super::decode::read_plain::<DesignSpec>(raw) {
+        Ok(spec) => spec,
+        Err(why) => return problems.push(Problem::new("view.design", raw.clone(), why)),
+    };
+    let spec = &spec;
+    let before = problems.len();
+    check_requirements(spec, load, problems);
+    check_aims(spec, load, false, problems);
+    if let Some(p) = p {
+        check_variables(spec, p, load, false, problems);
+    }
+    for f in &mut problems[before..] {
+        f.field = format!("view.design.{}", f.field);
+    }
+}
+
+pub fn resolve_design(
+    req: DesignRequest,
+    problems: &mut Vec<Problem>,
+) -> Option<Resolved<DesignProblem>> {
+    let spec = req.spec();
+    let (preset, params) = engine::resolve(req.preset, &req.params, problems);
+    let load = engine::load(req.load, problems);
+    let requirements = check_requirements(&spec, &req.load, problems);
+    check_aims(&spec, &req.load, true, problems);
     engine::positive(
         "linear.y_amplitude_m",
         req.linear.y_amplitude_m,
@@ -253,7 +354,7 @@ pub fn resolve_design(
     );
     let params = params?;
     load?;
-    let variables = check_variables(&req, &params, problems)?;
+    let variables = check_variables(&spec, &params, &req.load, true, problems)?;
     Some(Resolved {
         preset,
         params,
@@ -263,14 +364,14 @@ pub fn resolve_design(
             y_amplitude_m: req.linear.y_amplitude_m,
             variables,
             requirements,
-            objective: req.objective,
-            pareto: req.pareto.map(|p| Pareto { x: p.x, y: p.y }),
-            front_points: req
+            objective: spec.objective,
+            pareto: spec.pareto.map(|p| Pareto { x: p.x, y: p.y }),
+            front_points: spec
                 .pareto
                 .and_then(|p| p.points)
                 .unwrap_or(DEFAULT_FRONT_POINTS),
-            seed: req.seed.unwrap_or(DEFAULT_SEED),
-            starts,
+            seed: spec.seed.unwrap_or(DEFAULT_SEED),
+            starts: spec.starts.unwrap_or(DEFAULT_STARTS),
         },
     })
 }

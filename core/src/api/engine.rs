@@ -124,6 +124,22 @@ pub fn load(load: crate::model::Load, problems: &mut Vec<Problem>) -> Option<cra
     ok.then_some(load)
 }
 
+/// The largest seed: the OpenAPI document gives every integer as int64, so a seed is one too.
+pub const SEED_MAX: u64 = i64::MAX as u64;
+
+/// A problem for a seed past `SEED_MAX`.
+pub fn seed(field: &str, v: Option<u64>, problems: &mut Vec<Problem>) {
+    if let Some(s) = v
+        && s > SEED_MAX
+    {
+        problems.push(Problem::new(
+            field,
+            Value::from(s),
+            format!("must be a whole number from 0 to {SEED_MAX}"),
+        ));
+    }
+}
+
 /// A problem for a value of `field` that is not a positive number.
 pub fn positive(field: &str, v: Option<f64>, unit: &str, problems: &mut Vec<Problem>) {
     if let Some(y) = v

@@ -8,7 +8,7 @@ use serde_json::Value;
 #[cfg(feature = "openapi")]
 use utoipa::ToSchema;
 
-use super::configs::{View, engine_and_view};
+use super::configs::{View, design_of, engine_and_view};
 use super::engine::Overrides;
 use super::error::{ApiError, Problem};
 use crate::model::{ParamValues, PresetId};
@@ -52,7 +52,13 @@ pub fn check(body: Value) -> Result<CheckedState, ApiError> {
         return Err(ApiError::Invalid(problems));
     };
     let overrides = Some(req.params.unwrap_or_default());
-    let (preset, params) = engine_and_view(req.preset, overrides, req.view.as_ref(), &mut problems);
+    let (preset, params) = engine_and_view(
+        req.preset,
+        overrides,
+        req.view.as_ref(),
+        design_of(view_sent.as_ref()),
+        &mut problems,
+    );
     match params {
         Some(params) if problems.is_empty() => Ok(CheckedState {
             preset,

@@ -152,7 +152,10 @@ pub struct MonteCarloRequest {
     #[cfg_attr(feature = "openapi", schema(minimum = 1, maximum = 20000))]
     pub samples: Option<usize>,
     /// The generator's seed (default 1): the same seed gives the same answer on every host.
-    #[cfg_attr(feature = "openapi", schema(minimum = 0))]
+    #[cfg_attr(
+        feature = "openapi",
+        schema(minimum = 0, maximum = 9223372036854775807_u64)
+    )]
     pub seed: Option<u64>,
 }
 
@@ -192,6 +195,7 @@ pub fn resolve_monte_carlo(
             .chain(req.load.problems())
             .map(Problem::from),
     );
+    engine::seed("seed", req.seed, problems);
     if !req.tolerances.0.values().any(|s| *s > 0.0) {
         problems.push(Problem::new(
             "tolerances",

@@ -36,10 +36,17 @@ const BANDWIDTH_TIMES_TAU: f64 = 0.5;
 /// fraction of its upper end.
 const FLOOR_OF_TOP: f64 = 1e-4;
 
-/// What the request asks of a controller.
+/// What the request asks of a controller. Read through a flat struct (`Written`), not serde's
+/// internally tagged enum, whose buffering reader would be compiled twice into each module that
+/// reads a simulation's options (as the load is read).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[cfg_attr(feature = "openapi", derive(ToSchema))]
-#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+#[serde(
+    tag = "kind",
+    rename_all = "snake_case",
+    deny_unknown_fields,
+    from = "Written"
+)]
 pub enum ControllerOptions {
     /// Hold the piston's amplitude at `y_amplitude_m` by moving one load field.
     Stroke {
@@ -56,6 +63,40 @@ pub enum ControllerOptions {
         #[serde(default, skip_serializing_if = "Option::is_none")]
         ki: Option<f64>,
     },
+}
+
+/// A controller as a request writes it: its kind and every field a kind has.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Written {
+    kind: Kind,
+    y_amplitude_m: f64,
+    #[serde(default)]
+    acts_on: Option<String>,
+    #[serde(default)]
+    kp: Option<f64>,
+    #[serde(default)]
+    ki: Option<f64>,
+}
+
+/// The controllers there are.
+#[derive(Debug, Clone, Copy, Deserialize)]
+#[serde(rename_all = "snake_case")]
+enum Kind {
+    Stroke,
+}
+
+impl From<Written> for ControllerOptions {
+    fn from(w: Written) -> Self {
+        match w.kind {
+            Kind::Stroke => ControllerOptions::Stroke {
+                y_amplitude_m: w.y_amplitude_m,
+                acts_on: w.acts_on,
+                kp: w.kp,
+                ki: w.ki,
+            },
+        }
+    }
 }
 
 /// The controller as it runs: the request's values with every default filled in.

@@ -15,31 +15,54 @@ pub use poly::{C64, Poly, Rational};
 
 /// A request from the host that long work stop early (its deadline passed, the client went away).
 /// The loops that can run long — a design map's rows, a simulation's steps, a load sweep's
-/// points, a fit's evaluations — check it; everything else is short enough to finish.
+/// points, a fit's evaluations — check it; everything else is short enough to finish. It may
+/// also carry where the host hears how far a long search is (`with_progress`: the page's worker
+/// shows a design's progress bar by it).
 #[derive(Debug, Clone, Default)]
-pub struct Stop(Option<std::sync::Arc<std::sync::atomic::AtomicBool>>);
+pub struct Stop {
+    flag: Option<std::sync::Arc<std::sync::atomic::AtomicBool>>,
+    progress: Option<fn(usize, usize)>,
+}
 
 impl Stop {
     /// Never requested: the work runs to its end.
     pub fn never() -> Self {
-        Stop(None)
+        Stop::default()
     }
 
     /// A stop the host may request later, through any clone of it.
     pub fn armed() -> Self {
-        Stop(Some(Default::default()))
+        Stop {
+            flag: Some(Default::default()),
+            progress: None,
+        }
+    }
+
+    /// The same stop, telling `report(done, total)` how far the work that counts its steps is.
+    pub fn with_progress(self, report: fn(usize, usize)) -> Self {
+        Stop {
+            progress: Some(report),
+            ..self
+        }
     }
 
     pub fn request(&self) {
-        if let Some(flag) = &self.0 {
+        if let Some(flag) = &self.flag {
             flag.store(true, std::sync::atomic::Ordering::Relaxed);
         }
     }
 
     pub fn requested(&self) -> bool {
-        self.0
+        self.flag
             .as_ref()
             .is_some_and(|f| f.load(std::sync::atomic::Ordering::Relaxed))
+    }
+
+    /// `done` of the work's `total` steps are done.
+    pub fn progress(&self, done: usize, total: usize) {
+        if let Some(report) = self.progress {
+            report(done, total);
+        }
     }
 }
 

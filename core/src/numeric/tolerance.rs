@@ -369,6 +369,9 @@ pub const DESIGN_CANDIDATES: usize = 10;
 /// A Pareto front's level after the first two starts from the last level's design and this many
 /// of the seeded points.
 pub const DESIGN_FRONT_STARTS: usize = 1;
+/// Where no design meets every requirement: each requirement, and each pair, is searched alone
+/// from this many of the seeded starts to say which cannot be met and which conflict.
+pub const DESIGN_DIAGNOSE_STARTS: usize = 4;
 /// "Start it here": the growth rate a change must reach when none is asked, 1/s; the starts of
 /// each one- or two-field search; the changes of each kind returned.
 pub const START_HERE_MARGIN_PER_S: f64 = 0.5;

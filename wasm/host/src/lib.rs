@@ -22,6 +22,27 @@ macro_rules! module {
         // implementation, the same bytes.
         $crate::stirling_lab::one_libm!();
 
+        // How far a long search is, told to the page's worker (`host.progress` in core.js).
+        #[cfg(target_arch = "wasm32")]
+        #[link(wasm_import_module = "host")]
+        unsafe extern "C" {
+            #[link_name = "progress"]
+            fn host_progress(done: u32, total: u32);
+        }
+
+        fn report(done: usize, total: usize) {
+            #[cfg(target_arch = "wasm32")]
+            // SAFETY: the page's import takes two numbers and returns nothing.
+            unsafe {
+                host_progress(
+                    u32::try_from(done).unwrap_or(u32::MAX),
+                    u32::try_from(total).unwrap_or(u32::MAX),
+                );
+            }
+            #[cfg(not(target_arch = "wasm32"))]
+            let _ = (done, total);
+        }
+
         thread_local! {
             /// The last answer's body, until the next call.
             static OUT: RefCell<Vec<u8>> = const { RefCell::new(Vec::new()) };
@@ -70,8 +91,8 @@ macro_rules! module {
             };
             let name = String::from_utf8_lossy(name);
             // A worker that is no longer wanted is terminated by the page: nothing to stop here.
-            let reply = CONTEXT
-                .with(|cx| api::call_named_in::<{ $ops }>(&name, body, cx, &api::Stop::never()));
+            let stop = api::Stop::never().with_progress(report);
+            let reply = CONTEXT.with(|cx| api::call_named_in::<{ $ops }>(&name, body, cx, &stop));
             let status = u32::from(reply.status);
             OUT.with(|o| *o.borrow_mut() = reply.body);
             status
