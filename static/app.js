@@ -96,9 +96,12 @@ function replace(next) {
 
 const controls = createControls(store, { change, settle });
 const tip = $("tooltip");
-const calls = { call: (op, body, lane) => compute.call(op, body, lane) };
+const calls = {
+  call: (op, body, lane, onProgress) => compute.call(op, body, lane, onProgress),
+  cancel: (lane) => compute.cancel(lane),
+};
 // What a panel's factory is given (`ctx`): the store, the plots' tooltip, `compute.call(op, body,
-// lane)` for work run on demand, the frequency unit, the user's changes (`change(name, si)` of a
+// lane, onProgress)` for work run on demand (`compute.cancel(lane)` stops it), the frequency unit, the user's changes (`change(name, si)` of a
 // parameter, `edit(mutate)` of the engine: a step of history; `touched()`: a form edited the
 // inputs in place), another panel by key, a choice's buttons, the parameter changed last, `again`,
 // and the refused boxes' marking.

@@ -3,7 +3,7 @@
 // milliseconds: the plots are drawn before the frame that shows the input), and everything
 // heavier in Web Workers, one per lane so that a long load sweep never holds up the design map —
 // "map", "sim" (time domain), "jobs" (load sweep, fit, checking a file), "uncertainty"
-// (sensitivities, Monte Carlo) — each running the workers' modules (`nonlinear`, `linear`: each
+// (sensitivities, Monte Carlo), "design" (design to requirements, start it here; cancellable) — each running the workers' modules (`nonlinear`, `linear`: each
 // operation in the one that holds it). The workers' modules are fetched and compiled once the
 // page has drawn, so the first paint waits only for the redraw module; the workers start with
 // the page, so it keeps working offline once loaded. Or on the server: the same requests to
@@ -15,51 +15,78 @@ import { instantiate, parse } from "./core.js";
 
 const READY_TIMEOUT_MS = 15000;
 
-/** The server's answer to `op` on `body`: {ok, status, body}; rejects when it cannot be reached. */
-async function viaServer(op, body) {
-  const res = await fetch(`/api/${op}`, {
-    method: "POST",
-    headers: { "content-type": "application/json", accept: "application/json" },
-    body: JSON.stringify(body),
-  });
-  return { ok: res.ok, status: res.status, body: await res.json() };
+/** The server's answer to `op` on `body`: {ok, status, body}; rejects when it cannot be reached
+ * (or `signal` aborts it). */
+async function viaServer(op, body, signal) {
+  try {
+    const res = await fetch(`/api/${op}`, {
+      method: "POST",
+      headers: { "content-type": "application/json", accept: "application/json" },
+      body: JSON.stringify(body),
+      signal,
+    });
+    return { ok: res.ok, status: res.status, body: await res.json() };
+  } catch (err) {
+    throw err.name === "AbortError" ? cancelled() : err;
+  }
 }
 
-const LANES = ["map", "sim", "jobs", "uncertainty"];
+const LANES = ["map", "sim", "jobs", "uncertainty", "design"];
+
+/** What a cancelled request rejects with. */
+export const CANCELLED = "cancelled";
+const cancelled = () => Object.assign(new Error("cancelled"), { name: CANCELLED });
 
 /** One worker, given the workers' modules (a promise of `{name: compiled}`) and which module
- * answers each operation: requests answered in order. */
+ * answers each operation: requests answered in order; `cancel` ends the worker and starts a
+ * fresh one (a search inside the module cannot be interrupted otherwise). */
 function lane(modules, moduleOf) {
   const pending = new Map();
   let next = 0;
-  const worker = new Worker("/static/js/worker.js", { type: "module" });
-  const started = new Promise((resolve, reject) => {
-    worker.onmessage = (e) => {
-      if (!e.data.ready) return reject(new Error(e.data.error));
-      worker.onmessage = (m) => {
-        const { id, status, bytes, error } = m.data;
-        const p = pending.get(id);
-        pending.delete(id);
-        if (!p) return;
-        if (error) p.reject(new Error(error));
-        else p.resolve(parse({ status, bytes }));
+  let worker = null;
+  let ready = null;
+  let server = new AbortController(); // the requests sent to the server instead
+  function start() {
+    worker = new Worker("/static/js/worker.js", { type: "module" });
+    const started = new Promise((resolve, reject) => {
+      worker.onmessage = (e) => {
+        if (!e.data.ready) return reject(new Error(e.data.error));
+        worker.onmessage = (m) => {
+          const { id, status, bytes, error, progress } = m.data;
+          const p = pending.get(id);
+          if (progress) return p?.onProgress?.(...progress);
+          pending.delete(id);
+          if (!p) return;
+          if (error) p.reject(new Error(error));
+          else p.resolve(parse({ status, bytes }));
+        };
+        resolve();
       };
-      resolve();
-    };
-    worker.onerror = (e) => reject(new Error(e.message || "the worker did not start"));
-  });
-  started.catch(() => {}); // a worker that fails is answered by `ready` below, not left unhandled
-  modules.then((compiled) => worker.postMessage({ modules: compiled, moduleOf }), () => {});
-  const ready = Promise.race([modules.then(() => started), timeout(READY_TIMEOUT_MS)]).then(() => true, () => false);
+      worker.onerror = (e) => reject(new Error(e.message || "the worker did not start"));
+    });
+    started.catch(() => {}); // a worker that fails is answered by `ready` below, not left unhandled
+    const w = worker;
+    modules.then((compiled) => w.postMessage({ modules: compiled, moduleOf }), () => {});
+    ready = Promise.race([modules.then(() => started), timeout(READY_TIMEOUT_MS)]).then(() => true, () => false);
+  }
+  start();
   return {
-    async call(op, body) {
+    async call(op, body, onProgress) {
       // A worker (or a module) that cannot start: this request goes to the server instead.
-      if (!(await ready)) return viaServer(op, body);
+      if (!(await ready)) return viaServer(op, body, server.signal);
       const id = next++;
       return new Promise((resolve, reject) => {
-        pending.set(id, { resolve, reject });
+        pending.set(id, { resolve, reject, onProgress });
         worker.postMessage({ id, op, body: JSON.stringify(body) });
       });
+    },
+    cancel() {
+      worker.terminate();
+      for (const p of pending.values()) p.reject(cancelled());
+      pending.clear();
+      server.abort();
+      server = new AbortController();
+      start();
     },
   };
 }
@@ -71,18 +98,27 @@ function timeout(ms) {
 /**
  * @param {object|null} modules the core's modules, `{name: {url, ops}}` (null: the server has none)
  * @param {boolean} forceServer `?compute=server`
- * @returns {Promise<{local, forced, reason, now, call}>} `now(op, body)` answers at once on this
- *   thread ({ok, status, body}; local only, the redraw module's operations); `call(op, body,
- *   lane)` resolves to the same.
+ * @returns {Promise<{local, forced, reason, now, call, cancel}>} `now(op, body)` answers at once
+ *   on this thread ({ok, status, body}; local only, the redraw module's operations); `call(op,
+ *   body, lane, onProgress)` resolves to the same (`onProgress(done, total)` hears a long
+ *   search's progress, in a worker); `cancel(lane)` rejects what the lane is working on with
+ *   an error named CANCELLED.
  */
 export async function createCompute(modules, forceServer) {
-  const server = (reason) => ({
-    local: false,
-    forced: forceServer,
-    reason,
-    now: null,
-    call: (op, body) => viaServer(op, body),
-  });
+  const server = (reason) => {
+    const aborts = Object.fromEntries(LANES.map((name) => [name, new AbortController()]));
+    return {
+      local: false,
+      forced: forceServer,
+      reason,
+      now: null,
+      call: (op, body, name) => viaServer(op, body, aborts[name]?.signal),
+      cancel(name) {
+        aborts[name]?.abort();
+        aborts[name] = new AbortController();
+      },
+    };
+  };
   if (forceServer) return server("chosen in the address (compute=server)");
   if (!modules) return server("this server was built without the in-browser module");
   if (typeof WebAssembly === "undefined" || typeof Worker === "undefined") {
@@ -110,7 +146,8 @@ export async function createCompute(modules, forceServer) {
           return { ok: false, status: 500, body: { error: `the in-browser core failed: ${err}`, fields: [] } };
         }
       },
-      call: (op, body, name) => lanes[name].call(op, body),
+      call: (op, body, name, onProgress) => lanes[name].call(op, body, onProgress),
+      cancel: (name) => lanes[name].cancel(),
     };
   } catch (err) {
     return server(`the in-browser module could not start (${err.message})`);

@@ -6,9 +6,12 @@
 const enc = new TextEncoder();
 const dec = new TextDecoder();
 
-/** An instance of the compiled module, ready to call. */
-export async function instantiate(module) {
-  const { exports } = await WebAssembly.instantiate(module, {});
+/**
+ * An instance of the compiled module, ready to call. `onProgress(done, total)` hears how far a
+ * long search is (the module's `host.progress` import, called during `raw`).
+ */
+export async function instantiate(module, onProgress = () => {}) {
+  const { exports } = await WebAssembly.instantiate(module, { host: { progress: (done, total) => onProgress(done, total) } });
   return bind(exports);
 }
 

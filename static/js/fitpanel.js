@@ -6,11 +6,11 @@ import { describeError } from "./api.js";
 import { PARAMS, PARAM_NAMES } from "./boot.js";
 import { numberField } from "./dom.js";
 import { FIT_TARGETS, machineOf } from "./state.js";
-import { num, shown, shownUnit, units } from "./units.js";
+import { figureFromShown, figureShown, num, shown, shownUnit, units } from "./units.js";
 
 /** A target as the form shows it: frequencies in the page's unit, the rest as the API has them. */
-const toForm = (k, v, f) => (k === "frequency_hz" ? f.fromHz(v) : v);
-const fromForm = (k, v, f) => (k === "frequency_hz" ? (f.hz ? v : v / (2 * Math.PI)) : v);
+const toForm = figureShown;
+const fromForm = figureFromShown;
 
 const $ = (id) => document.getElementById(id);
 const fmt = (v) => (v == null ? "—" : String(Number(v.toPrecision(6))));

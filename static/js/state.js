@@ -3,6 +3,7 @@
 // the core's meta (boot.js), not from a list kept here.
 
 import { META, PARAM_NAMES, PRESETS, byName } from "./boot.js";
+import { checkedDesign, designFromQuery, designQuery, designSpec, emptyDesign, isEmptyDesign } from "./designstate.js";
 
 export const SIM_FIELDS = byName(META.sim_fields);
 /** The loads the core takes, by kind: {kind, label, fields: [{name, label, unit, shown_unit,
@@ -49,8 +50,9 @@ export function createState() {
     steps: [], // steps of T_h during the run: [{at_s, t_h}]
     fit: { unknowns: [], targets: {}, uncertainties: {} },
     mc: defaultMc(), // the Monte Carlo form: {tolerances: {param: relative sd}, samples}
-    compare: null, // {preset, params}: the configuration pinned as A
+    compare: null, // {preset, params, load?}: the configuration pinned as A
     present: [], // the plots shown large in presentation mode (none: not presenting)
+    design: emptyDesign(), // the Design panel's problem (designstate.js)
   };
 }
 
@@ -132,7 +134,8 @@ export function viewOf(state) {
       ...(Object.keys(state.fit.uncertainties).length ? { uncertainties: { ...state.fit.uncertainties } } : {}),
     },
     monte_carlo: { tolerances: { ...state.mc.tolerances }, samples: state.mc.samples },
-    ...(state.compare ? { compare: { preset: state.compare.preset, params: { ...state.compare.params } } } : {}),
+    ...(state.compare ? { compare: { preset: state.compare.preset, params: { ...state.compare.params }, ...(state.compare.load ? { load: { ...state.compare.load } } : {}) } } : {}),
+    ...(isEmptyDesign(state.design) ? {} : { design: designSpec(state.design) }),
   };
 }
 
@@ -155,7 +158,7 @@ export function applyView(state, view = {}) {
   }
   const c = v.compare;
   state.compare = c && typeof c === "object" && PRESETS.some((p) => p.id === (c.preset ?? PRESETS[0].id))
-    ? { preset: c.preset ?? PRESETS[0].id, params: Object.fromEntries(Object.entries(c.params ?? {}).filter(([k, x]) => PARAM_NAMES.includes(k) && Number.isFinite(x))) }
+    ? withLoad({ preset: c.preset ?? PRESETS[0].id, params: Object.fromEntries(Object.entries(c.params ?? {}).filter(([k, x]) => PARAM_NAMES.includes(k) && Number.isFinite(x))) }, checkedLoad(c.load))
     : null;
   const f = v.fit ?? {};
   state.fit = {
@@ -170,7 +173,11 @@ export function applyView(state, view = {}) {
       samples: Number.isInteger(mc.samples) && mc.samples >= 1 && mc.samples <= MC_SAMPLES_MAX ? mc.samples : defaultMc().samples,
     }
     : defaultMc();
+  state.design = checkedDesign(v.design, (k) => machineField(state, k));
 }
+
+/** A pinned configuration with its load, where it has one. */
+const withLoad = (pin, load) => (load ? { ...pin, load } : pin);
 
 /** The full parameter set the state describes. */
 export function currentParams(state) {
@@ -264,8 +271,13 @@ export function fromQuery(state, search, presetIds, plots) {
       const v = numberAt(`pin_${name}`);
       if (v !== null) params[name] = v;
     }
-    state.compare = { preset: pin, params };
+    // A's load: `pin_load_kind=`, `pin_load_<field>=` (none: the bare engine).
+    const kindA = LOAD_KINDS[q.get("pin_load_kind")];
+    const loadA = kindA && checkedLoad(Object.fromEntries([["kind", kindA.kind], ...kindA.fields.map((f) => [f.name, numberAt(`pin_load_${f.name}`)])]));
+    state.compare = withLoad({ preset: pin, params }, loadA);
   }
+  const design = designFromQuery(q, (k) => machineField(state, k));
+  if (design) state.design = design;
   const present = q.get("present");
   if (present !== null) state.present = present.split(",").filter((k) => plots.includes(k)).slice(0, 2);
 }
@@ -274,7 +286,7 @@ export function fromQuery(state, search, presetIds, plots) {
  * The query string for the state: what differs from `base` (the page's defaults, or on a saved
  * link the saved record's view, with no preset: the record fixes it).
  */
-export function toQuery(state, base = { preset: true, ...DEFAULT_VIEW, sim: {}, load: null, ctl: null, steps: [], fit: { unknowns: [], targets: {}, uncertainties: {} }, mc: defaultMc() }) {
+export function toQuery(state, base = { preset: true, ...DEFAULT_VIEW, sim: {}, load: null, ctl: null, steps: [], fit: { unknowns: [], targets: {}, uncertainties: {} }, mc: defaultMc(), design: emptyDesign() }) {
   const q = new URLSearchParams();
   if (base.preset) q.set("preset", state.preset);
   for (const name of PARAM_NAMES) {
@@ -316,6 +328,15 @@ export function toQuery(state, base = { preset: true, ...DEFAULT_VIEW, sim: {}, 
   if (state.compare && JSON.stringify(state.compare) !== JSON.stringify(base.compare ?? null)) {
     q.set("pin", state.compare.preset);
     for (const [k, v] of Object.entries(state.compare.params)) q.set(`pin_${k}`, String(v));
+    if (state.compare.load) {
+      q.set("pin_load_kind", state.compare.load.kind);
+      for (const [k, v] of Object.entries(state.compare.load)) if (k !== "kind") q.set(`pin_load_${k}`, String(v));
+    }
+  }
+  if (JSON.stringify(state.design) !== JSON.stringify(base.design ?? emptyDesign())) {
+    designQuery(state.design, q);
+    // None, where the saved record's view has one: an empty list of requirements says so.
+    if (isEmptyDesign(state.design)) q.set("dr", "");
   }
   if (state.present.length) q.set("present", state.present.join(","));
   return q.toString();

@@ -25,6 +25,8 @@ export function units(freqUnit) {
     freq,
     /** A frequency given in Hz, in the chosen unit. */
     fromHz: (f) => (hz ? f : f * TAU),
+    /** A frequency in the chosen unit, back in Hz. */
+    toHz: (v) => (hz ? v : v / TAU),
     /** "12.87 Hz" or "80.86 rad/s", from rad/s. */
     freqText: (w, digits = 2) => `${freq(w).toFixed(digits)} ${unit}`,
     /** The same from Hz. */
@@ -33,6 +35,11 @@ export function units(freqUnit) {
     symbol: hz ? "f" : "ω",
   };
 }
+
+/** A figure or target named `name` as a form shows it: a frequency (`frequency_hz`) in the
+ * page's unit `f` (units()), anything else as it is; and back. */
+export const figureShown = (name, v, f) => (name === "frequency_hz" ? f.fromHz(v) : v);
+export const figureFromShown = (name, v, f) => (name === "frequency_hz" ? f.toHz(v) : v);
 
 /** A parameter's SI value in the unit the page shows it in. */
 export const shown = (name, si) => si * (described(name)?.display_scale ?? 1);

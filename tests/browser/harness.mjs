@@ -107,9 +107,10 @@ export function suite() {
     get base() {
       return server.url;
     },
-    /** The page at `path` in `mode` (see MODES), after its first redraw. */
-    async open(path, viewport = { width: 1440, height: 1000 }, mode = "local") {
-      const page = await browser.newPage({ viewport });
+    /** The page at `path` in `mode` (see MODES), after its first redraw; `device` adds to the
+     * page's options (a phone's `{isMobile: true, hasTouch: true}`). */
+    async open(path, viewport = { width: 1440, height: 1000 }, mode = "local", device = {}) {
+      const page = await browser.newPage({ viewport, ...device });
       const errors = [];
       page.on("pageerror", (e) => errors.push(e.message));
       page.on("console", (m) => m.type() === "error" && errors.push(m.text()));

@@ -159,6 +159,15 @@ test("a teacher's session: three students follow, see a drag within a second, ex
   await liveIs(a, "following");
   assert.equal(await tH(a), "650");
   assert.equal(await status(a), "running");
+  // The teacher states a requirement (design to requirements): the class sees it in the Design
+  // panel and as a band on the root locus.
+  await tp.selectOption("#design-add-req", "frequency_hz");
+  await tp.click("#design-add-req-go");
+  await tp.fill("#design-r-frequency_hz-min", "13");
+  await tp.press("#design-r-frequency_hz-min", "Enter");
+  await until(a, () => document.getElementById("design-r-frequency_hz-min")?.value === "13", null, FOLLOW_MS * 3);
+  assert.match(await a.locator("#locus-legend").innerText(), /shaded: where the design's requirements want the dominant poles/);
+  assert.equal(await live(a), "following", "a problem received is not the student's own change");
   // A student who saves gets an ordinary saved configuration of what they see, and goes on
   // following.
   await a.click("#save");

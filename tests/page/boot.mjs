@@ -30,7 +30,18 @@ export const META = {
   sensitivity_figures: [{ id: "onset_t_h_k" }, { id: "growth" }],
   monte_carlo_tolerances: { t_h: 0.02, b_p: 0.1 },
   default_view: { freq_unit: "hz", locus: "t_h", nyquist: "near", map_x: "t_h", map_y: "b_p", map_color: "growth", sensitivity: "onset_t_h_k" },
-  limits: { monte_carlo_samples_max: 20000, monte_carlo_samples_default: 10000, tolerance_below: 1, harmonics_default: 32 },
+  design_figures: [
+    { id: "onset_t_h_k", label: "Onset T_h", unit: "K", needs_load: false },
+    { id: "frequency_hz", label: "Frequency", unit: "Hz", needs_load: false },
+    { id: "growth_rate_per_s", label: "Growth rate", unit: "1/s", needs_load: false },
+    { id: "gain_margin_db", label: "Gain margin", unit: "dB", needs_load: false },
+    { id: "phase_margin_deg", label: "Phase margin", unit: "°", needs_load: false },
+    { id: "load_power_w", label: "Load power", unit: "W", needs_load: true },
+  ],
+  limits: {
+    monte_carlo_samples_max: 20000, monte_carlo_samples_default: 10000, tolerance_below: 1, harmonics_default: 32,
+    design_variables_max: 2, design_starts_max: 64, design_starts_default: 16, design_front_points_max: 50, design_front_points_default: 20,
+  },
 };
 export const PRESETS = [
   { id: "one", params: { t_h: 600, b_p: 0.1, a: 0.002 } },

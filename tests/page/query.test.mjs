@@ -30,7 +30,7 @@ test("every view survives the address bar: what is written is read back the same
   s.steps = [{ at_s: 8, t_h: 700 }];
   s.fit = { unknowns: ["b_p"], targets: { frequency_hz: 12.8 }, uncertainties: { frequency_hz: 0.1 } };
   s.mc = { tolerances: { t_h: 0.05 }, samples: 500 };
-  s.compare = { preset: "one", params: { t_h: 600, b_p: 0.1, a: 0.002 } };
+  s.compare = { preset: "one", params: { t_h: 600, b_p: 0.1, a: 0.002 }, load: { kind: "damper", b_load: 2 } };
   s.present = ["locus", "traces"];
   const back = opened(`?${toQuery(s)}`);
   assert.deepEqual(viewOf(back), viewOf(s));

@@ -22,10 +22,13 @@ const row = (label, cells) => {
   return tr;
 };
 
+/** B's sweep, where A's machine has it; T_h where B sweeps a field of a load A does not have. */
+const sweepOf = (inputs) => (!inputs.locus.startsWith("load.") || inputs.compare.load?.[inputs.locus.slice(5)] != null ? inputs.locus : "t_h");
+
 export default function compare({ store, again }) {
   const state = store.inputs;
   $("pin").addEventListener("click", () => store.change((s) => {
-    s.compare = { preset: s.preset, params: currentParams(s) };
+    s.compare = { preset: s.preset, params: currentParams(s), ...(s.load ? { load: { ...s.load } } : {}) };
   }));
   $("unpin").addEventListener("click", () => {
     // Pinned again later, the same configuration is asked for again.
@@ -40,7 +43,8 @@ export default function compare({ store, again }) {
     request: (inputs) => inputs.compare && {
       op: "analysis",
       when: "input",
-      body: { preset: inputs.compare.preset, params: inputs.compare.params, locus: { param: inputs.locus } },
+      // A with its own load; the locus over B's sweep, where A's machine has that field.
+      body: { preset: inputs.compare.preset, params: inputs.compare.params, ...(inputs.compare.load ? { load: inputs.compare.load } : {}), locus: { param: sweepOf(inputs) } },
     },
     watch: (s) => [s.entry("pinned"), s.entry("analysis"), s.inputs.compare, s.inputs.freq_unit],
     render(pinned) {

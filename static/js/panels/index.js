@@ -7,6 +7,7 @@
 import analysis from "./readouts.js";
 import bode from "./bode.js";
 import compare from "./compare.js";
+import design from "./design.js";
 import fit from "./fit.js";
 import hb from "./hb.js";
 import load from "./load.js";
@@ -25,6 +26,7 @@ export const PANELS = [
   locus,
   bode,
   nyquist,
+  design,
   map,
   sim,
   hb,

@@ -2,6 +2,7 @@
 // and the Monte Carlo's pole cloud when it is of the engine drawn. A click on a branch moves the
 // parameter there.
 
+import { requirementBand, requirementsSaid, settingEnd } from "../designstate.js";
 import { $, setText } from "../dom.js";
 import { createLocus, describeLocus } from "../plot/locus.js";
 import { loadFieldNames } from "../state.js";
@@ -12,6 +13,13 @@ export default function locus({ store, tip, freqUnit, change }) {
   const grid = () => $("locus-grid").getAttribute("aria-pressed") === "true";
   /** The Monte Carlo's poles, when they are of the engine the locus shows. */
   const cloud = () => (store.sameEngine("mc", "analysis") ? store.result("mc").poles : null);
+  const setEnd = settingEnd(store);
+  /** The design's requirements on the dominant poles: the growth rate (Re s) and the frequency
+   * (Im s, drawn as k·rad/s) with its conjugate. */
+  const bands = (k) => [
+    requirementBand(store.inputs.design, "growth_rate_per_s", { axis: "x" }, setEnd),
+    requirementBand(store.inputs.design, "frequency_hz", { axis: "y", scale: 2 * Math.PI * k, mirror: true, freqUnit: store.inputs.freq_unit }, setEnd),
+  ].filter(Boolean);
   const chart = {
     ids: ["plot-locus"],
     title: () => titled(`Root locus over ${described(store.inputs.locus)?.symbol ?? store.inputs.locus}`, store.inputs.load),
@@ -20,6 +28,8 @@ export default function locus({ store, tip, freqUnit, change }) {
       legend: el === $("plot-locus") ? $("locus-legend") : null,
       freqUnit,
       grid,
+      bands,
+      bandsDone: () => store.settle(),
       onPick: (name, value) => change(name, toStep(name, value, store.result("analysis")?.ranges)),
     }),
     fill(plot) {
@@ -54,7 +64,7 @@ export default function locus({ store, tip, freqUnit, change }) {
     uses: "analysis",
     charts: { locus: chart },
     present: { locus: "Root locus" },
-    watch: (s) => [s.entry("analysis"), s.entry("pinned"), s.entry("mc"), s.inputs.freq_unit, s.inputs.locus],
+    watch: (s) => [s.entry("analysis"), s.entry("pinned"), s.entry("mc"), s.inputs.freq_unit, s.inputs.locus, s.inputs.design.requirements],
     render(a) {
       if (!a) return;
       chart.fill(chart.plot);
@@ -64,7 +74,10 @@ export default function locus({ store, tip, freqUnit, change }) {
         swept = a.locus.param;
         if (swept.startsWith("load.")) chart.plot.fitDominant();
       }
-      setText($("locus-summary"), describeLocus(a, store.inputs.freq_unit));
+      setText($("locus-summary"), describeLocus(a, store.inputs.freq_unit) + requirementsSaid(store.inputs.design, {
+        growth_rate_per_s: a.growth_rate_per_s,
+        frequency_hz: a.frequency_hz,
+      }, store.inputs.freq_unit));
     },
     hold: () => chart.plot.view.hold(),
     release: () => chart.plot.view.release(),

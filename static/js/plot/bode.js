@@ -1,10 +1,13 @@
 // The Bode plot of the open loop L(jω): magnitude and phase on one frequency axis (in the unit
 // chosen), every crossover marked with its margin, labels kept clear of the marks, the phase on
-// 45° ticks, a hover that snaps to a crossover and names it, zoom and pan in frequency, and the
-// pinned configuration A as a ghost.
+// 45° ticks, a hover that snaps to a crossover and names it, zoom and pan in frequency, the
+// pinned configuration A as a ghost, and the design's margin requirements as bands whose edges
+// drag (bands.js): the gain margin as the band |L| must be in at the phase crossover, the phase
+// margin as the band ∠L must be in at the gain crossover.
 
 import uPlot from "../../vendor/uplot/uPlot.esm.js";
 import { units } from "../units.js";
+import { drawBands, edgeCursor, grabEdge, holdTouchOnEdges } from "./bands.js";
 import {
   axis, followSize, fmt, fontPx, hide, hline, line, nearestIndex, noteClashes, palette, placeLabel, show, sizeOf, vline,
   dpr as dprOf,
@@ -13,8 +16,20 @@ import {
 /** Pixels within which the hover snaps to a crossover. */
 const SNAP_PX = 10;
 
+/**
+ * @param {object} o tooltip, freqUnit(), onHover(w), bands(ref) (the requirement bands,
+ *   bands.js: {mag, phase}, the phase margin measured from `ref` degrees), bandsDone()
+ */
 export function createBode(magEl, phaseEl, o) {
   const p = palette();
+  /** −180° (+ a turn) nearest the phase at the first gain crossover: what a phase margin adds to. */
+  const phaseRef = () => {
+    const c = a?.margins.gain_crossovers[0];
+    if (!c) return -180;
+    const i = nearestIndex(a.bode.w_rad_s, c.w_rad_s);
+    return -180 + 360 * Math.round((a.bode.phase_deg[i] + 180) / 360);
+  };
+  const bands = () => o.bands?.(phaseRef()) ?? { mag: [], phase: [] };
   let a = null, ghost = null;
   let linked = null; // a frequency (rad/s) hovered on the Nyquist plot
   let xs = [1, 10]; // the frequency axis, in the unit shown
@@ -75,6 +90,7 @@ export function createBode(magEl, phaseEl, o) {
     if (!a) return;
     const ctx = u.ctx, d = dprOf(), list = (marks.mag = []);
     drawLinked(u);
+    drawBands(u, bands().mag, p.series[4], p.ink, p.panel);
     hline(u, 0, p.ink, [6 * d, 4 * d]);
     const pcs = a.margins.phase_crossovers.filter((c) => c.w_rad_s > 0);
     for (const c of pcs) {
@@ -102,6 +118,7 @@ export function createBode(magEl, phaseEl, o) {
     if (!a) return;
     const ctx = u.ctx, d = dprOf(), list = (marks.phase = []);
     drawLinked(u);
+    drawBands(u, bands().phase, p.series[4], p.ink, p.panel);
     const [lo, hi] = [u.scales.y.min, u.scales.y.max];
     for (let kk = Math.ceil((lo + 180) / 360); kk <= Math.floor((hi + 180) / 360); kk++) {
       hline(u, -180 + 360 * kk, p.ink, [6 * d, 4 * d]);
@@ -169,8 +186,9 @@ export function createBode(magEl, phaseEl, o) {
   const phase = new uPlot(common(phaseEl, "∠L  [deg]", drawPhase, 1, { splits: phaseSplits }), empty, phaseEl);
 
   // Zoom with the wheel and pan by dragging, in log frequency, on either plot; a double click resets.
-  for (const [u, el] of [[mag, magEl], [phase, phaseEl]]) {
+  for (const [u, el, which] of [[mag, magEl, "mag"], [phase, phaseEl, "phase"]]) {
     let down = null;
+    let grabbed = null; // a requirement's edge being dragged
     const setX = (lo, hi) => {
       xView = [lo, hi];
       for (const v of [mag, phase]) v.setScale("x", { min: lo, max: hi });
@@ -184,15 +202,25 @@ export function createBode(magEl, phaseEl, o) {
       setX(Math.exp(c + (lo - c) * k), Math.exp(c + (hi - c) * k));
     }, { passive: false });
     u.over.addEventListener("pointerdown", (e) => {
-      down = { x: e.clientX, lo: Math.log(u.scales.x.min), hi: Math.log(u.scales.x.max) };
       u.over.setPointerCapture(e.pointerId);
+      grabbed = grabEdge(u, e, bands()[which], o.bandsDone);
+      if (!grabbed) down = { x: e.clientX, lo: Math.log(u.scales.x.min), hi: Math.log(u.scales.x.max) };
     });
     u.over.addEventListener("pointermove", (e) => {
+      if (grabbed) return grabbed.move(e);
+      u.over.style.cursor = edgeCursor(u, e, bands()[which]);
       if (!down || Math.abs(e.clientX - down.x) < 4) return;
       const shift = ((e.clientX - down.x) / u.over.clientWidth) * (down.hi - down.lo);
       setX(Math.exp(down.lo - shift), Math.exp(down.hi - shift));
     });
-    u.over.addEventListener("pointerup", () => { down = null; });
+    const release = () => {
+      grabbed?.end();
+      grabbed = null;
+      down = null;
+    };
+    u.over.addEventListener("pointerup", release);
+    u.over.addEventListener("pointercancel", release);
+    holdTouchOnEdges(u, () => bands()[which]);
     u.over.addEventListener("dblclick", () => {
       xView = null;
       for (const v of [mag, phase]) v.setScale("x", { min: xs[0], max: xs.at(-1) });

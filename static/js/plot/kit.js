@@ -267,17 +267,19 @@ export function fitBox(box, width, height, equal) {
   return [x0, x1, y0, y1];
 }
 
-/** Mouse gestures on a plot: a drag (more than a few pixels) or a click, and wheel and dblclick. */
-function gestures(u, { onPan, onClick, onZoom, onReset }) {
+/** Mouse gestures on a plot: a drag (more than a few pixels) or a click, and wheel and dblclick;
+ * a drag that `grab(e)` takes ({move(e), end()}: a requirement's edge) is its own, not a pan. */
+function gestures(u, { onPan, onClick, onZoom, onReset, grab }) {
   const over = u.over;
   let down = null;
   over.addEventListener("pointerdown", (e) => {
     if (e.button !== 0) return;
-    down = { x: e.clientX, y: e.clientY, moved: false, last: [e.clientX, e.clientY] };
+    down = { x: e.clientX, y: e.clientY, moved: false, last: [e.clientX, e.clientY], grabbed: grab?.(e) ?? null };
     over.setPointerCapture(e.pointerId);
   });
   over.addEventListener("pointermove", (e) => {
     if (!down) return;
+    if (down.grabbed) return down.grabbed.move(e);
     if (!down.moved && Math.hypot(e.clientX - down.x, e.clientY - down.y) > 4) down.moved = true;
     if (down.moved) {
       onPan(e.clientX - down.last[0], e.clientY - down.last[1]);
@@ -286,11 +288,15 @@ function gestures(u, { onPan, onClick, onZoom, onReset }) {
     }
   });
   over.addEventListener("pointerup", (e) => {
-    if (down && !down.moved) onClick?.(e);
+    if (down?.grabbed) down.grabbed.end();
+    else if (down && !down.moved) onClick?.(e);
     down = null;
     over.style.cursor = "";
   });
-  over.addEventListener("pointercancel", () => { down = null; });
+  over.addEventListener("pointercancel", () => {
+    down?.grabbed?.end();
+    down = null;
+  });
   over.addEventListener("wheel", (e) => {
     e.preventDefault();
     const r = over.getBoundingClientRect();
@@ -304,7 +310,7 @@ function gestures(u, { onPan, onClick, onZoom, onReset }) {
  * the user's own box until a double click; `hold()` keeps the box of the moment (during a slider
  * drag) until `release()`.
  */
-export function createView(u, auto, { onChange = () => {}, onClick } = {}) {
+export function createView(u, auto, { onChange = () => {}, onClick, grab } = {}) {
   let user = null, held = null;
   const current = () => user ?? held ?? auto();
   const apply = () => {
@@ -336,6 +342,7 @@ export function createView(u, auto, { onChange = () => {}, onClick } = {}) {
       apply();
     },
     onClick,
+    grab,
   });
   return {
     box: current,
@@ -357,7 +364,7 @@ export function createView(u, auto, { onChange = () => {}, onClick } = {}) {
 }
 
 /** A uPlot in x–y mode (non-monotone curves) with a view (see createView). */
-export function xyPlot(el, p, { xLabel, yLabel, series, draw, box, onMove, onLeave, onClick, axes = {} }) {
+export function xyPlot(el, p, { xLabel, yLabel, series, draw, box, onMove, onLeave, onClick, grab, axes = {} }) {
   // The view sets both scales; uPlot keeps what it is given.
   const given = (u, min, max) => [min, max];
   const opts = {
@@ -375,7 +382,7 @@ export function xyPlot(el, p, { xLabel, yLabel, series, draw, box, onMove, onLea
   };
   const empty = [null, ...series.map(() => [[], []])];
   const u = new uPlot(opts, empty, el);
-  const view = createView(u, () => box(u), { onClick: onClick && ((e) => onClick(u, e)) });
+  const view = createView(u, () => box(u), { onClick: onClick && ((e) => onClick(u, e)), grab: grab && ((e) => grab(u, e)) });
   if (onMove) u.over.addEventListener("mousemove", (e) => onMove(u, e));
   if (onLeave) u.over.addEventListener("mouseleave", () => onLeave());
   followSize(el, u, () => view.apply());

@@ -2,9 +2,11 @@
 // each branch starts (×), the poles now (squares, as in the paper), the imaginary-axis crossings
 // (dots, labelled with the parameter's value there), an optional grid of constant damping ratio ζ
 // and natural frequency ωₙ, the pinned configuration A as a ghost, a hover readout of any pole,
-// zoom and pan, and a text alternative for readers who cannot see it.
+// zoom and pan, the design's requirements on the dominant poles as bands whose edges drag
+// (bands.js), and a text alternative for readers who cannot see it.
 
 import { described, paramText, units } from "../units.js";
+import { drawBands, edgeCursor, grabEdge, holdTouchOnEdges } from "./bands.js";
 import {
   clip, fitBox, fmt, hide, hline, line, nearest, noteClashes, palette, placeLabel, pos, show, text, vline, xyPlot,
   dpr as dprOf,
@@ -15,7 +17,8 @@ const TAU = 2 * Math.PI;
 /**
  * @param {HTMLElement} el the chart
  * @param {object} o tooltip, legend (an element for the key), onPick(param, value), freqUnit(),
- *   grid() (whether the ζ/ωₙ grid is on)
+ *   grid() (whether the ζ/ωₙ grid is on), bands(k) (the requirement bands, bands.js, for Im s
+ *   drawn as k·rad/s), bandsDone() (a band's drag ended)
  */
 export function createLocus(el, o) {
   const p = palette();
@@ -44,7 +47,11 @@ export function createLocus(el, o) {
       return fitBox([x0, x1, y0, y1], u.bbox.width || 400, u.bbox.height || 300, false);
     },
     draw: (u) => draw(u),
+    grab: (u, e) => grabEdge(u, e, bands(), o.bandsDone),
     onMove: (u, e) => {
+      const edge = edgeCursor(u, e, bands());
+      u.over.style.cursor = edge;
+      if (edge) return hide(o.tooltip);
       const hit = pick(u, e);
       if (!hit) return hide(o.tooltip);
       const { re, im: ima, value, now } = hit, wn = Math.hypot(re, ima);
@@ -63,6 +70,9 @@ export function createLocus(el, o) {
       if (hit && !hit.now) o.onPick(a.locus.param, hit.value);
     },
   });
+
+  const bands = () => o.bands?.(k) ?? [];
+  holdTouchOnEdges(plot.u, bands);
 
   /** The pole under the mouse: a sample of a branch, or one of the poles now (the squares). */
   function pick(u, e) {
@@ -86,6 +96,7 @@ export function createLocus(el, o) {
     vline(u, 0, p.ink, [], 1.5);
     hline(u, 0, p.muted, [4 * dpr, 4 * dpr]);
     clip(u, () => {
+      drawBands(u, bands(), p.series[4], p.ink, p.panel);
       if (o.grid()) drawGrid(u);
       // The Monte Carlo's engines: each one's dominant pole pair, filled where it runs.
       if (poleCloud) {
@@ -186,6 +197,7 @@ export function createLocus(el, o) {
       ["mark-dot", "where a pair crosses the imaginary axis (green: into the right half-plane, the engine starts; red: back out, it stalls)"],
     ];
     if (ghost) items.push(["mark-ghost", "dashed: A, the pinned configuration"]);
+    if (bands().length) items.push(["mark-band", "shaded: where the design's requirements want the dominant poles (drag an edge to change it)"]);
     if (poleCloud) items.push(["mark-cloud", `the dominant poles of ${poleCloud.re.length} Monte Carlo engines (green: they run; red: they stall)`]);
     // The same marks: only the words that changed are written (a drag changes "the poles now").
     const marks = items.map(([cls]) => cls).join(" ");
@@ -221,6 +233,7 @@ export function createLocus(el, o) {
       plot.setData(data());
     },
     redraw() {
+      legend();
       if (a) plot.setData(data());
     },
     /** Draws a Monte Carlo's pole cloud (null: none). */
