@@ -7,6 +7,7 @@
 import { MAIN_PARAMS, PARAMS, PARAM_NAMES, PRESETS } from "./boot.js";
 import { $, numberField, setText } from "./dom.js";
 import { currentParams } from "./state.js";
+import { keyStep, linearTrack, onsetTrack, THUMB_PX } from "./track.js";
 import { num } from "./units.js";
 
 const fmtInput = (v) => String(Number(v.toPrecision(6)));
@@ -14,6 +15,8 @@ const fmtInput = (v) => String(Number(v.toPrecision(6)));
 const setValue = (el, v) => {
   if (el.value !== v) el.value = v;
 };
+/** The slider fine around the onset (track.js). */
+export const ONSET_PARAM = "t_h";
 /** Every parameter, the ones with sliders first. */
 export const ORDER = [...MAIN_PARAMS, ...PARAM_NAMES.filter((n) => !MAIN_PARAMS.includes(n))];
 
@@ -61,10 +64,22 @@ export function createControls(store, on) {
   /** Each main parameter's shown range, as the core gives it for this engine. */
   const ranges = () => store.result("analysis")?.ranges ?? null;
 
-  /** A slider moved (the main one or the dock's): one step of a drag. */
-  function slide(name, shownValue) {
+  /** Each slider's track (track.js), kept while the slider is dragged. */
+  const tracks = new Map();
+  const trackOf = (range) => tracks.get(range) ?? linearTrack({ from: Number(range.min), to: Number(range.max), step: Number(range.step) });
+
+  /** A slider moved (the main one or the dock's) to `pos` along its track: one step of a drag. */
+  function slide(name, range) {
     dragging = `drag:${name}`;
-    on.change(name, shownValue / PARAMS[name].display_scale, dragging);
+    on.change(name, trackOf(range).fromPos(Number(range.value)) / PARAMS[name].display_scale, dragging);
+  }
+  /** Arrow keys, Page Up and Down, Home and End move a slider by the core's step, whatever its track. */
+  function key(name, range, e) {
+    const r = shownRange(name);
+    const v = r && keyStep(e.key, currentParams(state)[name] * PARAMS[name].display_scale, r);
+    if (v == null) return;
+    e.preventDefault();
+    on.change(name, v / PARAMS[name].display_scale);
   }
   const release = () => {
     dragging = null;
@@ -104,7 +119,8 @@ export function createControls(store, on) {
         sliders.append(wrap);
         const range = wrap.querySelector(`#s-${name}`);
         const box = wrap.querySelector(`#n-${name}`);
-        range.addEventListener("input", () => slide(name, Number(range.value)));
+        range.addEventListener("input", () => slide(name, range));
+        range.addEventListener("keydown", (e) => key(name, range, e));
         range.addEventListener("change", release);
         box.addEventListener("change", () => commitBox(name, box));
       } else {
@@ -122,29 +138,81 @@ export function createControls(store, on) {
     sel.value = MAIN_PARAMS[0];
     sel.onchange = () => sync();
     const dock = $("dock-range");
-    dock.oninput = () => slide(sel.value, Number(dock.value));
+    dock.oninput = () => slide(sel.value, dock);
     dock.onchange = release;
+    dock.onkeydown = (e) => key(sel.value, dock, e);
+    // A track's pixels change with the screen: the fine band is laid out again.
+    const resized = new ResizeObserver(() => sync());
+    for (const name of MAIN_PARAMS) resized.observe($(`s-${name}`));
+    resized.observe(dock);
     // A drag that ends off the slider ends all the same.
     addEventListener("pointerup", () => dragging && release());
     store.subscribe((s) => [currentParams(s.inputs), s.inputs.overrides, s.inputs.preset, s.refused, ranges()], sync);
   }
 
+  /** A main parameter's shown range, as the core gives it for this engine, in shown units. */
+  function shownRange(name) {
+    const r = ranges()?.[name];
+    if (!r) return null;
+    const scale = PARAMS[name].display_scale;
+    const [from, to, step] = [r.from, r.to, r.step].map((v) => Number((v * scale).toPrecision(12)));
+    return { from, to, step };
+  }
+
+  /** A slider's track for `name`: the onset's fine around the onset the core found, the others
+   * linear; not laid out again under a drag. */
+  function layTrack(name, range) {
+    const r = shownRange(name);
+    if (!r || (dragging === `drag:${name}` && tracks.has(range))) return;
+    let t = linearTrack(r);
+    if (name === ONSET_PARAM) {
+      const onset = store.result("analysis")?.onset_t_h_k;
+      const px = range.getBoundingClientRect().width - THUMB_PX;
+      t = onsetTrack(r, onset == null ? null : onset * PARAMS[name].display_scale, px);
+    }
+    tracks.set(range, t);
+    const [min, max, step] = [t.min, t.max, t.step].map(String);
+    if (range.min !== min || range.max !== max || range.step !== step) Object.assign(range, { min, max, step });
+    return { r, t };
+  }
+
   /** The sliders' tracks: each main parameter's shown range, as the core gives it for this engine. */
   function applyRanges() {
-    const r = ranges();
-    if (!r) return;
+    if (!ranges()) return;
     for (const name of MAIN_PARAMS) {
-      const range = $(`s-${name}`), scale = PARAMS[name].display_scale;
-      if (!range || !r[name]) continue;
-      const [min, max, step] = [r[name].from * scale, r[name].to * scale, r[name].step * scale].map((v) => String(Number(v.toPrecision(12))));
-      if (range.min !== min || range.max !== max || range.step !== step) {
-        Object.assign(range, { min, max, step });
-        const marks = range.closest(".slider");
-        marks.querySelector(".lo").textContent = min;
-        marks.querySelector(".hi").textContent = `${max} ${PARAMS[name].display_unit}`;
-      }
+      const range = $(`s-${name}`);
+      const laid = range && layTrack(name, range);
+      if (!laid) continue;
+      const { r, t } = laid;
+      const slider = range.closest(".slider");
+      setText(slider.querySelector(".lo"), String(r.from));
+      setText(slider.querySelector(".hi"), `${r.to} ${PARAMS[name].display_unit}`);
+      fineBand(slider, t, r);
       range.disabled = false;
     }
+  }
+
+  /** The fine band drawn under its track, with the onset it is centred on. */
+  function fineBand(slider, t, r) {
+    let band = slider.querySelector(".fine");
+    if (!t.fine) {
+      band?.remove();
+      return;
+    }
+    if (!band) {
+      band = Object.assign(document.createElement("div"), { className: "fine" });
+      band.innerHTML = `<span class="band"></span><span class="label"></span>`;
+      slider.querySelector(".row").after(band);
+    }
+    // Under the thumb's travel: half a thumb in from the range's left edge.
+    const range = slider.querySelector('input[type="range"]');
+    const [lo, hi] = t.fine.map((v) => t.toPos(v));
+    const bar = band.querySelector(".band");
+    bar.style.marginLeft = `${range.offsetLeft - slider.offsetLeft + THUMB_PX / 2 + lo}px`;
+    bar.style.width = `${hi - lo}px`;
+    const onset = store.result("analysis").onset_t_h_k * PARAMS[ONSET_PARAM].display_scale;
+    const unit = PARAMS[ONSET_PARAM].display_unit, ends = t.fine.map((v) => Math.round(v / r.step) * r.step);
+    setText(band.querySelector(".label"), `fine near the onset (${num(onset, 4)} ${unit}): ${r.step} ${unit} a pixel from ${num(ends[0], 4)} to ${num(ends[1], 4)} ${unit}, coarse beyond`);
   }
 
   /** What each parameter's controls show: a drag of one leaves the others untouched. */
@@ -157,7 +225,8 @@ export function createControls(store, on) {
     for (const name of PARAM_NAMES) {
       const v = params[name] * PARAMS[name].display_scale;
       const refused = store.refused[name];
-      const now = `${v} ${refused?.reason} ${name in state.overrides} ${Boolean(ranges())}`;
+      const t = MAIN_PARAMS.includes(name) && tracks.get($(`s-${name}`));
+      const now = `${v} ${refused?.reason} ${name in state.overrides} ${Boolean(ranges())} ${t && [t.max, t.fine]}`;
       if (shown.get(name) === now) continue;
       // A focused control is not written under the user's hand: it is looked at again next time.
       if (focus?.id?.endsWith(`-${name}`)) shown.delete(name);
@@ -169,7 +238,9 @@ export function createControls(store, on) {
       if (box && document.activeElement !== box && !refused) setValue(box, fmtInput(v));
       if (MAIN_PARAMS.includes(name)) {
         const range = $(`s-${name}`);
-        if (document.activeElement !== range && ranges()) setValue(range, String(v));
+        // The thumb under the user's drag is theirs; a key press moves it here.
+        if (dragging !== `drag:${name}` && ranges()) setValue(range, String(trackOf(range).toPos(v)));
+        range.setAttribute("aria-valuetext", `${num(v)} ${PARAMS[name].display_unit}`);
         setText(range.closest(".slider").querySelector(".hint"), name in state.overrides ? "changed" : "");
       }
     }
@@ -194,10 +265,12 @@ export function createControls(store, on) {
     const name = $("dock-param").value;
     const main = $(`s-${name}`), range = $("dock-range");
     if (!main || !name) return;
-    for (const k of ["min", "max", "step"]) if (range[k] !== main[k]) range[k] = main[k];
+    layTrack(name, range);
     range.disabled = main.disabled;
-    if (document.activeElement !== range) setValue(range, main.value);
-    setText($("dock-value"), `${num(Number(main.value))} ${PARAMS[name].display_unit}`);
+    const v = currentParams(state)[name] * PARAMS[name].display_scale;
+    if (dragging !== `drag:${name}`) setValue(range, String(trackOf(range).toPos(v)));
+    range.setAttribute("aria-valuetext", `${num(v)} ${PARAMS[name].display_unit}`);
+    setText($("dock-value"), `${num(v)} ${PARAMS[name].display_unit}`);
   }
 
   return {
