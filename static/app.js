@@ -7,9 +7,11 @@
 
 import { CORE_MODULES, PRESETS } from "./js/boot.js";
 import { createCompute } from "./js/compute.js";
-import { boxFor, choice, clearInvalid, createControls, markInvalid } from "./js/controls.js";
+import { createAnimation } from "./js/animate.js";
+import { boxFor, choice, clearInvalid, createControls, markInvalid, ONSET_PARAM } from "./js/controls.js";
 import { $ } from "./js/dom.js";
 import { perFrame } from "./js/frame.js";
+import { createHandout, PRINT_SCALE } from "./js/handout.js";
 import { createHistory } from "./js/history.js";
 import { startFollowing, startPresenting } from "./js/livebar.js";
 import { PANELS } from "./js/panels/index.js";
@@ -144,7 +146,8 @@ function mount() {
 // height, so that a plot scrolled to is already current) or the drag ends. Its work that waits
 // for the screen runs only once it is near.
 const nearScreen = new Map();
-const near = (p) => !p.element || nearScreen.get(p.element) === true;
+let everywhere = false; // the handout is being prepared: every panel counts as on screen
+const near = (p) => everywhere || !p.element || nearScreen.get(p.element) === true;
 const renders = new Map();
 const owed = new Set();
 for (const p of registry.panels) {
@@ -170,10 +173,9 @@ for (const id of new Set(registry.panels.map((p) => p.element).filter(Boolean)))
   }, { rootMargin: "100% 0px" }).observe($(id));
 }
 // The print forms (the handout's list of every parameter) follow each settled change.
-store.subscribe((s) => (s.gesture ? null : [currentParams(s.inputs), s.inputs.overrides]), (settled) => {
+store.subscribe((s) => (s.gesture ? null : [currentParams(s.inputs), s.inputs.overrides, s.inputs.load]), (settled) => {
   if (settled) for (const p of registry.panels) p.print?.();
 });
-$("print").addEventListener("click", () => print());
 
 // ------------------------------------------------------------------ the address bar and banner
 
@@ -242,7 +244,7 @@ $("theme").addEventListener("click", () => {
   mount();
 });
 
-createSharing({
+const sharing = createSharing({
   store,
   registry,
   compute: calls,
@@ -254,6 +256,16 @@ createSharing({
   showError,
 });
 const presentation = createPresentation(store, registry, mount);
+createHandout({
+  registry,
+  store,
+  work: () => work,
+  everywhere: (on) => {
+    everywhere = on;
+  },
+  render: (chart, sizes) => sharing.drawAgain(chart, sizes, PRINT_SCALE, (uplots) => uplots.map((u) => u.ctx.canvas.toDataURL("image/png"))),
+  caption: sharing.caption,
+});
 
 // ------------------------------------------------------------------ start
 
@@ -275,6 +287,7 @@ async function start() {
     state.presetParams = PRESETS.find((p) => p.id === state.preset).params;
   }
   controls.build();
+  createAnimation(store, { change, settle }, ONSET_PARAM);
   mount();
   store.subscribe((s) => s.inputs.present, (present) => presentation.apply(present));
   compute = await createCompute(CORE_MODULES, new URLSearchParams(location.search).get("compute") === "server");

@@ -591,6 +591,8 @@ export function createDesignPanel({ store, tip, compute, open, pin, touched }) {
   return {
     build,
     sync,
+    /** Whether a design was searched for (the handout prints one line for none). */
+    ran: () => result !== null,
     /** The designs found, for the CSV export: variables, figures, whether each meets them. */
     csv: () => {
       if (!result) return null;

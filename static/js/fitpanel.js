@@ -189,6 +189,8 @@ export function createFitPanel(state, onFormChange, onApply, compute) {
     build,
     sync,
     hint,
+    /** Whether a fit was run (the handout prints one line for a fit never run). */
+    ran: () => result !== null,
     /** The fit's values with their intervals, for the CSV export. */
     csv: () => result && [["param", "start", "fitted", "sd", "ci95_low", "ci95_high"],
       ...result.fitted.map((x) => [x.param, x.start, x.value, result.uncertainty?.sd?.[x.param] ?? "", ...(result.uncertainty?.ci95?.[x.param] ?? ["", ""])])],

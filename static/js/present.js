@@ -67,6 +67,8 @@ export function createPresentation(store, registry, remount) {
       // Full screen refused (a test, an iframe): the layout is the presentation all the same.
     }
   });
+  // A live session starts from the projector view as from the page.
+  $("present-bar-live").addEventListener("click", () => $("present-live").click());
   $("present-exit").addEventListener("click", () => {
     leave();
     if (document.fullscreenElement) document.exitFullscreen();

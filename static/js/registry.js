@@ -1,6 +1,7 @@
 // The panels, registered once, and the rules that run their work; no DOM here. A panel is
 //   { key, element?, uses?, charts?, request?(inputs, store), watch?(store),
-//     render?(result, inputs), error?(err), hold?(), release?(), csv?(exportKey), print?(), present? }
+//     render?(result, inputs), error?(err), hold?(), release?(), csv?(exportKey), print?(), ran?(),
+//     present? }
 // - key: its name; its answer is stored under it (store.js).
 // - uses: the answer it draws, when it is another panel's (the plots draw the analysis).
 // - element: the id of its section; work that waits for the screen runs once that is near it.
@@ -16,7 +17,8 @@
 //   section comes near the screen; error(err): says why there is none.
 // - hold/release: its view stays still while a slider is dragged, and follows the data again.
 // - csv(exportKey): the rows of its CSV export; print: writes its print form (once a change
-//   settles); present: {chartKey: its name in the presentation picker}.
+//   settles); ran: whether what it shows was run (false: the handout prints one line instead,
+//   handout.js); present: {chartKey: its name in the presentation picker}.
 
 /** The panels from their factories, each given `ctx`; a key used twice is a mistake said at once. */
 export function createRegistry(factories, ctx) {

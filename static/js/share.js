@@ -1,16 +1,17 @@
 // What leaves the page: Save & share (the server stores the configuration and gives its link and
 // QR code), the configuration as a JSON file and back (checked by the core like any input), and
-// each panel's exports — a chart drawn again off screen at a chosen scale as a PNG with a caption
-// of the parameters, its data or a panel's table as CSV.
+// each panel's exports — a chart drawn again off screen at a chosen scale as a PNG with its key
+// and a caption of the parameters, its data or a panel's table as CSV under a head that says what
+// it is of; file names that name the preset and the changes.
 
 import { describeError } from "./api.js";
-import { MAIN_PARAMS, META, PRESETS } from "./boot.js";
+import { MAIN_PARAMS, META, PARAM_NAMES, PARAMS, PRESETS } from "./boot.js";
 import { $ } from "./dom.js";
-import { downloadCsv, downloadJson, pngBlob, save } from "./export.js";
+import { downloadCsv, downloadJson, legendOf, pngBlob, save } from "./export.js";
 import { atScale } from "./plot/kit.js";
 import { qrSvg } from "./qr.js";
 import { createState, currentParams, setParam, applyView, viewOf } from "./state.js";
-import { paramText } from "./units.js";
+import { paramText, shown, shownUnit } from "./units.js";
 
 /** The state a checked configuration (a file, a live session's state) describes. */
 export function importedState(c) {
@@ -127,14 +128,15 @@ export function createSharing({ store, registry, compute, saved, load, leave, sh
     return `${[...changed, ...others].join(", ")}; every other parameter as ${base} — stirling-lab ${META.version}, ${new Date().toISOString().slice(0, 10)}`;
   }
 
-  /** A chart drawn again `scale` times larger, off screen, as a PNG. */
-  async function renderPng(chart, scale) {
+  /** A chart drawn again off screen, each element at `sizes[i]` (CSS px) and `scale` times finer;
+   * `use(uplots)` reads it before it goes. */
+  function drawAgain(chart, sizes, scale, use) {
     const box = document.createElement("div");
     box.className = "render-box";
-    const copies = chart.ids.map((id) => {
-      const el = $(id), c = document.createElement("div");
-      c.style.width = `${el.clientWidth * scale}px`;
-      c.style.height = `${el.clientHeight * scale}px`;
+    const copies = sizes.map(({ width, height }) => {
+      const c = document.createElement("div");
+      c.style.width = `${width * scale}px`;
+      c.style.height = `${height * scale}px`;
       box.append(c);
       return c;
     });
@@ -148,11 +150,17 @@ export function createSharing({ store, registry, compute, saved, load, leave, sh
         for (const u of us) u.batch(() => {});
         return us;
       });
-      return await pngBlob(chart.title(), caption(), uplots, scale);
+      return use(uplots);
     } finally {
       for (const u of uplots) u.destroy();
       box.remove();
     }
+  }
+
+  /** A chart drawn again `scale` times larger, off screen, as a PNG with its key and caption. */
+  function renderPng(chart, scale) {
+    const sizes = chart.ids.map((id) => ({ width: $(id).clientWidth, height: $(id).clientHeight }));
+    return drawAgain(chart, sizes, scale, (uplots) => pngBlob(chart.title(), caption(), uplots, scale, legendOf(chart)));
   }
 
   for (const group of document.querySelectorAll(".exports")) {
@@ -160,14 +168,39 @@ export function createSharing({ store, registry, compute, saved, load, leave, sh
     const { panel, chart } = registry.exporter(key);
     for (const btn of group.querySelectorAll("button")) {
       btn.addEventListener("click", async () => {
-        const file = `stirling-lab-${key}`;
+        const file = fileName(key);
         if (btn.dataset.kind === "png") return save(`${file}.png`, await renderPng(chart, Number($("png-scale").value)));
-        // A chart's data, or a panel drawn as a table or bars (CSV only).
+        // A chart's data, or a panel drawn as a table or bars (CSV only), under what it is of.
         const rows = chart ? chart.plot.csv() : panel.csv();
-        if (rows) downloadCsv(`${file}.csv`, rows);
+        if (rows) downloadCsv(`${file}.csv`, [...csvHead(chart?.title() ?? key), ...rows]);
       });
     }
   }
+
+  /** A file's name: the plot, the preset (or the saved record) and the parameters changed. */
+  function fileName(key) {
+    const p = currentParams(state);
+    const base = saved ? `saved-${saved.id}` : state.preset;
+    const changes = Object.keys(state.overrides).map((n) => `${PARAMS[n]?.symbol ?? n}${Number(shown(n, p[n]).toPrecision(4))}${shownUnit(n)}`);
+    const name = ["stirling-lab", key, base, ...changes].join("-");
+    // Letters, digits, dots, dashes and underscores: a name every file system takes.
+    return name.normalize("NFKD").replace(/[^\w.-]+/g, "").slice(0, 120);
+  }
+
+  /** What a CSV is of, as comment lines before its table: the figure, every parameter, the load,
+   * the frequency unit the page shows and A when one is pinned. */
+  function csvHead(title) {
+    const p = currentParams(state);
+    const rows = [[`# ${title} — stirling-lab ${META.version}, ${new Date().toISOString().slice(0, 10)}`]];
+    rows.push([`# ${caption()}`]);
+    rows.push([`# parameters: ${PARAM_NAMES.map((n) => `${n}=${p[n]} ${PARAMS[n].unit}`).join("; ")}`]);
+    rows.push([`# load: ${state.load ? Object.entries(state.load).map(([k, v]) => `${k}=${v}`).join("; ") : "none"}`]);
+    rows.push([`# frequency unit: ${state.freq_unit}`]);
+    if (state.compare) rows.push([`# A (pinned): preset ${state.compare.preset}; ${Object.entries(state.compare.params).map(([k, v]) => `${k}=${v}`).join("; ")}`]);
+    return rows;
+  }
+
+  return { drawAgain, caption };
 }
 
 /** A button that copies a link from its box (selected, for a browser that refuses the clipboard). */

@@ -25,6 +25,7 @@ export default function design({ store, tip, compute, edit, touched }) {
   return {
     key: "design",
     element: "panel-design",
+    ran: () => form.ran(),
     uses: "analysis",
     // The ranges shown as the bounds' placeholders, and whether what was found is of this engine.
     watch: (s) => [s.entry("analysis"), currentParams(s.inputs), s.inputs.load, s.inputs.lin_y],

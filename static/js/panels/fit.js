@@ -13,6 +13,7 @@ export default function fit({ store, touched, edit, compute }) {
   return {
     key: "fit",
     element: "panel-fit",
+    ran: () => form.ran(),
     uses: "analysis",
     watch: (s) => [s.entry("analysis"), s.inputs.freq_unit],
     render(a) {

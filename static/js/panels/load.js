@@ -67,6 +67,7 @@ export default function load({ store, tip, freqUnit, compute, edit }) {
   return {
     key: "load",
     element: "panel-load",
+    ran: () => store.result("load") !== null,
     charts: { load: chart },
     present: { load: "Power against load" },
     watch: (s) => [s.entry("load"), s.entry("sim"), answers(s.inputs), s.inputs.freq_unit],

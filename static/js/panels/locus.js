@@ -36,6 +36,9 @@ export default function locus({ store, tip, freqUnit, change }) {
       const a = store.result("analysis");
       if (a) plot.update(a, store.result("pinned"));
       plot.cloud(cloud());
+      // On a projector the dominant poles fill the view (the start-up is not hidden under the
+      // sweep's marks) until the presenter zooms elsewhere.
+      if (a && document.body.classList.contains("presenting") && !plot.view.zoomed()) plot.fitDominant();
     },
   };
   let swept = null; // the quantity of the locus drawn last

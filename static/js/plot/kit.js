@@ -154,12 +154,19 @@ function crosses(box, [ax, ay], [bx, by]) {
  */
 export function placeLabel(u, s, spots, { avoid, curves = [], color, bg }) {
   const { left, top, width, height } = u.bbox;
+  const inside = (box) => box.x0 >= left && box.x1 <= left + width && box.y0 >= top && box.y1 <= top + height;
   const clear = (box) =>
-    box.x0 >= left && box.x1 <= left + width && box.y0 >= top && box.y1 <= top + height &&
-    !avoid.some((m) => overlaps(m, box)) &&
+    inside(box) && !avoid.some((m) => overlaps(m, box)) &&
     !curves.some((c) => c.some((pt, i) => i > 0 && crosses(box, c[i - 1], pt)));
-  const spot = spots.find(([x, y, align]) => clear(measure(u.ctx, s, x, y, align)));
-  const [x, y, align] = spot ?? spots[0];
+  const at = ([x, y, align]) => measure(u.ctx, s, x, y, align);
+  const spot = spots.find((sp) => clear(at(sp)));
+  // None clear: one inside the plot at least, else the first moved inside (large text on a
+  // projector, a label near the plot's edge).
+  let [x, y, align] = spot ?? spots.find((sp) => inside(at(sp))) ?? spots[0];
+  if (!spot) {
+    const box = at([x, y, align]);
+    x += Math.max(0, left - box.x0) - Math.max(0, box.x1 - (left + width));
+  }
   avoid.push(text(u.ctx, s, x, y, color, align, bg));
   return spot !== undefined;
 }
