@@ -14,6 +14,7 @@ use super::Resolved;
 use super::engine::{self, Overrides, PresetRef};
 use super::error::{ApiError, Problem};
 use super::nonlinear::{LinearOptions, SimulateRequest, resolve_simulate};
+use crate::analysis::critical::{CriticalValue, flips};
 use crate::analysis::monte_carlo::{
     DEFAULT_SAMPLES, DEFAULT_SEED, LoadTolerances, MonteCarlo, Tolerances, monte_carlo_loaded,
 };
@@ -46,6 +47,10 @@ pub struct SensitivityResponse {
     pub preset: PresetRef,
     #[serde(flatten)]
     pub sensitivity: Sensitivity,
+    /// For every parameter, the value nearest its own at which the engine at its T_h starts (or,
+    /// running, stalls), within the parameter's shown range; none, with why, where it never does
+    /// there (`analysis::critical::flips`).
+    pub flips: Vec<CriticalValue>,
 }
 
 pub fn resolve_sensitivity(
@@ -66,6 +71,7 @@ pub fn sensitivity_run(r: Resolved<Load>) -> Result<SensitivityResponse, ApiErro
         params: r.params.values(),
         preset: r.preset.into(),
         sensitivity: sensitivity_loaded(&r.params, &r.part)?,
+        flips: flips(&r.params, &r.part),
     })
 }
 
