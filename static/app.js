@@ -217,6 +217,12 @@ $("preset").addEventListener("change", () => {
   replace({ preset: $("preset").value, presetParams: PRESETS.find((p) => p.id === $("preset").value).params, overrides: {} });
 });
 $("undo").addEventListener("click", () => history.undo());
+// The phone's toolbar, behind More.
+$("tools").addEventListener("click", () => {
+  const bar = $("tools").closest(".top-actions"), open = !bar.hasAttribute("data-open");
+  bar.toggleAttribute("data-open", open);
+  $("tools").setAttribute("aria-expanded", String(open));
+});
 $("redo").addEventListener("click", () => history.redo());
 addEventListener("keydown", (e) => {
   const typing = e.target instanceof HTMLElement && e.target.matches("input[type=text], input[type=number], textarea");

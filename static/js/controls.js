@@ -247,7 +247,9 @@ export function createControls(store, on) {
     setValue($("preset"), state.preset);
     syncDock();
     const p = PRESETS.find((x) => x.id === state.preset);
-    setText($("preset-summary"), p ? p.summary : "");
+    // The preset's words are of the preset: once a parameter changes they are said to be.
+    const changed = Object.keys(state.overrides).length > 0;
+    setText($("preset-summary"), p ? (changed ? `As preset, before your changes: ${p.summary}` : p.summary) : "");
     const prov = $("provenance");
     if (prov.dataset.preset !== state.preset) {
       prov.dataset.preset = state.preset;

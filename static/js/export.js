@@ -2,6 +2,8 @@
 // marks the page explains beside it, A's included — and a caption that states the parameters),
 // its data as CSV, the whole configuration as a JSON file.
 
+import { wrap } from "./plot/kit.js";
+
 export function save(name, blob) {
   const a = document.createElement("a");
   a.href = URL.createObjectURL(blob);
@@ -10,23 +12,6 @@ export function save(name, blob) {
   a.click();
   a.remove();
   setTimeout(() => URL.revokeObjectURL(a.href), 10_000);
-}
-
-/** Wraps `s` into lines no wider than `width` on `ctx`. */
-function wrap(ctx, s, width) {
-  const lines = [];
-  let line = "";
-  for (const word of s.split(" ")) {
-    const next = line ? `${line} ${word}` : word;
-    if (ctx.measureText(next).width > width && line) {
-      lines.push(line);
-      line = word;
-    } else {
-      line = next;
-    }
-  }
-  if (line) lines.push(line);
-  return lines;
 }
 
 /** The marks a key can show, by the class the page gives each (style.css `.mark-*`). */
@@ -173,13 +158,16 @@ function withText(png, fields) {
   return all;
 }
 
-/** RFC 4180 CSV: numbers at full precision, text quoted when it must be. */
+/** RFC 4180 CSV: numbers at full precision, text quoted when it must be; a row of one cell that
+ * begins with "#" is a comment line, written as it is (what the table is of: `comment="#"` in
+ * pandas, `#` in gnuplot and R's `comment.char`). */
 export function toCsv(rows) {
   const cell = (v) => {
     const s = v == null ? "" : String(v);
     return /[",\n]/.test(s) ? `"${s.replace(/"/g, '""')}"` : s;
   };
-  return rows.map((r) => r.map(cell).join(",")).join("\r\n") + "\r\n";
+  const line = (r) => (r.length === 1 && String(r[0]).startsWith("#") ? String(r[0]).replace(/[\r\n]+/g, " ") : r.map(cell).join(","));
+  return rows.map(line).join("\r\n") + "\r\n";
 }
 
 export function downloadCsv(file, rows) {

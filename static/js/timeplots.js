@@ -4,7 +4,7 @@
 import uPlot from "../vendor/uplot/uPlot.esm.js";
 import {
   axis, clip, fitBox, followSize, hide, hline, line, nearest, noteClashes, palette, placeLabel, pos, show, sizeOf, text,
-  vline, xyPlot, dpr as dprOf,
+  textBlock, vline, xyPlot, dpr as dprOf,
 } from "./plot/kit.js";
 import { described, num, paramText, shown, shownUnit, units } from "./units.js";
 
@@ -203,7 +203,7 @@ export function createLoadCurve(el, tooltip, onPick, freqUnit) {
         draw: [(u) => {
           const dpr = dprOf();
           if (!s) {
-            text(u.ctx, "press Sweep load: each point is a limit cycle at that load", u.bbox.left + 8 * dpr, u.bbox.top + 14 * dpr, p.muted, "left", p.panel);
+            textBlock(u, "Press Sweep load: each point is a limit cycle at that load.", u.bbox.left + 8 * dpr, u.bbox.top + 14 * dpr, p.muted, p.panel);
             return;
           }
           // The labels keep clear of both curves, the best point and each other.

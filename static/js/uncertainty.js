@@ -9,7 +9,7 @@ import { describeError } from "./api.js";
 import { META, PARAM_NAMES } from "./boot.js";
 import { numberField } from "./dom.js";
 import { axis, followSize, hide, palette, show, sizeOf, text, vline, dpr as dprOf } from "./plot/kit.js";
-import { described, num, shown, shownUnit, units } from "./units.js";
+import { described, num, paramText, shown, shownUnit, units } from "./units.js";
 
 const $ = (id) => document.getElementById(id);
 const FIGURES = Object.fromEntries(META.sensitivity_figures.map((c) => [c.id, c]));
@@ -36,8 +36,9 @@ const why = (s, figure) => s.undefined[figure === "growth" ? "growth_rate_per_s"
  * right for a positive one; a click picks that parameter (its locus, its slider).
  * @param {object} state the page state (`state.sensitivity`: the figure)
  * @param {(param: string) => void} onPick
+ * @param {{apply(param, value, direction)}} o sets a parameter just past a critical value
  */
-export function createTornado(state, onPick) {
+export function createTornado(state, onPick, o) {
   let s = null;
   const el = $("tornado");
   function draw() {
@@ -53,7 +54,8 @@ export function createTornado(state, onPick) {
       return;
     }
     const top = Math.abs(rows[0].value) || 1;
-    const unit = figure === "growth" ? " 1/s" : "";
+    // An elasticity is per cent of the figure per per cent of the parameter.
+    const unit = figure === "growth" ? " 1/s" : " %/%";
     for (const { param, value } of rows) {
       const b = document.createElement("button");
       b.type = "button";
@@ -81,11 +83,42 @@ export function createTornado(state, onPick) {
       ? `One per cent more ${described(a.param).symbol} changes the growth rate by ${num(a.value / 100, 3)} 1/s; then ${described(b.param).symbol} (${num(b.value / 100, 3)} 1/s).`
       : `One per cent more ${described(a.param).symbol} moves the ${FIGURES[figure].label} by ${num(a.value, 3)} %; then ${described(b.param).symbol} (${num(b.value, 3)} %). The ${FIGURES[figure].label} is ${figureText(s, figure)} now.`;
   }
+  /** The change of each parameter that starts the engine where it is (or stalls it), smallest
+   * first as a per cent of its value, then those that never do in their range; a click applies one
+   * (a step beyond the critical value, so that it does start). */
+  function drawFlips() {
+    const list = $("flips"), title = $("flips-title");
+    title.hidden = !s?.flips;
+    if (!s?.flips) return list.replaceChildren();
+    const t_h = s.params.t_h, running = s.figures.growth_rate_per_s > 0;
+    title.textContent = `What ${running ? "stalls" : "starts"} it at ${paramText("t_h", t_h)}, one change at a time`;
+    const rel = (f) => (s.params[f.param] ? f.value / s.params[f.param] - 1 : null);
+    const found = s.flips.filter((f) => f.value != null && f.value !== s.params[f.param])
+      .sort((a, b) => Math.abs(rel(a) ?? Infinity) - Math.abs(rel(b) ?? Infinity));
+    const never = s.flips.filter((f) => f.value == null);
+    list.replaceChildren(...found.map((f) => {
+      const li = document.createElement("li");
+      const b = Object.assign(document.createElement("button"), { type: "button", className: "flip" });
+      b.dataset.param = f.param;
+      b.dataset.value = String(f.value);
+      const r = rel(f);
+      b.textContent = `${paramText(f.param, f.value)}${r == null ? "" : ` (${r >= 0 ? "+" : "−"}${Math.abs(100 * r).toFixed(1)} %)`}`;
+      b.title = `${described(f.param).label}: the engine ${running ? "stalls" : "starts"} ${f.runs_above === !running ? "below" : "above"} ${paramText(f.param, f.value)}, the others as they are. Click to set it just past that (Undo takes it back).`;
+      b.addEventListener("click", () => o.apply(f.param, f.value, Math.sign(f.value - s.params[f.param])));
+      li.append(b);
+      return li;
+    }), ...(never.length ? [Object.assign(document.createElement("li"), {
+      className: "never",
+      textContent: `Never in its range: ${never.map((f) => described(f.param).symbol).join(", ")}.`,
+    })] : []));
+  }
+
   return {
     show(answer) {
       s = answer;
       $("panel-tornado").classList.remove("stale");
       draw();
+      drawFlips();
     },
     redraw: draw,
     showError(err) {

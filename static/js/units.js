@@ -36,6 +36,19 @@ export function units(freqUnit) {
   };
 }
 
+/** A frequency column of a CSV in the page's unit `f` (units()): its heading and its values from
+ * rad/s. */
+export const freqColumn = (f, name = "f") => ({ head: f.hz ? `${name}_hz` : `${name}_rad_s`, of: f.freq });
+
+/** One table of a CSV from B's rows (the configuration now) and A's (the pinned one, or null): as
+ * it is without A; with A, a first column saying whose each row is (A's rows padded to B's width). */
+export function withPinned(head, b, a) {
+  if (!a) return [head, ...b];
+  const width = Math.max(head.length, ...a.map((r) => r.length));
+  const pad = (r) => [...r, ...Array(Math.max(0, width - r.length)).fill("")];
+  return [["config", ...pad(head)], ...b.map((r) => ["B", ...pad(r)]), ...a.map((r) => ["A", ...pad(r)])];
+}
+
 /** A figure or target named `name` as a form shows it: a frequency (`frequency_hz`) in the
  * page's unit `f` (units()), anything else as it is; and back. */
 export const figureShown = (name, v, f) => (name === "frequency_hz" ? f.fromHz(v) : v);

@@ -183,10 +183,14 @@ for (const mode of MODES) {
     const { page, errors } = await open(`${app.base}/?t_h=650&sim_b_load=1`);
     for (const key of ["locus", "bode", "nyquist", "traces", "pv"]) {
       const png = await download(page, () => page.click(`.exports[data-plot="${key}"] [data-kind="png"]`));
-      assert.equal(png.name, `stirling-lab-${key}.png`);
+      assert.equal(png.name, `stirling-lab-${key}-b10b-T_h650K.png`);
       assert.deepEqual([...png.body.subarray(0, 4)], [0x89, 0x50, 0x4e, 0x47], `${key} is a PNG`);
       const csv = await download(page, () => page.click(`.exports[data-plot="${key}"] [data-kind="csv"]`));
-      const lines = csv.body.toString().trim().split("\r\n");
+      const all = csv.body.toString().trim().split("\r\n");
+      // A head of comment lines says what it is of: the figure, every parameter, the load, the unit.
+      const head = all.filter((l) => l.startsWith("#")).join("\n");
+      for (const s of ["# parameters: ", "t_h=650 K", "# load: kind=damper; b_load=1", "# frequency unit: hz"]) assert.ok(head.includes(s), `${key}: ${s}`);
+      const lines = all.filter((l) => !l.startsWith("#"));
       if (key === "traces") assert.equal(lines[0], "t_s,x_m,y_m,p_pa,load_power_w");
       assert.ok(lines.length > 10, `${key} has rows`);
       const width = lines[0].split(",").length;

@@ -2,7 +2,7 @@
 import assert from "node:assert/strict";
 import { mkdirSync } from "node:fs";
 import { test } from "node:test";
-import { MODES, dragSlider, redraws, suite } from "./harness.mjs";
+import { MODES, dragSlider, redraws, suite, tool } from "./harness.mjs";
 
 const SHOTS = "target/browser";
 mkdirSync(SHOTS, { recursive: true });
@@ -52,7 +52,8 @@ for (const mode of MODES) {
     await dragSlider(page, "#s-t_h", 0.03);
     await page.waitForFunction(() => document.getElementById("status").dataset.state === "stalled");
     assert.match(await text(page, "#status"), /STALLED/);
-    const th = Number(await page.locator("#s-t_h").inputValue());
+    // The box holds the value (the slider's own value is a place on its track: track.js).
+    const th = Number(await page.locator("#n-t_h").inputValue());
     assert.ok(th < 360, `T_h = ${th}`);
     assert.ok((await redraws(page)) > before + 1, "the plots redrew while dragging");
     const locusAfter = await page.locator("#plot-locus canvas").screenshot();
@@ -63,7 +64,7 @@ for (const mode of MODES) {
 
     // Opening that URL restores the state.
     const again = await open(page.url());
-    assert.equal(Number(await again.page.locator("#s-t_h").inputValue()), th);
+    assert.equal(await again.page.locator("#s-t_h").getAttribute("aria-valuetext"), `${th} K`);
     assert.equal(Number(await again.page.locator("#n-t_h").inputValue()), th);
     assert.match(await text(again.page, "#status"), /STALLED/);
     assert.deepEqual([...errors, ...again.errors], []);
@@ -117,7 +118,7 @@ for (const mode of MODES) {
       const { page, errors } = await open(app.base + "/", viewport);
       const overflow = await page.evaluate(() => document.documentElement.scrollWidth - innerWidth);
       assert.ok(overflow <= 1, `${name}: page scrolls sideways by ${overflow}px`);
-      await page.click("#theme");
+      await tool(page, "#theme");
       await page.waitForFunction(() => document.documentElement.dataset.theme === "dark");
       await page.screenshot({ path: `${SHOTS}/${mode}-${name}-dark.png`, fullPage: true });
       assert.deepEqual(errors, []);

@@ -68,6 +68,13 @@ export async function redraws(page, n = 1) {
   return page.evaluate(() => Number(document.body.dataset.redraws));
 }
 
+/** Clicks a control of the page's toolbar: on a phone it is behind More, opened first. */
+export async function tool(page, selector) {
+  const more = page.locator("#tools");
+  if ((await more.isVisible()) && (await more.getAttribute("aria-expanded")) !== "true") await more.click();
+  await page.click(selector);
+}
+
 /** Drags a range input's thumb to the fraction `to` of its track, in `steps` mouse moves. */
 export async function dragSlider(page, selector, to, steps = 20) {
   const el = page.locator(selector);

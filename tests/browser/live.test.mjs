@@ -83,10 +83,10 @@ async function violations(page) {
   });
 }
 
-/** Drags the T_h slider of `page` to `kelvin` (the track is linear). */
-async function dragTh(page, kelvin) {
-  const { min, max } = await page.locator("#s-t_h").evaluate((e) => ({ min: +e.min, max: +e.max }));
-  await dragSlider(page, "#s-t_h", (kelvin - min) / (max - min), 12);
+/** Drags the T_h slider of `page` near the cold end of its track, below the onset (the track is
+ * fine around the onset and coarse beyond it: track.js). */
+async function dragThCold(page) {
+  await dragSlider(page, "#s-t_h", 0.02, 12);
 }
 
 test("a teacher's session: three students follow, see a drag within a second, explore, survive a cut and see it end", async (t) => {
@@ -128,7 +128,7 @@ test("a teacher's session: three students follow, see a drag within a second, ex
   assert.match(await tp.locator("#live-words").innerText(), new RegExp(`${code}.*3`));
 
   // The teacher drags T_h below the onset: every student sees STALLED and the same T_h at once.
-  await dragTh(tp, 340);
+  await dragThCold(tp);
   await until(tp, () => document.getElementById("status").dataset.state === "stalled", null);
   const shown = await tH(tp);
   const t0 = Date.now();

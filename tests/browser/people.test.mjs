@@ -5,7 +5,7 @@ import assert from "node:assert/strict";
 import { mkdirSync, readFileSync } from "node:fs";
 import { test } from "node:test";
 import jsQR from "jsqr";
-import { dragSlider, redraws, suite } from "./harness.mjs";
+import { dragSlider, redraws, suite, tool } from "./harness.mjs";
 
 const SHOTS = "target/browser";
 mkdirSync(SHOTS, { recursive: true });
@@ -314,7 +314,7 @@ test("one frequency unit for the whole page, in the URL and in saved links; engi
 test("the design map's boundary and operating point in both themes and both colourings", async () => {
   for (const theme of ["light", "dark"]) {
     const { page } = await app.open("/?t_h=420&b_p=3", DESKTOP);
-    if (theme === "dark") await page.click("#theme");
+    if (theme === "dark") await tool(page, "#theme");
     await page.locator("#plot-map").scrollIntoViewIfNeeded();
     await page.waitForSelector("#plot-map[data-ready]");
     for (const color of ["growth", "frequency"]) {
@@ -412,7 +412,7 @@ test("presentation: full screen, one or two plots large, plot text at least 18 p
   const fontPx = Number(await page.evaluate(() => document.body.dataset.plotFont));
   assert.ok(fontPx >= 18, `plot text ${fontPx}px`);
   const big = await page.locator("#plot-locus").boundingBox();
-  assert.ok(big.width > 700 && big.height > 380, JSON.stringify(big));
+  assert.ok(big.width > 600 && big.height > 500, JSON.stringify(big));
   await page.screenshot({ path: `${SHOTS}/people-present-two.png` });
   assert.deepEqual(await violations(page), [], "axe-core while presenting");
   // One plot: the Bode plot alone, from the picker.
@@ -492,7 +492,8 @@ test("print: the parameters, readouts and plots on A4, no controls", async () =>
   for (const s of ["T_h = 500 K (changed)", "b_p = 3 N·s/m (changed)", "m_d = 75 g", "P_0 = 101.3 kPa", "V_k0 = "]) assert.ok(printed.includes(s), s);
   const pdf = await page.pdf({ format: "A4", printBackground: true });
   const pages = (pdf.toString("latin1").match(/\/Type\s*\/Page[^s]/g) ?? []).length;
-  assert.ok(pages >= 1 && pages <= 4, `${pages} A4 pages`);
+  // Each chart at the printed size with its caption (users.test.mjs reads the PDF).
+  assert.ok(pages >= 1 && pages <= 7, `${pages} A4 pages`);
   await page.emulateMedia({ media: "screen" });
   await page.close();
 });
@@ -549,7 +550,9 @@ test("compare: A pinned stays as ghosts beside B, with a table of A, B and the d
   await page.waitForFunction(() => document.getElementById("status").dataset.state === "stalled");
   await page.waitForSelector("#compare:not([hidden])");
   const rows = await page.locator("#compare-rows tr").evaluateAll((trs) => trs.map((tr) => [...tr.children].map((c) => c.textContent)));
-  assert.deepEqual(rows[0], ["Engine", "runs", "stalls", "changed"]);
+  // First what differs between A and B (the parameter changed), then the engine and its figures.
+  assert.deepEqual(rows[0], ["b_p", "0.1 N·s/m", "8 N·s/m", "+7900.0 %"]);
+  assert.deepEqual(rows[1], ["Engine", "runs", "stalls", "changed"]);
   const freq = rows.find((r) => r[0] === "Frequency");
   assert.equal(freq[1], "12.870 Hz");
   assert.match(freq[3], /^[+−]\d+\.\d{3} Hz$/);
@@ -563,7 +566,7 @@ test("compare: A pinned stays as ghosts beside B, with a table of A, B and the d
   // The URL holds A and B.
   const again = await app.open(page.url(), DESKTOP);
   await again.page.waitForSelector("#compare:not([hidden])");
-  assert.equal(await again.page.locator("#compare-rows tr").first().innerText(), "Engine\truns\tstalls\tchanged");
+  assert.equal(await again.page.locator("#compare-rows tr").nth(1).innerText(), "Engine\truns\tstalls\tchanged");
   await again.page.close();
   // So does a saved link.
   await page.click("#save");
@@ -591,7 +594,8 @@ test("PNG export at the chosen scale, with a caption of the parameters in the im
   for (const scale of ["2", "3"]) {
     await page.selectOption("#png-scale", scale);
     const [dl] = await Promise.all([page.waitForEvent("download"), page.click("[data-plot=locus] [data-kind=png]")]);
-    assert.equal(dl.suggestedFilename(), "stirling-lab-locus.png");
+    // Named by the plot, the preset and what was changed.
+    assert.equal(dl.suggestedFilename(), "stirling-lab-locus-b10b-k_d650Nm-T_h500K.png");
     const png = readFileSync(await dl.path());
     const width = png.readUInt32BE(16);
     assert.ok(Math.abs(width - Math.round(chart.width) * Number(scale)) <= 2 * Number(scale), `${width} px at ${scale}×`);
@@ -610,8 +614,9 @@ test("PNG export at the chosen scale, with a caption of the parameters in the im
   }
   // CSV unchanged: full precision, a header.
   const [csv] = await Promise.all([page.waitForEvent("download"), page.click("[data-plot=locus] [data-kind=csv]")]);
-  const lines = readFileSync(await csv.path(), "utf8").split("\r\n");
-  assert.match(lines[0], /^t_h_K,re_1_per_s,im_1_rad_s/);
+  const lines = readFileSync(await csv.path(), "utf8").split("\r\n").filter((l) => !l.startsWith("#"));
+  // The imaginary parts in the page's unit, as drawn (Im s/2π in Hz).
+  assert.match(lines[0], /^t_h_K,re_1_per_s,im_hz_1/);
   await page.close();
 });
 
@@ -628,7 +633,8 @@ test("on a phone: the status and the slider in use stay on screen over the plot,
   await dragSlider(page, "#dock-range", 0.03, 10);
   await page.waitForFunction(() => document.getElementById("dock-status").dataset.state === "stalled");
   assert.ok(Number(query(page).get("t_h")) < 360);
-  assert.equal(await page.inputValue("#s-t_h"), await page.inputValue("#dock-range"));
+  // The same value in the dock and the box (each slider's track is its own: the fine band's pixels).
+  assert.equal((await text(page, "#dock-value")).split(" ")[0], await page.inputValue("#n-t_h"));
   // The dock does not hide the plot under it.
   const nyq = await page.locator("#plot-nyquist").boundingBox();
   const dock2 = await page.locator("#dock").boundingBox();
@@ -702,7 +708,7 @@ test("axe-core finds nothing on the page in light, dark, on a phone, and on a sh
   ]) {
     const { page, errors } = await app.open(url, viewport);
     if (dark) {
-      await page.click("#theme");
+      await tool(page, "#theme");
       await page.waitForFunction(() => document.documentElement.dataset.theme === "dark");
     }
     // The lazy panels drawn too.

@@ -25,7 +25,8 @@ async function download(page, sel) {
   const [d] = await Promise.all([page.waitForEvent("download"), page.click(sel)]);
   return { name: d.suggestedFilename(), text: readFileSync(await d.path(), "utf8") };
 }
-const rows = (csv) => csv.trim().split(/\r?\n/).map((l) => l.split(","));
+// A CSV's table: its head of comment lines (what it is of) left out.
+const rows = (csv) => csv.trim().split(/\r?\n/).filter((l) => !l.startsWith("#")).map((l) => l.split(","));
 
 /** The page with the uncertainty panel on screen, after its tornado and Monte Carlo are drawn. */
 async function openUncertainty(path, mode = "local") {
@@ -75,7 +76,8 @@ test("the tornado ranks the onset's elasticities as central differences of the s
   // The CSV is the chart: rank, parameter, value at full precision.
   await page.click("#sens-onset_t_h_k");
   const csv = await download(page, "[data-plot=tornado] [data-kind=csv]");
-  assert.equal(csv.name, "stirling-lab-tornado.csv");
+  // Named by the plot, the preset and the change.
+  assert.match(csv.name, /^stirling-lab-tornado-b10b(-[\w.]+)*\.csv$/);
   const r = rows(csv.text);
   assert.deepEqual(r[0], ["rank", "param", "elasticity_of_onset_t_h_k"]);
   assert.deepEqual(r.slice(1).map((x) => x[1]), ranks);
@@ -110,7 +112,7 @@ for (const mode of MODES) {
     assert.equal(csv.slice(1).reduce((s, r) => s + Number(r[2]), 0), there.onset_t_h_k.count);
     // And as a PNG, titled and captioned like every plot.
     const [png] = await Promise.all([page.waitForEvent("download"), page.click("[data-plot=mc] [data-kind=png]")]);
-    assert.equal(png.suggestedFilename(), "stirling-lab-mc.png");
+    assert.match(png.suggestedFilename(), /^stirling-lab-mc-b10b-T_h362K\.png$/);
     assert.equal(readFileSync(await png.path()).subarray(1, 4).toString("latin1"), "PNG");
     // A tolerance changed in the form: in the URL, computed again.
     await page.fill("#mc-t-k_d", "6");

@@ -25,3 +25,14 @@ test("a value picked on a plot is rounded to the control's step", () => {
   assert.equal(toStep("t_h", 603.7, { t_h: { step: 5 } }), 605);
   assert.equal(toStep("b_p", 0.123456789, null), 0.123457, "no step: six figures");
 });
+
+test("a CSV's frequency column follows the page's unit, and A's rows join B's under a first column", async () => {
+  const { freqColumn, units, withPinned } = await import("../../static/js/units.js");
+  const hz = freqColumn(units("hz")), rad = freqColumn(units("rad_s"), "im");
+  assert.equal(hz.head, "f_hz");
+  assert.ok(Math.abs(hz.of(2 * Math.PI * 13) - 13) < 1e-12);
+  assert.equal(rad.head, "im_rad_s");
+  assert.equal(rad.of(81.7), 81.7);
+  assert.deepEqual(withPinned(["x", "y"], [[1, 2]], null), [["x", "y"], [1, 2]]);
+  assert.deepEqual(withPinned(["x", "y"], [[1, 2]], [[3, 4, 5]]), [["config", "x", "y", ""], ["B", 1, 2, ""], ["A", 3, 4, 5]]);
+});

@@ -1,9 +1,11 @@
 // A against B: a configuration pinned as A, analysed with the locus sweep of B's, drawn dashed on
 // the plots and compared figure by figure in the readouts.
 
+import { PARAM_NAMES } from "../boot.js";
 import { $ } from "../dom.js";
 import { currentParams } from "../state.js";
-import { units } from "../units.js";
+import { described, num, shown, shownUnit, units } from "../units.js";
+import { loadText } from "./machine.js";
 
 const ROWS = [
   ["Frequency", (a, f) => f.freq(a.w_rad_s), (f) => f.unit, 3],
@@ -21,6 +23,21 @@ const row = (label, cells) => {
     ...cells.map((s) => Object.assign(document.createElement("td"), { textContent: s })));
   return tr;
 };
+
+/** What differs between A's machine and B's, first in the table: each parameter changed (A's
+ * value, B's, B − A as a per cent of A) and the load. */
+function changes(a, b) {
+  const out = [];
+  for (const name of PARAM_NAMES) {
+    const [va, vb] = [a.params[name], b.params[name]];
+    if (va === vb) continue;
+    const rel = va ? `${vb >= va ? "+" : "−"}${Math.abs(100 * (vb / va - 1)).toFixed(1)} %` : "changed";
+    out.push(row(described(name).symbol, [`${num(shown(name, va), 5)} ${shownUnit(name)}`, `${num(shown(name, vb), 5)} ${shownUnit(name)}`, rel]));
+  }
+  const load = (x) => (x.load ? loadText(x.load) : "without load");
+  if (load(a) !== load(b)) out.push(row("Load", [load(a), load(b), "changed"]));
+  return out;
+}
 
 /** B's sweep, where A's machine has it; T_h where B sweeps a field of a load A does not have. */
 const sweepOf = (inputs) => (!inputs.locus.startsWith("load.") || inputs.compare.load?.[inputs.locus.slice(5)] != null ? inputs.locus : "t_h");
@@ -62,7 +79,7 @@ export default function compare({ store, again }) {
         return row(label, [cell(va), cell(vb), diff]);
       });
       const runs = (a) => (a.running ? "runs" : "stalls");
-      $("compare-rows").replaceChildren(row("Engine", [runs(pinned), runs(last), pinned.running === last.running ? "same" : "changed"]), ...rows);
+      $("compare-rows").replaceChildren(...changes(pinned, last), row("Engine", [runs(pinned), runs(last), pinned.running === last.running ? "same" : "changed"]), ...rows);
     },
   };
 }

@@ -22,8 +22,9 @@ function reasons(a) {
     const runsHere = d.runs_above ? v > c : v < c;
     const word = v > c ? "above" : "below";
     const what = name === "t_h" ? "the onset" : "the critical";
-    const crit = `${num(shown(name, c), 4)}${name === "t_h" ? ` ${shownUnit(name)}` : ""}`;
-    (runsHere ? out.for : out.against).push(`${paramText(name, v)} is ${word} ${what} ${crit}`);
+    // As many digits as it takes for "above" and "below" to be seen (not "360 K is above 360 K").
+    const digits = apart(shown(name, v), shown(name, c));
+    (runsHere ? out.for : out.against).push(`${paramText(name, v, digits)} is ${word} ${what} ${num(shown(name, c), digits)} ${shownUnit(name)}`);
   };
   judge(th, "t_h");
   judge(bp, "b_p");
@@ -32,6 +33,13 @@ function reasons(a) {
 }
 
 const dash = (why) => ({ text: "—", why });
+
+/** The significant digits (4 at least) at which `a` and `b` are written differently. */
+export function apart(a, b) {
+  let d = 4;
+  while (d < 12 && num(a, d) === num(b, d)) d += 1;
+  return d;
+}
 
 /** A readout: a figure, or a dash with why there is none; written only when it changed. */
 function setReadout(id, value) {
@@ -54,6 +62,10 @@ export default function readouts({ store, lastChanged, boxFor }) {
   let drawn = null; // the answer drawn last
   let lastRunning = null;
   $("r-measured").title = "measured on the real Sunpower B-10B (the paper)";
+  // Scrolled past the badge, its word and reason stay in a strip at the top (the dock's status: on
+  // a phone it is there always).
+  new IntersectionObserver(([e]) => document.body.toggleAttribute("data-badge-out", !e.isIntersecting && e.boundingClientRect.bottom < 0))
+    .observe($("status"));
 
   function show(a) {
     const status = $("status");
@@ -89,8 +101,9 @@ export default function readouts({ store, lastChanged, boxFor }) {
       : dash("stalled at 0 dB"));
     const [th, b, bp] = a.critical.details;
     setReadout("r-onset", a.onset_t_h_k == null ? dash(th.reason ?? "no onset in the range searched") : `${shown("t_h", a.onset_t_h_k).toFixed(1)} ${shownUnit("t_h")}`);
-    setReadout("r-bp", a.critical.b_p == null ? dash(bp.reason ?? "no critical value") : `${a.critical.b_p.toFixed(3)} ${shownUnit("b_p")}`);
-    setReadout("r-b", a.critical.b == null ? dash(b.reason ?? "no critical value") : `${a.critical.b.toFixed(1)} ${shownUnit("b")}`);
+    // Written as the badge writes them (four significant figures): the same number in both.
+    setReadout("r-bp", a.critical.b_p == null ? dash(bp.reason ?? "no critical value") : `${num(shown("b_p", a.critical.b_p), 4)} ${shownUnit("b_p")}`);
+    setReadout("r-b", a.critical.b == null ? dash(b.reason ?? "no critical value") : `${num(shown("b", a.critical.b), 4)} ${shownUnit("b")}`);
     const n = a.nyquist;
     setReadout("r-nyquist", `N=${n.encirclements_cw} P=${n.open_loop_rhp_poles} Z=${n.predicted_rhp_poles}${n.consistent ? " ✓" : " ≠ eig"}`);
     const title = n.note ?? "Z = N + P agrees with the eigenvalues";

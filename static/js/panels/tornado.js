@@ -7,13 +7,20 @@ import { $ } from "../dom.js";
 import { machineOf } from "../state.js";
 import { createTornado } from "../uncertainty.js";
 
-export default function tornado({ store, choice }) {
+export default function tornado({ store, choice, change }) {
   const chart = createTornado(store.inputs, (param) => {
     store.change((s) => {
       s.locus = param;
     });
     if (MAIN_PARAMS.includes(param)) $(`s-${param}`).focus();
     $("panel-locus").scrollIntoView({ block: "nearest" });
+  }, {
+    // A step of the parameter's range past the critical value, the way it was asked to go.
+    apply(param, value, direction) {
+      const step = store.result("analysis")?.ranges?.[param]?.step;
+      const past = step ? (direction > 0 ? Math.floor(value / step) + 1 : Math.ceil(value / step) - 1) * step : value * (1 + 1e-3 * direction);
+      change(param, Number(past.toPrecision(12)));
+    },
   });
   choice("figure", "sensitivity");
   return {

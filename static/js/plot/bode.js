@@ -6,7 +6,7 @@
 // margin as the band ∠L must be in at the gain crossover.
 
 import uPlot from "../../vendor/uplot/uPlot.esm.js";
-import { units } from "../units.js";
+import { freqColumn, units, withPinned } from "../units.js";
 import { drawBands, edgeCursor, grabEdge, holdTouchOnEdges } from "./bands.js";
 import {
   axis, followSize, fmt, fontPx, hide, hline, line, nearestIndex, noteClashes, palette, placeLabel, show, sizeOf, vline,
@@ -265,7 +265,18 @@ export function createBode(magEl, phaseEl, o) {
       if (a) setData();
     },
     uplots: () => [mag, phase],
-    csv: () => a && [["w_rad_s", "mag_db", "phase_deg"], ...a.bode.w_rad_s.map((w, i) => [w, a.bode.mag_db[i], a.bode.phase_deg[i]])],
+    /** |L| and ∠L against the frequency in the page's unit, A's rows too when one is pinned, the
+     * crossovers with their margins as comment lines above. */
+    csv: () => {
+      if (!a) return null;
+      const fc = freqColumn(f());
+      const rows = (x) => x.bode.w_rad_s.map((w, i) => [fc.of(w), x.bode.mag_db[i], x.bode.phase_deg[i]]);
+      const crossovers = (x, who) => [
+        ...x.margins.gain_crossovers.map((c) => [`# ${who}: |L| = 0 dB at ${fc.head} = ${fc.of(c.w_rad_s)}, phase margin ${c.phase_margin_deg} deg`]),
+        ...x.margins.phase_crossovers.map((c) => [`# ${who}: phase −180° at ${fc.head} = ${fc.of(c.w_rad_s)}, gain margin ${c.gain_margin_db} dB`]),
+      ];
+      return [...crossovers(a, "B"), ...(ghost ? crossovers(ghost, "A") : []), ...withPinned([fc.head, "mag_db", "phase_deg"], rows(a), ghost && rows(ghost))];
+    },
     /** Marks a frequency (rad/s) hovered elsewhere (null clears it). */
     highlight(w) {
       if (w === linked) return;

@@ -127,6 +127,31 @@ export function text(ctx, s, x, y, color, align = "left", bg = null) {
   return box;
 }
 
+/** Wraps `s` into lines no wider than `width` on `ctx`. */
+export function wrap(ctx, s, width) {
+  const lines = [];
+  let line = "";
+  for (const word of s.split(" ")) {
+    const next = line ? `${line} ${word}` : word;
+    if (ctx.measureText(next).width > width && line) {
+      lines.push(line);
+      line = word;
+    } else {
+      line = next;
+    }
+  }
+  if (line) lines.push(line);
+  return lines;
+}
+
+/** `s` from (x, y) on the canvas, wrapped to the plot's right edge, line under line. */
+export function textBlock(u, s, x, y, color, bg = null) {
+  const d = devicePixelRatio;
+  u.ctx.font = `${Math.round(fontPx() * d)}px system-ui, sans-serif`;
+  const lines = wrap(u.ctx, s, u.bbox.left + u.bbox.width - x - 8 * d);
+  lines.forEach((l, i) => text(u.ctx, l, x, y + i * fontPx() * 1.35 * d, color, "left", bg));
+}
+
 export const overlaps = (a, b) => a.x0 < b.x1 && b.x0 < a.x1 && a.y0 < b.y1 && b.y0 < a.y1;
 
 /** Whether the segment from a to b ([x, y]) passes through `box` (Liang–Barsky clipping). */

@@ -5,10 +5,10 @@
 // zoom and pan, the design's requirements on the dominant poles as bands whose edges drag
 // (bands.js), and a text alternative for readers who cannot see it.
 
-import { described, paramText, units } from "../units.js";
+import { described, freqColumn, paramText, units, withPinned } from "../units.js";
 import { drawBands, edgeCursor, grabEdge, holdTouchOnEdges } from "./bands.js";
 import {
-  clip, fitBox, fmt, hide, hline, line, nearest, noteClashes, palette, placeLabel, pos, show, text, vline, xyPlot,
+  clip, fitBox, fmt, hide, hline, line, measure, nearest, noteClashes, overlaps, palette, placeLabel, pos, show, text, vline, xyPlot,
   dpr as dprOf,
 } from "./kit.js";
 
@@ -131,7 +131,9 @@ export function createLocus(el, o) {
         taken.push({ x0: x - s - 2, y0: y - s - 2, x1: x + s + 2, y1: y + s + 2 });
       };
       if (ghost) for (const z of ghost.locus.operating.poles) square(z, p.ghost, false);
-      for (const z of a.locus.operating.poles) square(z, p.ink, true);
+      // Hollow over a Monte Carlo cloud: the engines drawn around the poles now stay in sight.
+      for (const z of a.locus.operating.poles) square(z, p.ink, !poleCloud);
+      el.dataset.squares = poleCloud ? "hollow" : "filled";
       // Axis crossings, labelled with the parameter's value, placed clear of the squares.
       const f = units(o.freqUnit());
       for (const c of a.locus.crossings) {
@@ -162,6 +164,7 @@ export function createLocus(el, o) {
     const reach = Math.hypot(Math.max(-x0, x1), Math.max(-y0, y1));
     ctx.save();
     ctx.strokeStyle = p.muted; ctx.globalAlpha = 0.45; ctx.lineWidth = dpr; ctx.setLineDash([2 * dpr, 3 * dpr]);
+    const labels = [];
     for (const zeta of [-0.2, -0.1, -0.05, 0.05, 0.1, 0.2, 0.4, 0.6, 0.8]) {
       const s = Math.sqrt(1 - zeta * zeta);
       for (const sy of [1, -1]) {
@@ -170,8 +173,13 @@ export function createLocus(el, o) {
       }
       const r = 0.8 * Math.min(Math.max(-x0, x1) / Math.max(Math.abs(zeta), 1e-9), Math.max(-y0, y1) / s);
       const [lx, ly] = pos(u, -zeta * r, im(s * r));
-      text(ctx, `ζ ${zeta}`, lx, ly, p.muted, "center");
+      // A label that would sit on one already drawn is left out (the rays meet at the origin).
+      const box = measure(ctx, `ζ ${zeta}`, lx, ly, "center");
+      if (labels.some((b) => overlaps(b, box))) continue;
+      labels.push(text(ctx, `ζ ${zeta}`, lx, ly, p.muted, "center"));
     }
+    // For readers of the page's state: the ζ labels drawn, none on another.
+    el.dataset.zetaLabels = labels.map((b) => [b.x0, b.y0, b.x1, b.y1].map(Math.round).join(" ")).join(",");
     const step = 10 ** Math.floor(Math.log10(reach / 2));
     const stepK = [1, 2, 5].map((m) => m * step).find((v) => reach / v <= 6) ?? step * 10;
     for (let wn = stepK; wn < reach; wn += stepK) {
@@ -257,12 +265,17 @@ export function createLocus(el, o) {
     view: plot.view,
     u: plot.u,
     uplots: () => [plot.u],
+    /** The branches (imaginary parts in the page's frequency unit, as drawn: Im s/2π in Hz), A's
+     * rows too when one is pinned, the imaginary-axis crossings as comment lines above. */
     csv: () => {
       if (!a) return null;
+      const f = units(o.freqUnit()), im = freqColumn(f, "im"), fc = freqColumn(f);
       const l = a.locus;
-      const head = [`${l.param}_${described(l.param)?.unit ?? ""}`.replace(/[^\w]+$/, ""), ...l.branches.flatMap((_, i) => [`re_${i + 1}_per_s`, `im_${i + 1}_rad_s`])];
-      const rows = l.values.map((v, j) => [v, ...l.branches.flatMap((b) => [b.re[j], b.im[j]])]);
-      return [head, ...rows];
+      const rows = (x) => x.values.map((v, j) => [v, ...x.branches.flatMap((b) => [b.re[j], im.of(b.im[j])])]);
+      const head = [`${l.param}_${described(l.param)?.unit ?? ""}`.replace(/[^\w]+$/, ""), ...l.branches.flatMap((_, i) => [`re_${i + 1}_per_s`, `${im.head}_${i + 1}`])];
+      const crossings = (x, who) => x.crossings.map((c) => [`# ${who}: a pair crosses ${c.into_rhp ? "into" : "out of"} the right half-plane at ${l.param} = ${c.value}, ${fc.head} = ${fc.of(c.w_rad_s)}`]);
+      const same = ghost?.locus.param === l.param ? ghost.locus : null;
+      return [...crossings(l, "B"), ...(same ? crossings(same, "A") : []), ...withPinned(head, rows(l), same && rows(same))];
     },
   };
 }

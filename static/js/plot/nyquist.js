@@ -2,7 +2,7 @@
 // ω, the critical point −1 and the unit circle; framed around −1 or in full, held still while a
 // slider is dragged, zoomed and panned by hand; the pinned configuration A as a ghost.
 
-import { units } from "../units.js";
+import { freqColumn, units, withPinned } from "../units.js";
 import {
   clip, fitBox, fmt, hide, hline, line, nearest, nearestIndex, palette, pos, show, text, vline, xyPlot,
   dpr as dprOf,
@@ -129,7 +129,13 @@ export function createNyquist(el, o) {
     },
     view: plot.view,
     uplots: () => [plot.u],
-    csv: () => a && [["w_rad_s", "re", "im"], ...a.nyquist.w_rad_s.map((w, i) => [w, a.nyquist.re[i], a.nyquist.im[i]])],
+    /** L(jω) against the frequency in the page's unit, A's rows too when one is pinned. */
+    csv: () => {
+      if (!a) return null;
+      const fc = freqColumn(units(o.freqUnit()));
+      const rows = (x) => x.nyquist.w_rad_s.map((w, i) => [fc.of(w), x.nyquist.re[i], x.nyquist.im[i]]);
+      return withPinned([fc.head, "re", "im"], rows(a), ghost && rows(ghost));
+    },
     /** Draws −1/N(A) and its intersection from a harmonic balance (null: none). */
     describing(h) {
       if (h === hb) return;
