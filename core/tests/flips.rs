@@ -49,6 +49,37 @@ fn check(
     answer: &Value,
 ) -> Vec<(String, Option<f64>)> {
     let now = runs(p, load);
+    // Every parameter once, in the order of the core's list, each over its own range: said first,
+    // before the slower looks at the state around each value.
+    let names: Vec<String> = flips(answer).into_iter().map(|(n, _, _)| n).collect();
+    assert_eq!(
+        names,
+        [
+            "a", "a_r", "b", "b_d", "b_p", "k_d", "k_p", "m_d", "m_p", "p0", "t_h", "t_k", "v_h0",
+            "v_k0"
+        ]
+    );
+    for (name, value, (lo, hi)) in flips(answer) {
+        let v0 = p[&name].as_f64().unwrap();
+        assert!(
+            lo < hi && lo <= v0 && v0 <= hi,
+            "{name}: its range {lo}..{hi} holds its value {v0}"
+        );
+        if value.is_none() {
+            let reason = answer["flips"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .find(|f| f["param"] == name.as_str())
+                .unwrap()["reason"]
+                .as_str()
+                .unwrap_or("");
+            assert!(
+                reason.contains(&format!("for every {name} from ")),
+                "{name}: {reason}"
+            );
+        }
+    }
     let mut out = Vec::new();
     for (name, value, (lo, hi)) in flips(answer) {
         let v0 = p[&name].as_f64().unwrap();

@@ -351,37 +351,29 @@ pub fn critical_value_loaded(
 /// changes state — a stalled engine starts, a running one stalls — searched over the parameter's
 /// shown range (`ranges::shown`: a slider's track, the range a user changes it in), the others
 /// held. T_h's is the onset on its track. Where the state does not change in that range the
-/// value is `None` with the reason ("never in its range"); a range with no valid engine says so
-/// too. The engineer's question "which change starts it, and by how much", answered one
-/// parameter at a time.
-pub fn flips(p: &Params, load: &Load) -> Vec<CriticalValue> {
+/// value is `None` with the reason ("never in its range"). The engineer's question "which change
+/// starts it, and by how much", answered one parameter at a time.
+pub fn flips(p: &Params, load: &Load) -> Result<Vec<CriticalValue>, AnalysisError> {
     ParamName::ALL
         .into_iter()
         .map(|name| {
             let r = ranges::shown(p, name);
             let range = (r.from, r.to);
-            let found = if load.is_none() {
-                critical_value(p, name, Some(range))
-            } else {
-                crossing_loaded(name.as_str(), p.get(name), range, |v| {
-                    Some((p.with(name, v).ok()?, *load))
-                })
-                .map(|c| match c {
-                    Crossing::At { value, runs_above } => CriticalValue {
-                        param: name,
-                        value: Some(value),
-                        runs_above: Some(runs_above),
-                        reason: None,
-                        range,
-                    },
-                    Crossing::Never { runs } => no_change(name, runs, range, " with its load"),
-                })
-            };
-            found.unwrap_or_else(|e| CriticalValue {
-                param: name,
-                reason: Some(e.to_string()),
-                range,
-                ..Default::default()
+            if load.is_none() {
+                return critical_value(p, name, Some(range));
+            }
+            let found = crossing_loaded(name.as_str(), p.get(name), range, |v| {
+                Some((p.with(name, v).ok()?, *load))
+            })?;
+            Ok(match found {
+                Crossing::At { value, runs_above } => CriticalValue {
+                    param: name,
+                    value: Some(value),
+                    runs_above: Some(runs_above),
+                    reason: None,
+                    range,
+                },
+                Crossing::Never { runs } => no_change(name, runs, range, " with its load"),
             })
         })
         .collect()

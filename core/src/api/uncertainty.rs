@@ -71,7 +71,7 @@ pub fn sensitivity_run(r: Resolved<Load>) -> Result<SensitivityResponse, ApiErro
         params: r.params.values(),
         preset: r.preset.into(),
         sensitivity: sensitivity_loaded(&r.params, &r.part)?,
-        flips: flips(&r.params, &r.part),
+        flips: flips(&r.params, &r.part)?,
     })
 }
 
