@@ -49,6 +49,10 @@ export function createAnimation(store, on, name) {
   function stop() {
     if (!run) return;
     cancelAnimationFrame(run.frame);
+    // It ends on a whole step of the core's range (1 K), as a drag does.
+    const step = store.result("analysis")?.ranges?.[name]?.step;
+    const v = currentParams(store.inputs)[name];
+    if (step) on.change(name, Number((Math.round(v / step) * step).toPrecision(12)), gesture);
     run = null;
     button.setAttribute("aria-pressed", "false");
     setText(button, `Animate ${symbol}`);

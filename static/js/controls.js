@@ -215,6 +215,9 @@ export function createControls(store, on) {
     setText(band.querySelector(".label"), `fine near the onset (${num(onset, 4)} ${unit}): ${r.step} ${unit} a pixel from ${num(ends[0], 4)} to ${num(ends[1], 4)} ${unit}, coarse beyond`);
   }
 
+  /** Whether `name` is set to other than the preset's (or the saved record's) value. */
+  const differs = (name) => name in state.overrides && state.overrides[name] !== state.presetParams?.[name];
+
   /** What each parameter's controls show: a drag of one leaves the others untouched. */
   const shown = new Map();
 
@@ -241,14 +244,14 @@ export function createControls(store, on) {
         // The thumb under the user's drag is theirs; a key press moves it here.
         if (dragging !== `drag:${name}` && ranges()) setValue(range, String(trackOf(range).toPos(v)));
         range.setAttribute("aria-valuetext", `${num(v)} ${PARAMS[name].display_unit}`);
-        setText(range.closest(".slider").querySelector(".hint"), name in state.overrides ? "changed" : "");
+        setText(range.closest(".slider").querySelector(".hint"), differs(name) ? "changed" : "");
       }
     }
     setValue($("preset"), state.preset);
     syncDock();
     const p = PRESETS.find((x) => x.id === state.preset);
     // The preset's words are of the preset: once a parameter changes they are said to be.
-    const changed = Object.keys(state.overrides).length > 0;
+    const changed = Object.keys(state.overrides).some((n) => differs(n));
     setText($("preset-summary"), p ? (changed ? `As preset, before your changes: ${p.summary}` : p.summary) : "");
     const prov = $("provenance");
     if (prov.dataset.preset !== state.preset) {

@@ -172,7 +172,9 @@ export function createSharing({ store, registry, compute, saved, load, leave, sh
         if (btn.dataset.kind === "png") return save(`${file}.png`, await renderPng(chart, Number($("png-scale").value)));
         // A chart's data, or a panel drawn as a table or bars (CSV only), under what it is of.
         const rows = chart ? chart.plot.csv() : panel.csv();
-        if (rows) downloadCsv(`${file}.csv`, [...csvHead(chart?.title() ?? key), ...rows]);
+        // A table's name: its heading on the page.
+        const title = chart?.title() ?? group.closest("section, .unc-part, .hb")?.querySelector("h2, h3")?.textContent ?? key;
+        if (rows) downloadCsv(`${file}.csv`, [...csvHead(title), ...rows]);
       });
     }
   }
@@ -191,7 +193,7 @@ export function createSharing({ store, registry, compute, saved, load, leave, sh
    * the frequency unit the page shows and A when one is pinned. */
   function csvHead(title) {
     const p = currentParams(state);
-    const rows = [[`# ${title} — stirling-lab ${META.version}, ${new Date().toISOString().slice(0, 10)}`]];
+    const rows = [[`# ${title}`]];
     rows.push([`# ${caption()}`]);
     rows.push([`# parameters: ${PARAM_NAMES.map((n) => `${n}=${p[n]} ${PARAMS[n].unit}`).join("; ")}`]);
     rows.push([`# load: ${state.load ? Object.entries(state.load).map(([k, v]) => `${k}=${v}`).join("; ") : "none"}`]);

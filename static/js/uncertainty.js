@@ -103,7 +103,9 @@ export function createTornado(state, onPick, o) {
       b.dataset.value = String(f.value);
       const r = rel(f);
       b.textContent = `${paramText(f.param, f.value)}${r == null ? "" : ` (${r >= 0 ? "+" : "−"}${Math.abs(100 * r).toFixed(1)} %)`}`;
-      b.title = `${described(f.param).label}: the engine ${running ? "stalls" : "starts"} ${f.runs_above === !running ? "below" : "above"} ${paramText(f.param, f.value)}, the others as they are. Click to set it just past that (Undo takes it back).`;
+      // It runs above the value when `runs_above`: a stalled engine starts past it on that side.
+      const side = f.runs_above === !running ? "above" : "below";
+      b.title = `${described(f.param).label}: the engine ${running ? "stalls" : "starts"} ${side} ${paramText(f.param, f.value)}, the others as they are. Click to set it just past that (Undo takes it back).`;
       b.addEventListener("click", () => o.apply(f.param, f.value, Math.sign(f.value - s.params[f.param])));
       li.append(b);
       return li;

@@ -57,7 +57,9 @@ test("the Print button computes every panel first; the handout prints each chart
     assert.ok(!text.includes(control), `${control} is not printed`);
   }
   // The parameters and the load, listed.
-  for (const s of ["T_h = 340 K (changed)", "m_d = 75 g", "the engine without load"]) assert.ok(text.includes(s), s);
+  // (340 K is the preset's own T_h: not a change.)
+  for (const s of ["T_h = 340 K", "m_d = 75 g", "the engine without load"]) assert.ok(text.includes(s), s);
+  assert.ok(!text.includes("(changed)"), "nothing is changed from the preset");
   // Every chart drawn shown is an image on paper (the locus, two Bode halves, Nyquist, the map,
   // the traces, the PV diagram, the Monte Carlo histogram), A4 portrait.
   assert.ok(images(pdf).length >= 8, `${images(pdf).length} images`);
@@ -116,6 +118,16 @@ test("printed from a dark 1920 px screen the charts are drawn for paper, and the
   const text = poppler("pdftotext", await page.pdf({ format: "A4" })).replace(/\s+/g, " ");
   assert.ok(text.includes("Root locus over T_h: T_h = 340 K"));
   assert.ok(text.includes("Design map: not run for this handout."));
+  // The page's own text and marks are ink on paper too, and the marks and bars (backgrounds)
+  // print without the browser's "background graphics".
+  await page.emulateMedia({ media: "print" });
+  const ink = await page.evaluate(() => ({
+    heading: getComputedStyle(document.getElementById("locus-title")).color,
+    value: getComputedStyle(document.getElementById("r-frequency")).color,
+    mark: getComputedStyle(document.querySelector("#locus-legend .mark")).printColorAdjust,
+  }));
+  await page.emulateMedia({ media: "screen" });
+  assert.deepEqual(ink, { heading: "rgb(0, 0, 0)", value: "rgb(0, 0, 0)", mark: "exact" });
   assert.deepEqual(errors, []);
   await page.close();
 });
@@ -218,6 +230,19 @@ test("the projector view: every text at 24 px or more at 1920×1080, on one scre
     assert.ok(await page.locator("#s-t_h").isVisible());
     assert.match(await page.locator("#status .why").innerText(), /below the onset 360 K/);
     assert.ok(await page.locator("#present-bar-live").isVisible());
+    // Every label on the locus clear of the marks, in the projector's large text.
+    assert.equal(await page.locator("#plot-locus").getAttribute("data-clashes"), "0");
+    // The time domain large beside the locus: its plots stacked, still one screen.
+    await page.check("#present-traces");
+    await page.waitForFunction(() => document.getElementById("panel-sim").classList.contains("shown"));
+    await page.waitForTimeout(500);
+    const sim = await page.evaluate(() => ({
+      scroll: document.documentElement.scrollHeight,
+      traces: document.getElementById("plot-traces").getBoundingClientRect().toJSON(),
+      pv: document.getElementById("plot-pv").getBoundingClientRect().toJSON(),
+    }));
+    assert.ok(sim.scroll <= viewport.height, `${viewport.width}: ${sim.scroll} px tall with the time domain`);
+    for (const r of [sim.traces, sim.pv]) assert.ok(r.width > viewport.width / 4 && r.height > 80 && r.bottom <= viewport.height, JSON.stringify(r));
     assert.deepEqual(errors, []);
     await page.close();
   }
@@ -233,7 +258,8 @@ test("a PNG carries its key and caption; a CSV its head, A's rows when pinned, t
   assert.equal(csv.suggestedFilename(), "stirling-lab-locus-b10b-T_h650K.csv");
   const lines = (await (await import("node:fs")).promises.readFile(await csv.path(), "utf8")).trim().split("\r\n");
   const head = lines.filter((l) => l.startsWith("#"));
-  assert.match(head[0], /^# Root locus over T_h — stirling-lab /);
+  assert.equal(head[0], "# Root locus over T_h");
+  assert.match(head[1], /^# T_h = 650 K, .*every other parameter as the preset B-10B at 600 K — stirling-lab /);
   assert.ok(head.some((l) => /^# parameters: .*; t_h=650 K;/.test(l)));
   assert.ok(head.some((l) => l === "# frequency unit: hz"));
   assert.ok(head.some((l) => /^# A \(pinned\): preset b10b; .*t_h=700/.test(l)));
@@ -271,6 +297,9 @@ test("the engineer's terms: the single changes that start the cold B-10B, smalle
   const pcts = rows.map((r) => Math.abs(Number(/\(([−+])([\d.]+) %\)/.exec(r)[2])));
   assert.deepEqual(pcts, [...pcts].sort((a, b) => a - b), "smallest change first");
   assert.equal(await page.locator("#flips .never").innerText(), "Never in its range: b, b_d, b_p, k_p, m_p, V_h0.");
+  // Each says on which side it starts: below the critical T_k, above the onset.
+  assert.match(await page.locator("#flips .flip[data-param=t_k]").getAttribute("title"), /the engine starts below T_k = 272\.1 K/);
+  assert.match(await page.locator("#flips .flip[data-param=t_h]").getAttribute("title"), /the engine starts above T_h = 360 K/);
   // The bars say what they are: per cent of the onset per per cent of the parameter.
   assert.match(await page.locator("#tornado .bar[data-param=t_k] .val").innerText(), /^\+1 %\/%$/);
   // Applied: the engine runs; Undo: it is stalled again, T_k as it was.
@@ -319,7 +348,7 @@ test("every readout is explained on hover (its title) and on a tap or click of i
   for (const id of ids) {
     const dt = page.locator(`.readouts .numbers div:has(#${id}) dt`);
     assert.ok(((await dt.getAttribute("title")) ?? "").length > 40, `${id} has a title`);
-    const q = dt.locator("button.explain");
+    const q = dt.locator("button.explain-q");
     const box = await q.boundingBox();
     assert.ok(box.width >= 24 && box.height >= 24, `${id}: its ? is a tap target`);
     await q.tap();

@@ -147,7 +147,7 @@ export default function readouts({ store, lastChanged, boxFor }) {
     print() {
       const params = currentParams(state);
       $("print-params").replaceChildren(...ORDER.map((n) => Object.assign(document.createElement("li"), {
-        textContent: paramText(n, params[n]) + (n in state.overrides ? " (changed)" : ""),
+        textContent: paramText(n, params[n]) + (n in state.overrides && state.overrides[n] !== state.presetParams?.[n] ? " (changed)" : ""),
       })), Object.assign(document.createElement("li"), { className: "print-load", textContent: `the engine ${loadText(state.load)}` }));
     },
     /** A request that failed, or values the core refused: named where they were typed. */

@@ -185,9 +185,11 @@ export function placeLabel(u, s, spots, { avoid, curves = [], color, bg }) {
     !curves.some((c) => c.some((pt, i) => i > 0 && crosses(box, c[i - 1], pt)));
   const at = ([x, y, align]) => measure(u.ctx, s, x, y, align);
   const spot = spots.find((sp) => clear(at(sp)));
-  // None clear: one inside the plot at least, else the first moved inside (large text on a
-  // projector, a label near the plot's edge).
-  let [x, y, align] = spot ?? spots.find((sp) => inside(at(sp))) ?? spots[0];
+  // None clear (large text on a projector, a label near the plot's edge): the spot inside the plot
+  // over the fewest marks, else the first moved inside.
+  const covers = (sp) => avoid.filter((m) => overlaps(m, at(sp))).length;
+  const within = spots.filter((sp) => inside(at(sp))).sort((a, b) => covers(a) - covers(b));
+  let [x, y, align] = spot ?? within[0] ?? spots[0];
   if (!spot) {
     const box = at([x, y, align]);
     x += Math.max(0, left - box.x0) - Math.max(0, box.x1 - (left + width));

@@ -147,9 +147,17 @@ export function createLocus(el, o) {
       let clashes = 0;
       for (const c of a.locus.crossings) {
         const [x, y] = pos(u, 0, im(c.w_rad_s));
-        const label = `${paramText(a.locus.param, c.value)}  (${f.freqText(c.w_rad_s)})`;
-        const room = x < u.bbox.left + u.bbox.width / 2 ? 1 : -1;
-        const spots = [1, 2, 3].flatMap((far) => [[room, 1], [room, -1], [-room, 1], [-room, -1]]
+        // With its frequency where there is room beside the axis for it (not on a projector's narrow
+        // plot, where the long label would cover the poles now).
+        const long = `${paramText(a.locus.param, c.value)}  (${f.freqText(c.w_rad_s)})`;
+        const widthOf = (t) => {
+          const b = measure(ctx, t, 0, 0);
+          return b.x1 - b.x0 + 12 * dpr;
+        };
+        const room = Math.max(x - u.bbox.left, u.bbox.left + u.bbox.width - x);
+        const label = widthOf(long) <= room ? long : paramText(a.locus.param, c.value);
+        const side = x < u.bbox.left + u.bbox.width / 2 ? 1 : -1;
+        const spots = [1, 2, 3, 4, 5].flatMap((far) => [[side, 1], [side, -1], [-side, 1], [-side, -1]]
           .map(([sx, sy]) => [x + sx * 10 * dpr, y + sy * far * 16 * dpr, sx > 0 ? "left" : "right"]));
         if (!placeLabel(u, label, spots, { avoid: taken, color: p.ink, bg: p.panel })) clashes += 1;
       }

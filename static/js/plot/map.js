@@ -62,7 +62,8 @@ export function createDesignMap(el, o) {
       x: { time: false, auto: false, range: (_, lo, hi) => [lo, hi] },
       y: { auto: false, range: (_, lo, hi) => [lo, hi] },
     },
-    axes: [axis(p, ""), axis(p, "", { size: 60 })],
+    // The x ticks as far apart as five characters of the text ("1,000" never runs into "1,050").
+    axes: [axis(p, "", { space: Math.round(5 * fontPx()) }), axis(p, "", { size: 60 })],
     series: [{}, { show: false }],
     hooks: { draw: [(u) => draw(u)] },
   };
@@ -111,8 +112,11 @@ export function createDesignMap(el, o) {
     ctx.strokeStyle = HALO; ctx.lineWidth = 4.5 * dpr; ctx.stroke(edges);
     ctx.strokeStyle = EDGE; ctx.lineWidth = 2 * dpr; ctx.stroke(edges);
     // The colour bar, right of the plot.
+    // Its title above it inside the plot's height (not cut off at the canvas's top), the bar below.
     const left = u.bbox.left + u.bbox.width + 14 * dpr, w = 14 * dpr;
-    const top = u.bbox.top + 10 * dpr, h = u.bbox.height - 20 * dpr;
+    const fpx = fontPx() * devicePixelRatio; // the text size in canvas pixels, as text() draws it
+    const titleY = u.bbox.top + 0.7 * fpx;
+    const top = u.bbox.top + 1.8 * fpx, h = u.bbox.height - (top - u.bbox.top) - 10 * dpr;
     for (let k = 0; k < h; k++) {
       const t = 1 - k / h;
       ctx.fillStyle = byFreq ? sequential(t) : diverging((2 * t - 1) * 2 * scale, scale);
@@ -130,7 +134,7 @@ export function createDesignMap(el, o) {
     }
     const unit = byFreq ? f.unit : "1/s";
     const title = byFreq ? `freq. [${unit}]` : `growth [${unit}]`;
-    text(ctx, title, left - 2 * dpr, u.bbox.top - 6 * dpr, p.ink, "left");
+    text(ctx, title, left - 2 * dpr, titleY, p.ink, "left");
     el.dataset.bar = title; // for readers of the page's state
     if (!byFreq) {
       text(ctx, "runs", left + w + 6 * dpr, top + 0.22 * h, p.muted, "left");
