@@ -20,6 +20,14 @@ const pageSize = (pdf) => /Page size:\s+([\d.]+) x ([\d.]+)/.exec(poppler("pdfin
 /** The images of a PDF, one per line after pdfimages' two head lines. */
 const images = (pdf) => poppler("pdfimages", pdf, "-list").trim().split("\n").slice(2);
 
+/** The engine at 700 K pinned as A, then moved to 650 K (B). */
+async function pinThenMove(page) {
+  await page.click("#pin");
+  await page.fill("#n-t_h", "650");
+  await page.press("#n-t_h", "Enter");
+  await page.waitForFunction(() => new URL(location.href).searchParams.get("t_h") === "650");
+}
+
 /** The OS's print dialog cannot open headless: the page's call to print() is counted instead, and
  * the PDF is what Chromium prints (which fires beforeprint and afterprint as a real print does). */
 async function printed(page, options) {
@@ -250,10 +258,7 @@ test("the projector view: every text at 24 px or more at 1920×1080, on one scre
 
 test("a PNG carries its key and caption; a CSV its head, A's rows when pinned, the page's unit and the crossings; file names say what they are of", async () => {
   const { page, errors } = await app.open("/?preset=b10b&t_h=700", DESKTOP);
-  await page.click("#pin");
-  await page.fill("#n-t_h", "650");
-  await page.press("#n-t_h", "Enter");
-  await page.waitForFunction(() => new URL(location.href).searchParams.get("t_h") === "650");
+  await pinThenMove(page);
   const [csv] = await Promise.all([page.waitForEvent("download"), page.click("[data-plot=locus] [data-kind=csv]")]);
   assert.equal(csv.suggestedFilename(), "stirling-lab-locus-b10b-T_h650K.csv");
   const lines = (await (await import("node:fs")).promises.readFile(await csv.path(), "utf8")).trim().split("\r\n");
@@ -405,9 +410,7 @@ test("on the desktop the badge's words stay at the top once it scrolls away; the
 
 test("A against B names the parameters that changed; the ζ labels never pile up; the Monte Carlo cloud shows through the squares", async () => {
   const { page, errors } = await app.open("/?preset=b10b&t_h=700&mc=k_d:0.05&mc_n=2000", DESKTOP);
-  await page.click("#pin");
-  await page.fill("#n-t_h", "650");
-  await page.press("#n-t_h", "Enter");
+  await pinThenMove(page);
   await page.waitForSelector("#compare:not([hidden])");
   const rows = await page.locator("#compare-rows tr").allInnerTexts();
   assert.ok(rows.some((r) => /^T_h\s+700 K\s+650 K\s+−7\.1 %$/.test(r)), rows.join(" | "));

@@ -328,10 +328,19 @@ pub fn critical_value_loaded(
     load: &Load,
     name: ParamName,
 ) -> Result<CriticalValue, AnalysisError> {
+    critical_within(p, load, name, ranges::searched(p, name))
+}
+
+/// The critical value of `name` nearest its value within `range`, for the engine with its load.
+fn critical_within(
+    p: &Params,
+    load: &Load,
+    name: ParamName,
+    range: (f64, f64),
+) -> Result<CriticalValue, AnalysisError> {
     if load.is_none() {
-        return critical_value(p, name, None);
+        return critical_value(p, name, Some(range));
     }
-    let range = ranges::searched(p, name);
     let found = crossing_loaded(name.as_str(), p.get(name), range, |v| {
         Some((p.with(name, v).ok()?, *load))
     })?;
@@ -358,23 +367,7 @@ pub fn flips(p: &Params, load: &Load) -> Result<Vec<CriticalValue>, AnalysisErro
         .into_iter()
         .map(|name| {
             let r = ranges::shown(p, name);
-            let range = (r.from, r.to);
-            if load.is_none() {
-                return critical_value(p, name, Some(range));
-            }
-            let found = crossing_loaded(name.as_str(), p.get(name), range, |v| {
-                Some((p.with(name, v).ok()?, *load))
-            })?;
-            Ok(match found {
-                Crossing::At { value, runs_above } => CriticalValue {
-                    param: name,
-                    value: Some(value),
-                    runs_above: Some(runs_above),
-                    reason: None,
-                    range,
-                },
-                Crossing::Never { runs } => no_change(name, runs, range, " with its load"),
-            })
+            critical_within(p, load, name, (r.from, r.to))
         })
         .collect()
 }
