@@ -348,16 +348,18 @@ test("words that agree: the preset's words qualified once changed, the badge's n
 
 test("every readout is explained on hover (its title) and on a tap or click of its ?", async () => {
   const { page, errors } = await app.open(COLD, PHONE, "local", { isMobile: true, hasTouch: true });
-  const ids = await page.locator(".readouts .numbers dd").evaluateAll((dds) => dds.map((d) => d.id));
-  assert.equal(ids.length, 10);
+  // The ten readouts under the badge and the time domain's twelve.
+  const ids = await page.locator(".readouts .numbers dd, #sim-numbers dd").evaluateAll((dds) => dds.map((d) => d.id));
+  assert.equal(ids.length, 22);
   for (const id of ids) {
-    const dt = page.locator(`.readouts .numbers div:has(#${id}) dt`);
+    const dt = page.locator(`.numbers div:has(#${id}) dt`);
+    await dt.scrollIntoViewIfNeeded();
     assert.ok(((await dt.getAttribute("title")) ?? "").length > 40, `${id} has a title`);
     const q = dt.locator("button.explain-q");
     const box = await q.boundingBox();
     assert.ok(box.width >= 24 && box.height >= 24, `${id}: its ? is a tap target`);
     await q.tap();
-    const pop = page.locator(`#ex-${id.slice(2)}`);
+    const pop = page.locator(`#${await q.getAttribute("popovertarget")}`);
     await pop.waitFor({ state: "visible" });
     assert.equal((await pop.innerText()).trim(), (await dt.getAttribute("title")).trim());
     await page.keyboard.press("Escape");
