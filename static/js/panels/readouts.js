@@ -53,7 +53,8 @@ function setReadout(id, value) {
     return;
   }
   el.append(value.text);
-  el.append(Object.assign(document.createElement("small"), { className: "why", textContent: value.why }));
+  // Its title too: on a phone the words may be cut to two lines.
+  el.append(Object.assign(document.createElement("small"), { className: "why", textContent: value.why, title: value.why }));
 }
 
 export default function readouts({ store, lastChanged, boxFor }) {
@@ -78,10 +79,13 @@ export default function readouts({ store, lastChanged, boxFor }) {
       ? (r.for.length ? r.for.slice(0, 2).join("; ") : `${a.rhp_poles} poles in the right half-plane`)
       : (r.against.length ? r.against.join("; ") : a.marginal ? "a pole pair is on the imaginary axis" : "every pole decays");
     // Which machine the figures are of: the load is in the loop.
-    setText(status.querySelector(".why"), a.load ? `${why}; ${loadText(a.load)}` : why);
+    const reason = a.load ? `${why}; ${loadText(a.load)}` : why;
+    setText(status.querySelector(".why"), reason);
+    if (status.title !== reason) status.title = reason;
     const dock = $("dock-status");
     dock.dataset.state = status.dataset.state;
     setText(dock, `${word}: ${why}`);
+    if (dock.title !== why) dock.title = why;
     if (lastRunning !== null && lastRunning !== a.running) {
       $("announce").textContent = `The engine ${a.running ? "now runs" : "stalls"}: ${why}.`;
     }

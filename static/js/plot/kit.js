@@ -186,10 +186,18 @@ export function placeLabel(u, s, spots, { avoid, curves = [], color, bg }) {
   const at = ([x, y, align]) => measure(u.ctx, s, x, y, align);
   const spot = spots.find((sp) => clear(at(sp)));
   // None clear (large text on a projector, a label near the plot's edge): the spot inside the plot
-  // over the fewest marks, else the first moved inside.
-  const covers = (sp) => avoid.filter((m) => overlaps(m, at(sp))).length;
-  const within = spots.filter((sp) => inside(at(sp))).sort((a, b) => covers(a) - covers(b));
-  let [x, y, align] = spot ?? within[0] ?? spots[0];
+  // over the fewest marks, else the first moved inside. (Looked for only then: each look measures.)
+  let best = null;
+  if (!spot) {
+    let fewest = Infinity;
+    for (const sp of spots) {
+      const box = at(sp);
+      if (!inside(box)) continue;
+      const n = avoid.filter((m) => overlaps(m, box)).length;
+      if (n < fewest) [best, fewest] = [sp, n];
+    }
+  }
+  let [x, y, align] = spot ?? best ?? spots[0];
   if (!spot) {
     const box = at([x, y, align]);
     x += Math.max(0, left - box.x0) - Math.max(0, box.x1 - (left + width));
