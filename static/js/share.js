@@ -169,14 +169,30 @@ export function createSharing({ store, registry, compute, saved, load, leave, sh
     for (const btn of group.querySelectorAll("button")) {
       btn.addEventListener("click", async () => {
         const file = fileName(key);
+        // What is only run on request (a load sweep, a fit, a design) has nothing to give before.
+        if (panel.ran && !panel.ran()) return say(group, "Nothing to export yet: run it first.");
         if (btn.dataset.kind === "png") return save(`${file}.png`, await renderPng(chart, Number($("png-scale").value)));
         // A chart's data, or a panel drawn as a table or bars (CSV only), under what it is of.
         const rows = chart ? chart.plot.csv() : panel.csv();
         // A table's name: its heading on the page.
         const title = chart?.title() ?? group.closest("section, .unc-part, .hb")?.querySelector("h2, h3")?.textContent ?? key;
-        if (rows) downloadCsv(`${file}.csv`, [...csvHead(title), ...rows]);
+        if (!rows?.length) return say(group, "Nothing to export yet.");
+        downloadCsv(`${file}.csv`, [...csvHead(title), ...rows]);
       });
     }
+  }
+
+  /** A few words beside an export's buttons, for a few seconds. */
+  function say(group, words) {
+    let note = group.querySelector(".export-note");
+    if (!note) {
+      note = Object.assign(document.createElement("span"), { className: "export-note" });
+      note.setAttribute("role", "status");
+      group.append(note);
+    }
+    note.textContent = words;
+    clearTimeout(note.timer);
+    note.timer = setTimeout(() => (note.textContent = ""), 4000);
   }
 
   /** A file's name: the plot, the preset (or the saved record) and the parameters changed. */

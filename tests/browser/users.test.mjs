@@ -284,6 +284,12 @@ test("a PNG carries its key and caption; a CSV its head, A's rows when pinned, t
   const scale = Number(await page.inputValue("#png-scale"));
   // Title, plot, four lines of key at least (×, □, ●, A's dashes) and the caption.
   assert.ok(height >= scale * (30 + plot + 4 * 17), `${height} px for a ${plot} px plot`);
+  // What is run only on request says so instead of giving an empty file.
+  let downloads = 0;
+  page.on("download", () => downloads++);
+  await page.click('[data-plot="load"] [data-kind="csv"]');
+  await page.waitForFunction(() => document.querySelector('[data-plot="load"] .export-note')?.textContent === "Nothing to export yet: run it first.");
+  assert.equal(downloads, 0);
   assert.deepEqual(errors, []);
   await page.close();
 });
@@ -353,7 +359,9 @@ test("every readout is explained on hover (its title) and on a tap or click of i
   assert.equal(ids.length, 22);
   for (const id of ids) {
     const dt = page.locator(`.numbers div:has(#${id}) dt`);
-    await dt.scrollIntoViewIfNeeded();
+    // In the middle of the screen: not under the phone's dock (pinned at the top), whatever the
+    // panels above it do meanwhile.
+    await dt.evaluate((e) => e.scrollIntoView({ block: "center" }));
     assert.ok(((await dt.getAttribute("title")) ?? "").length > 40, `${id} has a title`);
     const q = dt.locator("button.explain-q");
     const box = await q.boundingBox();
