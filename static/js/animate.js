@@ -6,6 +6,7 @@
 import { PARAMS } from "./boot.js";
 import { $, setText } from "./dom.js";
 import { currentParams } from "./state.js";
+import { shown, shownRange, toSi, toStep } from "./units.js";
 
 /** How far either side of the onset the sweep goes, in steps of the core's range (1 K for T_h). */
 export const SWEEP_HALF_STEPS = 30;
@@ -38,7 +39,7 @@ export function sweepStep(v, dir, speed, dt, [lo, hi]) {
 export function createAnimation(store, on, name) {
   const button = $("animate-run"), speedBox = $("animate-speed");
   const gesture = `animate:${name}`;
-  const { display_scale: scale, display_unit: unit, symbol } = PARAMS[name];
+  const { display_unit: unit, symbol } = PARAMS[name];
   let run = null;
   // Beside its slider, the speeds in the parameter's own unit.
   $(`s-${name}`).closest(".slider").after($("animate"));
@@ -49,10 +50,9 @@ export function createAnimation(store, on, name) {
   function stop() {
     if (!run) return;
     cancelAnimationFrame(run.frame);
-    // It ends on a whole step of the core's range (1 K), as a drag does.
-    const step = store.result("analysis")?.ranges?.[name]?.step;
-    const v = currentParams(store.inputs)[name];
-    if (step) on.change(name, Number((Math.round(v / step) * step).toPrecision(12)), gesture);
+    // It ends on a whole step of the core's range (1 K), as a value picked on a plot does.
+    const ranges = store.result("analysis")?.ranges;
+    if (ranges) on.change(name, toStep(name, currentParams(store.inputs)[name], ranges), gesture);
     run = null;
     button.setAttribute("aria-pressed", "false");
     setText(button, `Animate ${symbol}`);
@@ -63,9 +63,9 @@ export function createAnimation(store, on, name) {
     const a = store.result("analysis");
     const r = a?.ranges?.[name];
     if (!r) return;
-    const range = { from: r.from * scale, to: r.to * scale, step: r.step * scale };
-    const ends = sweepOf(range, a.onset_t_h_k == null ? null : a.onset_t_h_k * scale);
-    const now = currentParams(store.inputs)[name] * scale;
+    const range = shownRange(a.ranges, name);
+    const ends = sweepOf(range, a.onset_t_h_k == null ? null : shown(name, a.onset_t_h_k));
+    const now = shown(name, currentParams(store.inputs)[name]);
     let v = Math.min(ends[1], Math.max(ends[0], now));
     // Towards the far end first: from below the onset it starts, from above it stalls.
     let dir = v - ends[0] < ends[1] - v ? 1 : -1;
@@ -77,7 +77,7 @@ export function createAnimation(store, on, name) {
       const step = sweepStep(v, dir, Number(speedBox.value), Math.min(0.1, (t - last) / 1000), ends);
       last = t;
       ({ v, dir } = step);
-      on.change(name, Number((v / scale).toPrecision(6)), gesture);
+      on.change(name, Number(toSi(name, v).toPrecision(6)), gesture);
       run.frame = requestAnimationFrame(frame);
     };
     run = { frame: requestAnimationFrame(frame) };

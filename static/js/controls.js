@@ -6,9 +6,9 @@
 
 import { MAIN_PARAMS, PARAMS, PARAM_NAMES, PRESETS } from "./boot.js";
 import { $, numberField, setText } from "./dom.js";
-import { currentParams } from "./state.js";
+import { changedFromPreset, currentParams } from "./state.js";
 import { keyStep, linearTrack, onsetTrack, THUMB_PX } from "./track.js";
-import { num } from "./units.js";
+import { num, shownRange as shownRangeOf } from "./units.js";
 
 const fmtInput = (v) => String(Number(v.toPrecision(6)));
 /** A control's value set only when it differs: the drag path writes nothing that did not change. */
@@ -151,13 +151,7 @@ export function createControls(store, on) {
   }
 
   /** A main parameter's shown range, as the core gives it for this engine, in shown units. */
-  function shownRange(name) {
-    const r = ranges()?.[name];
-    if (!r) return null;
-    const scale = PARAMS[name].display_scale;
-    const [from, to, step] = [r.from, r.to, r.step].map((v) => Number((v * scale).toPrecision(12)));
-    return { from, to, step };
-  }
+  const shownRange = (name) => shownRangeOf(ranges(), name);
 
   /** A slider's track for `name`: the onset's fine around the onset the core found, the others
    * linear; not laid out again under a drag. */
@@ -215,8 +209,7 @@ export function createControls(store, on) {
     setText(band.querySelector(".label"), `fine near the onset (${num(onset, 4)} ${unit}): ${r.step} ${unit} a pixel from ${num(ends[0], 4)} to ${num(ends[1], 4)} ${unit}, coarse beyond`);
   }
 
-  /** Whether `name` is set to other than the preset's (or the saved record's) value. */
-  const differs = (name) => name in state.overrides && state.overrides[name] !== state.presetParams?.[name];
+  const differs = (name) => changedFromPreset(state, name);
 
   /** What each parameter's controls show: a drag of one leaves the others untouched. */
   const shown = new Map();

@@ -180,6 +180,10 @@ export function applyView(state, view = {}) {
 const withLoad = (pin, load) => (load ? { ...pin, load } : pin);
 
 /** The full parameter set the state describes. */
+/** Whether parameter `name` is set to other than the preset's (or the saved record's) value: an
+ * override equal to it (an address that names the preset's own value) is no change. */
+export const changedFromPreset = (state, name) => name in state.overrides && state.overrides[name] !== state.presetParams?.[name];
+
 export function currentParams(state) {
   return { ...state.presetParams, ...state.overrides };
 }

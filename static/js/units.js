@@ -58,6 +58,15 @@ export const figureFromShown = (name, v, f) => (name === "frequency_hz" ? f.toHz
 export const shown = (name, si) => si * (described(name)?.display_scale ?? 1);
 /** The unit a parameter is shown in. */
 export const shownUnit = (name) => described(name)?.display_unit ?? "";
+/** A parameter's range as the core gives it (`analysis.ranges[name]`: {from, to, step}, SI) in
+ * the unit the page shows it in, or null. */
+export function shownRange(ranges, name) {
+  const r = ranges?.[name];
+  if (!r) return null;
+  const [from, to, step] = [r.from, r.to, r.step].map((v) => Number(shown(name, v).toPrecision(12)));
+  return { from, to, step };
+}
+
 /** A shown value back in SI. */
 export const toSi = (name, v) => v / (described(name)?.display_scale ?? 1);
 

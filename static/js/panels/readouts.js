@@ -7,7 +7,7 @@ import { describeError } from "../api.js";
 import { PARAMS } from "../boot.js";
 import { $, setText } from "../dom.js";
 import { ORDER } from "../controls.js";
-import { analysisBody, currentParams, setParam } from "../state.js";
+import { analysisBody, changedFromPreset, currentParams, setParam } from "../state.js";
 import { loadText } from "./machine.js";
 import { num, paramText, shown, shownUnit, units } from "../units.js";
 
@@ -151,7 +151,7 @@ export default function readouts({ store, lastChanged, boxFor }) {
     print() {
       const params = currentParams(state);
       $("print-params").replaceChildren(...ORDER.map((n) => Object.assign(document.createElement("li"), {
-        textContent: paramText(n, params[n]) + (n in state.overrides && state.overrides[n] !== state.presetParams?.[n] ? " (changed)" : ""),
+        textContent: paramText(n, params[n]) + (changedFromPreset(state, n) ? " (changed)" : ""),
       })), Object.assign(document.createElement("li"), { className: "print-load", textContent: `the engine ${loadText(state.load)}` }));
     },
     /** A request that failed, or values the core refused: named where they were typed. */

@@ -133,7 +133,6 @@ export function createLocus(el, o) {
       if (ghost) for (const z of ghost.locus.operating.poles) square(z, p.ghost, false);
       // Hollow over a Monte Carlo cloud: the engines drawn around the poles now stay in sight.
       for (const z of a.locus.operating.poles) square(z, p.ink, !poleCloud);
-      el.dataset.squares = poleCloud ? "hollow" : "filled";
       // Axis crossings, labelled with the parameter's value, placed clear of the squares.
       const f = units(o.freqUnit());
       for (const c of a.locus.crossings) {
@@ -257,6 +256,7 @@ export function createLocus(el, o) {
       if (c === poleCloud) return;
       poleCloud = c;
       el.dataset.cloud = String(c ? c.re.length : 0);
+      el.dataset.squares = c ? "hollow" : "filled";
       legend();
       plot.u.redraw(false, false);
     },
