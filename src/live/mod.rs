@@ -21,7 +21,11 @@ use utoipa::ToSchema;
 
 use crate::store::{LiveRow, Store, StoreError, now_ms};
 pub use code::{display, parse};
+use stirling_lab::api::lesson::{AnswerKey, QuestionKind};
 use stirling_lab::api::live::CheckedState;
+
+mod questions;
+pub use questions::{ANSWER_RATE, Tally};
 
 /// How long a session lives without a publish before it ends, unless `--live-idle-secs` says otherwise.
 pub const IDLE: Duration = Duration::from_secs(2 * 3600);
@@ -56,14 +60,41 @@ impl Default for LiveOptions {
     }
 }
 
-/// What a follower is sent: the state numbered `seq`, or that the session ended.
+/// What a follower is sent: the state numbered `seq` and the question asked now, or that the
+/// session ended.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Snapshot {
     pub seq: u64,
     /// The state as JSON (the core's `CheckedState`).
     pub state: Arc<str>,
+    /// The question its followers see now, as JSON (`Asked`), and whether its answer is shown.
+    pub question: Option<(Arc<str>, bool)>,
     /// Why it ended, if it has.
     pub ended: Option<String>,
+}
+
+/// A question as its session's followers see it: without its answer until it is revealed.
+#[derive(Debug, Clone, Serialize, serde::Deserialize, ToSchema)]
+pub struct Asked {
+    pub question_id: String,
+    pub prompt: String,
+    #[schema(value_type = String)]
+    pub kind: QuestionKind,
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub choices: Vec<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub unit: Option<String>,
+    /// The lesson step it was asked at, if a lesson is presented.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub step: Option<i64>,
+    /// Whether it takes answers.
+    pub open: bool,
+    /// Whether its answer is shown.
+    pub revealed: bool,
+    /// The answer, once revealed.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(value_type = Option<Object>)]
+    pub answer: Option<AnswerKey>,
 }
 
 /// A new session, as `POST /api/live` answers.
@@ -108,6 +139,14 @@ pub enum LiveError {
     WrongToken,
     /// Too many sessions or followers now.
     Full(&'static str),
+    /// A bound of the session is reached, or the request does not fit its state (409): why.
+    Conflict(String),
+    /// No question, or no answering follower, has this id here (404): which.
+    Unknown(&'static str),
+    /// Refused by the core: every problem named (422).
+    Invalid(stirling_lab::api::ApiError),
+    /// This follower answers faster than answers are taken (429): seconds to wait.
+    TooFast(u64),
     Store(StoreError),
 }
 
@@ -119,6 +158,8 @@ impl From<StoreError> for LiveError {
 
 struct Session {
     token_hash: String,
+    /// Answers taken from each follower here in the current window: (window start, count).
+    answer_rate: Mutex<HashMap<String, (Instant, u32)>>,
     tx: watch::Sender<Arc<Snapshot>>,
     followers: AtomicUsize,
     /// When a follower last joined or left here, or the session was last loaded.
@@ -169,6 +210,10 @@ fn snapshot(r: &LiveRow) -> Snapshot {
     Snapshot {
         seq: u64::try_from(r.seq).unwrap_or(0),
         state: r.state.as_str().into(),
+        question: r.question.as_deref().map(|q| {
+            let revealed = serde_json::from_str::<Asked>(q).is_ok_and(|a| a.revealed);
+            (q.into(), revealed)
+        }),
         ended: r.ended.clone(),
     }
 }
@@ -228,6 +273,7 @@ impl Live {
                     seq: 0,
                     updated_ms: now_ms(),
                     ended: None,
+                    question: None,
                 };
                 self.remember(&row);
                 return Ok(Started {
@@ -249,6 +295,7 @@ impl Live {
             .or_insert_with(|| {
                 Arc::new(Session {
                     token_hash: row.token_hash.clone(),
+                    answer_rate: Mutex::new(HashMap::new()),
                     tx: watch::channel(Arc::new(snapshot(row))).0,
                     followers: AtomicUsize::new(0),
                     touched: Mutex::new(Instant::now()),
@@ -310,6 +357,7 @@ impl Live {
                 *s = Arc::new(Snapshot {
                     seq,
                     state: json,
+                    question: s.question.clone(),
                     ended: None,
                 });
                 true

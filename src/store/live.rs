@@ -24,6 +24,8 @@ pub struct LiveRow {
     pub updated_ms: i64,
     /// Why it ended ("ended by the presenter", "idle"), if it has.
     pub ended: Option<String>,
+    /// The question its followers see now (JSON: `crate::live::Asked`), if one was asked.
+    pub question: Option<String>,
 }
 
 /// Milliseconds since the Unix epoch, now.
@@ -48,6 +50,7 @@ where
         seq: r.try_get("seq")?,
         updated_ms: r.try_get("updated_ms")?,
         ended: r.try_get("ended")?,
+        question: r.try_get("question")?,
     })
 }
 
@@ -78,7 +81,7 @@ impl Store {
     pub async fn live_get(&self, code: &str) -> Result<Option<LiveRow>, StoreError> {
         on_pool!(self, |pool| {
             sqlx::query(
-            "SELECT code, token_hash, state, seq, updated_ms, ended FROM live_sessions WHERE code = $1"
+            "SELECT code, token_hash, state, seq, updated_ms, ended, question FROM live_sessions WHERE code = $1"
         )
             .bind(code)
             .fetch_optional(pool)
@@ -151,6 +154,13 @@ impl Store {
                 .bind(forget_before_ms)
                 .execute(pool)
                 .await?;
+            for sql in [
+                "DELETE FROM live_answerers WHERE code NOT IN (SELECT code FROM live_sessions)",
+                "DELETE FROM live_questions WHERE code NOT IN (SELECT code FROM live_sessions)",
+                "DELETE FROM live_answers WHERE code NOT IN (SELECT code FROM live_sessions)",
+            ] {
+                sqlx::query(sql).execute(pool).await?;
+            }
             sqlx::query("DELETE FROM live_presence WHERE seen_ms < $1")
                 .bind(before_ms)
                 .execute(pool)
@@ -224,7 +234,7 @@ impl Store {
     }
 
     /// Tells the other instances (PostgreSQL) that session `code` changed; nothing on SQLite.
-    async fn live_announce(&self, code: &str) -> Result<(), StoreError> {
+    pub(super) async fn live_announce(&self, code: &str) -> Result<(), StoreError> {
         if let Backend::Postgres(pool) = &self.backend {
             sqlx::query("SELECT pg_notify($1, $2)")
                 .bind(CHANNEL)

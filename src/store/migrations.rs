@@ -49,6 +49,55 @@ const MIGRATIONS: &[(i64, &str)] = &[
             PRIMARY KEY (code, instance)
         )",
     ),
+    // Lessons (issue 25): immutable like configurations; the body is the lesson as the core checked it.
+    (
+        5,
+        "CREATE TABLE lessons (
+            id TEXT PRIMARY KEY,
+            title TEXT NOT NULL,
+            body TEXT NOT NULL,
+            created_at TEXT NOT NULL
+        )",
+    ),
+    // The question a session's followers see now (JSON), announced with its state.
+    (6, "ALTER TABLE live_sessions ADD COLUMN question TEXT"),
+    // A session's followers as answerers: an identity each phone keeps, not an account.
+    (
+        7,
+        "CREATE TABLE live_answerers (
+            code TEXT NOT NULL,
+            follower_id TEXT NOT NULL,
+            created_ms BIGINT NOT NULL,
+            PRIMARY KEY (code, follower_id)
+        )",
+    ),
+    // The questions asked in a session: the question as resolved (its answer computed), whether
+    // it takes answers, whether its answer is shown.
+    (
+        8,
+        "CREATE TABLE live_questions (
+            code TEXT NOT NULL,
+            qid TEXT NOT NULL,
+            body TEXT NOT NULL,
+            step BIGINT,
+            open BIGINT NOT NULL,
+            revealed BIGINT NOT NULL,
+            created_ms BIGINT NOT NULL,
+            PRIMARY KEY (code, qid)
+        )",
+    ),
+    // One answer per follower and question: a second replaces the first.
+    (
+        9,
+        "CREATE TABLE live_answers (
+            code TEXT NOT NULL,
+            qid TEXT NOT NULL,
+            follower_id TEXT NOT NULL,
+            answer TEXT NOT NULL,
+            updated_ms BIGINT NOT NULL,
+            PRIMARY KEY (code, qid, follower_id)
+        )",
+    ),
 ];
 
 const LEDGER: &str = "CREATE TABLE IF NOT EXISTS schema_migrations (version BIGINT PRIMARY KEY, applied_at TEXT NOT NULL)";

@@ -90,6 +90,7 @@ macro_rules! on_pool {
     };
 }
 
+mod lesson;
 mod live;
 pub use live::{CHANNEL as LIVE_CHANNEL, LiveRow, now_ms};
 

@@ -44,6 +44,22 @@ impl IntoResponse for LiveError {
                 StatusCode::FORBIDDEN,
                 "this presenter token is not this live session's",
             ),
+            LiveError::Conflict(why) => error_response(StatusCode::CONFLICT, why),
+            LiveError::Unknown(what) => error_response(StatusCode::NOT_FOUND, what),
+            LiveError::Invalid(e) => super::error::HttpError::from(e).into_response(),
+            LiveError::TooFast(secs) => {
+                let mut r = error_response(
+                    StatusCode::TOO_MANY_REQUESTS,
+                    format!(
+                        "this follower answers faster than {} answers in 10 s; wait {secs} s",
+                        crate::live::ANSWER_RATE
+                    ),
+                );
+                if let Ok(v) = HeaderValue::from_str(&secs.to_string()) {
+                    r.headers_mut().insert(header::RETRY_AFTER, v);
+                }
+                r
+            }
             LiveError::Full(what) => unavailable(format!(
                 "the server has as many {what} as it takes right now; try again later"
             )),
@@ -78,8 +94,34 @@ fn state_of(body: &Bytes) -> Result<CheckedState, Response> {
     check(value).map_err(|e| super::error::HttpError::from(e).into_response())
 }
 
+/// A state naming a lesson's step, refused (422, naming `lesson.id` or `lesson.step`) unless the
+/// lesson is stored and has that step.
+async fn lesson_ok(state: &AppState, checked: &CheckedState) -> Result<(), Response> {
+    let Some(at) = &checked.lesson else {
+        return Ok(());
+    };
+    let steps = super::lessons::find(state, &at.id)
+        .await
+        .map_err(IntoResponse::into_response)?
+        .map(|l| l.lesson.steps.len());
+    let problem = match steps {
+        None => api::error::Problem::new(
+            "lesson.id",
+            serde_json::Value::from(at.id.as_str()),
+            "no lesson has this id",
+        ),
+        Some(n) if at.step >= n => api::error::Problem::new(
+            "lesson.step",
+            serde_json::Value::from(at.step),
+            format!("the lesson has {n} steps (from 0)"),
+        ),
+        Some(_) => return Ok(()),
+    };
+    Err(super::error::HttpError::from(ApiError::Invalid(vec![problem])).into_response())
+}
+
 /// The presenter token of `Authorization: Bearer …`, if sent.
-fn bearer(headers: &HeaderMap) -> Option<&str> {
+pub(super) fn bearer(headers: &HeaderMap) -> Option<&str> {
     let v = headers.get(header::AUTHORIZATION)?.to_str().ok()?;
     let (scheme, token) = v.split_once(' ')?;
     scheme
@@ -106,6 +148,9 @@ pub async fn start(State(state): State<AppState>, JsonBody(body): JsonBody) -> R
             Err(r) => return r,
         }
     };
+    if let Err(r) = lesson_ok(&state, &first).await {
+        return r;
+    }
     match state.live.create(&first).await {
         Ok(started) => (
             StatusCode::CREATED,
@@ -146,6 +191,9 @@ pub async fn publish(
         Ok(s) => s,
         Err(r) => return r,
     };
+    if let Err(r) = lesson_ok(&state, &checked).await {
+        return r;
+    }
     match state.live.publish(&code, token, &checked).await {
         Ok(()) => StatusCode::NO_CONTENT.into_response(),
         Err(e) => e.into_response(),
@@ -187,17 +235,55 @@ pub async fn status(State(state): State<AppState>, Path(code): Path<String>) -> 
     }
 }
 
-fn event(s: &Snapshot, first: bool) -> Event {
-    let e = match &s.ended {
-        Some(why) => Event::default()
-            .event("end")
-            .data(serde_json::json!({ "reason": why }).to_string()),
-        None => Event::default()
-            .event("state")
-            .id(s.seq.to_string())
-            .data(&*s.state),
+/// The events that bring a follower who has seen `sent` (the state and question it was sent
+/// last) up to `s`: the state if it changed, then the question (`question`, or `reveal` once its
+/// answer is shown) if it changed; or `end`.
+fn events_of(s: &Snapshot, sent: &mut Sent, first: bool) -> Vec<Event> {
+    let retry = |e: Event, i: usize| {
+        if first && i == 0 {
+            e.retry(RECONNECT)
+        } else {
+            e
+        }
     };
-    if first { e.retry(RECONNECT) } else { e }
+    if let Some(why) = &s.ended {
+        let e = Event::default()
+            .event("end")
+            .data(serde_json::json!({ "reason": why }).to_string());
+        return vec![retry(e, 0)];
+    }
+    let mut out = Vec::new();
+    if sent.state.as_deref() != Some(&*s.state) {
+        sent.state = Some(s.state.clone());
+        out.push(
+            Event::default()
+                .event("state")
+                .id(s.seq.to_string())
+                .data(&*s.state),
+        );
+    }
+    if let Some((q, revealed)) = &s.question
+        && sent.question.as_deref() != Some(&**q)
+    {
+        sent.question = Some(q.clone());
+        out.push(
+            Event::default()
+                .event(if *revealed { "reveal" } else { "question" })
+                .id(s.seq.to_string())
+                .data(&**q),
+        );
+    }
+    out.into_iter()
+        .enumerate()
+        .map(|(i, e)| retry(e, i))
+        .collect()
+}
+
+/// What a follower's stream has sent of the state and the question.
+#[derive(Default)]
+struct Sent {
+    state: Option<std::sync::Arc<str>>,
+    question: Option<std::sync::Arc<str>>,
 }
 
 /// A follower's stream: the latest state first (unless `Last-Event-ID` says it has it), then each
@@ -214,6 +300,8 @@ fn stream(
         closing: tokio::sync::watch::Receiver<bool>,
         _guard: crate::live::Following,
         first: Option<Option<u64>>,
+        sent: Sent,
+        queue: std::collections::VecDeque<Event>,
         done: bool,
     }
     let s = S {
@@ -221,29 +309,39 @@ fn stream(
         closing: live.closing(),
         _guard: guard,
         first: Some(last_id),
+        sent: Sent::default(),
+        queue: Default::default(),
         done: false,
     };
     futures_util::stream::unfold(s, |mut s| async move {
-        if s.done || *s.closing.borrow() {
-            return None;
-        }
-        if let Some(last_id) = s.first.take() {
-            let snap = s.rx.borrow_and_update().clone();
-            if snap.ended.is_some() || last_id != Some(snap.seq) {
-                s.done = snap.ended.is_some();
-                let e = event(&snap, true);
+        loop {
+            if let Some(e) = s.queue.pop_front() {
                 return Some((Ok(e), s));
             }
-        }
-        tokio::select! {
-            changed = s.rx.changed() => {
-                changed.ok()?;
-                let snap = s.rx.borrow_and_update().clone();
-                s.done = snap.ended.is_some();
-                let e = event(&snap, false);
-                Some((Ok(e), s))
+            if s.done || *s.closing.borrow() {
+                return None;
             }
-            _ = s.closing.changed() => None,
+            if let Some(last_id) = s.first.take() {
+                let snap = s.rx.borrow_and_update().clone();
+                if snap.ended.is_some() || last_id != Some(snap.seq) {
+                    s.done = snap.ended.is_some();
+                    s.queue.extend(events_of(&snap, &mut s.sent, true));
+                } else {
+                    // Up to date: what it has is what is now.
+                    s.sent.state = Some(snap.state.clone());
+                    s.sent.question = snap.question.as_ref().map(|(q, _)| q.clone());
+                }
+                continue;
+            }
+            tokio::select! {
+                changed = s.rx.changed() => {
+                    changed.ok()?;
+                    let snap = s.rx.borrow_and_update().clone();
+                    s.done = snap.ended.is_some();
+                    s.queue.extend(events_of(&snap, &mut s.sent, false));
+                }
+                _ = s.closing.changed() => return None,
+            }
         }
     })
 }
@@ -253,11 +351,13 @@ fn stream(
 #[derive(utoipa::ToSchema)]
 #[allow(dead_code)]
 struct StreamEvent {
-    /// `state` (a state published) or `end` (the session ended).
+    /// `state` (a state published), `question` (a question asked, or closed), `reveal` (its
+    /// answer shown) or `end` (the session ended).
     event: StreamEventKind,
-    /// The state's number (a `state` event's only).
+    /// The session's number after this change (not on `end`).
     id: Option<String>,
-    /// A `state` event: the state as JSON (`CheckedState`); an `end` event: `{"reason": …}`.
+    /// A `state` event: the state as JSON (`CheckedState`); `question` and `reveal`: the question
+    /// as JSON (`Asked`: `reveal`'s with its answer); an `end` event: `{"reason": …}`.
     data: String,
     /// Milliseconds a client waits before reconnecting (on the first event).
     #[schema(minimum = 0)]
@@ -269,6 +369,8 @@ struct StreamEvent {
 #[schema(rename_all = "snake_case")]
 enum StreamEventKind {
     State,
+    Question,
+    Reveal,
     End,
 }
 
@@ -278,7 +380,7 @@ enum StreamEventKind {
         ("Last-Event-ID" = Option<String>, Header, description = "The `id` of the last state received (a reconnecting client): it is not sent again if still the latest"),
     ),
     responses(
-        (status = 200, description = "`text/event-stream`: `state` events (id = the state's number, data = the state as JSON), the latest first and then each newer one (a slow reader skips to the newest); `end` when the session ends (data: a JSON object `{\"reason\": …}`, why it ended); a comment line as a heartbeat every 15 s", content_type = "text/event-stream", body = StreamEvent),
+        (status = 200, description = "`text/event-stream`: `state` events (id = the session's number, data = the state as JSON), the latest first and then each newer one (a slow reader skips to the newest); `question` when a question is asked or closed and `reveal` when its answer is shown (data: the question as JSON, the latest first to a late joiner); `end` when the session ends (data: a JSON object `{\"reason\": …}`, why it ended); a comment line as a heartbeat every 15 s", content_type = "text/event-stream", body = StreamEvent),
         (status = 404, description = "No session has this code", body = ErrorBody),
         (status = 503, description = "Too many followers now, or the store cannot answer", body = ErrorBody),
     ))]

@@ -4,6 +4,7 @@ pub mod api;
 pub mod configs;
 pub mod error;
 pub mod guard;
+pub mod lessons;
 pub mod live;
 pub mod openapi;
 pub mod pages;
@@ -97,6 +98,18 @@ pub fn app(state: AppState) -> Router {
             put(live::publish).delete(live::end).get(live::status),
         )
         .route("/live/{code}/events", get(live::events))
+        .route("/lessons", post(lessons::save))
+        .route("/lessons/check", post(lessons::check))
+        .route("/lessons/{id}", get(lessons::get))
+        .route("/live/{code}/followers", post(lessons::follower))
+        .route("/live/{code}/questions", post(lessons::ask))
+        .route("/live/{code}/questions/{qid}", get(lessons::tally))
+        .route(
+            "/live/{code}/questions/{qid}/answers/{follower_id}",
+            put(lessons::answer),
+        )
+        .route("/live/{code}/questions/{qid}/close", post(lessons::close))
+        .route("/live/{code}/questions/{qid}/reveal", post(lessons::reveal))
         .route("/openapi.json", get(openapi::spec))
         .fallback(api_not_found);
 
@@ -113,6 +126,7 @@ pub fn app(state: AppState) -> Router {
     let mut router = Router::new()
         .route("/", get(pages::index))
         .route("/c/{id}", get(pages::saved))
+        .route("/l/{id}", get(pages::lesson))
         .route("/live/{code}", get(pages::live))
         .route("/core/{file}", get(pages::core_module))
         .nest("/api", api)

@@ -9,7 +9,7 @@ use utoipa::openapi::schema::Schema;
 use utoipa::openapi::{RefOr, Required};
 use utoipa::{Modify, OpenApi, PartialSchema};
 
-use super::{api, configs, live};
+use super::{api, configs, lessons, live};
 use stirling_lab::api::Op;
 use stirling_lab::api::analysis::{AxisOptions, LocusOptions};
 use stirling_lab::api::engine::Overrides;
@@ -49,6 +49,15 @@ use stirling_lab::model::PresetId;
         live::end,
         live::status,
         live::events,
+        lessons::save,
+        lessons::check,
+        lessons::get,
+        lessons::follower,
+        lessons::ask,
+        lessons::answer,
+        lessons::tally,
+        lessons::close,
+        lessons::reveal,
         spec
     ),
     components(schemas(ErrorBody, Problem, PresetId)),

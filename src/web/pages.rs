@@ -77,6 +77,8 @@ pub struct Index {
     pub saved: Option<SavedView>,
     /// A live session this page follows.
     pub live: Option<LiveView>,
+    /// A lesson to present (`/l/{id}`), as JSON: its title and the stored lesson.
+    pub lesson: Option<SavedView>,
 }
 
 /// The live session a follower's page is for.
@@ -127,7 +129,7 @@ fn render(t: impl Template, status: StatusCode) -> Response {
 }
 
 pub async fn index() -> Response {
-    render(dashboard(None, None), StatusCode::OK)
+    render(dashboard(None, None, None), StatusCode::OK)
 }
 
 /// `/live/{code}`: the dashboard following a live session (or saying it has ended), or a 404.
@@ -139,7 +141,7 @@ pub async fn live(State(state): State<AppState>, Path(code): Path<String>) -> Re
                 code,
                 ended: ended.unwrap_or_default(),
             };
-            render(dashboard(None, Some(view)), StatusCode::OK)
+            render(dashboard(None, Some(view), None), StatusCode::OK)
         }
         Ok(None) => render(
             NotFound {
@@ -166,7 +168,7 @@ pub async fn saved(State(state): State<AppState>, Path(id): Path<String>) -> Res
         Ok(Some(c)) => {
             let json = serde_json::to_string(&c).expect("a config serializes");
             render(
-                dashboard(Some(SavedView { name: c.name, json }), None),
+                dashboard(Some(SavedView { name: c.name, json }), None, None),
                 StatusCode::OK,
             )
         }
@@ -188,6 +190,34 @@ pub async fn saved(State(state): State<AppState>, Path(id): Path<String>) -> Res
     }
 }
 
+/// `/l/{id}`: the dashboard with a lesson to present, at its first step, or a friendly 404.
+pub async fn lesson(State(state): State<AppState>, Path(id): Path<String>) -> Response {
+    match super::lessons::find(&state, &id).await {
+        Ok(Some(l)) => {
+            let json = serde_json::to_string(&l).expect("a lesson serializes");
+            let view = SavedView {
+                name: l.lesson.title.clone(),
+                json,
+            };
+            render(dashboard(None, None, Some(view)), StatusCode::OK)
+        }
+        Ok(None) => render(
+            NotFound {
+                message: "No lesson has this link. Check that it was copied whole.".into(),
+            },
+            StatusCode::NOT_FOUND,
+        ),
+        Err(_) => render(
+            NotFound {
+                message: "Lessons cannot be read right now. Try the link again in a moment; the \
+                          dashboard itself works at /."
+                    .into(),
+            },
+            StatusCode::SERVICE_UNAVAILABLE,
+        ),
+    }
+}
+
 fn option(p: ParamName) -> ParamOption {
     ParamOption {
         name: p.as_str(),
@@ -195,7 +225,7 @@ fn option(p: ParamName) -> ParamOption {
     }
 }
 
-fn dashboard(saved: Option<SavedView>, live: Option<LiveView>) -> Index {
+fn dashboard(saved: Option<SavedView>, live: Option<LiveView>, lesson: Option<SavedView>) -> Index {
     let presets = presets::all()
         .iter()
         .map(|p| PresetOption {
@@ -226,6 +256,7 @@ fn dashboard(saved: Option<SavedView>, live: Option<LiveView>) -> Index {
         core_modules: modules_json().unwrap_or_default(),
         saved,
         live,
+        lesson,
     }
 }
 

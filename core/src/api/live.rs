@@ -30,11 +30,26 @@ pub struct LiveState {
     pub params: Option<Overrides>,
     #[serde(default)]
     pub view: Option<View>,
+    /// The lesson being presented and its step (the server checks that the lesson has it).
+    #[serde(default)]
+    pub lesson: Option<LessonAt>,
+}
+
+/// A lesson's step, as a live state names it.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "openapi", derive(ToSchema))]
+#[serde(deny_unknown_fields)]
+pub struct LessonAt {
+    /// The id `POST /api/lessons` gave it.
+    pub id: String,
+    /// From 0.
+    #[cfg_attr(feature = "openapi", schema(minimum = 0, maximum = 39))]
+    pub step: usize,
 }
 
 /// A live state checked and normalized (every parameter filled in from the preset): what the
 /// followers receive.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[cfg_attr(feature = "openapi", derive(ToSchema))]
 pub struct CheckedState {
     pub preset: PresetId,
@@ -42,6 +57,8 @@ pub struct CheckedState {
     /// The view as sent.
     #[cfg_attr(feature = "openapi", schema(value_type = Option<Object>))]
     pub view: Option<Value>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub lesson: Option<LessonAt>,
 }
 
 /// A state body checked field by field: every problem at once.
@@ -51,6 +68,18 @@ pub fn check(body: Value) -> Result<CheckedState, ApiError> {
     let Some(req) = req else {
         return Err(ApiError::Invalid(problems));
     };
+    if let Some(at) = &req.lesson
+        && at.step >= super::lesson::STEPS_MAX
+    {
+        problems.push(Problem::new(
+            "lesson.step",
+            Value::from(at.step),
+            format!(
+                "a lesson has at most {} steps (from 0)",
+                super::lesson::STEPS_MAX
+            ),
+        ));
+    }
     let overrides = Some(req.params.unwrap_or_default());
     let (preset, params) = engine_and_view(
         req.preset,
@@ -64,6 +93,7 @@ pub fn check(body: Value) -> Result<CheckedState, ApiError> {
             preset,
             params,
             view: view_sent,
+            lesson: req.lesson,
         }),
         _ => Err(ApiError::Invalid(problems)),
     }
@@ -75,6 +105,7 @@ pub fn initial() -> CheckedState {
         preset: PresetId::default(),
         params: PresetId::default().preset().params.values(),
         view: None,
+        lesson: None,
     }
 }
 

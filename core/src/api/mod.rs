@@ -10,6 +10,7 @@ pub mod decode;
 pub mod design;
 pub mod engine;
 pub mod error;
+pub mod lesson;
 pub mod live;
 pub mod meta;
 pub mod nonlinear;
