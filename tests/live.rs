@@ -549,3 +549,494 @@ fn two_instances_relay_a_session_through_postgres() {
     assert_eq!(on_b.next(5.0).unwrap().event, "end");
     assert_eq!(on_a.next(5.0).unwrap().event, "end");
 }
+
+// ---------------------------------------------------------------- lessons and questions
+
+/// A two-step lesson: the cold engine, then the onset with a question on it.
+fn lesson_body() -> Value {
+    json!({
+        "title": "Warming up",
+        "steps": [
+            {"title": "Cold", "note": "It stalls at 340 K.", "view": {"params": {"t_h": 340}}},
+            {"title": "The onset", "view": {"params": {"t_h": 360}, "view": {"locus": "t_h"}},
+             "present": ["locus", "nyquist"],
+             "question": {"prompt": "At what T_h does it start?", "kind": "number", "unit": "K",
+                          "answer": {"computed": "onset_t_h_k"}}}
+        ]
+    })
+}
+
+fn save_lesson(s: &Server, body: &Value) -> String {
+    let (status, v, headers) = send(s, "POST", "/api/lessons", None, Some(&body.to_string()));
+    assert_eq!(status, 201, "{v}");
+    let url = v["url"].as_str().unwrap();
+    assert_eq!(headers.get("location").unwrap().to_str().unwrap(), url);
+    assert_eq!(url, format!("/l/{}", v["id"].as_str().unwrap()));
+    v["id"].as_str().unwrap().to_string()
+}
+
+#[test]
+fn a_lesson_is_saved_read_checked_and_opened_and_each_refusal_named() {
+    let s = Server::start();
+    let id = save_lesson(&s, &lesson_body());
+    // Saved again: a new id (immutable records), the same content.
+    assert_ne!(save_lesson(&s, &lesson_body()), id);
+    let (status, l) = s.get_json(&format!("/api/lessons/{id}"));
+    assert_eq!(status, 200, "{l}");
+    assert_eq!(l["id"], id.as_str());
+    assert_eq!(l["title"], "Warming up");
+    assert_eq!(l["steps"][0]["note"], "It stalls at 340 K.");
+    // Each step's engine is filled in from its preset, its view kept as sent.
+    assert_eq!(l["steps"][0]["view"]["params"]["t_h"], 340.0);
+    assert_eq!(l["steps"][0]["view"]["params"]["m_p"], 0.465);
+    assert_eq!(l["steps"][1]["view"]["view"], json!({"locus": "t_h"}));
+    assert_eq!(l["steps"][1]["present"], json!(["locus", "nyquist"]));
+    assert_eq!(
+        l["steps"][1]["question"]["answer"],
+        json!({"computed": "onset_t_h_k"})
+    );
+    assert!(l["created_at"].as_str().unwrap().ends_with('Z'));
+    // The page presenting it.
+    let (status, html, _) = s.get(&format!("/l/{id}"));
+    assert_eq!(status, 200);
+    assert!(html.contains("Warming up (lesson)"), "the title");
+    assert!(html.contains("id=\"lesson-data\""));
+    // Checking stores nothing and answers the checked lesson.
+    let (status, checked) = s.post_json("/api/lessons/check", &lesson_body());
+    assert_eq!(status, 200, "{checked}");
+    assert_eq!(checked["steps"][1]["view"]["params"]["t_h"], 360.0);
+    assert!(checked.get("id").is_none());
+    // Not found: an unknown id, a malformed one.
+    for path in ["/api/lessons/AAAAAAAAAAAA", "/api/lessons/x"] {
+        let (status, v) = s.get_json(path);
+        assert_eq!(status, 404, "{path}");
+        assert_eq!(v["error"], "no lesson has this id");
+    }
+    assert_eq!(s.get("/l/AAAAAAAAAAAA").0, 404);
+    // Every problem of every step named at once.
+    let (status, v) = s.post_json(
+        "/api/lessons",
+        &json!({"title": "", "zz": 1, "steps": [
+            {"title": "a", "view": {"params": {"t_h": -1}, "view": {"map_x": "zz"}}},
+            {"title": "b".repeat(121), "note": "n".repeat(2001), "view": [],
+             "present": ["locus", "x y", "bode"],
+             "question": {"prompt": "?", "kind": "choice", "choices": ["only"], "unit": "K",
+                          "answer": {"choice": 4}}},
+            {"view": {"params": {}}, "question": {"prompt": "n", "kind": "number",
+             "choices": ["a", "b"], "answer": {"value": 1, "computed": "frequency_hz"}}},
+        ]}),
+    );
+    assert_eq!(status, 422, "{v}");
+    let mut named = fields(&v);
+    named.sort();
+    assert_eq!(
+        named,
+        [
+            "steps[0].view.t_h",
+            "steps[0].view.view.map_x",
+            "steps[1].note",
+            "steps[1].present",
+            "steps[1].present[1]",
+            "steps[1].question.answer",
+            "steps[1].question.choices",
+            "steps[1].question.unit",
+            "steps[1].title",
+            "steps[1].view",
+            "steps[2].question.answer",
+            "steps[2].question.choices",
+            "steps[2].title",
+            "title",
+            "zz",
+        ]
+    );
+    // A lesson has 1 to 40 steps.
+    for steps in [
+        json!([]),
+        json!(vec![json!({"title": "s", "view": {"params": {}}}); 41]),
+    ] {
+        let (status, v) = s.post_json("/api/lessons", &json!({"title": "t", "steps": steps}));
+        assert_eq!(status, 422);
+        assert_eq!(fields(&v), ["steps"]);
+    }
+    let (status, v) = s.post_json(
+        "/api/lessons",
+        &json!({"steps": [{"title": "s", "view": {"params": {}}}]}),
+    );
+    assert_eq!(status, 422);
+    assert_eq!(fields(&v), ["title"]);
+    assert_eq!(s.post_raw("/api/lessons", "{not json").0, 400);
+    assert_eq!(s.post_raw("/api/lessons/check", "[1]").0, 400);
+}
+
+#[test]
+fn a_live_state_names_a_lesson_step_the_lesson_has() {
+    let s = Server::start();
+    let id = save_lesson(&s, &lesson_body());
+    let (code, _, token) = start(
+        &s,
+        &json!({"params": {"t_h": 340}, "lesson": {"id": id, "step": 0}}).to_string(),
+    );
+    let f = Follower::connect(&s, &code, None);
+    assert_eq!(
+        state(&f.next(5.0).unwrap())["lesson"],
+        json!({"id": id, "step": 0})
+    );
+    let path = format!("/api/live/{code}");
+    let put = |body: Value| send(&s, "PUT", &path, Some(&token), Some(&body.to_string()));
+    assert_eq!(
+        put(json!({"params": {"t_h": 360}, "lesson": {"id": id, "step": 1}})).0,
+        204
+    );
+    assert_eq!(state(&f.next(5.0).unwrap())["lesson"]["step"], 1);
+    for (lesson, field, reason) in [
+        (
+            json!({"id": "AAAAAAAAAAAA", "step": 0}),
+            "lesson.id",
+            "no lesson has this id",
+        ),
+        (
+            json!({"id": id, "step": 2}),
+            "lesson.step",
+            "the lesson has 2 steps (from 0)",
+        ),
+        (
+            json!({"id": id, "step": 40}),
+            "lesson.step",
+            "a lesson has at most 40 steps (from 0)",
+        ),
+    ] {
+        let (status, v, _) = put(json!({"params": {}, "lesson": lesson}));
+        assert_eq!(status, 422, "{v}");
+        assert_eq!(v["fields"][0]["field"], field);
+        assert_eq!(v["fields"][0]["reason"], reason);
+    }
+    let (status, v, _) = put(json!({"params": {}, "lesson": {"id": id}}));
+    assert_eq!(status, 422);
+    assert_eq!(fields(&v), ["lesson.step"]);
+}
+
+/// A follower's identity to answer with.
+fn answerer(s: &Server, code: &str) -> String {
+    let (status, v, _) = send(
+        s,
+        "POST",
+        &format!("/api/live/{code}/followers"),
+        None,
+        None,
+    );
+    assert_eq!(status, 201, "{v}");
+    v["follower_id"].as_str().unwrap().to_string()
+}
+
+fn answer(s: &Server, code: &str, qid: &str, who: &str, body: Value) -> (u16, Value) {
+    let (status, v, _) = send(
+        s,
+        "PUT",
+        &format!("/api/live/{code}/questions/{qid}/answers/{who}"),
+        None,
+        Some(&body.to_string()),
+    );
+    (status, v)
+}
+
+fn ask(s: &Server, code: &str, token: &str, q: Value) -> String {
+    let (status, v, _) = send(
+        s,
+        "POST",
+        &format!("/api/live/{code}/questions"),
+        Some(token),
+        Some(&q.to_string()),
+    );
+    assert_eq!(status, 201, "{v}");
+    v["question_id"].as_str().unwrap().to_string()
+}
+
+#[test]
+fn a_question_is_asked_answered_counted_closed_and_revealed() {
+    let db = common::temp_db();
+    let s = Server::start_with(&db);
+    let (code, _, token) = start(&s, r#"{"params": {"t_h": 340}}"#);
+    let qs = format!("/api/live/{code}/questions");
+    let early = Follower::connect(&s, &code, None);
+    assert_eq!(state(&early.next(5.0).unwrap())["params"]["t_h"], 340.0);
+    // Who may ask: the presenter.
+    let q = json!({"prompt": "At what T_h does it start?", "kind": "number", "unit": "K",
+                   "answer": {"computed": "onset_t_h_k"}});
+    assert_eq!(send(&s, "POST", &qs, None, Some(&q.to_string())).0, 401);
+    assert_eq!(
+        send(&s, "POST", &qs, Some("nope"), Some(&q.to_string())).0,
+        403
+    );
+    assert_eq!(
+        send(
+            &s,
+            "POST",
+            "/api/live/AAAAA-AAAAA/questions",
+            Some(&token),
+            Some(&q.to_string())
+        )
+        .0,
+        404
+    );
+    // What may be asked: every problem named; a figure the engine shown has not.
+    let (status, v, _) = send(
+        &s,
+        "POST",
+        &qs,
+        Some(&token),
+        Some(r#"{"prompt": " ", "kind": "poll"}"#),
+    );
+    assert_eq!(status, 422);
+    let mut named = fields(&v);
+    named.sort();
+    assert_eq!(named, ["kind", "prompt"]);
+    let (status, v, _) = send(
+        &s,
+        "POST",
+        &qs,
+        Some(&token),
+        Some(r#"{"prompt": "Power?", "kind": "number", "answer": {"computed": "load_power_w"}}"#),
+    );
+    assert_eq!(status, 422, "{v}");
+    assert_eq!(fields(&v), ["answer.computed"]);
+    let qid = ask(&s, &code, &token, q);
+    // Followers get it without its answer; a late joiner gets the state and then the question.
+    let e = early.next(5.0).unwrap();
+    assert_eq!(e.event, "question");
+    let asked: Value = serde_json::from_str(&e.data).unwrap();
+    assert_eq!(asked["question_id"], qid.as_str());
+    assert_eq!(asked["open"], true);
+    assert!(asked.get("answer").is_none(), "{asked}");
+    let late = Follower::connect(&s, &code, None);
+    assert_eq!(late.next(5.0).unwrap().event, "state");
+    assert_eq!(late.next(5.0).unwrap().event, "question");
+    // Answers: a follower needs its identity; again replaces; the wrong shape is named.
+    let ids: Vec<String> = (0..5).map(|_| answerer(&s, &code)).collect();
+    let values = [345.0, 352.0, 359.0, 366.0, 373.0];
+    for (who, v) in ids.iter().zip(values) {
+        assert_eq!(
+            answer(&s, &code, &qid, who, json!({"value": v - 10.0})).0,
+            204
+        );
+        assert_eq!(answer(&s, &code, &qid, who, json!({"value": v})).0, 204);
+    }
+    let (status, v) = answer(&s, &code, &qid, "stranger", json!({"value": 1}));
+    assert_eq!(
+        (status, v["error"].as_str().unwrap()),
+        (
+            404,
+            "no follower of this session has this id (POST /api/live/{code}/followers gives one)"
+        )
+    );
+    assert_eq!(
+        answer(&s, &code, "AAAAAAAAAAAA", &ids[0], json!({"value": 1})).0,
+        404
+    );
+    let (status, v) = answer(&s, &code, &qid, &ids[0], json!({"choice": 1}));
+    assert_eq!(status, 422);
+    assert_eq!(fields(&v), ["value"]);
+    let (status, v) = answer(&s, &code, &qid, &ids[0], json!({"value": 1, "x": 2}));
+    assert_eq!(status, 422);
+    assert_eq!(fields(&v), ["x"]);
+    assert_eq!(answer(&s, &code, &qid, &ids[0], json!("a")).0, 400);
+    // The count, for the presenter only: the histogram of the five answers, the answer computed
+    // for the engine shown (b10b at 340 K: its onset, ~360 K). By hand: 5 answers, ⌈√5⌉ = 3 bins
+    // over 345–373 K → a width of 28/3 ≈ 9.3, rounded to 10 K from 340 K: 340–350 (345),
+    // 350–360 (352, 359), 360–370 (366), 370–380 (373); no answer beyond 3 IQRs; median 359.
+    let tally_path = format!("{qs}/{qid}");
+    assert_eq!(send(&s, "GET", &tally_path, None, None).0, 401);
+    assert_eq!(send(&s, "GET", &tally_path, Some("nope"), None).0, 403);
+    assert_eq!(
+        send(&s, "GET", &format!("{qs}/AAAAAAAAAAAA"), Some(&token), None).0,
+        404
+    );
+    let (status, t, _) = send(&s, "GET", &tally_path, Some(&token), None);
+    assert_eq!(status, 200, "{t}");
+    assert_eq!(t["count"], 5);
+    assert_eq!(t["open"], true);
+    assert_eq!(t["histogram"]["from"], 340.0);
+    assert_eq!(t["histogram"]["width"], 10.0);
+    assert_eq!(t["histogram"]["counts"], json!([1, 2, 1, 1]));
+    assert_eq!(t["histogram"]["median"], 359.0);
+    let onset = t["answer"]["value"].as_f64().unwrap();
+    assert!((onset - 360.0).abs() < 0.01, "{onset}");
+    assert_eq!(t["answer"]["computed"], "onset_t_h_k");
+    // A follower answering too fast is told to wait (10 answers in 10 s).
+    let quick = answerer(&s, &code);
+    let mut statuses = Vec::new();
+    for i in 0..12 {
+        let (status, _) = answer(&s, &code, &qid, &quick, json!({"value": 300 + i}));
+        statuses.push(status);
+    }
+    assert_eq!(statuses[..10], [204; 10]);
+    let (status, v, headers) = send(
+        &s,
+        "PUT",
+        &format!("{qs}/{qid}/answers/{quick}"),
+        None,
+        Some(r#"{"value": 1}"#),
+    );
+    assert_eq!(status, 429, "{v}");
+    assert!(headers.get("retry-after").is_some());
+    // Closed: no more answers; followers are told; revealed: the answer reaches them.
+    assert_eq!(
+        send(&s, "POST", &format!("{tally_path}/close"), None, None).0,
+        401
+    );
+    assert_eq!(
+        send(
+            &s,
+            "POST",
+            &format!("{tally_path}/close"),
+            Some(&token),
+            None
+        )
+        .0,
+        204
+    );
+    let e = early.drain(1.0);
+    assert_eq!(e.last().unwrap().event, "question");
+    assert_eq!(
+        serde_json::from_str::<Value>(&e.last().unwrap().data).unwrap()["open"],
+        false
+    );
+    let (status, v) = answer(&s, &code, &qid, &ids[1], json!({"value": 400}));
+    assert_eq!(
+        (status, v["error"].as_str().unwrap()),
+        (409, "this question is closed: it takes no more answers")
+    );
+    assert_eq!(
+        send(
+            &s,
+            "POST",
+            &format!("{tally_path}/reveal"),
+            Some(&token),
+            None
+        )
+        .0,
+        204
+    );
+    let e = early.next(5.0).unwrap();
+    assert_eq!(e.event, "reveal");
+    let revealed: Value = serde_json::from_str(&e.data).unwrap();
+    assert_eq!(revealed["answer"]["value"].as_f64().unwrap(), onset);
+    // A question asked without an answer has none to reveal; a choice question's tally.
+    let poll = ask(
+        &s,
+        &code,
+        &token,
+        json!({"prompt": "Will it run?", "kind": "choice", "choices": ["yes", "no", "not sure"]}),
+    );
+    for (who, c) in ids.iter().zip([0, 1, 1, 2, 1]) {
+        assert_eq!(answer(&s, &code, &poll, who, json!({"choice": c})).0, 204);
+    }
+    let (status, v) = answer(&s, &code, &poll, &ids[0], json!({"choice": 3}));
+    assert_eq!(status, 422);
+    assert_eq!(fields(&v), ["choice"]);
+    assert_eq!(
+        send(
+            &s,
+            "POST",
+            &format!("{qs}/{poll}/reveal"),
+            Some(&token),
+            None
+        )
+        .0,
+        409
+    );
+    let (_, t, _) = send(&s, "GET", &format!("{qs}/{poll}"), Some(&token), None);
+    assert_eq!(t["tally"], json!([1, 3, 1]));
+    assert_eq!(t["count"], 5);
+    // The counts survive the server (the teacher's page reloads against another process).
+    drop(s);
+    let s = Server::start_with(&db);
+    let (_, t, _) = send(&s, "GET", &tally_path, Some(&token), None);
+    assert_eq!(
+        (t["count"].clone(), t["revealed"].clone()),
+        (json!(6), json!(true))
+    );
+    // Ended: nothing more is taken.
+    assert_eq!(
+        send(
+            &s,
+            "DELETE",
+            &format!("/api/live/{code}"),
+            Some(&token),
+            None
+        )
+        .0,
+        204
+    );
+    assert_eq!(
+        send(
+            &s,
+            "POST",
+            &format!("/api/live/{code}/followers"),
+            None,
+            None
+        )
+        .0,
+        404
+    );
+    assert_eq!(
+        answer(&s, &code, &poll, &ids[0], json!({"choice": 0})).0,
+        404
+    );
+}
+
+#[test]
+fn two_instances_count_one_question_through_postgres() {
+    let Some(url) = common::pg_url() else { return };
+    let a = Server::start_with(&url);
+    let b = Server::start_with(&url);
+    let (code, _, token) = start(&a, r#"{"params": {"t_h": 340}}"#);
+    let on_b = Follower::connect(&b, &code, None);
+    assert_eq!(on_b.next(5.0).unwrap().event, "state");
+    let qid = ask(
+        &a,
+        &code,
+        &token,
+        json!({"prompt": "Runs?", "kind": "choice", "choices": ["yes", "no"], "answer": {"choice": 1}}),
+    );
+    assert_eq!(on_b.next(5.0).unwrap().event, "question");
+    // Answers through either instance, counted on either.
+    for (i, s) in [&a, &b, &b, &a, &b].into_iter().enumerate() {
+        let who = answerer(s, &code);
+        assert_eq!(
+            answer(s, &code, &qid, &who, json!({"choice": i % 2})).0,
+            204
+        );
+    }
+    for s in [&a, &b] {
+        let (_, t, _) = send(
+            s,
+            "GET",
+            &format!("/api/live/{code}/questions/{qid}"),
+            Some(&token),
+            None,
+        );
+        assert_eq!(t["tally"], json!([3, 2]), "{t}");
+    }
+    // Revealed through B: A's follower gets it.
+    let on_a = Follower::connect(&a, &code, None);
+    assert_eq!(on_a.next(5.0).unwrap().event, "state");
+    assert_eq!(on_a.next(5.0).unwrap().event, "question");
+    assert_eq!(
+        send(
+            &b,
+            "POST",
+            &format!("/api/live/{code}/questions/{qid}/reveal"),
+            Some(&token),
+            None
+        )
+        .0,
+        204
+    );
+    let e = on_a.next(5.0).unwrap();
+    assert_eq!(e.event, "reveal");
+    assert_eq!(
+        serde_json::from_str::<Value>(&e.data).unwrap()["answer"]["choice"],
+        1
+    );
+    assert_eq!(on_b.next(5.0).unwrap().event, "reveal");
+}
