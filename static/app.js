@@ -13,12 +13,16 @@ import { $ } from "./js/dom.js";
 import { perFrame } from "./js/frame.js";
 import { createHandout, PRINT_SCALE } from "./js/handout.js";
 import { createHistory } from "./js/history.js";
+import { fromChecked } from "./js/lesson.js";
+import { createLessonBar } from "./js/lessonbar.js";
+import { createLessonEditor } from "./js/lessonpanel.js";
 import { startFollowing, startPresenting } from "./js/livebar.js";
 import { PANELS } from "./js/panels/index.js";
 import { hide } from "./js/plot/kit.js";
 import { createPresentation } from "./js/present.js";
+import { createQuestionCard } from "./js/question.js";
 import { createRegistry } from "./js/registry.js";
-import { createSharing, importedState, savedBanner } from "./js/share.js";
+import { createSharing, importedState, record, savedBanner } from "./js/share.js";
 import { applyView, createState, currentParams, fromQuery, setField, toQuery, viewOf } from "./js/state.js";
 import { createStore } from "./js/store.js";
 import { paramText } from "./js/units.js";
@@ -38,6 +42,9 @@ const saved = savedEl ? JSON.parse(savedEl.dataset.json) : null;
 // The live session this page follows (/live/{code}), or null.
 const liveEl = $("live-session");
 const liveSession = liveEl ? { code: liveEl.dataset.code, ended: liveEl.dataset.ended } : null;
+// The lesson the page was opened with (/l/{id}), or null.
+const lessonEl = $("lesson-data");
+const openedLesson = lessonEl ? JSON.parse(lessonEl.dataset.json) : null;
 
 /** What went wrong that no box is to blame for, under the readouts. */
 function showError(message) {
@@ -273,12 +280,47 @@ createHandout({
   caption: sharing.caption,
 });
 
+// ------------------------------------------------------------------ lessons
+
+/** A lesson step on the page: its engine and view (one step of history); when presenting, its
+ * charts large (or those shown now, where it names none this page has). */
+function showStep(step) {
+  const large = step.present.filter((k) => presentation.keys.includes(k));
+  const present = state.present.length ? (large.length ? large : state.present) : [];
+  replace({ ...importedState(step.view), present });
+}
+const editor = createLessonEditor({
+  view: () => record(state),
+  present: () => [...state.present],
+  presetParams: (id) => PRESETS.find((p) => p.id === id)?.params,
+  preview: showStep,
+  presentLesson: async (lesson, i) => {
+    // Full screen asks for the click itself; the projector view follows.
+    document.documentElement.requestFullscreen?.().catch(() => {});
+    if (!state.present.length) store.change((s) => {
+      s.present = ["locus", "nyquist"];
+    });
+    await lessonBar.present(lesson, i);
+  },
+  opened: openedLesson && fromChecked(openedLesson, openedLesson.id),
+});
+const lessonBar = createLessonBar({
+  show: showStep,
+  presenter: () => presenter,
+  follower: liveSession ? { explore: () => follower?.explore() } : null,
+  save: async (l) => l.id ?? (await editor.save()),
+  onStep: () => presenter?.publish(),
+  leave: () => $("present-exit").click(),
+});
+$("lesson-edit").addEventListener("click", () => $("lesson-open").click());
+
 // ------------------------------------------------------------------ start
 
 /** A state the presenter published, shown on this follower's page (not a step of its history). */
 function applyLive(s) {
   acceptAll();
-  store.change((i) => Object.assign(i, importedState(s)));
+  store.change((i) => Object.assign(i, importedState(s), { present: i.present }));
+  lessonBar.follow(s.lesson ?? null);
 }
 
 async function start() {
@@ -305,9 +347,12 @@ async function start() {
   work = createWork(registry, store, compute, near);
   store.subscribe((s) => [s.changes, s.gesture, s.anyRefused], () => work.run());
   if (liveSession) {
-    follower = startFollowing(liveSession, applyLive, () => store.change(() => {}));
+    const card = createQuestionCard(liveSession.code.replace("-", ""));
+    follower = startFollowing(liveSession, applyLive, () => store.change(() => {}), (q) => card.show(q), () => lessonBar.rejoin());
   } else {
-    presenter = startPresenting(() => ({ preset: state.preset, params: currentParams(state), view: viewOf(state) }));
+    presenter = startPresenting(() => ({ preset: state.preset, params: currentParams(state), view: viewOf(state), ...(lessonBar.at() ? { lesson: lessonBar.at() } : {}) }), () => lessonBar.redraw());
+    lessonBar.resume();
+    if (openedLesson && lessonBar.at()?.id !== openedLesson.id) await lessonBar.present(editor.lesson, 0);
   }
 }
 

@@ -114,9 +114,10 @@ export function createPresenter({ state, onChange, onError }) {
 
 /**
  * The follower of session `code`: `apply(state)` shows a state received while following;
- * `onMode(mode, detail)` is told "following", "exploring", "reconnecting" or "ended" (detail: why).
+ * `onMode(mode, detail)` is told "following", "exploring", "reconnecting" or "ended" (detail: why);
+ * `onQuestion(question)` is given each question asked, closed or revealed (while exploring too).
  */
-export function createFollower({ code, apply, onMode }) {
+export function createFollower({ code, apply, onMode, onQuestion = () => {} }) {
   let mode = "connecting";
   let latest = null; // the newest state received
   let exploring = false;
@@ -134,6 +135,7 @@ export function createFollower({ code, apply, onMode }) {
       if (!exploring) apply(latest);
       if (mode === "reconnecting" || mode === "connecting") set(exploring ? "exploring" : "following");
     });
+    for (const kind of ["question", "reveal"]) source.addEventListener(kind, (e) => onQuestion(JSON.parse(e.data)));
     source.addEventListener("end", (e) => {
       source.close();
       set("ended", JSON.parse(e.data).reason);

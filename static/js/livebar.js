@@ -22,11 +22,13 @@ function showLiveDialog() {
   if (!$("live-dialog").open) $("live-dialog").showModal();
 }
 
-/** This page presenting: `body()` is the state its followers are sent. */
-export function startPresenting(body) {
+/** This page presenting: `body()` is the state its followers are sent; `onSession()` is told when
+ * the session starts, its count changes or it ends. */
+export function startPresenting(body, onSession = () => {}) {
   const presenter = createPresenter({
     state: body,
     onChange(s) {
+      queueMicrotask(onSession);
       if (!s) {
         liveBar("off", "", []);
         $("present-live").hidden = false;
@@ -78,9 +80,10 @@ const FOLLOW_WORDS = {
 
 /**
  * A follower's page of `session` ({code, ended}): follows it, or shows how it ended with its last
- * state. `apply(state)` shows a state received; `onMode()` is told when the mode changes.
+ * state. `apply(state)` shows a state received; `onMode()` is told when the mode changes;
+ * `onQuestion(q)` is given each question; `onFollow()` is told before it follows again.
  */
-export function startFollowing(session, apply, onMode) {
+export function startFollowing(session, apply, onMode, onQuestion, onFollow) {
   $("present-live").hidden = true;
   const show = (mode, detail) => {
     const [words, buttons] = FOLLOW_WORDS[mode];
@@ -89,9 +92,12 @@ export function startFollowing(session, apply, onMode) {
     if (mode === "ended" || mode === "following") $("announce").textContent = mode === "ended" ? `The live session has ended.` : "";
     onMode();
   };
-  const follower = createFollower({ code: session.code.replace("-", ""), apply, onMode: show });
+  const follower = createFollower({ code: session.code.replace("-", ""), apply, onMode: show, onQuestion });
   $("live-explore").addEventListener("click", () => follower.explore());
-  $("live-follow").addEventListener("click", () => follower.follow());
+  $("live-follow").addEventListener("click", () => {
+    onFollow();
+    follower.follow();
+  });
   if (!session.ended) {
     show("connecting");
     follower.connect();

@@ -41,7 +41,7 @@ export function savedBanner(saved, variant) {
 }
 
 /** The configuration as the server saves it and a file keeps it. */
-const record = (state) => ({ preset: state.preset, params: currentParams(state), view: viewOf(state) });
+export const record = (state) => ({ preset: state.preset, params: currentParams(state), view: viewOf(state) });
 
 /**
  * @param {object} o {store, registry, compute, saved (the record the page was opened with, or

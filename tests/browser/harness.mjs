@@ -2,7 +2,8 @@
 // port and Debian's Chromium driven by playwright-core.
 import { spawn } from "node:child_process";
 import { once } from "node:events";
-import { mkdtempSync, rmSync } from "node:fs";
+import { mkdtempSync, readFileSync, rmSync } from "node:fs";
+import net from "node:net";
 import { tmpdir } from "node:os";
 import { join } from "node:path";
 import { createInterface } from "node:readline";
@@ -132,4 +133,43 @@ export function suite() {
       return browser;
     },
   };
+}
+
+/** A loopback TCP proxy to `port` that can drop every connection and refuse new ones. */
+export function proxy(port) {
+  const open = new Set();
+  let refusing = false;
+  const server = net.createServer((client) => {
+    if (refusing) return client.destroy();
+    const upstream = net.connect(port, "127.0.0.1");
+    for (const [a, b] of [[client, upstream], [upstream, client]]) {
+      open.add(a);
+      a.on("close", () => { open.delete(a); b.destroy(); });
+      a.on("error", () => b.destroy());
+      a.pipe(b);
+    }
+  });
+  return {
+    server,
+    listen: () => new Promise((ok) => server.listen(0, "127.0.0.1", () => ok(`http://127.0.0.1:${server.address().port}`))),
+    cut() {
+      refusing = true;
+      for (const s of open) s.destroy();
+    },
+    restore() {
+      refusing = false;
+    },
+    close: () => new Promise((ok) => { for (const s of open) s.destroy(); server.close(ok); }),
+  };
+}
+
+const AXE = readFileSync("node_modules/axe-core/axe.min.js", "utf8");
+
+/** axe-core's violations on the page as it is now, one line each. */
+export async function violations(page) {
+  await page.evaluate(AXE);
+  return page.evaluate(async () => {
+    const r = await window.axe.run(document, { resultTypes: ["violations"] });
+    return r.violations.map((v) => `${v.id}: ${v.nodes.map((n) => n.target.join(" ")).join(", ")}`);
+  });
 }

@@ -3,48 +3,18 @@
 // The students reach the server through a TCP proxy this test can cut and restore, as a
 // classroom's Wi-Fi does (Chromium's offline mode does not close an open event stream).
 import assert from "node:assert/strict";
-import { mkdirSync, readFileSync } from "node:fs";
-import net from "node:net";
+import { mkdirSync } from "node:fs";
 import { after, before, test } from "node:test";
 import jsQR from "jsqr";
-import { dragSlider, launch, redraws, startServer } from "./harness.mjs";
+import { dragSlider, launch, proxy, redraws, startServer, violations } from "./harness.mjs";
 
 const SHOTS = "target/browser";
 mkdirSync(SHOTS, { recursive: true });
-const AXE = readFileSync("node_modules/axe-core/axe.min.js", "utf8");
 const PROJECTOR = { width: 1920, height: 1080 };
 const LAPTOP = { width: 1440, height: 900 };
 const PHONE = { width: 390, height: 844 };
 /** The longest a student may wait for what the teacher shows. */
 const FOLLOW_MS = 1000;
-
-/** A loopback TCP proxy to `port` that can drop every connection and refuse new ones. */
-function proxy(port) {
-  const open = new Set();
-  let refusing = false;
-  const server = net.createServer((client) => {
-    if (refusing) return client.destroy();
-    const upstream = net.connect(port, "127.0.0.1");
-    for (const [a, b] of [[client, upstream], [upstream, client]]) {
-      open.add(a);
-      a.on("close", () => { open.delete(a); b.destroy(); });
-      a.on("error", () => b.destroy());
-      a.pipe(b);
-    }
-  });
-  return {
-    server,
-    listen: () => new Promise((ok) => server.listen(0, "127.0.0.1", () => ok(`http://127.0.0.1:${server.address().port}`))),
-    cut() {
-      refusing = true;
-      for (const s of open) s.destroy();
-    },
-    restore() {
-      refusing = false;
-    },
-    close: () => new Promise((ok) => { for (const s of open) s.destroy(); server.close(ok); }),
-  };
-}
 
 let server, browser, relay, via;
 before(async () => {
@@ -74,14 +44,6 @@ const status = (page) => page.locator("#status").getAttribute("data-state");
 const tH = (page) => page.locator("#n-t_h").inputValue();
 const until = (page, fn, arg, timeout = 10000) => page.waitForFunction(fn, arg, { timeout });
 const liveIs = (page, mode, timeout) => until(page, (m) => document.body.dataset.live === m, mode, timeout);
-
-async function violations(page) {
-  await page.evaluate(AXE);
-  return page.evaluate(async () => {
-    const r = await window.axe.run(document, { resultTypes: ["violations"] });
-    return r.violations.map((v) => `${v.id}: ${v.nodes.map((n) => n.target.join(" ")).join(", ")}`);
-  });
-}
 
 /** Drags the T_h slider of `page` near the cold end of its track, below the onset (the track is
  * fine around the onset and coarse beyond it: track.js). */

@@ -5,11 +5,10 @@ import assert from "node:assert/strict";
 import { mkdirSync, readFileSync } from "node:fs";
 import { test } from "node:test";
 import jsQR from "jsqr";
-import { dragSlider, redraws, suite, tool } from "./harness.mjs";
+import { dragSlider, redraws, suite, tool, violations } from "./harness.mjs";
 
 const SHOTS = "target/browser";
 mkdirSync(SHOTS, { recursive: true });
-const AXE = readFileSync("node_modules/axe-core/axe.min.js", "utf8");
 
 const app = suite();
 const DESKTOP = { width: 1440, height: 900 };
@@ -20,15 +19,6 @@ const text = (page, sel) => page.locator(sel).innerText();
 const query = (page) => new URL(page.url()).searchParams;
 const attr = (page, sel, name) => page.locator(sel).getAttribute(name);
 const state = (page) => page.locator("#status").getAttribute("data-state");
-
-/** axe-core's violations on the page as it is now, one line each. */
-async function violations(page) {
-  await page.evaluate(AXE);
-  return page.evaluate(async () => {
-    const r = await window.axe.run(document, { resultTypes: ["violations"] });
-    return r.violations.map((v) => `${v.id}: ${v.nodes.map((n) => n.target.join(" ")).join(", ")}`);
-  });
-}
 
 /** Types `value` into the box `sel` and commits it. */
 async function type(page, sel, value) {

@@ -482,7 +482,7 @@ pub fn check(body: Value) -> Result<Lesson, ApiError> {
 
 /// The machine of a checked live state: its parameters and the view's load.
 fn machine_of(state: &CheckedState) -> Result<(Params, Load), String> {
-    let params = Params::new(state.params.clone()).map_err(|e| e.to_string())?;
+    let params = Params::new(state.params).map_err(|e| e.to_string())?;
     let load = state
         .view
         .as_ref()
