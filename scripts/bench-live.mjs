@@ -4,8 +4,13 @@
 // p50, p95, p99, max over every state every follower received), how many followers ended on the
 // final state, and the server's memory per follower (VmRSS before and after they connect).
 // With --pg URL two instances share PostgreSQL: the teacher publishes to A, the followers are on B.
+// With --answers, a question instead: the teacher asks it on A, FOLLOWERS answer it once each at
+// random moments over SECONDS (on A and B in turn with --pg), and the teacher's page polls the
+// count every --poll ms as the page does; prints the answer-to-tally time (from an answer's PUT
+// sent to the first count the teacher reads that includes it: p50, p95, max) and how long after
+// the last answer the teacher's count was complete.
 // Usage: node scripts/bench-live.mjs [--followers 1000] [--rate 20] [--seconds 10] [--pg URL]
-//        [--stalled 1] [--bin target/release/stirling-lab]
+//        [--stalled 1] [--answers] [--poll 100] [--bin target/release/stirling-lab]
 import { spawn } from "node:child_process";
 import { once } from "node:events";
 import { mkdtempSync, readFileSync, rmSync } from "node:fs";
@@ -25,6 +30,8 @@ const SECONDS = Number(arg("seconds", 10));
 const PG = arg("pg", null);
 const BIN = arg("bin", "target/release/stirling-lab");
 const STALLED = Number(arg("stalled", 1)); // followers that never read (0 for the comparison)
+const ANSWERS = process.argv.includes("--answers");
+const POLL_MS = Number(arg("poll", 100)); // the page's TALLY_EVERY_MS
 
 const dir = mkdtempSync(join(tmpdir(), "stirling-bench-live-"));
 const children = [];
@@ -42,12 +49,12 @@ async function serve(db) {
 const rssKiB = (pid) => Number(/VmRSS:\s+(\d+)/.exec(readFileSync(`/proc/${pid}/status`, "utf8"))[1]);
 const agent = new http.Agent({ keepAlive: true, maxSockets: 1 });
 
-function request(base, method, path, body, token) {
+function request(base, method, path, body, token, via = agent) {
   return new Promise((ok, fail) => {
     const data = body === undefined ? undefined : JSON.stringify(body);
     const req = http.request(`${base}${path}`, {
       method,
-      agent,
+      agent: via,
       headers: {
         ...(data ? { "content-type": "application/json", "content-length": Buffer.byteLength(data) } : {}),
         ...(token ? { authorization: `Bearer ${token}` } : {}),
@@ -92,13 +99,63 @@ function follow(base, code, sentAt, latencies) {
 
 const pct = (xs, p) => xs[Math.min(xs.length - 1, Math.floor((p / 100) * xs.length))];
 
-try {
-  const a = await serve(PG ?? join(dir, "a.db"));
-  const b = PG ? await serve(PG) : a;
-  const started = await request(a.url, "POST", "/api/live", {});
-  if (started.status !== 201) throw new Error(`start: ${started.status}`);
-  const { code, presenter_token: token } = started.body;
+/** The question benchmark (--answers): FOLLOWERS answers over SECONDS, the teacher polling. */
+async function answers(a, b, code, token) {
+  const many = new http.Agent({ keepAlive: true, maxSockets: 64 });
+  const asked = await request(a.url, "POST", `/api/live/${code}/questions`, { prompt: "At what T_h?", kind: "number", unit: "K", answer: { computed: "onset_t_h_k" } }, token);
+  if (asked.status !== 201) throw new Error(`ask: ${asked.status}`);
+  const qid = asked.body.question_id;
+  const ids = [];
+  for (let i = 0; i < FOLLOWERS; i += 50) {
+    ids.push(...(await Promise.all(Array.from({ length: Math.min(50, FOLLOWERS - i) }, async (_, k) => {
+      const on = (i + k) % 2 && PG ? b : a;
+      const r = await request(on.url, "POST", `/api/live/${code}/followers`, undefined, undefined, many);
+      if (r.status !== 201) throw new Error(`follower: ${r.status}`);
+      return { on, id: r.body.follower_id };
+    }))));
+  }
+  const reads = []; // [time the count was read, the count]
+  let polling = true;
+  const teacher = (async () => {
+    while (polling) {
+      const next = performance.now() + POLL_MS;
+      const r = await request(a.url, "GET", `/api/live/${code}/questions/${qid}`, undefined, token);
+      reads.push([performance.now(), r.body.count]);
+      const wait = next - performance.now();
+      if (wait > 0) await new Promise((ok) => setTimeout(ok, wait));
+    }
+  })();
+  const t0 = performance.now();
+  const sent = await Promise.all(ids.map(async ({ on, id }) => {
+    await new Promise((ok) => setTimeout(ok, Math.random() * SECONDS * 1000));
+    const at = performance.now();
+    const r = await request(on.url, "PUT", `/api/live/${code}/questions/${qid}/answers/${id}`, { value: 340 + Math.random() * 40 }, undefined, many);
+    if (r.status !== 204) throw new Error(`answer: ${r.status} ${JSON.stringify(r.body)}`);
+    return { at, acked: performance.now() };
+  }));
+  const lastAck = Math.max(...sent.map((s) => s.acked));
+  while (!reads.length || reads.at(-1)[1] < FOLLOWERS) {
+    if (performance.now() - lastAck > 10000) break;
+    await new Promise((ok) => setTimeout(ok, POLL_MS));
+  }
+  polling = false;
+  await teacher;
+  // The k-th answer acknowledged is in the first count read after its acknowledgement that has k.
+  sent.sort((x, y) => x.acked - y.acked);
+  const toTally = sent.map((s, k) => {
+    const seen = reads.find(([t, n]) => t >= s.acked && n >= k + 1);
+    return seen ? seen[0] - s.at : Infinity;
+  }).sort((x, y) => x - y);
+  const complete = reads.find(([, n]) => n >= FOLLOWERS);
+  const ms = (v) => `${v.toFixed(1)} ms`;
+  console.log(`bench-live --answers: ${FOLLOWERS} followers answering over ${((Math.max(...sent.map((s) => s.at)) - t0) / 1000).toFixed(1)} s${PG ? ", on instances A and B in turn (PostgreSQL between), the teacher on A" : " on one instance"}, the teacher reading the count every ${POLL_MS} ms`);
+  console.log(`  answer to tally: p50 ${ms(pct(toTally, 50))}, p95 ${ms(pct(toTally, 95))}, max ${ms(toTally.at(-1))}`);
+  console.log(`  the count complete (${complete ? complete[1] : reads.at(-1)[1]} of ${FOLLOWERS}) ${complete ? ms(complete[0] - lastAck) : "never"} after the last answer was acknowledged`);
+  process.exitCode = complete && pct(toTally, 95) <= 200 && complete[0] - lastAck <= 1000 ? 0 : 1;
+}
 
+/** The broadcast benchmark: FOLLOWERS streams, the teacher publishing RATE states a second. */
+async function broadcast(a, b, code, token) {
   const sentAt = new Map();
   const latencies = [];
   const before = rssKiB(b.pid);
@@ -144,6 +201,15 @@ try {
   for (const f of followers) f.close();
   for (const s of stalled) s.destroy();
   process.exitCode = finalOk === FOLLOWERS ? 0 : 1;
+}
+
+try {
+  const a = await serve(PG ?? join(dir, "a.db"));
+  const b = PG ? await serve(PG) : a;
+  const started = await request(a.url, "POST", "/api/live", {});
+  if (started.status !== 201) throw new Error(`start: ${started.status}`);
+  const { code, presenter_token: token } = started.body;
+  await (ANSWERS ? answers : broadcast)(a, b, code, token);
 } finally {
   for (const c of children) c.kill("SIGTERM");
   await Promise.all(children.map((c) => once(c, "exit")));

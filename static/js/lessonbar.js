@@ -10,7 +10,7 @@ import { drawTally } from "./question.js";
 
 const ASKED = "stirling-live-question"; // this tab's question being counted: {code, qid, step}
 const PRESENTING = "stirling-lesson-presenting"; // this tab's lesson being presented: {lesson, step}
-const TALLY_EVERY_MS = 250;
+const TALLY_EVERY_MS = 100; // the answer-to-tally benchmark: scripts/bench-live.mjs --answers
 
 const lessons = new Map(); // id → the stored lesson, fetched once
 async function lessonById(id) {
