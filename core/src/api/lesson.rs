@@ -310,7 +310,8 @@ pub fn check_question(body: Value) -> Result<Question, ApiError> {
             "a choice question has no unit",
         ));
     }
-    if let (Some(kind), Some(a)) = (kind, &req.answer) {
+    let answer_read = !problems.iter().any(|p| p.field.starts_with("answer"));
+    if let (Some(kind), Some(a), true) = (kind, &req.answer, answer_read) {
         let given = [a.choice.is_some(), a.value.is_some(), a.computed.is_some()];
         let reason = match (kind, given) {
             (_, g) if g.iter().filter(|&&x| x).count() != 1 => {
@@ -531,7 +532,7 @@ pub fn resolve(mut q: Question, state: &CheckedState) -> Result<Question, ApiErr
 /// An answer to `q` checked: exactly the field its kind takes, in range.
 pub fn check_answer(q: &Question, body: Value) -> Result<Answer, ApiError> {
     let (a, mut problems) = super::decode::read::<Answer>(body);
-    let Some(a) = a else {
+    let Some(a) = a.filter(|_| problems.is_empty()) else {
         return Err(ApiError::Invalid(problems));
     };
     match (q.kind, a.choice, a.value) {
