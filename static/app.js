@@ -61,11 +61,13 @@ applyTheme(localStorage.getItem("stirling-theme") ?? (matchMedia("(prefers-color
 
 // ------------------------------------------------------------------ changes and history
 
+// A lesson being presented: its step is part of each record (Undo of Next goes back a step).
 const history = createHistory(
-  () => ({ preset: state.preset, presetParams: state.presetParams, overrides: { ...state.overrides }, load: state.load }),
-  (s) => {
+  () => ({ preset: state.preset, presetParams: state.presetParams, overrides: { ...state.overrides }, load: state.load, lessonStep: lessonBar.step }),
+  ({ lessonStep, ...s }) => {
     acceptAll();
     store.change((i) => Object.assign(i, s, { overrides: { ...s.overrides } }));
+    lessonBar.restoreStep(lessonStep);
   },
 );
 
@@ -288,12 +290,29 @@ function showStep(step) {
   const large = step.present.filter((k) => presentation.keys.includes(k));
   const present = state.present.length ? (large.length ? large : state.present) : [];
   replace({ ...importedState(step.view), present });
+  applyZoom(step.zoom);
+}
+
+/** Each plot with a view of its own (the root locus, the Nyquist plot), by `panel.chart`. */
+const views = () => registry.panels.flatMap((p) => Object.entries(p.charts ?? {})
+  .map(([name, chart]) => [`${p.key}.${name}`, chart.plot?.view]).filter(([, v]) => v?.set));
+/** The plots zoomed now: each one's box. */
+const zoomOf = () => Object.fromEntries(views().filter(([, v]) => v.zoomed())
+  .map(([k, v]) => [k, v.box().map((x) => Number(x.toPrecision(6)))]));
+/** A step's zoom on the plots: each named plot at its box, the others fitted to their data. */
+function applyZoom(zoom = {}) {
+  for (const [k, v] of views()) {
+    if (zoom[k]) v.set(zoom[k]);
+    else if (v.zoomed()) v.set(null);
+  }
 }
 const editor = createLessonEditor({
   view: () => record(state),
   present: () => [...state.present],
+  zoom: zoomOf,
   presetParams: (id) => PRESETS.find((p) => p.id === id)?.params,
-  preview: showStep,
+  // Shown from the editor: the lesson presented goes to that step; another, only the page.
+  preview: (step, i, id) => lessonBar.showFromEditor(id, i) || showStep(step),
   presentLesson: async (lesson, i) => {
     // Full screen asks for the click itself; the projector view follows.
     document.documentElement.requestFullscreen?.().catch(() => {});
@@ -307,10 +326,11 @@ const editor = createLessonEditor({
 const lessonBar = createLessonBar({
   show: showStep,
   presenter: () => presenter,
-  follower: liveSession ? { explore: () => follower?.explore() } : null,
+  follower: liveSession ? { explore: () => follower?.explore(), follow: () => follower?.follow() } : null,
   save: async (l) => l.id ?? (await editor.save()),
   onStep: () => presenter?.publish(),
   leave: () => $("present-exit").click(),
+  redraw: () => mount(),
 });
 $("lesson-edit").addEventListener("click", () => $("lesson-open").click());
 
@@ -320,7 +340,8 @@ $("lesson-edit").addEventListener("click", () => $("lesson-open").click());
 function applyLive(s) {
   acceptAll();
   store.change((i) => Object.assign(i, importedState(s), { present: i.present }));
-  lessonBar.follow(s.lesson ?? null);
+  // A new step of the lesson followed: its plots as the teacher zoomed them.
+  lessonBar.follow(s.lesson ?? null).then((step) => step && applyZoom(step.zoom));
 }
 
 async function start() {
@@ -347,7 +368,7 @@ async function start() {
   work = createWork(registry, store, compute, near);
   store.subscribe((s) => [s.changes, s.gesture, s.anyRefused], () => work.run());
   if (liveSession) {
-    const card = createQuestionCard(liveSession.code.replace("-", ""));
+    const card = createQuestionCard(liveSession.code.replace("-", ""), () => mount());
     follower = startFollowing(liveSession, applyLive, () => store.change(() => {}), (q) => card.show(q), () => lessonBar.rejoin());
   } else {
     presenter = startPresenting(() => ({ preset: state.preset, params: currentParams(state), view: viewOf(state), ...(lessonBar.at() ? { lesson: lessonBar.at() } : {}) }), () => lessonBar.redraw());

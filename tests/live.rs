@@ -807,6 +807,8 @@ fn a_question_is_asked_answered_counted_closed_and_revealed() {
     assert_eq!(asked["question_id"], qid.as_str());
     assert_eq!(asked["open"], true);
     assert!(asked.get("answer").is_none(), "{asked}");
+    // Which figure the answer is (not its value): the pages hide what shows it until the reveal.
+    assert_eq!(asked["conceals"], "onset_t_h_k");
     let late = Follower::connect(&s, &code, None);
     assert_eq!(late.next(5.0).unwrap().event, "state");
     assert_eq!(late.next(5.0).unwrap().event, "question");

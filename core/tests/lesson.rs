@@ -128,6 +128,23 @@ fn a_question_is_checked_field_by_field_at_its_bounds() {
         assert_eq!(refused_question(q.clone()), want, "{q}");
     }
     assert_eq!(refused_question(json!([1])), ["body"]);
+    // An over-long text is shown by its length, not echoed; a blank one as sent.
+    let e =
+        lesson::check_question(json!({"prompt": "p".repeat(301), "kind": "number"})).unwrap_err();
+    let ApiError::Invalid(p) = e else { panic!() };
+    assert_eq!(p[0].value, json!("(301 characters)"));
+    assert_eq!(p[0].reason, "must be 1 to 300 characters, not only spaces");
+    let ApiError::Invalid(p) =
+        lesson::check_question(json!({"prompt": " ", "kind": "number", "unit": "u".repeat(17)}))
+            .unwrap_err()
+    else {
+        panic!()
+    };
+    assert_eq!(
+        (p[0].value.clone(), p[1].value.clone()),
+        (json!(" "), json!("(17 characters)"))
+    );
+    assert_eq!(p[1].reason, "must be at most 16 characters");
 }
 
 #[test]
@@ -199,10 +216,55 @@ fn a_lesson_is_checked_with_every_step_named_and_its_bounds() {
             ..Default::default()
         })
     );
+    // A step's zoom: each plot's box, kept as sent.
+    let zoomed = lesson::check(
+        json!({"title": "t", "steps": [{"title": "z", "view": {"params": {}},
+        "zoom": {"locus.locus": [-20, 5, -100, 100], "bode.bode": [0.1, 100, -40, 20]}}]}),
+    )
+    .unwrap();
+    assert_eq!(
+        zoomed.steps[0].zoom["locus.locus"],
+        [-20.0, 5.0, -100.0, 100.0]
+    );
+    assert_eq!(zoomed.steps[0].zoom.len(), 2);
+    assert!(full.steps[0].zoom.is_empty());
+    let many: serde_json::Map<String, Value> = (0..17)
+        .map(|i| (format!("p.c{}", "x".repeat(i)), json!([0, 1, 0, 1])))
+        .collect();
     let refused = |v: Value| fields(lesson::check(v).unwrap_err());
+    assert_eq!(
+        refused(
+            json!({"title": "t", "steps": [{"title": "z", "view": {"params": {}}, "zoom": many}]})
+        ),
+        ["steps[0].zoom"]
+    );
+    assert_eq!(
+        refused(
+            json!({"title": "t", "steps": [{"title": "z", "view": {"params": {}}, "zoom": {
+            "Locus": [0, 1, 0, 1], "a": [1, 0, 0, 1], "b": [0, 1, 1, 1], "c": [0, 1, 0], "d": [0, 1, 0, 1, 2], "ok.one": [0, 1, 0, 1]}}]})
+        ),
+        [
+            "steps[0].zoom.Locus",
+            "steps[0].zoom.a",
+            "steps[0].zoom.b",
+            "steps[0].zoom.c",
+            "steps[0].zoom.d"
+        ]
+    );
     assert_eq!(refused(json!({"steps": [step(engine.clone())]})), ["title"]);
     assert_eq!(refused(json!({"title": "t"})), ["steps"]);
     assert_eq!(refused(json!({"title": "t", "steps": []})), ["steps"]);
+    assert_eq!(
+        refused(json!({"title": "t", "steps": "all"})),
+        ["steps"],
+        "named once"
+    );
+    let ApiError::Invalid(p) =
+        lesson::check(json!({"title": "t", "steps": [{"title": "a", "view": 3}]})).unwrap_err()
+    else {
+        panic!()
+    };
+    assert_eq!(p[0].reason, "must be a JSON object (an engine and a view)");
     let over: Vec<Value> = (0..=STEPS_MAX).map(|_| step(engine.clone())).collect();
     assert_eq!(refused(json!({"title": "t", "steps": over})), ["steps"]);
     assert_eq!(
@@ -333,11 +395,11 @@ fn a_choice_question_s_tally_counts_each_choice() {
             value: None,
         })
         .collect();
-    let c = lesson::count(&q, &ans);
+    let c = lesson::count(&q, &ans, false);
     assert_eq!(c.count, 6);
     assert_eq!(c.tally, Some(vec![2, 1, 3]));
     assert!(c.histogram.is_none());
-    let none = lesson::count(&q, &[]);
+    let none = lesson::count(&q, &[], true);
     assert_eq!((none.count, none.tally), (0, Some(vec![0, 0, 0])));
 }
 
@@ -483,7 +545,7 @@ fn a_number_question_s_histogram_is_the_bins_worked_out_here() {
             value: Some(v),
         })
         .collect();
-    let c = lesson::count(&q, &ans);
+    let c = lesson::count(&q, &ans, true);
     assert_eq!(c.count, 3);
     assert!(c.tally.is_none());
     let h = c.histogram.unwrap();
@@ -492,4 +554,8 @@ fn a_number_question_s_histogram_is_the_bins_worked_out_here() {
         "the answer inside the range"
     );
     assert_eq!(h.counts.iter().sum::<u64>(), 3);
+    // Before the reveal the range is the answers' alone: it does not point at the answer.
+    let before = lesson::count(&q, &ans, false).histogram.unwrap();
+    assert_eq!(before, lesson::histogram(&[345.0, 352.0, 359.0], None));
+    assert!(before.from + before.width * before.counts.len() as f64 <= 360.0 + before.width);
 }

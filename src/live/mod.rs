@@ -21,6 +21,7 @@ use utoipa::ToSchema;
 
 use crate::store::{LiveRow, Store, StoreError, now_ms};
 pub use code::{display, parse};
+use stirling_lab::analysis::design::Figure;
 use stirling_lab::api::lesson::{AnswerKey, QuestionKind};
 use stirling_lab::api::live::CheckedState;
 
@@ -95,6 +96,11 @@ pub struct Asked {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     #[schema(value_type = Option<Object>)]
     pub answer: Option<AnswerKey>,
+    /// The figure of the analysis its answer is, when computed (the value stays hidden until the
+    /// reveal; a page hides what shows that figure meanwhile).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(value_type = Option<String>)]
+    pub conceals: Option<Figure>,
 }
 
 /// A new session, as `POST /api/live` answers.

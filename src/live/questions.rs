@@ -63,6 +63,7 @@ fn asked(qid: &str, q: &Question, step: Option<i64>, open: bool, revealed: bool)
         open,
         revealed,
         answer: if revealed { q.answer } else { None },
+        conceals: q.answer.and_then(|a| a.computed),
     }
 }
 
@@ -243,7 +244,8 @@ impl Live {
             .iter()
             .filter_map(|a| serde_json::from_str(a).ok())
             .collect();
-        let c = lesson::count(&q, &answers);
+        // The answer marked on the histogram (its range stretched to it) only once it is shown.
+        let c = lesson::count(&q, &answers, row.revealed);
         Ok(Tally {
             question_id: qid.to_string(),
             prompt: q.prompt,

@@ -147,7 +147,8 @@ export function createControls(store, on) {
     resized.observe(dock);
     // A drag that ends off the slider ends all the same.
     addEventListener("pointerup", () => dragging && release());
-    store.subscribe((s) => [currentParams(s.inputs), s.inputs.overrides, s.inputs.preset, s.refused, ranges()], sync);
+    // The fine band is centred on the onset of the answer drawn (it arrives after the change).
+    store.subscribe((s) => [currentParams(s.inputs), s.inputs.overrides, s.inputs.preset, s.refused, ranges(), store.result("analysis")?.onset_t_h_k], sync);
   }
 
   /** A main parameter's shown range, as the core gives it for this engine, in shown units. */
@@ -195,7 +196,7 @@ export function createControls(store, on) {
     }
     if (!band) {
       band = Object.assign(document.createElement("div"), { className: "fine" });
-      band.innerHTML = `<span class="band"></span><span class="label"></span>`;
+      band.innerHTML = `<span class="band"></span><span class="label" data-shows="onset_t_h_k"></span>`;
       slider.querySelector(".row").after(band);
     }
     // Under the thumb's travel: half a thumb in from the range's left edge.

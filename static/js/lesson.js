@@ -13,9 +13,10 @@ export const newQuestion = () => ({ prompt: "", kind: "number", choices: [], uni
 
 const edited = (lesson, steps, more = {}) => ({ ...lesson, ...more, id: null, steps });
 
-/** `lesson` with a step of `view` (`{preset, params, view}`) at its end (or after `at`). */
-export function addStep(lesson, view, present = [], title = "", at = lesson.steps.length - 1) {
-  const step = { title: title || `Step ${lesson.steps.length + 1}`, note: "", view, present: [...present], question: null };
+/** `lesson` with a step of `view` (`{preset, params, view}`), the charts shown large and the
+ * plots' zoom (`{"panel.chart": [x0, x1, y0, y1]}`) at its end (or after `at`). */
+export function addStep(lesson, view, present = [], title = "", at = lesson.steps.length - 1, zoom = {}) {
+  const step = { title: title || `Step ${lesson.steps.length + 1}`, note: "", view, present: [...present], zoom: { ...zoom }, question: null };
   const steps = [...lesson.steps];
   steps.splice(at + 1, 0, step);
   return edited(lesson, steps);
@@ -42,7 +43,8 @@ export function editStep(lesson, i, patch) {
 
 export const retitle = (lesson, title) => edited(lesson, lesson.steps, { title });
 
-/** A question as the server takes it (empty fields left out). */
+/** A question as the server takes it (empty fields left out; `answering`, the editor's choice of
+ * how the answer is given, is the page's own). */
 export function questionBody(q) {
   const out = { prompt: q.prompt, kind: q.kind };
   if (q.kind === "choice") out.choices = q.choices;
@@ -60,6 +62,7 @@ export function body(lesson) {
       ...(s.note ? { note: s.note } : {}),
       view: s.view,
       ...(s.present.length ? { present: s.present } : {}),
+      ...(Object.keys(s.zoom ?? {}).length ? { zoom: s.zoom } : {}),
       ...(s.question ? { question: questionBody(s.question) } : {}),
     })),
   };
@@ -75,6 +78,7 @@ export function fromChecked(l, id = null) {
       note: s.note ?? "",
       view: s.view,
       present: s.present ?? [],
+      zoom: s.zoom ?? {},
       question: s.question ? { ...newQuestion(), ...s.question, choices: s.question.choices ?? [], unit: s.question.unit ?? "", answer: s.question.answer ?? null } : null,
     })),
   };
@@ -85,7 +89,7 @@ export function fromStorage(text) {
   try {
     const l = JSON.parse(text ?? "null");
     if (!l || typeof l.title !== "string" || !Array.isArray(l.steps)) return null;
-    return { id: typeof l.id === "string" ? l.id : null, title: l.title, steps: l.steps.filter((s) => s && s.view && typeof s.title === "string").map((s) => ({ note: "", present: [], question: null, ...s })) };
+    return { id: typeof l.id === "string" ? l.id : null, title: l.title, steps: l.steps.filter((s) => s && s.view && typeof s.title === "string").map((s) => ({ note: "", present: [], zoom: {}, question: null, ...s })) };
   } catch {
     return null;
   }

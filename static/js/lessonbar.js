@@ -6,7 +6,7 @@
 
 import { $ } from "./dom.js";
 import { clampStep, fromChecked, questionBody } from "./lesson.js";
-import { drawTally } from "./question.js";
+import { conceal, drawTally } from "./question.js";
 
 const ASKED = "stirling-live-question"; // this tab's question being counted: {code, qid, step}
 const PRESENTING = "stirling-lesson-presenting"; // this tab's lesson being presented: {lesson, step}
@@ -32,9 +32,10 @@ async function lessonById(id) {
  * @param {object} o {show(step) (the page shows the step: its engine, view and charts),
  *   presenter() (live.js's presenter, when this page presents live), follower (a follower's, or
  *   null), save(lesson) (the lesson's id, saved first when it has none), onStep() (the step
- *   changed: publish), leave() (presentation mode ends)}
+ *   changed: publish), leave() (presentation mode ends), redraw() (the plots drawn again: a
+ *   figure the class predicts is hidden or shown)}
  */
-export function createLessonBar({ show, presenter, follower, save, onStep, leave }) {
+export function createLessonBar({ show, presenter, follower, save, onStep, leave, redraw }) {
   let lesson = null;
   let step = 0;
   let mine = null; // a follower stepping on its own: the step it is at
@@ -52,14 +53,18 @@ export function createLessonBar({ show, presenter, follower, save, onStep, leave
     if (!lesson) return;
     const at = mine ?? step;
     const s = lesson.steps[at];
-    $("lesson-where").textContent = `${lesson.title} · step ${at + 1} of ${lesson.steps.length}`;
+    const behind = mine !== null && mine !== step ? ` · the class is at step ${step + 1}` : "";
+    $("lesson-where").textContent = `${lesson.title} · step ${at + 1} of ${lesson.steps.length}${behind}`;
     $("lesson-step-title").textContent = s.title;
     $("lesson-note").textContent = s.note;
     $("lesson-note").hidden = !s.note;
     $("lesson-prev").disabled = at === 0;
-    $("lesson-next").disabled = at === lesson.steps.length - 1;
+    // A follower steps back on their own, never ahead of the class.
+    $("lesson-next").disabled = at === (follower ? step : lesson.steps.length - 1);
     const live = presenter()?.session;
-    $("lesson-ask").hidden = !(s.question && live && !follower);
+    // Asked once: the count of that question, until the teacher hides it and asks anew.
+    const counting = asked && asked.lesson === lesson.id && asked.step === step;
+    $("lesson-ask").hidden = !(s.question && live && !follower) || counting;
     $("lesson-leave").hidden = !!follower;
     $("lesson-edit").hidden = !!follower;
   }
@@ -67,16 +72,28 @@ export function createLessonBar({ show, presenter, follower, save, onStep, leave
   function go(i) {
     if (!lesson) return;
     if (follower) {
-      // A follower steps on its own; the presenter's step waits behind Follow again.
-      mine = clampStep(lesson, i);
+      // A follower steps on its own (back, up to the class's step); the presenter's step waits
+      // behind Follow again.
+      mine = Math.min(clampStep(lesson, i), step);
+      if (mine === step) return rejoin();
       follower.explore();
       show(lesson.steps[mine]);
       return draw();
     }
-    step = clampStep(lesson, i);
-    show(lesson.steps[step]);
+    // The step moves after the page does, so that Undo's record of the page before has the
+    // step before.
+    const next = clampStep(lesson, i);
+    show(lesson.steps[next]);
+    step = next;
     draw();
     onStep();
+  }
+
+  /** A follower back at the class's step. */
+  function rejoin() {
+    mine = null;
+    follower?.follow();
+    draw();
   }
 
   // ---------------------------------------------------------------- the teacher's question
@@ -93,6 +110,8 @@ export function createLessonBar({ show, presenter, follower, save, onStep, leave
       if (!res.ok) return;
       const t = await res.json();
       showTally(true);
+      // What the class predicts stays hidden on the projector too, until it is revealed.
+      conceal(t.revealed ? null : t.answer?.computed ?? null, redraw);
       drawTally($("tally-box"), t);
       $("tally-close").hidden = !t.open;
       $("tally-reveal").hidden = t.revealed || !t.answer;
@@ -116,6 +135,8 @@ export function createLessonBar({ show, presenter, follower, save, onStep, leave
     asked = null;
     sessionStorage.removeItem(ASKED);
     showTally(false);
+    conceal(null, redraw);
+    draw();
   }
   function showTally(on) {
     $("question-tally").hidden = !on;
@@ -134,8 +155,9 @@ export function createLessonBar({ show, presenter, follower, save, onStep, leave
       showTally(true);
       return;
     }
-    asked = { code: s.code, qid: b.question_id, step };
+    asked = { code: s.code, qid: b.question_id, lesson: lesson.id, step };
     sessionStorage.setItem(ASKED, JSON.stringify(asked));
+    draw();
     count();
   });
   const settle = (what) => async () => {
@@ -189,25 +211,47 @@ export function createLessonBar({ show, presenter, follower, save, onStep, leave
       go(i);
       return true;
     },
-    /** The lesson step a live state names (a follower's page): shown beside the plots. */
+    /** The lesson step a live state names (a follower's page): shown beside the plots. The step,
+     * when it is another than the one before (its plots' zoom is the page's to apply), else null. */
     async follow(at) {
       if (!at) {
         lesson = null;
-        return draw();
+        draw();
+        return null;
       }
+      const before = lesson && `${lesson.id}:${step}`;
       try {
         lesson = await lessonById(at.id);
         step = clampStep(lesson, at.step);
         draw();
+        return before === `${lesson.id}:${step}` ? null : lesson.steps[step];
       } catch {
         lesson = null;
         draw();
+        return null;
       }
     },
-    /** Following again: the presenter's step. */
+    /** Following again (the live bar's button): the presenter's step. */
     rejoin() {
       mine = null;
       draw();
+    },
+    /** The step presented (Undo's record of it). */
+    get step() {
+      return lesson && !follower ? step : null;
+    },
+    /** Undo or redo took the page back to step `i`'s record: the bar goes with it. */
+    restoreStep(i) {
+      if (!lesson || follower || i == null) return;
+      step = clampStep(lesson, i);
+      draw();
+      onStep();
+    },
+    /** Step `i` of the lesson with this id shown from the editor: the bar goes there too. */
+    showFromEditor(id, i) {
+      if (!lesson || follower || lesson.id !== id) return false;
+      go(i);
+      return true;
     },
     /** Once this page presents live: a question counted before a reload is counted again. */
     resume() {

@@ -25,16 +25,17 @@ function summary(step, presetParams) {
   const changed = Object.entries(v.params).filter(([k, x]) => presetParams(v.preset)?.[k] !== x).map(([k, x]) => paramText(k, x));
   const load = v.view?.load && v.view.load.kind !== "none" ? [`load: ${v.view.load.kind}`] : [];
   const shows = step.present.length ? [`shows ${step.present.join(" and ")}`] : [];
-  return [v.preset, ...changed, ...load, ...shows].join(" · ");
+  const zoomed = Object.keys(step.zoom ?? {}).map((k) => `${k.split(".")[0]} zoomed`);
+  return [v.preset, ...changed, ...load, ...shows, ...zoomed].join(" · ");
 }
 
 /**
  * @param {object} o {view() (the page's view as a step keeps it: {preset, params, view}),
- *   present() (the charts shown large now), presetParams(id), preview(step) (shows a step on the
- *   page), presentLesson(lesson, i) (presents it from step i), opened (a lesson the page was
+ *   present() (the charts shown large now), zoom() (the plots zoomed now, by `panel.chart`), presetParams(id), preview(step, i, lessonId) (shows
+ *   step i on the page), presentLesson(lesson, i) (presents it from step i), opened (a lesson the page was
  *   opened with, or null)}
  */
-export function createLessonEditor({ view, present, presetParams, preview, presentLesson, opened }) {
+export function createLessonEditor({ view, present, zoom, presetParams, preview, presentLesson, opened }) {
   let lesson = opened ?? L.fromStorage(localStorage.getItem(DRAFT)) ?? L.emptyLesson();
   const dialog = $("lesson-dialog");
 
@@ -91,16 +92,18 @@ export function createLessonEditor({ view, present, presetParams, preview, prese
       const how = el("select", {});
       how.setAttribute("aria-label", `Step ${i + 1}: answer`);
       const hasLoad = step.view.view?.load && step.view.view.load.kind !== "none";
-      how.append(el("option", { value: "", textContent: "No answer to reveal" }), el("option", { value: "value", textContent: "A number I give", selected: q.answer?.value != null && !q.answer?.computed }));
+      const giving = q.answering === "value" || (q.answer?.value != null && !q.answer?.computed);
+      how.append(el("option", { value: "", textContent: "No answer to reveal" }), el("option", { value: "value", textContent: "A number I give", selected: giving }));
       for (const f of META.design_figures.filter((f) => hasLoad || !f.needs_load)) {
         how.append(el("option", { value: `computed:${f.id}`, textContent: `Computed: ${f.label} (${f.unit})`, selected: q.answer?.computed === f.id }));
       }
-      const value = el("input", { type: "number", step: "any", value: q.answer?.value ?? "", hidden: !(q.answer?.value != null && !q.answer?.computed) });
+      const value = el("input", { type: "number", step: "any", value: q.answer?.value ?? "", hidden: !giving, placeholder: "the answer" });
       value.setAttribute("aria-label", `Step ${i + 1}: the answer`);
       how.addEventListener("change", () => {
         const cur = lesson.steps[i].question;
         let answer = null, unitNow = cur.unit;
-        if (how.value === "value") answer = { value: Number(value.value) || 0 };
+        // A number given: none until it is typed (an empty box is no answer, never 0).
+        if (how.value === "value") answer = Number.isFinite(value.valueAsNumber) ? { value: value.valueAsNumber } : null;
         else if (how.value.startsWith("computed:")) {
           const id = how.value.slice(9);
           answer = { computed: id };
@@ -108,9 +111,9 @@ export function createLessonEditor({ view, present, presetParams, preview, prese
           if (!unitNow) unitNow = META.design_figures.find((f) => f.id === id)?.unit ?? "";
         }
         value.hidden = how.value !== "value";
-        set(L.editStep(lesson, i, { question: { ...cur, answer, unit: unitNow } }));
+        set(L.editStep(lesson, i, { question: { ...cur, answer, unit: unitNow, answering: how.value === "value" ? "value" : undefined } }));
       });
-      value.addEventListener("input", () => Number.isFinite(value.valueAsNumber) && set(L.editStep(lesson, i, { question: { ...lesson.steps[i].question, answer: { value: value.valueAsNumber } } }), false));
+      value.addEventListener("input", () => set(L.editStep(lesson, i, { question: { ...lesson.steps[i].question, answer: Number.isFinite(value.valueAsNumber) ? { value: value.valueAsNumber } : null } }), false));
       box.append(el("label", { className: "inline" }, "Unit ", unit), el("label", {}, "Answer ", how, value));
     }
     return box;
@@ -139,8 +142,8 @@ export function createLessonEditor({ view, present, presetParams, preview, prese
           el("span", { className: "step-n", textContent: String(n) }), title,
           button("↑", `Move step ${n} up`, () => set(L.moveStep(lesson, i, -1)), i === 0),
           button("↓", `Move step ${n} down`, () => set(L.moveStep(lesson, i, 1)), i === lesson.steps.length - 1),
-          button("Show", `Show step ${n} on the page`, () => preview(lesson.steps[i])),
-          button("Set from page", `Set from page: step ${n} shows the page as it is now`, () => set(L.editStep(lesson, i, { view: view(), present: present() }))),
+          button("Show", `Show step ${n} on the page`, () => preview(lesson.steps[i], i, lesson.id)),
+          button("Set from page", `Set from page: step ${n} shows the page as it is now`, () => set(L.editStep(lesson, i, { view: view(), present: present(), zoom: zoom() }))),
           button("Remove", `Remove step ${n}`, () => set(L.removeStep(lesson, i)))),
         note,
         el("p", { className: "hint step-summary", textContent: summary(step, presetParams) }),
@@ -148,15 +151,24 @@ export function createLessonEditor({ view, present, presetParams, preview, prese
     }));
   }
 
+  // Beside the page, not over it: the page stays live, so a step is set there and added here.
   $("lesson-open").addEventListener("click", () => {
     error("");
     draw();
-    dialog.showModal();
+    if (!dialog.open) dialog.show();
   });
   $("lesson-close").addEventListener("click", () => dialog.close());
+  // Not modal, so the browser leaves Escape to the page: it closes the editor when inside it.
+  dialog.addEventListener("keydown", (e) => {
+    if (e.key === "Escape") {
+      e.preventDefault();
+      dialog.close();
+      $("lesson-open").focus();
+    }
+  });
   $("lesson-title").addEventListener("input", () => set(L.retitle(lesson, $("lesson-title").value), false));
   $("lesson-add").addEventListener("click", () => {
-    set(L.addStep(lesson, view(), present()));
+    set(L.addStep(lesson, view(), present(), "", lesson.steps.length - 1, zoom()));
     $("lesson-steps").lastElementChild?.querySelector("input")?.focus();
   });
   $("lesson-present").addEventListener("click", () => {
@@ -172,7 +184,7 @@ export function createLessonEditor({ view, present, presetParams, preview, prese
     const b = await res.json().catch(() => ({ error: `the server answered ${res.status}`, fields: [] }));
     if (res.status !== 201) {
       error(`The lesson cannot be saved: ${describeError(b)}`);
-      if (!dialog.open) dialog.showModal();
+      if (!dialog.open) dialog.show();
       return null;
     }
     set({ ...lesson, id: b.id }, false);

@@ -85,6 +85,8 @@ export function createPresenter({ state, onChange, onError }) {
       return session && { ...session, followers };
     },
     async start() {
+      // One session a tab: starting again is the session running.
+      if (session) return session;
       const res = await fetch("/api/live", {
         method: "POST",
         headers: { "content-type": "application/json", accept: "application/json" },

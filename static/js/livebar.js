@@ -32,10 +32,13 @@ export function startPresenting(body, onSession = () => {}) {
       if (!s) {
         liveBar("off", "", []);
         $("present-live").hidden = false;
+        $("present-bar-live").textContent = "Present live";
         if ($("live-dialog").open) $("live-dialog").close();
         return;
       }
       $("present-live").hidden = true;
+      // The projector's bar: the session's link and code again, never a second session.
+      $("present-bar-live").textContent = `Live ${s.code}`;
       const n = `${s.followers} following`;
       liveBar("presenting", `Live session ${s.code} · ${n}`, ["live-show", "live-end"]);
       $("live-followers").textContent = `${n} now.`;
@@ -54,6 +57,7 @@ export function startPresenting(body, onSession = () => {}) {
     },
   });
   $("present-live").addEventListener("click", async () => {
+    if (presenter.session) return showLiveDialog();
     try {
       await presenter.start();
       showLiveDialog();
@@ -85,6 +89,7 @@ const FOLLOW_WORDS = {
  */
 export function startFollowing(session, apply, onMode, onQuestion, onFollow) {
   $("present-live").hidden = true;
+  $("present-bar-live").hidden = true;
   const show = (mode, detail) => {
     const [words, buttons] = FOLLOW_WORDS[mode];
     const why = mode === "ended" && detail ? ` (${detail}). The page stays as it was: explore it, or Save & share your own copy.` : "";

@@ -32,7 +32,10 @@ export function howClose(q, a) {
   if (q.kind === "choice") return a.choice === q.answer.choice ? "Right." : "Not this time.";
   const off = a.value - q.answer.value;
   const near = Math.abs(off) <= 1e-3 * Math.max(1, Math.abs(q.answer.value));
-  return near ? "Right on." : `Yours is ${withUnit(Math.abs(off), q.unit)} ${off < 0 ? "below" : "above"} it.`;
+  // The difference to the answer's own last digit, as the answer is written.
+  const decimals = (num(q.answer.value).split(".")[1] ?? "").length;
+  const by = Number(Math.abs(off).toFixed(decimals));
+  return near ? "Right on." : `Yours is ${by}${q.unit ? ` ${q.unit}` : ""} ${off < 0 ? "below" : "above"} it.`;
 }
 
 /** The teacher's count of `t` (`GET …/questions/{qid}`) drawn into `box`. */
@@ -100,14 +103,33 @@ function histogram(h, mark, unit) {
   return out;
 }
 
+/**
+ * While a question whose answer is the analysis' `figure` waits for its reveal, what shows that
+ * figure on the page is hidden (the elements marked `data-shows`, the locus's crossing labels);
+ * `null` shows it all again. `redraw()` draws the plots again when it changes.
+ */
+export function conceal(figure, redraw) {
+  const was = document.body.dataset.conceal ?? null;
+  if (was === (figure ?? null)) return;
+  if (figure) document.body.dataset.conceal = figure;
+  else delete document.body.dataset.conceal;
+  for (const el of document.querySelectorAll("[data-shows]")) {
+    el.classList.toggle("concealed", !!figure && el.dataset.shows.split(" ").includes(figure));
+  }
+  redraw();
+}
+
+/** The figure a question's answer is (`conceals`), while it is not yet revealed. */
+export const concealed = (q) => (q && !q.revealed ? q.conceals ?? null : null);
+
 const ANSWERER = (code) => `stirling-answerer:${code}`;
 const ANSWERS = (code) => `stirling-answers:${code}`;
 
 /**
  * A follower's card for the questions of session `code`: `show(asked)` with each `question` or
- * `reveal` event's question.
+ * `reveal` event's question; `redraw()` draws the plots again (what they show is concealed).
  */
-export function createQuestionCard(code) {
+export function createQuestionCard(code, redraw) {
   const card = $("question-card");
   let asked = null;
   const mine = () => JSON.parse(localStorage.getItem(ANSWERS(code)) ?? "{}");
@@ -184,6 +206,7 @@ export function createQuestionCard(code) {
     show(q) {
       const fresh = asked?.question_id !== q.question_id;
       asked = q;
+      conceal(concealed(q), redraw);
       draw();
       if (fresh || q.revealed) $("announce").textContent = q.revealed ? `The answer: ${answerText(q, q.answer)}.` : `A question: ${q.prompt}`;
       if (fresh) card.scrollIntoView({ block: "nearest" });

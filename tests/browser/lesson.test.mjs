@@ -68,7 +68,16 @@ test("a teacher builds a five-step lesson with a question, presents it live, and
   await tp.click("#lesson-close");
   await addStep(tp, () => tp.fill("#n-t_h", "340"), "The cold engine", "At 340 K every pole is in the left half-plane: it stalls.");
   await addStep(tp, () => tp.fill("#n-t_h", "350"), "Warming up", "The dominant pair moves right as T_h rises.");
-  await addStep(tp, () => tp.fill("#n-t_h", "355"), "Predict the onset", "Where will the pair cross the axis?");
+  // The third step zooms the root locus to where the pair will cross.
+  await addStep(tp, async () => {
+    await tp.fill("#n-t_h", "355");
+    await redraws(tp, 1);
+    const box = await tp.locator("#plot-locus").boundingBox();
+    await tp.mouse.move(box.x + box.width * 0.55, box.y + box.height * 0.3);
+    await tp.mouse.wheel(0, -300);
+    await until(tp, () => document.getElementById("plot-locus").dataset.range);
+  }, "Predict the onset", "Where will the pair cross the axis?");
+  const zoomed = await tp.locator("#plot-locus").getAttribute("data-range");
   await addStep(tp, async () => {
     await tp.fill("#n-t_h", "600");
     await tp.fill("#n-b_p", "0.3");
@@ -91,6 +100,8 @@ test("a teacher builds a five-step lesson with a question, presents it live, and
   assert.equal(await tp.inputValue('[aria-label="Step 3: unit"]'), "K", "the figure's unit");
   assert.match(await tp.locator(".lesson-step").nth(0).locator(".step-summary").innerText(), /T_h = 340 K/);
   assert.match(await tp.locator(".lesson-step").nth(4).locator(".step-summary").innerText(), /load: damper/);
+  assert.match(await tp.locator(".lesson-step").nth(2).locator(".step-summary").innerText(), /locus zoomed/);
+  assert.doesNotMatch(await tp.locator(".lesson-step").nth(1).locator(".step-summary").innerText(), /zoomed/);
   assert.deepEqual(await violations(tp), [], "the editor is accessible");
   await tp.screenshot({ path: `${SHOTS}/lesson-editor.png` });
   // A preview: step 1 on the page.
@@ -115,7 +126,7 @@ test("a teacher builds a five-step lesson with a question, presents it live, and
   await tp.click("#lesson-save");
   await tp.locator("#lesson-saved").waitFor({ state: "visible" });
   const link = await tp.inputValue("#lesson-url");
-  assert.match(link, /\/l\/[A-Za-z0-9]{12}$/);
+  assert.match(link, /\/l\/[A-Za-z0-9_-]{12}$/);
   const built = (Date.now() - started) / 1000;
   t.diagnostic(`the lesson was built, checked and saved in ${built.toFixed(0)} s of the page's time`);
 
@@ -126,6 +137,12 @@ test("a teacher builds a five-step lesson with a question, presents it live, and
   await tp.click("#present-bar-live");
   await tp.locator("#live-code:not(:empty)").waitFor();
   const code = (await text(tp, "#live-code")).trim();
+  await tp.click("#live-close");
+  // Pressed again, the projector's button shows the session running, never starts a second one.
+  assert.equal(await text(tp, "#present-bar-live"), `Live ${code}`);
+  await tp.click("#present-bar-live");
+  await tp.locator("#live-dialog").waitFor({ state: "visible" });
+  assert.equal((await text(tp, "#live-code")).trim(), code);
   await tp.click("#live-close");
   const path = `/live/${code.replace("-", "")}`;
   const students = [await open(via, path, LAPTOP), await open(via, path, LAPTOP, "dark")];
@@ -145,9 +162,11 @@ test("a teacher builds a five-step lesson with a question, presents it live, and
   assert.equal(await phone.page.inputValue("#n-t_h"), "350");
   // A student steps back on their own, and follows again.
   const own = students[0].page;
+  assert.equal(await own.locator("#lesson-next").isDisabled(), true, "never ahead of the class");
   await own.click("#lesson-prev");
   await stepTitle(own, "The cold engine");
   await until(own, () => document.body.dataset.live === "exploring");
+  assert.match(await text(own, "#lesson-where"), /step 1 of 5 · the class is at step 2/);
   await tp.keyboard.press("ArrowRight");
   await stepTitle(tp, "Predict the onset");
   await own.waitForTimeout(300);
@@ -155,11 +174,23 @@ test("a teacher builds a five-step lesson with a question, presents it live, and
   await own.click("#live-follow");
   await stepTitle(own, "Predict the onset");
   for (const { page } of students) await stepTitle(page, "Predict the onset");
+  // The step's zoom on the projector and on every follower's root locus.
+  for (const page of [tp, ...students.map((s) => s.page)]) {
+    await until(page, (r) => document.getElementById("plot-locus").dataset.range === r, zoomed);
+  }
   assert.deepEqual(await violations(tp), [], "the projector view with a lesson is accessible");
 
   // ---------------------------------------------------------------- the question
   await tp.click("#lesson-ask");
   for (const { page } of students) await page.locator("#question-card:not([hidden])").waitFor();
+  assert.equal(await tp.locator("#lesson-ask").isHidden(), true, "asked once: its count, not a second question");
+  // What the class predicts is hidden on every screen until the reveal: the onset's readout,
+  // the badge's reasons (in words), the T_h slider's band, the locus's crossing labels.
+  const hidden = (page) => until(page, () => document.body.dataset.conceal === "onset_t_h_k"
+    && ["r-onset", "locus-summary"].every((id) => getComputedStyle(document.getElementById(id)).visibility === "hidden")
+    && getComputedStyle(document.querySelector("#status .why")).visibility === "hidden");
+  for (const page of [tp, ...students.map((s) => s.page)]) await hidden(page);
+  assert.equal(await tp.locator("#r-frequency").evaluate((e) => getComputedStyle(e).visibility), "visible", "the rest shows");
   assert.equal(await text(phone.page, "#question-prompt"), "At what T_h does this engine start?");
   assert.deepEqual(await violations(phone.page), [], "the phone's question is accessible");
   await phone.page.screenshot({ path: `${SHOTS}/lesson-phone-question.png` });
@@ -206,6 +237,9 @@ test("a teacher builds a five-step lesson with a question, presents it live, and
     assert.match(await text(page, "#question-status"), /The answer: 360 K\./);
   }
   await tp.locator("#question-tally .histogram .mark").waitFor({ state: "attached" });
+  for (const page of [tp, ...students.map((s) => s.page)]) {
+    await until(page, () => !document.body.dataset.conceal && getComputedStyle(document.getElementById("r-onset")).visibility === "visible");
+  }
   assert.match(await text(tp, "#tally-box"), /The answer: 360 K \(computed for this engine\)/);
   assert.match(await text(phone.page, "#question-status"), /Your answer: 358 K\. The answer: 360 K\./);
   for (const { page } of students) assert.deepEqual(await violations(page), [], "a revealed question is accessible");
@@ -245,6 +279,10 @@ test("a lesson's link opens it at its first step, ready to present", async () =>
   // Undo goes back a step's view.
   await page.keyboard.press("Control+z");
   await until(page, () => document.getElementById("n-t_h").value === "345");
+  await stepTitle(page, "First");
+  await page.keyboard.press("Control+Shift+z");
+  await stepTitle(page, "Second");
+  assert.equal(await page.inputValue("#n-t_h"), "370");
   assert.deepEqual(await violations(page), []);
   assert.deepEqual(errors, []);
   const missing = await fetch(`${server.url}/l/AAAAAAAAAAAA`);

@@ -82,7 +82,16 @@ test("a lesson read back from the server or a file is the lesson the editor made
   assert.deepEqual(L.fromStorage(JSON.stringify(l)), l);
   for (const bad of [null, "", "{", "[]", '{"title": 1, "steps": []}', '{"title": "t"}']) assert.equal(L.fromStorage(bad), null, String(bad));
   const partial = L.fromStorage('{"title": "t", "steps": [{"title": "a", "view": {}}, {"title": "no view"}, null]}');
-  assert.deepEqual(partial.steps, [{ title: "a", view: {}, note: "", present: [], question: null }]);
+  assert.deepEqual(partial.steps, [{ title: "a", view: {}, note: "", present: [], zoom: {}, question: null }]);
+});
+
+test("a step keeps its plots' zoom, sent only when there is one", () => {
+  const box = [-20, 5, -100, 100];
+  const l = L.addStep(L.emptyLesson(), cold, [], "Zoomed", -1, { "locus.locus": box });
+  assert.deepEqual(l.steps[0].zoom, { "locus.locus": box });
+  assert.deepEqual(L.body(l).steps[0].zoom, { "locus.locus": box });
+  assert.equal("zoom" in L.body(three()).steps[0], false);
+  assert.deepEqual(L.fromChecked(L.body(l)).steps[0].zoom, { "locus.locus": box });
 });
 
 test("the step presented stays inside the lesson", () => {
@@ -100,7 +109,11 @@ test("an answer is written with its unit and set against the one revealed", () =
   assert.equal(howClose(num, { value: 365 }), "Yours is 5 K above it.");
   // Within a thousandth of the answer: right on.
   assert.equal(howClose(num, { value: 360.2 }), "Right on.");
-  assert.equal(howClose(num, { value: 360.5 }), "Yours is 0.5001 K above it.");
+  // The difference to the answer's last digit as written: 360 K, so whole kelvin; 363.1 K, tenths.
+  assert.equal(howClose(num, { value: 360.5 }), "Yours is 1 K above it.");
+  const finer = { ...num, answer: { value: 363.06 } };
+  assert.equal(howClose(finer, { value: 400 }), "Yours is 36.9 K above it.");
+  assert.equal(howClose({ ...finer, unit: "" }, { value: 363 }), "Right on.");
   const choice = { kind: "choice", choices: ["yes", "no"], answer: { choice: 1 } };
   assert.equal(answerText(choice, { choice: 0 }), "yes");
   assert.equal(howClose(choice, { choice: 1 }), "Right.");

@@ -7,6 +7,7 @@
 
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
+use std::collections::BTreeMap;
 #[cfg(feature = "openapi")]
 use utoipa::ToSchema;
 
@@ -25,6 +26,10 @@ pub const STEPS_MAX: usize = 40;
 pub const PRESENT_MAX: usize = 2;
 /// Longest name of a chart a step shows.
 pub const PRESENT_KEY_MAX_CHARS: usize = 32;
+/// Most plots a step keeps a zoom of.
+pub const ZOOM_MAX: usize = 16;
+/// Longest name of a plot a step keeps a zoom of (`panel.chart`).
+pub const ZOOM_KEY_MAX_CHARS: usize = 64;
 /// Longest question, in characters.
 pub const PROMPT_MAX_CHARS: usize = 300;
 /// Fewest and most choices of a multiple-choice question.
@@ -90,6 +95,11 @@ pub struct StepRequest {
     #[cfg_attr(feature = "openapi", schema(max_items = 2))]
     #[serde(default)]
     pub present: Option<Vec<String>>,
+    /// The plots zoomed at this step, by the page's name of each (`panel.chart`): the box shown,
+    /// `[x_min, x_max, y_min, y_max]` in the plot's own units (the page ignores any it has not).
+    #[cfg_attr(feature = "openapi", schema(value_type = Option<BTreeMap<String, [f64; 4]>>))]
+    #[serde(default)]
+    pub zoom: Option<BTreeMap<String, Vec<f64>>>,
     /// A question for the class, asked at this step.
     #[cfg_attr(feature = "openapi", schema(value_type = Option<QuestionRequest>))]
     #[serde(default)]
@@ -115,6 +125,8 @@ pub struct Step {
     pub view: Value,
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub present: Vec<String>,
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub zoom: BTreeMap<String, [f64; 4]>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub question: Option<Question>,
 }
@@ -326,9 +338,7 @@ pub fn check_question(body: Value) -> Result<Question, ApiError> {
             (QuestionKind::Number, [true, _, _]) => Some(
                 "a number question's answer is {\"value\": x} or {\"computed\": figure}".into(),
             ),
-            (QuestionKind::Number, [_, true, _]) if !a.value.is_some_and(f64::is_finite) => {
-                Some("must be a finite number".into())
-            }
+            // JSON numbers are finite: a value read is one.
             _ => None,
         };
         if let Some(reason) = reason {
@@ -447,6 +457,42 @@ pub fn check(body: Value) -> Result<Lesson, ApiError> {
                 ));
             }
         }
+        let mut zoom = BTreeMap::new();
+        let sent_zoom = s.zoom.unwrap_or_default();
+        if sent_zoom.len() > ZOOM_MAX {
+            problems.push(Problem::new(
+                format!("{at}.zoom"),
+                Value::from(sent_zoom.len()),
+                format!("at most {ZOOM_MAX} plots keep a zoom"),
+            ));
+        }
+        for (k, b) in sent_zoom {
+            let field = format!("{at}.zoom.{k}");
+            let named = !k.is_empty()
+                && k.len() <= ZOOM_KEY_MAX_CHARS
+                && k.bytes()
+                    .all(|c| c.is_ascii_lowercase() || c == b'_' || c == b'.');
+            if !named {
+                problems.push(Problem::new(
+                    field,
+                    Value::from(k.as_str()),
+                    format!(
+                        "must be a plot's name: 1 to {ZOOM_KEY_MAX_CHARS} lower-case letters, _ or ."
+                    ),
+                ));
+            } else if let [x0, x1, y0, y1] = b[..]
+                && x0 < x1
+                && y0 < y1
+            {
+                zoom.insert(k, [x0, x1, y0, y1]);
+            } else {
+                problems.push(Problem::new(
+                    field,
+                    Value::from(b),
+                    "must be [x_min, x_max, y_min, y_max], each min below its max",
+                ));
+            }
+        }
         let question = match s.question {
             None | Some(Value::Null) => None,
             Some(q) => match check_question(q) {
@@ -471,6 +517,7 @@ pub fn check(body: Value) -> Result<Lesson, ApiError> {
                 note,
                 view: serde_json::to_value(view).expect("a checked state serializes"),
                 present,
+                zoom,
                 question,
             });
         }
@@ -542,7 +589,8 @@ pub fn check_answer(q: &Question, body: Value) -> Result<Answer, ApiError> {
             Value::from(c),
             format!("is not one of the {} choices (from 0)", q.choices.len()),
         )),
-        (QuestionKind::Number, None, Some(v)) if v.is_finite() => {}
+        // JSON numbers are finite: a value read is one.
+        (QuestionKind::Number, None, Some(_)) => {}
         (QuestionKind::Choice, _, _) => problems.push(Problem::new(
             "choice",
             serde_json::to_value(a).unwrap_or_default(),
@@ -592,7 +640,8 @@ fn nice_width(raw: f64) -> f64 {
         .into_iter()
         .map(|m| m * p)
         .find(|&w| w >= raw * (1.0 - 1e-12))
-        .unwrap_or(10.0 * p)
+        // Never reached: 10·p exceeds raw, p being the power of ten at or below it.
+        .unwrap_or(raw)
 }
 
 /// The `q`-quantile of sorted `v` (linear between neighbours).
@@ -642,7 +691,9 @@ pub fn histogram(values: &[f64], mark: Option<f64>) -> Histogram {
         nice_width(lo.abs().max(1.0) * 0.01)
     };
     let from = (lo / width).floor() * width;
-    let n = (((hi - from) / width).floor() as usize + 1).min(HISTOGRAM_BINS_MAX + 2);
+    // At most `bins` + 2: the width is at least the span over `bins`, and `from` at most a width
+    // below `lo`.
+    let n = ((hi - from) / width).floor() as usize + 1;
     let mut counts = vec![0u64; n];
     let (mut below, mut above) = (0, 0);
     for &x in &v {
@@ -665,9 +716,9 @@ pub fn histogram(values: &[f64], mark: Option<f64>) -> Histogram {
     }
 }
 
-/// The count of `answers` to `q`: a tally per choice, or the histogram with the answer (once
-/// known) inside its range.
-pub fn count(q: &Question, answers: &[Answer]) -> Count {
+/// The count of `answers` to `q`: a tally per choice, or the histogram, with the answer inside its
+/// range when `with_answer` (once it is revealed: a range stretched to it before would give it away).
+pub fn count(q: &Question, answers: &[Answer], with_answer: bool) -> Count {
     let n = answers.len() as u64;
     match q.kind {
         QuestionKind::Choice => {
@@ -685,7 +736,7 @@ pub fn count(q: &Question, answers: &[Answer]) -> Count {
         }
         QuestionKind::Number => {
             let values: Vec<f64> = answers.iter().filter_map(|a| a.value).collect();
-            let mark = q.answer.and_then(|a| a.value);
+            let mark = q.answer.and_then(|a| a.value).filter(|_| with_answer);
             Count {
                 count: n,
                 tally: None,

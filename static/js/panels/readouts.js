@@ -84,7 +84,8 @@ export default function readouts({ store, lastChanged, boxFor }) {
     if (status.title !== reason) status.title = reason;
     const dock = $("dock-status");
     dock.dataset.state = status.dataset.state;
-    setText(dock, `${word}: ${why}`);
+    setText(dock.querySelector(".word"), `${word}: `);
+    setText(dock.querySelector(".why"), why);
     if (dock.title !== why) dock.title = why;
     if (lastRunning !== null && lastRunning !== a.running) {
       $("announce").textContent = `The engine ${a.running ? "now runs" : "stalls"}: ${why}.`;

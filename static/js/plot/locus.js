@@ -144,7 +144,9 @@ export function createLocus(el, o) {
         }
       }
       let clashes = 0;
-      for (const c of a.locus.crossings) {
+      // A value the class is asked to predict is not written on the plot (question.js's conceal).
+      const crossings = document.body.dataset.conceal ? [] : a.locus.crossings;
+      for (const c of crossings) {
         const [x, y] = pos(u, 0, im(c.w_rad_s));
         // With its frequency where there is room beside the axis for it (not on a projector's narrow
         // plot, where the long label would cover the poles now).
