@@ -145,6 +145,16 @@ fn a_question_is_checked_field_by_field_at_its_bounds() {
         (json!(" "), json!("(17 characters)"))
     );
     assert_eq!(p[1].reason, "must be at most 16 characters");
+    let ApiError::Invalid(p) =
+        lesson::check_question(json!({"prompt": " ".repeat(300), "kind": "number"})).unwrap_err()
+    else {
+        panic!()
+    };
+    assert_eq!(
+        p[0].value,
+        json!(" ".repeat(300)),
+        "a blank text within the bound is shown as sent"
+    );
 }
 
 #[test]
@@ -228,6 +238,14 @@ fn a_lesson_is_checked_with_every_step_named_and_its_bounds() {
     );
     assert_eq!(zoomed.steps[0].zoom.len(), 2);
     assert!(full.steps[0].zoom.is_empty());
+    let sixteen: serde_json::Map<String, Value> = (0..16)
+        .map(|i| (format!("p.c{}", "x".repeat(i)), json!([0, 1, 0, 1])))
+        .collect();
+    let kept = lesson::check(
+        json!({"title": "t", "steps": [{"title": "z", "view": {"params": {}}, "zoom": sixteen}]}),
+    )
+    .unwrap();
+    assert_eq!(kept.steps[0].zoom.len(), 16);
     let many: serde_json::Map<String, Value> = (0..17)
         .map(|i| (format!("p.c{}", "x".repeat(i)), json!([0, 1, 0, 1])))
         .collect();
@@ -241,14 +259,15 @@ fn a_lesson_is_checked_with_every_step_named_and_its_bounds() {
     assert_eq!(
         refused(
             json!({"title": "t", "steps": [{"title": "z", "view": {"params": {}}, "zoom": {
-            "Locus": [0, 1, 0, 1], "a": [1, 0, 0, 1], "b": [0, 1, 1, 1], "c": [0, 1, 0], "d": [0, 1, 0, 1, 2], "ok.one": [0, 1, 0, 1]}}]})
+            "Locus": [0, 1, 0, 1], "a": [1, 0, 0, 1], "b": [0, 1, 1, 1], "e": [2, 2, 0, 1], "c": [0, 1, 0], "d": [0, 1, 0, 1, 2], "ok.one": [0, 1, 0, 1]}}]})
         ),
         [
             "steps[0].zoom.Locus",
             "steps[0].zoom.a",
             "steps[0].zoom.b",
             "steps[0].zoom.c",
-            "steps[0].zoom.d"
+            "steps[0].zoom.d",
+            "steps[0].zoom.e"
         ]
     );
     assert_eq!(refused(json!({"steps": [step(engine.clone())]})), ["title"]);
