@@ -14,8 +14,8 @@ use utoipa::ToSchema;
 use super::AppState;
 use super::error::HttpError;
 use super::guard::JsonBody;
-use super::live::bearer;
-use crate::live::{LiveError, Tally};
+use super::live::{bearer, presenter};
+use crate::live::Tally;
 use stirling_lab::api::lesson::{self, Lesson, LessonRequest, QuestionRequest};
 use stirling_lab::api::{self, ErrorBody};
 
@@ -164,10 +164,10 @@ pub async fn ask(
     headers: HeaderMap,
     JsonBody(body): JsonBody,
 ) -> Response {
-    let token = bearer(&headers);
-    if token.is_none() {
-        return LiveError::NoToken.into_response();
-    }
+    let token = match presenter(&headers) {
+        Ok(t) => Some(t),
+        Err(r) => return r,
+    };
     let q = match api::decode::json_object(&body).and_then(lesson::check_question) {
         Ok(q) => q,
         Err(e) => return HttpError::from(e).into_response(),

@@ -120,6 +120,12 @@ async fn lesson_ok(state: &AppState, checked: &CheckedState) -> Result<(), Respo
     Err(super::error::HttpError::from(ApiError::Invalid(vec![problem])).into_response())
 }
 
+/// The presenter token, or the 401 that asks for it: who may act is settled before what is sent
+/// is read.
+pub(super) fn presenter(headers: &HeaderMap) -> Result<&str, Response> {
+    bearer(headers).ok_or_else(|| LiveError::NoToken.into_response())
+}
+
 /// The presenter token of `Authorization: Bearer …`, if sent.
 pub(super) fn bearer(headers: &HeaderMap) -> Option<&str> {
     let v = headers.get(header::AUTHORIZATION)?.to_str().ok()?;
@@ -182,11 +188,10 @@ pub async fn publish(
     headers: HeaderMap,
     JsonBody(body): JsonBody,
 ) -> Response {
-    // Who may publish is settled before what is published is read.
-    let token = bearer(&headers);
-    if token.is_none() {
-        return LiveError::NoToken.into_response();
-    }
+    let token = match presenter(&headers) {
+        Ok(t) => Some(t),
+        Err(r) => return r,
+    };
     let checked = match state_of(&body) {
         Ok(s) => s,
         Err(r) => return r,

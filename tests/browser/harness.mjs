@@ -173,3 +173,34 @@ export async function violations(page) {
     return r.violations.map((v) => `${v.id}: ${v.nodes.map((n) => n.target.join(" ")).join(", ")}`);
   });
 }
+
+/**
+ * A classroom for a test file: one server, one browser, and a proxy to the server the students
+ * reach it through (see `proxy`), started before the file's tests and stopped after. `open(base,
+ * path, viewport, colorScheme, device)` opens a page in a context of its own (downloads taken),
+ * after its first redraw, with the errors its console reports.
+ */
+export function classroom() {
+  const room = {};
+  before(async () => {
+    room.server = await startServer();
+    room.browser = await launch();
+    room.relay = proxy(Number(new URL(room.server.url).port));
+    room.via = await room.relay.listen();
+  });
+  after(async () => {
+    await room.browser?.close();
+    await room.relay?.close();
+    await room.server?.stop();
+  });
+  room.open = async (base, path, viewport, colorScheme = "light", device = {}) => {
+    const context = await room.browser.newContext({ viewport, colorScheme, acceptDownloads: true, ...device });
+    const page = await context.newPage();
+    const errors = [];
+    page.on("pageerror", (e) => errors.push(e.message));
+    await page.goto(base + path);
+    await redraws(page);
+    return { page, errors, context };
+  };
+  return room;
+}

@@ -7,8 +7,8 @@
 // histogram and shown on every phone. axe-clean in each state.
 import assert from "node:assert/strict";
 import { mkdirSync, readFileSync } from "node:fs";
-import { after, before, test } from "node:test";
-import { launch, proxy, redraws, startServer, violations } from "./harness.mjs";
+import { test } from "node:test";
+import { classroom, redraws, violations } from "./harness.mjs";
 
 const SHOTS = "target/browser";
 mkdirSync(SHOTS, { recursive: true });
@@ -16,28 +16,8 @@ const PROJECTOR = { width: 1920, height: 1080 };
 const LAPTOP = { width: 1440, height: 900 };
 const PHONE = { width: 390, height: 844 };
 
-let server, browser, relay, via;
-before(async () => {
-  server = await startServer();
-  browser = await launch();
-  relay = proxy(Number(new URL(server.url).port));
-  via = await relay.listen();
-});
-after(async () => {
-  await browser?.close();
-  await relay?.close();
-  await server?.stop();
-});
-
-async function open(base, path, viewport, colorScheme = "light", device = {}) {
-  const context = await browser.newContext({ viewport, colorScheme, acceptDownloads: true, ...device });
-  const page = await context.newPage();
-  const errors = [];
-  page.on("pageerror", (e) => errors.push(e.message));
-  await page.goto(base + path);
-  await redraws(page);
-  return { page, errors, context };
-}
+const room = classroom();
+const { open } = room;
 
 const until = (page, fn, arg, timeout = 10000) => page.waitForFunction(fn, arg, { timeout });
 const text = (page, sel) => page.locator(sel).innerText();
@@ -57,7 +37,7 @@ async function addStep(page, set, title, note) {
 }
 
 test("a teacher builds a five-step lesson with a question, presents it live, and sees how many predicted the onset", async (t) => {
-  const teacher = await open(server.url, "/", PROJECTOR);
+  const teacher = await open(room.server.url, "/", PROJECTOR);
   const tp = teacher.page;
   const started = Date.now();
 
@@ -145,7 +125,7 @@ test("a teacher builds a five-step lesson with a question, presents it live, and
   assert.equal((await text(tp, "#live-code")).trim(), code);
   await tp.click("#live-close");
   const path = `/live/${code.replace("-", "")}`;
-  const students = [await open(via, path, LAPTOP), await open(via, path, LAPTOP, "dark")];
+  const students = [await open(room.via, path, LAPTOP), await open(room.via, path, LAPTOP, "dark")];
   for (const { page } of students) {
     await stepTitle(page, "The cold engine");
     assert.match(await text(page, "#lesson-note"), /it stalls/);
@@ -156,7 +136,7 @@ test("a teacher builds a five-step lesson with a question, presents it live, and
   await stepTitle(tp, "Warming up");
   for (const { page } of students) await stepTitle(page, "Warming up");
   // A late joiner on a phone starts at the teacher's step.
-  const phone = await open(via, path, PHONE, "dark", { isMobile: true, hasTouch: true });
+  const phone = await open(room.via, path, PHONE, "dark", { isMobile: true, hasTouch: true });
   students.push(phone);
   await stepTitle(phone.page, "Warming up");
   assert.equal(await phone.page.inputValue("#n-t_h"), "350");
@@ -214,9 +194,9 @@ test("a teacher builds a five-step lesson with a question, presents it live, and
   await tp.waitForTimeout(600);
   await count(3);
   // The classroom's network drops; the students come back; the teacher reloads the projector.
-  relay.cut();
+  room.relay.cut();
   for (const { page } of students) await until(page, () => document.body.dataset.live === "reconnecting");
-  relay.restore();
+  room.relay.restore();
   for (const { page } of students) await until(page, () => document.body.dataset.live === "following", null, 15000);
   await tp.reload();
   await redraws(tp);
@@ -259,7 +239,7 @@ test("a teacher builds a five-step lesson with a question, presents it live, and
 });
 
 test("a lesson's link opens it at its first step, ready to present", async () => {
-  const res = await fetch(`${server.url}/api/lessons`, {
+  const res = await fetch(`${room.server.url}/api/lessons`, {
     method: "POST",
     headers: { "content-type": "application/json" },
     body: JSON.stringify({ title: "By link", steps: [
@@ -269,7 +249,7 @@ test("a lesson's link opens it at its first step, ready to present", async () =>
   });
   assert.equal(res.status, 201);
   const { url } = await res.json();
-  const { page, errors } = await open(server.url, url, LAPTOP);
+  const { page, errors } = await open(room.server.url, url, LAPTOP);
   await stepTitle(page, "First");
   assert.equal(await page.inputValue("#n-t_h"), "345");
   assert.equal(await page.title(), "By link (lesson) — stirling-lab");
@@ -285,6 +265,6 @@ test("a lesson's link opens it at its first step, ready to present", async () =>
   assert.equal(await page.inputValue("#n-t_h"), "370");
   assert.deepEqual(await violations(page), []);
   assert.deepEqual(errors, []);
-  const missing = await fetch(`${server.url}/l/AAAAAAAAAAAA`);
+  const missing = await fetch(`${room.server.url}/l/AAAAAAAAAAAA`);
   assert.equal(missing.status, 404);
 });

@@ -4,9 +4,9 @@
 // classroom's Wi-Fi does (Chromium's offline mode does not close an open event stream).
 import assert from "node:assert/strict";
 import { mkdirSync } from "node:fs";
-import { after, before, test } from "node:test";
+import { test } from "node:test";
 import jsQR from "jsqr";
-import { dragSlider, launch, proxy, redraws, startServer, violations } from "./harness.mjs";
+import { classroom, dragSlider, redraws, violations } from "./harness.mjs";
 
 const SHOTS = "target/browser";
 mkdirSync(SHOTS, { recursive: true });
@@ -16,28 +16,8 @@ const PHONE = { width: 390, height: 844 };
 /** The longest a student may wait for what the teacher shows. */
 const FOLLOW_MS = 1000;
 
-let server, browser, relay, via;
-before(async () => {
-  server = await startServer();
-  browser = await launch();
-  relay = proxy(Number(new URL(server.url).port));
-  via = await relay.listen();
-});
-after(async () => {
-  await browser?.close();
-  await relay?.close();
-  await server?.stop();
-});
-
-async function open(base, path, viewport, colorScheme = "light") {
-  const context = await browser.newContext({ viewport, colorScheme });
-  const page = await context.newPage();
-  const errors = [];
-  page.on("pageerror", (e) => errors.push(e.message));
-  await page.goto(base + path);
-  await redraws(page);
-  return { page, errors };
-}
+const room = classroom();
+const { open } = room;
 
 const live = (page) => page.evaluate(() => document.body.dataset.live);
 const status = (page) => page.locator("#status").getAttribute("data-state");
@@ -52,7 +32,7 @@ async function dragThCold(page) {
 }
 
 test("a teacher's session: three students follow, see a drag within a second, explore, survive a cut and see it end", async (t) => {
-  const teacher = await open(server.url, "/", PROJECTOR);
+  const teacher = await open(room.server.url, "/", PROJECTOR);
   const tp = teacher.page;
 
   // Starting: the code, the address to type and a QR code of it.
@@ -62,7 +42,7 @@ test("a teacher's session: three students follow, see a drag within a second, ex
   const code = (await tp.locator("#live-code").innerText()).trim();
   assert.match(code, /^[A-Z2-9]{5}-[A-Z2-9]{5}$/);
   const url = await tp.locator("#live-url").inputValue();
-  assert.equal(url, `${server.url}/live/${code.replace("-", "")}`);
+  assert.equal(url, `${room.server.url}/live/${code.replace("-", "")}`);
   const qr = await tp.locator("#live-qr svg").screenshot();
   const png = await tp.evaluate(async (b64) => {
     const img = new Image();
@@ -80,9 +60,9 @@ test("a teacher's session: three students follow, see a drag within a second, ex
   // Three students by the link, through the classroom's network.
   const path = `/live/${code}`;
   const students = [
-    await open(via, path, LAPTOP),
-    await open(via, path, LAPTOP, "dark"),
-    await open(via, path, PHONE, "dark"),
+    await open(room.via, path, LAPTOP),
+    await open(room.via, path, LAPTOP, "dark"),
+    await open(room.via, path, PHONE, "dark"),
   ];
   for (const { page } of students) await liveIs(page, "following");
   await until(tp, () => document.getElementById("live-followers").textContent.startsWith("3 "), null, 8000);
@@ -138,7 +118,7 @@ test("a teacher's session: three students follow, see a drag within a second, ex
   await a.waitForSelector("#save-done:not([hidden])");
   const link = await a.inputValue("#share-url");
   assert.match(link, /\/c\/[A-Za-z0-9_-]+$/);
-  const record = await (await fetch(`${server.url}/api/configs/${link.split("/c/")[1]}`)).json();
+  const record = await (await fetch(`${room.server.url}/api/configs/${link.split("/c/")[1]}`)).json();
   assert.equal(record.params.t_h, 650);
   assert.equal(record.name, "from the lecture");
   await a.keyboard.press("Escape");
@@ -146,7 +126,7 @@ test("a teacher's session: three students follow, see a drag within a second, ex
 
   // The network drops: the students say they are reconnecting and keep the last state; back,
   // they show what the teacher changed meanwhile.
-  relay.cut();
+  room.relay.cut();
   for (const page of [a, students[2].page]) await liveIs(page, "reconnecting", 5000);
   assert.match(await a.locator("#live-words").innerText(), /reconnecting/i);
   assert.equal(await tH(a), "650", "the last state received stays");
@@ -154,12 +134,12 @@ test("a teacher's session: three students follow, see a drag within a second, ex
   await tp.press("#n-t_h", "Enter");
   // Restored once the server has the new state (the students cannot have seen it).
   for (let t = Date.now(); ; ) {
-    const now = await (await fetch(`${server.url}/api/live/${code}`)).json();
+    const now = await (await fetch(`${room.server.url}/api/live/${code}`)).json();
     if (now.state.params.t_h === 600) break;
     assert.ok(Date.now() - t < 5000, "the teacher's change reaches the server");
     await new Promise((r) => setTimeout(r, 50));
   }
-  relay.restore();
+  room.relay.restore();
   for (const page of [a, students[2].page]) {
     await liveIs(page, "following", 10000);
     await until(page, () => document.getElementById("n-t_h").value === "600", null, 5000);
@@ -175,15 +155,15 @@ test("a teacher's session: three students follow, see a drag within a second, ex
   assert.deepEqual(await violations(a), [], "an ended session's page is accessible");
 
   // The link afterwards says so too.
-  const late = await open(server.url, path, LAPTOP);
+  const late = await open(room.server.url, path, LAPTOP);
   await liveIs(late.page, "ended");
   for (const p of [teacher, ...students, late]) assert.deepEqual(p.errors, []);
 });
 
 test("a link to no session says so, with what to check", async () => {
-  const context = await browser.newContext({ viewport: PHONE });
+  const context = await room.browser.newContext({ viewport: PHONE });
   const page = await context.newPage();
-  const res = await page.goto(`${server.url}/live/ABCDE-FGHJK`);
+  const res = await page.goto(`${room.server.url}/live/ABCDE-FGHJK`);
   assert.equal(res.status(), 404);
   assert.match(await page.locator("body").innerText(), /No live session has this code/);
   assert.deepEqual(await violations(page), []);
