@@ -22,7 +22,7 @@ use utoipa::ToSchema;
 use crate::store::{LiveRow, Store, StoreError, now_ms};
 pub use code::{display, parse};
 use stirling_lab::analysis::design::Figure;
-use stirling_lab::api::lesson::{AnswerKey, QuestionKind};
+use stirling_lab::api::lesson::Question;
 use stirling_lab::api::live::CheckedState;
 
 mod questions;
@@ -78,13 +78,9 @@ pub struct Snapshot {
 #[derive(Debug, Clone, Serialize, serde::Deserialize, ToSchema)]
 pub struct Asked {
     pub question_id: String,
-    pub prompt: String,
-    #[schema(value_type = String)]
-    pub kind: QuestionKind,
-    #[serde(default, skip_serializing_if = "Vec::is_empty")]
-    pub choices: Vec<String>,
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub unit: Option<String>,
+    /// The question as asked; its answer only once revealed.
+    #[serde(flatten)]
+    pub question: Question,
     /// The lesson step it was asked at, if a lesson is presented.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub step: Option<i64>,
@@ -92,10 +88,6 @@ pub struct Asked {
     pub open: bool,
     /// Whether its answer is shown.
     pub revealed: bool,
-    /// The answer, once revealed.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    #[schema(value_type = Option<Object>)]
-    pub answer: Option<AnswerKey>,
     /// The figure of the analysis its answer is, when computed (the value stays hidden until the
     /// reveal; a page hides what shows that figure meanwhile).
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -334,6 +326,20 @@ impl Live {
         }
     }
 
+    /// The session, authorized, and running.
+    async fn presenting(
+        &self,
+        code: &str,
+        token: Option<&str>,
+    ) -> Result<(Arc<Session>, String), LiveError> {
+        let session = self.session(code).await?;
+        Self::authorize(&session, token)?;
+        if let Some(why) = session.tx.borrow().ended.clone() {
+            return Err(LiveError::Ended(why));
+        }
+        Ok((session, parse(code).ok_or(LiveError::NotFound)?))
+    }
+
     /// Publishes `state` (checked by the core) to every follower.
     pub async fn publish(
         &self,
@@ -341,12 +347,7 @@ impl Live {
         token: Option<&str>,
         state: &CheckedState,
     ) -> Result<(), LiveError> {
-        let session = self.session(code).await?;
-        Self::authorize(&session, token)?;
-        if let Some(why) = session.tx.borrow().ended.clone() {
-            return Err(LiveError::Ended(why));
-        }
-        let code = parse(code).ok_or(LiveError::NotFound)?;
+        let (session, code) = self.presenting(code, token).await?;
         let json: Arc<str> = serde_json::to_string(state)
             .expect("a checked state serializes")
             .into();
@@ -376,12 +377,7 @@ impl Live {
 
     /// Ends the session: its followers are told, and it takes no more states.
     pub async fn end(&self, code: &str, token: Option<&str>) -> Result<(), LiveError> {
-        let session = self.session(code).await?;
-        Self::authorize(&session, token)?;
-        if let Some(why) = session.tx.borrow().ended.clone() {
-            return Err(LiveError::Ended(why));
-        }
-        let code = parse(code).ok_or(LiveError::NotFound)?;
+        let (_, code) = self.presenting(code, token).await?;
         self.store.live_end(&code, "ended by the presenter").await?;
         self.refresh(&code).await?;
         Ok(())

@@ -12,7 +12,7 @@ use utoipa::ToSchema;
 
 use super::{Asked, Live, LiveError, Session, Snapshot, parse};
 use crate::store::new_id;
-use stirling_lab::api::lesson::{self, Answer, AnswerKey, Histogram, Question};
+use stirling_lab::api::lesson::{self, Answer, Count, Question};
 use stirling_lab::api::live::CheckedState;
 
 /// Most questions one session asks.
@@ -27,42 +27,28 @@ const ANSWER_WINDOW: Duration = Duration::from_secs(10);
 #[derive(Debug, Serialize, ToSchema)]
 pub struct Tally {
     pub question_id: String,
-    pub prompt: String,
-    #[schema(value_type = String)]
-    pub kind: lesson::QuestionKind,
-    #[serde(skip_serializing_if = "Vec::is_empty")]
-    pub choices: Vec<String>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub unit: Option<String>,
+    /// The question with its answer (a computed one worked out for the engine it was asked of).
+    #[serde(flatten)]
+    pub question: Question,
     /// Whether it takes answers.
     pub open: bool,
     /// Whether its answer is shown to the followers.
     pub revealed: bool,
-    /// How many answered.
-    pub count: u64,
-    /// A choice question's: how many chose each choice.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub tally: Option<Vec<u64>>,
-    /// A number question's.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub histogram: Option<Histogram>,
-    /// The answer (a computed one worked out for the engine it was asked of), if it has one.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    #[schema(value_type = Option<Object>)]
-    pub answer: Option<AnswerKey>,
+    /// How many answered, and the tally (choices) or the histogram (numbers).
+    #[serde(flatten)]
+    pub count: Count,
 }
 
 fn asked(qid: &str, q: &Question, step: Option<i64>, open: bool, revealed: bool) -> Asked {
     Asked {
         question_id: qid.to_string(),
-        prompt: q.prompt.clone(),
-        kind: q.kind,
-        choices: q.choices.clone(),
-        unit: q.unit.clone(),
+        question: Question {
+            answer: q.answer.filter(|_| revealed),
+            ..q.clone()
+        },
         step,
         open,
         revealed,
-        answer: if revealed { q.answer } else { None },
         conceals: q.answer.and_then(|a| a.computed),
     }
 }
@@ -76,20 +62,6 @@ fn stored(body: &str) -> Result<Question, LiveError> {
 }
 
 impl Live {
-    /// The session, authorized, and running.
-    async fn presenting(
-        &self,
-        code: &str,
-        token: Option<&str>,
-    ) -> Result<(Arc<Session>, String), LiveError> {
-        let session = self.session(code).await?;
-        Self::authorize(&session, token)?;
-        if let Some(why) = session.tx.borrow().ended.clone() {
-            return Err(LiveError::Ended(why));
-        }
-        Ok((session, parse(code).ok_or(LiveError::NotFound)?))
-    }
-
     /// Shows `q` to the session's followers here at once, and (through the store) everywhere.
     async fn show(&self, session: &Session, code: &str, q: &Asked) -> Result<(), LiveError> {
         let json: Arc<str> = serde_json::to_string(q)
@@ -245,19 +217,13 @@ impl Live {
             .filter_map(|a| serde_json::from_str(a).ok())
             .collect();
         // The answer marked on the histogram (its range stretched to it) only once it is shown.
-        let c = lesson::count(&q, &answers, row.revealed);
+        let count = lesson::count(&q, &answers, row.revealed);
         Ok(Tally {
             question_id: qid.to_string(),
-            prompt: q.prompt,
-            kind: q.kind,
-            choices: q.choices,
-            unit: q.unit,
+            question: q,
             open: row.open,
             revealed: row.revealed,
-            count: c.count,
-            tally: c.tally,
-            histogram: c.histogram,
-            answer: q.answer,
+            count,
         })
     }
 

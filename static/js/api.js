@@ -54,6 +54,16 @@ export function createRequester(send, onResult, onError) {
   };
 }
 
+/** A response's JSON body, or (a body that is not JSON: a proxy's page) the error shape saying
+ * what the server answered. */
+export async function bodyOf(res) {
+  try {
+    return await res.json();
+  } catch {
+    return { error: `the server answered ${res.status}`, fields: [] };
+  }
+}
+
 /** POSTs JSON to the server; resolves to {ok, status, body}. */
 export async function postJson(url, body) {
   const res = await fetch(url, {
@@ -61,7 +71,7 @@ export async function postJson(url, body) {
     headers: { "content-type": "application/json", accept: "application/json" },
     body: JSON.stringify(body),
   });
-  return { ok: res.ok, status: res.status, body: await res.json() };
+  return { ok: res.ok, status: res.status, body: await bodyOf(res) };
 }
 
 /** "error — field: reason; ..." for an API error body. */

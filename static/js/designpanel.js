@@ -8,7 +8,7 @@ import { describeError } from "./api.js";
 import { CANCELLED } from "./compute.js";
 import { META, PARAM_NAMES } from "./boot.js";
 import { FIGURES, bandText, designSpec } from "./designstate.js";
-import { $ } from "./dom.js";
+import { $, el } from "./dom.js";
 import { createFront } from "./plot/front.js";
 import { LOAD_KINDS, checkedLoad, currentParams, loadFieldNames, machineOf } from "./state.js";
 import { described, figureFromShown, figureShown, num, shown, shownUnit, toSi, units } from "./units.js";
@@ -26,11 +26,6 @@ const put = (el, prop, v) => {
   if (el && el[prop] !== v) el[prop] = v;
 };
 
-const el = (tag, props = {}, ...kids) => {
-  const e = Object.assign(document.createElement(tag), props);
-  e.append(...kids);
-  return e;
-};
 const cell = (text, cls = "") => el("td", { textContent: text, className: cls });
 const button = (text, label, onClick) => {
   const b = el("button", { type: "button", textContent: text });

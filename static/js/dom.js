@@ -19,6 +19,13 @@ export function numberField(id, labelText, unit) {
 
 export const $ = (id) => document.getElementById(id);
 
+/** An element `tag` with `props` set and `children` appended. */
+export function el(tag, props = {}, ...children) {
+  const e = Object.assign(document.createElement(tag), props);
+  e.append(...children);
+  return e;
+}
+
 /** Sets an element's text only when it differs: an unchanged text costs no style or layout. */
 export function setText(el, s) {
   if (el.textContent !== s) el.textContent = s;

@@ -4,6 +4,7 @@
 // question the teacher asks the class and sees the count live, closes it and reveals the answer.
 // A follower sees the step it is at and may step on its own (Follow again returns).
 
+import { bodyOf, describeError } from "./api.js";
 import { $ } from "./dom.js";
 import { clampStep, fromChecked, questionBody } from "./lesson.js";
 import { conceal, drawTally } from "./question.js";
@@ -16,7 +17,7 @@ const lessons = new Map(); // id → the stored lesson, fetched once
 async function lessonById(id) {
   if (!lessons.has(id)) {
     lessons.set(id, fetch(`/api/lessons/${id}`).then(async (r) => {
-      if (!r.ok) throw new Error((await r.json().catch(() => ({}))).error ?? `the server answered ${r.status}`);
+      if (!r.ok) throw new Error((await bodyOf(r)).error);
       return fromChecked(await r.json(), id);
     }));
   }
@@ -99,7 +100,12 @@ export function createLessonBar({ show, presenter, follower, save, onStep, leave
   // ---------------------------------------------------------------- the teacher's question
 
   const session = () => presenter()?.session;
-  const authorized = (method = "GET") => ({ method, headers: { authorization: `Bearer ${session().token}`, accept: "application/json" } });
+  /** A request of the presenter's (its token), with a JSON `body` if given. */
+  const authorized = (method = "GET", body) => ({
+    method,
+    headers: { authorization: `Bearer ${session().token}`, accept: "application/json", ...(body ? { "content-type": "application/json" } : {}) },
+    ...(body ? { body: JSON.stringify(body) } : {}),
+  });
 
   async function poll() {
     const s = session();
@@ -147,10 +153,10 @@ export function createLessonBar({ show, presenter, follower, save, onStep, leave
     const s = session(), q = lesson?.steps[step].question;
     if (!s || !q) return;
     $("tally-error").hidden = true;
-    const res = await fetch(`/api/live/${s.code}/questions`, { method: "POST", headers: { "content-type": "application/json", authorization: `Bearer ${s.token}` }, body: JSON.stringify(questionBody(q)) });
-    const b = await res.json().catch(() => ({}));
+    const res = await fetch(`/api/live/${s.code}/questions`, authorized("POST", questionBody(q)));
+    const b = await bodyOf(res);
     if (res.status !== 201) {
-      $("tally-error").textContent = `The question cannot be asked: ${b.error ?? res.status}${b.fields?.length ? ` — ${b.fields.map((f) => `${f.field}: ${f.reason}`).join("; ")}` : ""}`;
+      $("tally-error").textContent = `The question cannot be asked: ${describeError(b)}`;
       $("tally-error").hidden = false;
       showTally(true);
       return;

@@ -3,9 +3,9 @@
 // class; the lesson saved (a link, /l/{id}), exported as JSON and imported (checked by the core).
 // The draft is kept in this browser's storage, so a reload or a closed tab loses nothing.
 
-import { describeError } from "./api.js";
+import { bodyOf, describeError, postJson } from "./api.js";
 import { META } from "./boot.js";
-import { $ } from "./dom.js";
+import { $, el } from "./dom.js";
 import { downloadJson } from "./export.js";
 import * as L from "./lesson.js";
 import { copyButton } from "./share.js";
@@ -13,11 +13,6 @@ import { paramText } from "./units.js";
 
 const DRAFT = "stirling-lesson-draft";
 
-const el = (tag, props = {}, ...children) => {
-  const e = Object.assign(document.createElement(tag), props);
-  e.append(...children);
-  return e;
-};
 
 /** A short description of a step's view: its preset and the parameters that differ from it. */
 function summary(step, presetParams) {
@@ -180,9 +175,8 @@ export function createLessonEditor({ view, present, zoom, presetParams, preview,
   async function save() {
     if (lesson.id) return lesson.id;
     error("");
-    const res = await fetch("/api/lessons", { method: "POST", headers: { "content-type": "application/json", accept: "application/json" }, body: JSON.stringify(L.body(lesson)) });
-    const b = await res.json().catch(() => ({ error: `the server answered ${res.status}`, fields: [] }));
-    if (res.status !== 201) {
+    const { status, body: b } = await postJson("/api/lessons", L.body(lesson));
+    if (status !== 201) {
       error(`The lesson cannot be saved: ${describeError(b)}`);
       if (!dialog.open) dialog.show();
       return null;
@@ -203,7 +197,7 @@ export function createLessonEditor({ view, present, zoom, presetParams, preview,
     error("");
     try {
       const res = await fetch("/api/lessons/check", { method: "POST", headers: { "content-type": "application/json" }, body: await file.text() });
-      const b = await res.json().catch(() => ({ error: `the server answered ${res.status}`, fields: [] }));
+      const b = await bodyOf(res);
       if (!res.ok) return error(`${file.name} is not a lesson this page takes: ${describeError(b)}`);
       set(L.fromChecked(b));
     } catch (e) {

@@ -5,19 +5,11 @@
 // it is reconnecting (the browser reconnects by itself, and the server sends the latest state
 // again), and says when the session has ended.
 
-import { createRequester } from "./api.js";
+import { bodyOf as json, createRequester } from "./api.js";
 
 const KEY = "stirling-live"; // this tab's session as presenter: {code, url, token}
 const STATUS_EVERY_MS = 2000;
 const RETRY_MS = 2000; // after a refused stream, before this page opens it again
-
-async function json(res) {
-  try {
-    return await res.json();
-  } catch {
-    return { error: `the server answered ${res.status}`, fields: [] };
-  }
-}
 
 /**
  * The presenter: `state()` is the body to publish; `onChange(session | null)` is told when a

@@ -3,15 +3,11 @@
 // on (choices as buttons, or a number with its unit; changeable until the teacher closes it; the
 // answer shown when revealed). The numbers are the server's (the core's count); this draws them.
 
-import { $ } from "./dom.js";
+import { bodyOf } from "./api.js";
+import { $, el } from "./dom.js";
 import { num } from "./units.js";
 
 const SVG = "http://www.w3.org/2000/svg";
-const el = (tag, props = {}, ...children) => {
-  const e = Object.assign(document.createElement(tag), props);
-  e.append(...children);
-  return e;
-};
 const svg = (tag, attrs = {}) => {
   const e = document.createElementNS(SVG, tag);
   for (const [k, v] of Object.entries(attrs)) e.setAttribute(k, String(v));
@@ -139,8 +135,8 @@ export function createQuestionCard(code, redraw) {
     let id = fresh ? null : localStorage.getItem(ANSWERER(code));
     if (id) return id;
     const res = await fetch(`/api/live/${code}/followers`, { method: "POST" });
-    const b = await res.json().catch(() => ({}));
-    if (res.status !== 201) throw new Error(b.error ?? `the server answered ${res.status}`);
+    const b = await bodyOf(res);
+    if (res.status !== 201) throw new Error(b.error);
     localStorage.setItem(ANSWERER(code), b.follower_id);
     return b.follower_id;
   }
@@ -152,14 +148,14 @@ export function createQuestionCard(code, redraw) {
     try {
       let res = await put(await identity());
       // An identity this session does not know (storage of another server's session): a new one.
-      if (res.status === 404 && /no follower/.test((await res.clone().json().catch(() => ({}))).error ?? "")) res = await put(await identity(true));
+      if (res.status === 404 && /no follower/.test((await bodyOf(res.clone())).error)) res = await put(await identity(true));
       if (res.status === 204) {
         keepMine(q.question_id, a);
         if (asked?.question_id === q.question_id) draw();
         return;
       }
-      const b = await res.json().catch(() => ({}));
-      $("question-status").textContent = res.status === 409 ? "The question is closed: your answer was not taken." : `Not sent: ${b.error ?? res.status}. Try again.`;
+      const b = await bodyOf(res);
+      $("question-status").textContent = res.status === 409 ? "The question is closed: your answer was not taken." : `Not sent: ${b.error}. Try again.`;
     } catch (e) {
       $("question-status").textContent = `Not sent (${e.message}). Try again.`;
     }
