@@ -617,6 +617,11 @@ pub fn fit_loaded(
         .jacobian()
         .ok_or_else(|| AnalysisError::ill("the Jacobian could not be evaluated at the fit"))?;
     let jac = jac.rows(0, targets_ix.len()).into_owned();
+    if jac.iter().any(|v| !v.is_finite()) {
+        return Err(AnalysisError::ill(
+            "the targets' derivatives are not finite at the fit",
+        ));
+    }
     let (rank, singular, direction) = rank_of(&jac, unknowns);
     let identifiable = rank == unknowns.len();
 
@@ -689,7 +694,14 @@ fn rank_of(jac: &DMatrix<f64>, unknowns: &[ParamName]) -> (usize, Vec<f64>, Vec<
         .min(jac.nrows());
     let direction = if rank < n {
         let k = pairs.last().expect("one unknown at least").1;
-        let v = eig.eigenvectors.column(k);
+        let v: Vec<f64> = eig.eigenvectors.column(k).iter().copied().collect();
+        // JᵀJ = 0 (the targets move with no unknown) can leave the eigenvectors undefined; then
+        // every direction is one the targets cannot see, the first unknown's alone among them.
+        let v = if v.iter().all(|x| x.is_finite()) {
+            v
+        } else {
+            (0..n).map(|i| if i == 0 { 1.0 } else { 0.0 }).collect()
+        };
         let sign = if v
             .iter()
             .fold(0.0_f64, |m, x| if x.abs() > m.abs() { *x } else { m })
@@ -746,6 +758,30 @@ fn message(
 mod tests {
     use super::*;
     use crate::numeric::finite::Finite;
+
+    #[test]
+    fn targets_that_move_with_no_unknown_give_a_finite_direction() {
+        // Found by the fuzzer: JᵀJ = 0 left a NaN in the direction (written as null).
+        let unknowns = [ParamName::VK0, ParamName::MP];
+        let unit = |d: &[(ParamName, f64)]| {
+            d.iter().all(|(_, x)| x.is_finite())
+                && (d.iter().map(|(_, x)| x * x).sum::<f64>() - 1.0).abs() < 1e-12
+        };
+        let (rank, singular, direction) = rank_of(&DMatrix::zeros(2, 2), &unknowns);
+        assert_eq!(rank, 0);
+        assert_eq!(singular, vec![0.0, 0.0]);
+        assert!(unit(&direction), "{direction:?}");
+        // JᵀJ overflowing to infinity leaves no eigenvector: the first unknown alone.
+        let j = DMatrix::from_row_slice(2, 2, &[1e200, 0.0, 0.0, 0.0]);
+        let (_, _, direction) = rank_of(&j, &unknowns);
+        assert!(unit(&direction), "{direction:?}");
+        // One the targets see and one they do not: the direction is the unseen one.
+        let j = DMatrix::from_row_slice(2, 2, &[3.0, 0.0, 4.0, 0.0]);
+        let (rank, _, direction) = rank_of(&j, &unknowns);
+        assert_eq!(rank, 1);
+        assert_eq!(direction[0].1.abs(), 0.0);
+        assert_eq!(direction[1], (ParamName::MP, 1.0));
+    }
 
     #[test]
     fn the_uncertainty_maps_are_finite_only_with_every_number_finite() {

@@ -557,10 +557,19 @@ impl Load {
             .map_or(C64::new(0.0, 0.0), |(n, d)| n.eval(s) / d.eval(s))
     }
 
-    /// States the load adds to the engine's four.
+    /// States the load adds to the engine's four, as `loaded_state_matrix` writes them: an
+    /// alternator's current (with an inductance) and charge (with a capacitor), a coupled mass's
+    /// position and velocity. Counted from the parts, not from D(s)'s degree: a product such as
+    /// L·C can underflow to 0 and drop a degree the matrix still has.
     pub fn states(&self) -> usize {
-        self.stiffness().map_or(0, |(_, d)| d.degree())
-    }
+        match self.parts() {
+            Parts::None | Parts::Damper(_) => 0,
+            Parts::Alternator(Circuit { l, c, .. }) => {
+                usize::from(l > 0.0) + usize::from(c.is_some())
+            }
+            Parts::Coupled(_) => 2,
+        }
+
 
     /// Power into the load and power lost on the way, with the piston in steady oscillation
     /// y = Y cos ωt (time averages, W).
@@ -648,6 +657,39 @@ mod tests {
         ] {
             assert!(serde_json::from_str::<Load>(bad).is_err(), "{bad}");
         }
+    }
+
+    #[test]
+    fn the_states_are_the_parts_even_where_a_product_underflows() {
+        // Found by the fuzzer: L·C (and R·C) underflow to 0 and D(s) loses degrees the state
+        // matrix still has; the matrix was then written past its size.
+        let p = crate::model::presets::b10b().params;
+        for (l, r, c, states) in [
+            (0.0, 2.2e-308, 5e-324, 1),
+            (3.1e-24, 7.5e16, 2.2e-311, 2),
+            (0.0, 4.0, 0.01, 1),
+            (0.01, 4.0, 0.0, 1),
+            (0.0, 4.0, 0.0, 0),
+        ] {
+            let load = Load::Alternator {
+                motor_constant_n_per_a: 2.0,
+                coil_resistance_ohm: r,
+                inductance_h: l,
+                load_resistance_ohm: 0.0,
+                capacitance_f: (c > 0.0).then_some(c),
+            };
+            assert_eq!(load.states(), states, "L {l}, R {r}, C {c}");
+            let m = crate::model::linear::loaded_state_matrix(&p, &load);
+            assert_eq!(m.nrows(), 4 + states);
+        }
+        let coupled = Load::SpringMassDamper {
+            mass_kg: 1e-300,
+            stiffness_n_per_m: 1e-300,
+            damping_n_s_per_m: 0.0,
+        };
+        assert_eq!(coupled.states(), 2);
+        assert_eq!(Load::Damper { b_load: 1.0 }.states(), 0);
+        assert_eq!(Load::None.states(), 0);
     }
 
     #[test]
