@@ -152,6 +152,37 @@ macro_rules! scalars {
     )*};
 }
 
+/// Integers: a number written with a fraction of zero (`53.0`, which JSON Schema counts as the
+/// integer 53) read as the integer, when it is one exactly (|x| ≤ 2⁵³); anything else as serde
+/// reads it, refused with its reason.
+macro_rules! integers {
+    ($($method:ident),* $(,)?) => {$(
+        fn $method<V: Visitor<'de>>(self, visitor: V) -> Result<V::Value, Self::Error> {
+            match whole(self.0) {
+                Some(n) => n.$method(visitor),
+                None => self.0.$method(visitor),
+            }
+        }
+    )*};
+}
+
+/// `value` as an integer when it is a float with no fraction that one represents exactly.
+fn whole(value: &Value) -> Option<Value> {
+    const EXACT: f64 = 9_007_199_254_740_992.0; // 2⁵³
+    let Value::Number(n) = value else { return None };
+    if n.is_i64() || n.is_u64() {
+        return None;
+    }
+    let x = n.as_f64()?;
+    (x.fract() == 0.0 && x.abs() <= EXACT).then(|| {
+        if x < 0.0 {
+            Value::from(x as i64)
+        } else {
+            Value::from(x as u64)
+        }
+    })
+}
+
 impl<'de> Deserializer<'de> for Strict<'de> {
     type Error = serde_json::Error;
 
@@ -239,8 +270,7 @@ impl<'de> Deserializer<'de> for Strict<'de> {
         visitor.visit_unit()
     }
 
-    scalars!(
-        deserialize_bool,
+    integers!(
         deserialize_i8,
         deserialize_i16,
         deserialize_i32,
@@ -251,6 +281,10 @@ impl<'de> Deserializer<'de> for Strict<'de> {
         deserialize_u32,
         deserialize_u64,
         deserialize_u128,
+    );
+
+    scalars!(
+        deserialize_bool,
         deserialize_f32,
         deserialize_f64,
         deserialize_char,
@@ -412,6 +446,45 @@ mod tests {
 
     fn fields(p: &[Problem]) -> Vec<&str> {
         p.iter().map(|p| p.field.as_str()).collect()
+    }
+
+    #[derive(Deserialize, Debug, PartialEq)]
+    struct Whole {
+        n: Option<u64>,
+        i: Option<i32>,
+        x: Option<f64>,
+    }
+
+    #[test]
+    fn a_number_with_a_zero_fraction_is_an_integer_when_one_holds_it_exactly() {
+        let read_one = |v: Value| read::<Whole>(v);
+        let (t, p) = read_one(json!({"n": 53.0, "i": -7.0, "x": 2}));
+        assert!(p.is_empty(), "{p:?}");
+        assert_eq!(
+            t.unwrap(),
+            Whole {
+                n: Some(53),
+                i: Some(-7),
+                x: Some(2.0)
+            }
+        );
+        // 2⁵³ is the largest a double holds with every integer below it; past it, refused.
+        let (t, p) = read_one(json!({"n": 9_007_199_254_740_992.0_f64}));
+        assert!(p.is_empty(), "{p:?}");
+        assert_eq!(t.unwrap().n, Some(9_007_199_254_740_992));
+        for bad in [
+            json!({"n": 18_014_398_509_481_984.0_f64}),
+            json!({"n": 53.5}),
+            json!({"n": -3.0}),
+            json!({"i": 0.25}),
+            json!({"i": 3_000_000_000.0_f64}),
+        ] {
+            let (_, p) = read_one(bad.clone());
+            assert_eq!(p.len(), 1, "{bad}: {p:?}");
+        }
+        assert_eq!(whole(&json!(4)), None, "an integer stays as it is");
+        assert_eq!(whole(&json!(-0.0)), Some(json!(0)));
+        assert_eq!(whole(&json!("4")), None);
     }
 
     #[test]
