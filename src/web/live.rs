@@ -137,7 +137,7 @@ pub(super) fn bearer(headers: &HeaderMap) -> Option<&str> {
 }
 
 #[utoipa::path(post, path = "/api/live", tag = "live",
-    request_body(content = Option<LiveState>, description = "The state to start with (optional: an empty body starts with the default preset)"),
+    request_body(content = Option<LiveState>, description = "The state to start with (optional: an empty body or `null` starts with the default preset)"),
     responses(
         (status = 201, description = "Started: the code, the presenter token (keep it: only it may publish) and the followers' link", body = Started),
         (status = 400, description = "Malformed JSON", body = ErrorBody),
@@ -146,7 +146,8 @@ pub(super) fn bearer(headers: &HeaderMap) -> Option<&str> {
         (status = 503, description = "Too many sessions now, or the store cannot answer", body = ErrorBody),
     ))]
 pub async fn start(State(state): State<AppState>, JsonBody(body): JsonBody) -> Response {
-    let first = if body.is_empty() {
+    // No body, or `null` (the document's `Option<LiveState>`): the default state.
+    let first = if body.is_empty() || body.trim_ascii() == b"null" {
         initial()
     } else {
         match state_of(&body) {

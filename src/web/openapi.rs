@@ -14,7 +14,8 @@ use stirling_lab::api::Op;
 use stirling_lab::api::analysis::{AxisOptions, LocusOptions};
 use stirling_lab::api::engine::Overrides;
 use stirling_lab::api::error::{ErrorBody, Problem};
-use stirling_lab::model::PresetId;
+use stirling_lab::api::nonlinear::LinearOptions;
+use stirling_lab::model::{Load, PresetId};
 
 #[derive(OpenApi)]
 #[openapi(
@@ -61,7 +62,7 @@ use stirling_lab::model::PresetId;
         spec
     ),
     components(schemas(ErrorBody, Problem, PresetId)),
-    modifiers(&QueryParameters, &CommonAnswers, &PresenterToken)
+    modifiers(&QueryParameters, &CommonAnswers, &PresenterToken, &Counts)
 )]
 pub struct ApiDoc;
 
@@ -84,11 +85,13 @@ impl Modify for QueryParameters {
                 PresetId::schema(),
             )];
             for part in op.shape().parts {
-                let schema = match part.key {
-                    "locus" => LocusOptions::schema(),
-                    _ => AxisOptions::schema(),
+                let props = match part.key {
+                    "locus" => properties(LocusOptions::schema()),
+                    "linear" => properties(LinearOptions::schema()),
+                    "load" => load_properties(),
+                    _ => properties(AxisOptions::schema()),
                 };
-                for (field, s) in properties(schema) {
+                for (field, s) in props {
                     let desc = format!("{} of the body's `{}`", field, part.key);
                     params.push(query(&format!("{}{field}", part.prefix), &desc, s));
                 }
@@ -98,6 +101,98 @@ impl Modify for QueryParameters {
             }
             get.parameters = Some(params.into_iter().map(RefOr::T).collect());
         }
+    }
+}
+
+/// The bounds a derive cannot write (how many entries a map takes, that a list's items are
+/// unique, how long each item of a list of text is), from the core's own limits.
+struct Counts;
+
+impl Modify for Counts {
+    fn modify(&self, doc: &mut utoipa::openapi::OpenApi) {
+        use stirling_lab::api::configs::NOT_ONLY_SPACES;
+        use stirling_lab::api::design::MAX_VARIABLES;
+        use stirling_lab::api::lesson::{
+            CHOICE_MAX_CHARS, PRESENT_KEY_MAX_CHARS, ZOOM_KEY_MAX_CHARS, ZOOM_MAX,
+        };
+        use utoipa::openapi::schema::{AdditionalProperties, ArrayItems, ObjectBuilder, Type};
+        let Some(components) = doc.components.as_mut() else {
+            return;
+        };
+        for (schema, least) in [("DesignRequest", Some(1)), ("DesignSpec", None)] {
+            if let Some(Schema::Object(o)) = property(components, schema, "variables") {
+                o.min_properties = least;
+                o.max_properties = Some(MAX_VARIABLES);
+            }
+        }
+        if let Some(Schema::Array(a)) = property(components, "FitFields", "unknowns") {
+            a.unique_items = true;
+        }
+        for (schema, field) in [
+            ("SaveRequest", "name"),
+            ("LessonRequest", "title"),
+            ("StepRequest", "title"),
+            ("QuestionRequest", "prompt"),
+        ] {
+            if let Some(Schema::Object(o)) = property(components, schema, field) {
+                o.pattern = Some(NOT_ONLY_SPACES.to_string());
+            }
+        }
+        // Enums serde reads from one object each, every key of it named.
+        for name in ["Objective", "ControllerOptions"] {
+            if let Some(RefOr::T(Schema::OneOf(one_of))) = components.schemas.get_mut(name) {
+                for item in &mut one_of.items {
+                    if let RefOr::T(Schema::Object(o)) = item {
+                        o.additional_properties =
+                            Some(Box::new(AdditionalProperties::FreeForm(false)));
+                    }
+                }
+            }
+        }
+        if let Some(Schema::Object(o)) = property(components, "StepRequest", "zoom") {
+            if let Some(boxed) = o.additional_properties.as_mut()
+                && let AdditionalProperties::RefOr(RefOr::T(Schema::Array(b))) = boxed.as_mut()
+            {
+                b.min_items = Some(4);
+                b.max_items = Some(4);
+            }
+            o.max_properties = Some(ZOOM_MAX);
+            o.property_names = Some(Box::new(Schema::Object(
+                ObjectBuilder::new()
+                    .schema_type(Type::String)
+                    .pattern(Some(format!("^[a-z_.]{{1,{ZOOM_KEY_MAX_CHARS}}}$")))
+                    .build(),
+            )));
+        }
+        if let Some(Schema::Array(a)) = property(components, "StepRequest", "present")
+            && let ArrayItems::RefOrSchema(item) = &mut a.items
+            && let RefOr::T(Schema::Object(text)) = item.as_mut()
+        {
+            text.pattern = Some(format!("^[a-z_]{{1,{PRESENT_KEY_MAX_CHARS}}}$"));
+        }
+        if let Some(Schema::Array(a)) = property(components, "QuestionRequest", "choices")
+            && let ArrayItems::RefOrSchema(item) = &mut a.items
+            && let RefOr::T(Schema::Object(text)) = item.as_mut()
+        {
+            text.min_length = Some(1);
+            text.max_length = Some(CHOICE_MAX_CHARS);
+            text.pattern = Some(NOT_ONLY_SPACES.to_string());
+        }
+    }
+}
+
+/// A component's property, as written inline.
+fn property<'a>(
+    components: &'a mut utoipa::openapi::Components,
+    schema: &str,
+    field: &str,
+) -> Option<&'a mut Schema> {
+    match components.schemas.get_mut(schema)? {
+        RefOr::T(Schema::Object(o)) => match o.properties.get_mut(field)? {
+            RefOr::T(s) => Some(s),
+            RefOr::Ref(_) => None,
+        },
+        _ => None,
     }
 }
 
@@ -202,6 +297,32 @@ fn query(name: &str, description: &str, schema: RefOr<Schema>) -> Parameter {
         .description(Some(description))
         .schema(Some(schema))
         .build()
+}
+
+/// The load's fields as query parameters: `kind` and every field of every kind, each with its
+/// bounds (which fields go with which kind is the body's `oneOf`, a rule across parameters).
+fn load_properties() -> Vec<(String, RefOr<Schema>)> {
+    let mut out: Vec<(String, RefOr<Schema>)> = Vec::new();
+    if let RefOr::T(Schema::OneOf(one_of)) = Load::schema() {
+        for item in one_of.items {
+            for (name, s) in properties(item) {
+                match out.iter_mut().find(|(n, _)| *n == name) {
+                    Some((_, kinds)) => merge_enum(kinds, s),
+                    None => out.push((name, s)),
+                }
+            }
+        }
+    }
+    out
+}
+
+/// `into`'s enumerated values joined by `more`'s (the load's `kind`, one value per kind).
+fn merge_enum(into: &mut RefOr<Schema>, more: RefOr<Schema>) {
+    if let (RefOr::T(Schema::Object(a)), RefOr::T(Schema::Object(b))) = (into, more)
+        && let (Some(values), Some(extra)) = (a.enum_values.as_mut(), b.enum_values)
+    {
+        values.extend(extra);
+    }
 }
 
 /// The properties of an object schema, by name.

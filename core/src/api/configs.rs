@@ -19,6 +19,9 @@ use crate::nonlinear::SimOptions;
 pub const NAME_MAX_CHARS: usize = 120;
 /// Longest note, in characters.
 pub const NOTE_MAX_CHARS: usize = 2000;
+/// A text that must hold more than spaces (a name, a title, a prompt), as a JSON Schema pattern:
+/// one character that is not white space as `str::trim` sees it (ECMA's `\s` and U+0085).
+pub const NOT_ONLY_SPACES: &str = r"[^\s\u0085]";
 
 /// `POST /api/configs` and `POST /api/configs/check` (an exported file).
 #[derive(Debug, Clone, Default, Deserialize)]
@@ -28,7 +31,7 @@ pub struct SaveRequest {
     /// 1 to 120 characters, not only spaces.
     #[cfg_attr(
         feature = "openapi",
-        schema(required = true, min_length = 1, max_length = 120)
+        schema(required = true, nullable = false, min_length = 1, max_length = 120)
     )]
     #[serde(default)]
     pub name: Option<String>,
@@ -40,7 +43,7 @@ pub struct SaveRequest {
     #[serde(default)]
     pub preset: Option<PresetId>,
     /// Parameters in SI units, validated as an analysis validates them.
-    #[cfg_attr(feature = "openapi", schema(required = true))]
+    #[cfg_attr(feature = "openapi", schema(required = true, nullable = false))]
     #[serde(default)]
     pub params: Option<Overrides>,
     #[serde(default)]
@@ -53,13 +56,10 @@ pub struct SaveRequest {
 #[serde(deny_unknown_fields)]
 pub struct View {
     /// The parameter (or field of the view's load, `load.<field>`) the root locus sweeps.
-    #[cfg_attr(feature = "openapi", schema(value_type = Option<String>))]
     pub locus: Option<Field>,
     pub nyquist: Option<NyquistView>,
     /// The design map's axes (parameters or fields of the view's load).
-    #[cfg_attr(feature = "openapi", schema(value_type = Option<String>))]
     pub map_x: Option<Field>,
-    #[cfg_attr(feature = "openapi", schema(value_type = Option<String>))]
     pub map_y: Option<Field>,
     pub map_color: Option<MapColor>,
     /// The piston stroke the linear power figure is given for, m.

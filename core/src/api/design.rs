@@ -55,11 +55,14 @@ pub struct Bounds {
 #[serde(deny_unknown_fields)]
 pub struct DesignSpec {
     /// One to eight parameters or load fields (`k_d`, `load.load_resistance_ohm`) with bounds.
-    #[cfg_attr(feature = "openapi", schema(value_type = BTreeMap<String, Bounds>))]
+    #[cfg_attr(
+        feature = "openapi",
+        schema(value_type = BTreeMap<Field, Bounds>)
+    )]
     #[serde(default)]
     pub variables: BTreeMap<Field, Bounds>,
     /// Bands on the loaded machine's figures, each with a min, a max or both.
-    #[cfg_attr(feature = "openapi", schema(value_type = BTreeMap<String, Band>))]
+    #[cfg_attr(feature = "openapi", schema(value_type = BTreeMap<Figure, Band>))]
     #[serde(default)]
     pub requirements: BTreeMap<Figure, Band>,
     /// `{"minimize": figure}` or `{"maximize": figure}`; without it, the design nearest the
@@ -98,12 +101,15 @@ pub struct DesignRequest {
     /// The stroke the load's power is figured at (default: each design's piston stop).
     #[serde(default)]
     pub linear: LinearOptions,
-    /// As `DesignSpec.variables`.
-    #[cfg_attr(feature = "openapi", schema(value_type = BTreeMap<String, Bounds>))]
+    /// As `DesignSpec.variables` (here at least one).
+    #[cfg_attr(
+        feature = "openapi",
+        schema(value_type = BTreeMap<Field, Bounds>, required = true)
+    )]
     #[serde(default)]
     pub variables: BTreeMap<Field, Bounds>,
     /// As `DesignSpec.requirements`.
-    #[cfg_attr(feature = "openapi", schema(value_type = BTreeMap<String, Band>))]
+    #[cfg_attr(feature = "openapi", schema(value_type = BTreeMap<Figure, Band>))]
     #[serde(default)]
     pub requirements: BTreeMap<Figure, Band>,
     /// As `DesignSpec.objective`.

@@ -53,14 +53,14 @@ pub struct LessonRequest {
     /// 1 to 120 characters, not only spaces.
     #[cfg_attr(
         feature = "openapi",
-        schema(required = true, min_length = 1, max_length = 120)
+        schema(required = true, nullable = false, min_length = 1, max_length = 120)
     )]
     #[serde(default)]
     pub title: Option<String>,
     /// 1 to 40 steps, in the order they are shown.
     #[cfg_attr(
         feature = "openapi",
-        schema(required = true, min_items = 1, max_items = 40)
+        schema(required = true, nullable = false, min_items = 1, max_items = 40)
     )]
     #[serde(default)]
     pub steps: Option<Vec<StepRequest>>,
@@ -74,7 +74,7 @@ pub struct StepRequest {
     /// 1 to 120 characters, not only spaces.
     #[cfg_attr(
         feature = "openapi",
-        schema(required = true, min_length = 1, max_length = 120)
+        schema(required = true, nullable = false, min_length = 1, max_length = 120)
     )]
     #[serde(default)]
     pub title: Option<String>,
@@ -86,7 +86,7 @@ pub struct StepRequest {
     /// note (checked as a live state is).
     #[cfg_attr(
         feature = "openapi",
-        schema(required = true, value_type = super::live::LiveState)
+        schema(required = true, nullable = false, value_type = super::live::LiveState)
     )]
     #[serde(default)]
     pub view: Option<Value>,
@@ -139,11 +139,11 @@ pub struct QuestionRequest {
     /// What is asked: 1 to 300 characters.
     #[cfg_attr(
         feature = "openapi",
-        schema(required = true, min_length = 1, max_length = 300)
+        schema(required = true, nullable = false, min_length = 1, max_length = 300)
     )]
     #[serde(default)]
     pub prompt: Option<String>,
-    #[cfg_attr(feature = "openapi", schema(required = true))]
+    #[cfg_attr(feature = "openapi", schema(required = true, nullable = false))]
     #[serde(default)]
     pub kind: Option<QuestionKind>,
     /// A choice question's 2 to 6 choices (each 1 to 120 characters); none for a number.

@@ -178,7 +178,8 @@ pub fn load_sweep_run(
 #[cfg_attr(feature = "openapi", derive(ToSchema))]
 #[serde(deny_unknown_fields)]
 pub struct FitFields {
-    /// Parameters to fit (1 to 8), starting from their values in `params`.
+    /// Parameters to fit (1 to 8, each once), starting from their values in `params`.
+    #[cfg_attr(feature = "openapi", schema(min_items = 1, max_items = 8))]
     pub unknowns: Vec<ParamName>,
     pub targets: Targets,
     /// One standard deviation per target, in its unit: the answer then says how sure the fit is.

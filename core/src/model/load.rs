@@ -9,6 +9,8 @@
 use serde::{Deserialize, Serialize};
 #[cfg(feature = "openapi")]
 use utoipa::ToSchema;
+#[cfg(feature = "openapi")]
+use utoipa::openapi::schema::Schema;
 
 use super::params::FieldError;
 use crate::numeric::C64;
@@ -18,7 +20,6 @@ use crate::numeric::poly::Poly;
 /// through `Written` (a flat struct: a fraction of the code serde writes for an internally tagged
 /// enum, in every module that reads a load).
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
-#[cfg_attr(feature = "openapi", derive(ToSchema))]
 #[serde(tag = "kind", rename_all = "snake_case", try_from = "Written")]
 pub enum Load {
     #[default]
@@ -141,6 +142,51 @@ impl TryFrom<Written> for Load {
         })
     }
 }
+
+/// In the OpenAPI document a load is one object per kind of `KINDS`: its `kind`, its fields (each
+/// required but an optional one, each positive or zero-or-positive as the field allows) and
+/// nothing else, as `Written` reads it.
+#[cfg(feature = "openapi")]
+impl utoipa::PartialSchema for Load {
+    fn schema() -> utoipa::openapi::RefOr<utoipa::openapi::schema::Schema> {
+        use utoipa::openapi::schema::{AdditionalProperties, OneOfBuilder};
+        use utoipa::openapi::{ObjectBuilder, Type};
+        let mut one_of = OneOfBuilder::new().description(Some(
+            "What the piston drives: one object per kind of `GET /api/meta`'s `load_kinds`.",
+        ));
+        for kind in KINDS {
+            let mut o = ObjectBuilder::new()
+                .schema_type(Type::Object)
+                .description(Some(kind.label))
+                .property(
+                    "kind",
+                    ObjectBuilder::new()
+                        .schema_type(Type::String)
+                        .enum_values(Some([kind.kind])),
+                )
+                .required("kind")
+                .additional_properties(Some(AdditionalProperties::<Schema>::FreeForm(false)));
+            for f in kind.fields {
+                let prop = ObjectBuilder::new()
+                    .schema_type(Type::Number)
+                    .description(Some(format!("{}, {}", f.label, f.unit)));
+                let prop = if f.zero_allowed {
+                    prop.minimum(Some(0.0))
+                } else {
+                    prop.exclusive_minimum(Some(0.0))
+                };
+                o = o.property(f.name, prop);
+                if !f.optional {
+                    o = o.required(f.name);
+                }
+            }
+            one_of = one_of.item(o);
+        }
+        one_of.into()
+    }
+}
+#[cfg(feature = "openapi")]
+impl ToSchema for Load {}
 
 /// One field of a load kind as a request names it and the page shows it: name, label, SI unit,
 /// the unit shown and the factor from SI to it, the range a slider spans (SI), and whether zero
@@ -569,7 +615,7 @@ impl Load {
             }
             Parts::Coupled(_) => 2,
         }
-
+    }
 
     /// Power into the load and power lost on the way, with the piston in steady oscillation
     /// y = Y cos ωt (time averages, W).

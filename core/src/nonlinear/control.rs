@@ -51,6 +51,7 @@ pub enum ControllerOptions {
     /// Hold the piston's amplitude at `y_amplitude_m` by moving one load field.
     Stroke {
         /// The set point, m.
+        #[cfg_attr(feature = "openapi", schema(exclusive_minimum = 0))]
         y_amplitude_m: f64,
         /// `load.<field>` (default the load's main field).
         #[serde(default, skip_serializing_if = "Option::is_none")]

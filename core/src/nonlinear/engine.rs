@@ -36,6 +36,7 @@ const SETTLE_CYCLES: f64 = 15.0;
 const SETTLE_EFOLDS: f64 = 5.0;
 pub const MAX_DURATION_S: f64 = 60.0;
 pub const DEFAULT_SAMPLES: usize = 2000;
+pub const MIN_SAMPLES: usize = 2;
 pub const MAX_SAMPLES: usize = 20_000;
 /// The most steps of T_h one run takes.
 pub const MAX_T_H_STEPS: usize = 16;
@@ -67,8 +68,11 @@ pub const SIM_FIELDS: [(&str, &str, &str, &str, f64); 9] = [
 #[cfg_attr(feature = "openapi", derive(ToSchema))]
 #[serde(deny_unknown_fields)]
 pub struct LegacyAlternator {
+    #[cfg_attr(feature = "openapi", schema(exclusive_minimum = 0))]
     pub motor_constant_n_per_a: f64,
+    #[cfg_attr(feature = "openapi", schema(minimum = 0))]
     pub resistance_ohm: f64,
+    #[cfg_attr(feature = "openapi", schema(minimum = 0))]
     #[serde(default)]
     pub inductance_h: f64,
 }
@@ -79,7 +83,9 @@ pub struct LegacyAlternator {
 #[cfg_attr(feature = "openapi", derive(ToSchema))]
 #[serde(deny_unknown_fields)]
 pub struct ThStep {
+    #[cfg_attr(feature = "openapi", schema(exclusive_minimum = 0))]
     pub at_s: f64,
+    #[cfg_attr(feature = "openapi", schema(exclusive_minimum = 0))]
     pub t_h: f64,
 }
 impl_finite!(ThStep { at_s, t_h });
@@ -90,13 +96,17 @@ impl_finite!(ThStep { at_s, t_h });
 #[serde(deny_unknown_fields, default)]
 pub struct SimOptions {
     /// Cold-side dead volume V_c of eq. (7), m³ (default 0).
+    #[cfg_attr(feature = "openapi", schema(minimum = 0))]
     pub v_c: f64,
     /// Regenerator volume V_r of eq. (7), m³ (default 0).
+    #[cfg_attr(feature = "openapi", schema(minimum = 0))]
     pub v_r: f64,
     /// Hot-side dead volume V_e of eq. (7), m³ (default 0).
+    #[cfg_attr(feature = "openapi", schema(minimum = 0))]
     pub v_e: f64,
     /// Deprecated: the load damping before the shared `load` (read as `{"kind": "damper"}`).
     #[serde(skip_serializing_if = "Option::is_none")]
+    #[cfg_attr(feature = "openapi", schema(minimum = 0))]
     pub b_load: Option<f64>,
     /// Deprecated: the alternator before the shared `load` (read as `{"kind": "alternator"}`
     /// with R_c = 0 and R_l = its resistance).
@@ -104,26 +114,33 @@ pub struct SimOptions {
     pub alternator: Option<LegacyAlternator>,
     /// Displacer end stop |x| at which contact starts, m (default 0.45 of the travel that would
     /// close a gas space).
+    #[cfg_attr(feature = "openapi", schema(exclusive_minimum = 0))]
     pub x_stop_m: Option<f64>,
     /// Piston end stop |y|, m (same default).
+    #[cfg_attr(feature = "openapi", schema(exclusive_minimum = 0))]
     pub y_stop_m: Option<f64>,
     /// Stiffness of the stops, N/m (default 100 × the stiffer of k_d, k_p).
+    #[cfg_attr(feature = "openapi", schema(exclusive_minimum = 0))]
     pub stop_stiffness_n_per_m: Option<f64>,
     /// Damping ratio of each mass on its stop (default 0.2).
+    #[cfg_attr(feature = "openapi", schema(minimum = 0, maximum = 10))]
     pub stop_damping_ratio: Option<f64>,
     /// Initial displacer displacement, m (default 0.001 of its stop).
     pub x0_m: Option<f64>,
     /// Engine time simulated, s (at most 60; default: long enough for the linear model's growth
     /// to reach the stops, plus 15 cycles or 5 growth times, from 2 to 20 s, and past the last
     /// T_h step by as much again).
+    #[cfg_attr(feature = "openapi", schema(exclusive_minimum = 0, maximum = 60))]
     pub duration_s: Option<f64>,
     /// Output samples, evenly spaced (default 2000, 2 to 20000).
+    #[cfg_attr(feature = "openapi", schema(minimum = 2, maximum = 20000))]
     pub samples: Option<usize>,
     /// A stroke controller on a load field.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub controller: Option<ControllerOptions>,
     /// Steps of T_h during the run, in time order (at most 16).
     #[serde(skip_serializing_if = "Vec::is_empty")]
+    #[cfg_attr(feature = "openapi", schema(max_items = 16))]
     pub t_h_steps: Vec<ThStep>,
 }
 
@@ -310,11 +327,11 @@ impl SimOptions {
             &format!("must be above 0 and at most {MAX_DURATION_S} s"),
         );
         let samples = self.samples.unwrap_or(DEFAULT_SAMPLES);
-        if !(2..=MAX_SAMPLES).contains(&samples) {
+        if !(MIN_SAMPLES..=MAX_SAMPLES).contains(&samples) {
             bad.push(FieldError::new(
                 "sim.samples",
                 samples as f64,
-                format!("must be a whole number from 2 to {MAX_SAMPLES}"),
+                format!("must be a whole number from {MIN_SAMPLES} to {MAX_SAMPLES}"),
             ));
         }
         bad.extend(load.problems());
