@@ -118,4 +118,29 @@ mod tests {
         }
         assert_eq!((-Dual::var(2.0)).d, -1.0);
     }
+
+    #[test]
+    fn each_operation_carries_a_derivative_along_any_direction() {
+        // Derivatives neither 0 nor 1 on both sides, so no rule hides behind x·1 or x + 0:
+        // u = 3 + 2ε, w = −1.5 + ε/4, each result against the rule written out.
+        let (u, w) = (Dual { v: 3.0, d: 2.0 }, Dual { v: -1.5, d: 0.25 });
+        assert_eq!(u + w, Dual { v: 1.5, d: 2.25 });
+        assert_eq!(u - w, Dual { v: 4.5, d: 1.75 });
+        assert_eq!(
+            u * w,
+            Dual {
+                v: -4.5,
+                d: 2.0 * -1.5 + 3.0 * 0.25
+            }
+        );
+        let q = u / w;
+        assert_eq!(q.v, -2.0);
+        let quotient_rule = (2.0 * -1.5 - 3.0 * 0.25) / (-1.5 * -1.5);
+        assert!((q.d - quotient_rule).abs() <= 2.0 * f64::EPSILON * quotient_rule.abs());
+        assert_eq!(-u, Dual { v: -3.0, d: -2.0 });
+        assert_eq!(Real::value(u), 3.0);
+        assert_eq!(Dual::cst(2.5), Dual { v: 2.5, d: 0.0 });
+        assert_eq!(<f64 as Real>::value(-2.5), -2.5);
+        assert_eq!(<f64 as Real>::cst(-2.5), -2.5);
+    }
 }

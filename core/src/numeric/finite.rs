@@ -76,3 +76,33 @@ pub fn plot_samples<S: serde::Serializer>(v: &[f64], s: S) -> Result<S::Ok, S::E
     }
     seq.end()
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_complex_number_or_a_list_is_finite_only_with_every_part_finite() {
+        assert!(C64::new(1.0, -2.0).is_finite());
+        assert!(!C64::new(f64::NAN, 0.0).is_finite());
+        assert!(!C64::new(0.0, f64::INFINITY).is_finite());
+        assert!(vec![1.0, 2.0].is_finite());
+        assert!(!vec![1.0, f64::NAN].is_finite());
+        assert!(!vec![C64::new(1.0, 1.0), C64::new(1.0, f64::NAN)].is_finite());
+    }
+
+    #[test]
+    fn plot_samples_are_single_precision_where_it_holds_them() {
+        #[derive(serde::Serialize)]
+        struct S(#[serde(serialize_with = "plot_samples")] Vec<f64>);
+        let third = 1.0 / 3.0;
+        let text =
+            serde_json::to_string(&S(vec![0.0, third, -1.234567891e-35, 1.234567891e35, 1e39]))
+                .unwrap();
+        // 1/3 in f32 has 8 digits; what f32 cannot hold (below 1e-30, above 1e30) stays f64.
+        assert_eq!(
+            text,
+            "[0.0,0.33333334,-1.234567891e-35,1.234567891e+35,1e+39]"
+        );
+    }
+}

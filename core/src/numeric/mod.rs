@@ -102,3 +102,45 @@ impl LogScale {
         (0..n).map(|i| self.at(i as f64 / (n - 1) as f64)).collect()
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::sync::atomic::{AtomicUsize, Ordering};
+
+    static REPORTED: AtomicUsize = AtomicUsize::new(0);
+
+    fn report(done: usize, total: usize) {
+        REPORTED.store(done * 1000 + total, Ordering::Relaxed);
+    }
+
+    #[test]
+    fn a_stop_carries_its_progress_and_keeps_its_flag() {
+        let s = Stop::armed().with_progress(report);
+        s.progress(3, 7);
+        assert_eq!(REPORTED.load(Ordering::Relaxed), 3007);
+        assert!(!s.requested());
+        s.clone().request();
+        assert!(
+            s.requested(),
+            "with_progress keeps the flag the host requests through"
+        );
+        // Without a reporter, progress goes nowhere; never is never requested.
+        let n = Stop::never();
+        n.request();
+        n.progress(1, 2);
+        assert!(!n.requested());
+        assert_eq!(REPORTED.load(Ordering::Relaxed), 3007);
+    }
+
+    #[test]
+    fn a_log_grid_is_geometric_with_its_ends_exact() {
+        let g = LogScale::new(1.0, 16.0).grid(5);
+        assert_eq!(g.len(), 5);
+        assert_eq!((g[0], g[4]), (1.0, 16.0));
+        for (x, want) in g.iter().zip([1.0, 2.0, 4.0, 8.0, 16.0]) {
+            assert!((x - want).abs() <= 4.0 * f64::EPSILON * want, "{g:?}");
+        }
+        assert_eq!(LogScale::new(0.1, 10.0).grid(0), vec![0.1, 10.0]);
+    }
+}

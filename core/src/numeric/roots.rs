@@ -207,6 +207,62 @@ mod tests {
     }
 
     #[test]
+    fn golden_section_finds_the_top_of_a_peak_to_its_tolerance() {
+        // −(x − 0.3)² on [0, 1], its ends given either way round; a lopsided bracket; a peak
+        // with NaN (counted lowest) on its left; a maximum at an end.
+        let peak = |x: f64| -(x - 0.3) * (x - 0.3);
+        for (a, b, tol) in [
+            (0.0, 1.0, 1e-9),
+            (1.0, 0.0, 1e-9),
+            (-2.0, 5.0, 1e-7),
+            (0.0, 1.0, 1e-3),
+        ] {
+            let x = golden_max(peak, a, b, tol);
+            assert!((x - 0.3).abs() <= tol, "[{a}, {b}] to {tol}: {x}");
+        }
+        let nan_left = |x: f64| if x < 0.2 { f64::NAN } else { peak(x) };
+        assert!((golden_max(nan_left, 0.0, 1.0, 1e-9) - 0.3).abs() <= 1e-9);
+        assert!((golden_max(|x| x, 0.0, 1.0, 1e-9) - 1.0).abs() <= 1e-9);
+        // Asked for nothing coarser than a double: the iteration limit ends it, at the peak.
+        assert!((golden_max(peak, 0.0, 1.0, 0.0) - 0.3).abs() <= 1e-8);
+    }
+
+    #[test]
+    fn damped_newton_halves_a_step_that_raises_the_residual() {
+        // F(u) = u − 1 with a Jacobian ten times too small: every full step overshoots, and only
+        // its halvings that lower |F| are taken.
+        let opts = NewtonOptions {
+            residual: 1e-9,
+            max_iter: 200,
+            max_halvings: 30,
+        };
+        let f = |u: &DVector<f64>| DVector::from_vec(vec![u[0] - 1.0]);
+        let s = damped_newton(
+            DVector::from_vec(vec![0.0]),
+            f,
+            |_, _| DMatrix::from_element(1, 1, 0.1),
+            &opts,
+            &Stop::never(),
+        )
+        .unwrap();
+        assert!((s.u[0] - 1.0).abs() < 1e-9, "{}", s.u[0]);
+        // A residual exactly at the threshold is not below it: one step more.
+        let opts = NewtonOptions {
+            residual: 0.5,
+            ..opts
+        };
+        let s = damped_newton(
+            DVector::from_vec(vec![1.5]),
+            f,
+            |_, _| DMatrix::from_element(1, 1, 1.0),
+            &opts,
+            &Stop::never(),
+        )
+        .unwrap();
+        assert_eq!((s.u[0], s.iterations), (1.0, 1));
+    }
+
+    #[test]
     fn damped_newton_solves_a_circle_and_a_line_from_far_away() {
         // x² + y² = 4, x = y: (√2, √2) from (10, 1).
         let opts = NewtonOptions {
