@@ -44,3 +44,53 @@ test("a new change forgets what redo would bring back", () => {
   assert.ok(!h.canRedo);
   assert.ok(h.canUndo);
 });
+
+test("a step that changes nothing is not a step, and the oldest go past the limit", () => {
+  const state = { t_h: 600 };
+  const h = createHistory(() => ({ ...state }), (s) => Object.assign(state, s), 3);
+  h.before();
+  h.before();
+  assert.ok(h.undo());
+  assert.ok(!h.undo(), "the same state twice is one step");
+  assert.ok(h.canRedo);
+  h.redo();
+  for (const v of [601, 602, 603, 604]) {
+    h.before();
+    state.t_h = v;
+  }
+  let n = 0;
+  while (h.undo()) n += 1;
+  assert.equal(n, 3, "three steps kept");
+  assert.equal(state.t_h, 601, "the oldest dropped");
+  assert.ok(!h.canUndo);
+});
+
+test("after an undo the same drag's name starts a new step", () => {
+  const state = { t_h: 600 };
+  const h = createHistory(() => ({ ...state }), (s) => Object.assign(state, s));
+  h.before("drag:t_h");
+  state.t_h = 610;
+  h.undo();
+  h.before("drag:t_h");
+  state.t_h = 620;
+  assert.ok(h.undo());
+  assert.equal(state.t_h, 600);
+  assert.ok(h.redo());
+  assert.equal(state.t_h, 620);
+  // A new gesture after end() of the same name is a new step too.
+  h.before("drag:t_h");
+  state.t_h = 630;
+  h.end();
+  h.before("drag:t_h");
+  state.t_h = 640;
+  h.undo();
+  assert.equal(state.t_h, 630);
+});
+
+test("a new history has nothing to undo or redo", () => {
+  const h = createHistory(() => ({}), () => {});
+  assert.equal(h.canUndo, false);
+  assert.equal(h.canRedo, false);
+  assert.equal(h.undo(), false);
+  assert.equal(h.redo(), false);
+});

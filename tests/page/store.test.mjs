@@ -115,3 +115,137 @@ test("inputs edited in place are seen as changed (a selection is written down wh
   flush();
   assert.deepEqual(seen, [{}, { t_h: 650 }]);
 });
+
+test("subscribers that keep changing what they read stop after eight passes; the rest waits for the next flush", () => {
+  const { store, queue } = manual({ n: 0 });
+  let passes = 0;
+  store.subscribe((s) => s.changes, () => {
+    passes += 1;
+    store.change((s) => { s.n += 1; });
+  });
+  queue.shift()();
+  assert.equal(passes, 8, "one flush tells it eight times at most");
+  assert.equal(queue.length, 1, "the next flush is scheduled, once");
+  queue.shift()();
+  assert.equal(passes, 16);
+  assert.equal(queue.length, 1);
+  // A change while that flush waits schedules no second one.
+  store.change((s) => { s.n += 1; });
+  assert.equal(queue.length, 1);
+});
+
+test("a flush tells nothing that did not change, and one scheduled flush covers a change made before it runs", () => {
+  const { store, flush, queue } = manual({ t_h: 600, b_p: 1 });
+  const told = [];
+  store.subscribe((s) => s.inputs.t_h, (v) => told.push(["t_h", v]));
+  store.subscribe((s) => s.inputs.b_p, (v) => told.push(["b_p", v]));
+  assert.equal(queue.length, 1, "two subscriptions, one flush");
+  flush();
+  store.change((s) => { s.b_p = 2; });
+  flush();
+  assert.deepEqual(told, [["t_h", 600], ["b_p", 1], ["b_p", 2]]);
+  flush();
+  assert.equal(told.length, 3, "a flush with no change tells no one");
+  // Unsubscribed: never told again.
+  const { store: s2, flush: f2 } = manual({ t_h: 600 });
+  const seen = [];
+  const off = s2.subscribe((s) => s.inputs.t_h, (v) => seen.push(v));
+  f2();
+  off();
+  s2.change((s) => { s.t_h = 1; });
+  f2();
+  assert.deepEqual(seen, [600]);
+});
+
+test("a list is compared item by item, an answer by identity, anything else by value", () => {
+  const { store, flush } = manual({ list: [1, 2] });
+  let told = 0;
+  store.subscribe((s) => [s.inputs.list, s.entry("x")], () => { told += 1; });
+  flush();
+  store.change((s) => { s.list = [1, 2]; });
+  flush();
+  assert.equal(told, 1, "an equal list is no change");
+  store.change((s) => { s.list = [1, 2, 3]; });
+  flush();
+  assert.equal(told, 2, "a longer list is");
+  store.change((s) => { s.list = [1, 3, 3]; });
+  flush();
+  assert.equal(told, 3, "an item changed is");
+  store.change((s) => { s.list = [1, 3]; });
+  flush();
+  assert.equal(told, 4, "a shorter list is");
+  // A selection that stops being a list is a change.
+  const { store: t, flush: g } = manual({ v: [1] });
+  let n = 0;
+  t.subscribe((s) => s.inputs.v, () => { n += 1; });
+  g();
+  t.change((s) => { s.v = "1"; });
+  g();
+  t.change((s) => { s.v = ["1"]; });
+  g();
+  assert.equal(n, 3);
+  // A list of one number and the number itself read alike as text ("5"): still a change.
+  t.change((s) => { s.v = [5]; });
+  g();
+  t.change((s) => { s.v = 5; });
+  g();
+  assert.equal(n, 5);
+});
+
+test("forgetting an answer tells its readers; forgetting none tells no one; accepting a value never refused changes nothing", () => {
+  const { store, flush, queue } = manual();
+  let told = 0;
+  store.subscribe((s) => [s.entry("pin")], () => { told += 1; });
+  store.answer("pin", 1, {});
+  flush();
+  store.forget("pin");
+  assert.equal(store.entry("pin"), null);
+  assert.equal(store.result("pin"), null);
+  flush();
+  assert.equal(told, 2);
+  store.forget("pin");
+  store.accept("t_h");
+  assert.equal(queue.length, 0, "nothing scheduled");
+  assert.equal(store.anyRefused, false);
+  store.refuse("t_h", "x", "not a number");
+  assert.deepEqual(store.refused.t_h, { raw: "x", reason: "not a number", fromCore: false });
+  assert.equal(store.anyRefused, true);
+  // Settling with no gesture going on changes nothing either.
+  flush();
+  store.settle();
+  assert.equal(queue.length, 0);
+  assert.equal(store.changes, 0);
+  store.change(() => {});
+  assert.equal(store.changes, 1);
+  assert.equal(store.gesture, null);
+  store.answer("pin", 2, {});
+  assert.equal(store.sameInputs("pin", "zz"), false, "one answer missing: not the same");
+  assert.equal(store.sameInputs("zz", "pin"), false);
+  assert.equal(store.sameEngine("zz", "pin"), false);
+  assert.equal(store.sameEngine("pin", "zz"), false);
+});
+
+test("an answer's engine is its preset and parameters, nothing else of its inputs", () => {
+  const { store } = manual();
+  store.answer("a", 1, { preset: "one", params: { t_h: 1 }, locus: "t_h" });
+  store.answer("b", 2, { preset: "one", params: { t_h: 1 }, sim: {} });
+  store.answer("c", 3, { preset: "two", params: { t_h: 1 } });
+  assert.ok(store.sameEngine("a", "b"));
+  assert.ok(!store.sameEngine("a", "c"), "another preset");
+  assert.ok(!store.sameInputs("a", "b"));
+  assert.equal(keyOf([1, "a"]), '[1,"a"]');
+});
+
+test("a new subscriber is told once even of nothing, and renew tells only the subscriber named", () => {
+  const { store, flush } = manual({});
+  const told = { a: 0, b: 0 };
+  const a = () => { told.a += 1; };
+  const b = () => { told.b += 1; };
+  store.subscribe((s) => s.inputs.missing, a);
+  store.subscribe((s) => s.inputs.missing, b);
+  flush();
+  assert.deepEqual(told, { a: 1, b: 1 }, "undefined is read too");
+  store.renew(a);
+  flush();
+  assert.deepEqual(told, { a: 2, b: 1 });
+});

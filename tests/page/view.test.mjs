@@ -5,7 +5,7 @@ import assert from "node:assert/strict";
 import { test } from "node:test";
 import { PRESETS } from "./boot.mjs";
 
-const { applyView, createState, fromQuery, setField, toQuery, viewOf, checkedLoad, loadFieldNames, analysisBody, sweepBody, machineOf, changedFromPreset, currentParams } = await import("../../static/js/state.js");
+const { applyView, createState, fromQuery, setField, simOptions, toQuery, viewOf, checkedLoad, loadFieldNames, analysisBody, sweepBody, machineOf, changedFromPreset, currentParams } = await import("../../static/js/state.js");
 const PLOTS = ["locus", "nyquist", "traces"];
 const ids = PRESETS.map((p) => p.id);
 
@@ -276,4 +276,83 @@ test("the requests of the machine: the engine, its load, the locus and the strok
   s.overrides.b_p = 0.1;
   assert.equal(changedFromPreset(s, "b_p"), false);
   assert.deepEqual(currentParams(s), { t_h: 650, b_p: 0.1, a: 0.002 });
+});
+
+test("a view as saved, exactly: only what is set, copies of the state's parts", () => {
+  const bare = viewed({});
+  assert.deepEqual(viewOf(bare), {
+    freq_unit: "hz", locus: "t_h", nyquist: "near", map_x: "t_h", map_y: "b_p", map_color: "growth", sensitivity: "onset_t_h_k",
+    sim: {}, fit: { unknowns: [], targets: {} }, monte_carlo: { tolerances: { t_h: 0.02, b_p: 0.1 }, samples: 10000 },
+  });
+  const full = viewed({
+    lin_y_m: 0.004, load: { kind: "damper", b_load: 2 }, map_y: "load.b_load",
+    fit: { unknowns: ["a"], targets: { frequency_hz: 12 }, uncertainties: { frequency_hz: 0.1 } },
+    compare: { preset: "two", params: { t_h: 550 }, load: { kind: "damper", b_load: 1 } },
+  });
+  const v = viewOf(full);
+  assert.deepEqual(v, {
+    freq_unit: "hz", locus: "t_h", nyquist: "near", map_x: "t_h", map_y: "load.b_load", map_color: "growth", sensitivity: "onset_t_h_k",
+    lin_y_m: 0.004, load: { kind: "damper", b_load: 2 }, sim: {},
+    fit: { unknowns: ["a"], targets: { frequency_hz: 12 }, uncertainties: { frequency_hz: 0.1 } },
+    monte_carlo: { tolerances: { t_h: 0.02, b_p: 0.1 }, samples: 10000 },
+    compare: { preset: "two", params: { t_h: 550 }, load: { kind: "damper", b_load: 1 } },
+  });
+  // Copies: editing the saved view leaves the state as it was.
+  v.load.b_load = 9;
+  v.fit.unknowns.push("b_p");
+  v.fit.targets.frequency_hz = 1;
+  v.fit.uncertainties.frequency_hz = 1;
+  v.monte_carlo.tolerances.t_h = 0.5;
+  v.compare.params.t_h = 1;
+  v.compare.load.b_load = 9;
+  assert.deepEqual(viewOf(full).load, { kind: "damper", b_load: 2 });
+  assert.deepEqual(viewOf(full).fit, { unknowns: ["a"], targets: { frequency_hz: 12 }, uncertainties: { frequency_hz: 0.1 } });
+  assert.deepEqual(viewOf(full).monte_carlo.tolerances, { t_h: 0.02, b_p: 0.1 });
+  assert.deepEqual(viewOf(full).compare, { preset: "two", params: { t_h: 550 }, load: { kind: "damper", b_load: 1 } });
+});
+
+test("a pinned configuration's parameters set back to the preset's are no change, with no preset known", () => {
+  const s = createState();
+  s.overrides = { t_h: 650 };
+  assert.equal(changedFromPreset(s, "t_h"), true, "no preset parameters yet: an override is a change");
+  assert.equal(changedFromPreset(s, "b_p"), false);
+});
+
+test("a variant's query over a record's view that lacks parts: each part against none", () => {
+  const s = opened("");
+  s.sim = { duration_s: 5 };
+  s.steps = [];
+  s.fit = { unknowns: ["a", "b_p"], targets: {}, uncertainties: { frequency_hz: 0.1 } };
+  const choices = Object.fromEntries(["freq_unit", "locus", "nyquist", "map_x", "map_y", "map_color", "sensitivity"].map((k) => [k, s[k]]));
+  assert.equal(toQuery(s, { preset: true, ...choices }), "preset=one&sim_duration_s=5&fit=a%2Cb_p&fitsd_frequency_hz=0.1");
+  // A record whose fit had no uncertainties yet.
+  const base = { ...viewed({}), preset: false, fit: { unknowns: ["a", "b_p"], targets: {} } };
+  assert.equal(toQuery(s, base), "sim_duration_s=5&fitsd_frequency_hz=0.1", "the same two unknowns are not written");
+  // Two tolerances, each written.
+  s.sim = {};
+  s.fit = { unknowns: [], targets: {}, uncertainties: {} };
+  s.mc = { tolerances: { t_h: 0.05, b_p: 0.2 }, samples: 10000 };
+  assert.equal(toQuery(s), "preset=one&mc=t_h%3A0.05%2Cb_p%3A0.2");
+});
+
+test("the simulation options carry a controller and steps only where there are some", () => {
+  const s = viewed({});
+  assert.deepEqual(simOptions(s), {});
+  s.sim = { duration_s: 2 };
+  s.ctl = { y_amplitude_m: 0.003 };
+  assert.deepEqual(simOptions(s), { duration_s: 2, controller: { kind: "stroke", y_amplitude_m: 0.003 } });
+  s.ctl = null;
+  s.steps = [{ at_s: 1, t_h: 650 }];
+  assert.deepEqual(simOptions(s), { duration_s: 2, t_h_steps: [{ at_s: 1, t_h: 650 }] });
+  // The steps are copies.
+  simOptions(s).t_h_steps[0].t_h = 1;
+  assert.equal(s.steps[0].t_h, 650);
+});
+
+test("every map axis and the locus take a field of the view's load", () => {
+  const load = { kind: "damper", b_load: 1 };
+  for (const k of ["locus", "map_x", "map_y"]) {
+    assert.equal(viewed({ load, [k]: "load.b_load" })[k], "load.b_load", k);
+    assert.equal(opened(`?load_kind=damper&load_b_load=1&${k}=load.b_load`)[k], "load.b_load", k);
+  }
 });

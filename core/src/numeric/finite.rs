@@ -83,12 +83,21 @@ mod tests {
 
     #[test]
     fn a_complex_number_or_a_list_is_finite_only_with_every_part_finite() {
-        assert!(C64::new(1.0, -2.0).is_finite());
-        assert!(!C64::new(f64::NAN, 0.0).is_finite());
-        assert!(!C64::new(0.0, f64::INFINITY).is_finite());
+        // Through the trait: `Complex` has an inherent `is_finite` of its own, which a method
+        // call would pick instead.
+        let finite = |z: C64| Finite::is_finite(&z);
+        assert!(finite(C64::new(1.0, -2.0)));
+        assert!(!finite(C64::new(f64::NAN, 0.0)));
+        assert!(!finite(C64::new(0.0, f64::INFINITY)));
         assert!(vec![1.0, 2.0].is_finite());
         assert!(!vec![1.0, f64::NAN].is_finite());
+        assert!(vec![C64::new(1.0, 1.0), C64::new(-3.0, 0.5)].is_finite());
         assert!(!vec![C64::new(1.0, 1.0), C64::new(1.0, f64::NAN)].is_finite());
+        assert!(Some(C64::new(1.0, 1.0)).is_finite() && None::<C64>.is_finite());
+        assert!((1.0, C64::new(1.0, 1.0)).is_finite());
+        assert!(!(1.0, C64::new(f64::INFINITY, 1.0)).is_finite());
+        let map = |v: f64| std::collections::BTreeMap::from([("a", 1.0), ("b", v)]);
+        assert!(map(2.0).is_finite() && !map(f64::NAN).is_finite());
     }
 
     #[test]

@@ -180,32 +180,33 @@ impl Poly {
                 None => aberth_cold(&scaled)?,
             };
         let d = reduced.derivative();
-        for z in eig.iter() {
-            let mut r = *z * w0;
-            // Two Newton steps polish the root on the unscaled polynomial; keep a step only if it
-            // reduces the residual (a multiple root would otherwise wander).
-            for _ in 0..2 {
-                let p = reduced.eval(r);
-                let dp = d.eval(r);
-                if dp.norm() == 0.0 {
-                    break;
-                }
-                let cand = r - p / dp;
-                if cand.re.is_finite()
-                    && cand.im.is_finite()
-                    && reduced.eval(cand).norm() < p.norm()
-                {
-                    r = cand;
-                } else {
-                    break;
-                }
-            }
-            out.push(r);
-        }
+        out.extend(eig.iter().map(|z| reduced.polish(&d, *z * w0)));
         if out.iter().any(|r| !r.re.is_finite() || !r.im.is_finite()) {
             return None;
         }
         Some(out)
+    }
+
+    /// Two Newton steps on `r`, a root of this polynomial as the companion matrix gives it (`d`
+    /// its derivative), each kept only if it lowers the residual: a multiple root, or a guess in
+    /// a Newton cycle, would otherwise wander.
+    fn polish(&self, d: &Poly, mut r: C64) -> C64 {
+        for _ in 0..2 {
+            let p = self.eval(r);
+            let dp = d.eval(r);
+            if dp.norm() == 0.0 {
+                break;
+            }
+            let cand = r - p / dp;
+            // A step to a point that is not finite has no finite residual either, so the
+            // residual's test alone would refuse it; the finiteness test says so first.
+            if cand.re.is_finite() && cand.im.is_finite() && self.eval(cand).norm() < p.norm() {
+                r = cand;
+            } else {
+                break;
+            }
+        }
+        r
     }
 
     /// Number of roots with positive real part (beyond the axis tolerance).
@@ -244,11 +245,15 @@ fn value_and_slope(c: &[f64], s: C64) -> (C64, C64) {
 /// converge or a pair comes within `tolerance::PAIR_SPLIT_REL` of the real axis, where a pair
 /// may split into two real roots and the full iteration must take over.
 pub fn aberth_pairs(c: &[f64], u: &mut [C64]) -> bool {
+    aberth_pairs_iter(c, u, tolerance::ABERTH_MAX_ITER)
+}
+
+fn aberth_pairs_iter(c: &[f64], u: &mut [C64], max_iter: usize) -> bool {
     let n = c.len() - 1;
     debug_assert_eq!(2 * u.len(), n);
     let horner = |s: C64| value_and_slope(c, s);
     let tol_sq = tolerance::ABERTH_REL * tolerance::ABERTH_REL;
-    for _ in 0..tolerance::ABERTH_MAX_ITER {
+    for _ in 0..max_iter {
         let mut done = true;
         for i in 0..u.len() {
             let z = u[i];
@@ -467,5 +472,164 @@ mod tests {
         r.sort_by(|a, b| a.partial_cmp(b).unwrap());
         assert!((r[0] + 1e4).abs() < 1e-8 * 1e4);
         assert!((r[1] + 1e-3).abs() < 1e-9 * 1e-3 * 1e3);
+    }
+
+    #[test]
+    fn a_polynomial_s_derivative_zero_test_and_root_scale() {
+        // 3 + 2s + 5s²: 2 + 10s; a constant's derivative is 0.
+        assert_eq!(
+            Poly::new(vec![3.0, 2.0, 5.0]).derivative().coef(),
+            &[2.0, 10.0]
+        );
+        assert_eq!(Poly::new(vec![3.0, 2.0]).derivative().coef(), &[2.0]);
+        assert_eq!(Poly::constant(4.0).derivative().coef(), &[0.0]);
+        assert!(Poly::constant(0.0).is_zero() && Poly::new(vec![0.0, 0.0]).is_zero());
+        assert!(!Poly::new(vec![0.0, 1.0]).is_zero() && !Poly::constant(-2.0).is_zero());
+        // The geometric mean of the roots' magnitudes: (s − 10)(s − 1000) → 100; roots at 0 left
+        // out, s²(s + 4)(s + 9) → 6; no root but at 0 → 1; a constant → 1.
+        let scale = |c: Vec<f64>| Poly::new(c).root_scale();
+        let near = |x: f64, want: f64| assert!((x - want).abs() < 1e-12 * want, "{x} vs {want}");
+        near(scale(vec![10_000.0, -1010.0, 1.0]), 100.0);
+        near(scale(vec![0.0, 0.0, 36.0, 13.0, 1.0]), 6.0);
+        assert_eq!(scale(vec![0.0, 0.0, 5.0]), 1.0);
+        assert_eq!(scale(vec![7.0]), 1.0);
+        // A negative ratio is a magnitude: (s − 2)(s + 8) = s² + 6s − 16 → 4.
+        near(scale(vec![-16.0, 6.0, 1.0]), 4.0);
+        // A ratio that overflows (1e300 / 1e-300): no scale, 1.
+        assert_eq!(scale(vec![1e300, 0.0, 1e-300]), 1.0);
+        // One that underflows to 0 (1e-300 / 1e300, square root 0): 1, not 0.
+        assert_eq!(scale(vec![1e-300, 0.0, 0.0, 1e300]), 1.0);
+    }
+
+    #[test]
+    fn polishing_takes_newton_steps_that_lower_the_residual_and_no_other() {
+        // s² − 2 from 1.4: the two Newton steps worked out here.
+        let p = Poly::new(vec![-2.0, 0.0, 1.0]);
+        let d = p.derivative();
+        let mut want = 1.4_f64;
+        for _ in 0..2 {
+            want -= (want * want - 2.0) / (2.0 * want);
+        }
+        let r = p.polish(&d, C64::new(1.4, 0.0));
+        assert!((r.re - want).abs() < 1e-15 && r.im == 0.0, "{r}");
+        assert!(
+            (r.re - 2f64.sqrt()).abs() < 2e-9,
+            "two quadratic steps from 1.4e-2 off"
+        );
+        // At a zero of the derivative (s = 0) no step is taken.
+        assert_eq!(p.polish(&d, C64::new(0.0, 0.0)), C64::new(0.0, 0.0));
+        // s³ − 2s + 2 from 1.1 (|p| = 1.131): Newton's step goes to 0.406, where |p| = 1.255 is
+        // higher, so it is refused and the guess kept.
+        let q = Poly::new(vec![2.0, -2.0, 0.0, 1.0]);
+        assert_eq!(
+            q.polish(&q.derivative(), C64::new(1.1, 0.0)),
+            C64::new(1.1, 0.0)
+        );
+        // A complex pair polished on s² + 2s + 5 (roots −1 ± 2j).
+        let c = Poly::quadratic(1.0, 2.0, 5.0);
+        let z = c.polish(&c.derivative(), C64::new(-1.001, 2.001));
+        assert!((z - C64::new(-1.0, 2.0)).norm() < 1e-10, "{z}");
+    }
+
+    #[test]
+    fn a_pair_within_the_split_tolerance_of_the_axis_is_refused() {
+        // s² + 20s + 500: −10 ± 20j. A guess −10 + yj is refused where y ≤ PAIR_SPLIT_REL·|z|
+        // (|z| ≈ 10 here), taken and iterated to the pair where y is ten times that.
+        let c = [500.0, 20.0, 1.0];
+        let rel = tolerance::PAIR_SPLIT_REL;
+        for (y, found) in [
+            (0.5 * rel * 10.0, false),
+            (10.0 * rel * 10.0, true),
+            (0.0, false),
+        ] {
+            let mut u = [C64::new(-10.0, y)];
+            assert_eq!(aberth_pairs(&c, &mut u), found, "from −10 + {y}j");
+            if found {
+                assert!((u[0] - C64::new(-10.0, 20.0)).norm() < 1e-12, "{}", u[0]);
+            }
+        }
+        let mut below = [C64::new(-10.0, -20.0)];
+        assert!(
+            !aberth_pairs(&c, &mut below),
+            "the lower member is not a pair's upper one"
+        );
+    }
+
+    #[test]
+    fn a_root_counts_in_the_right_half_plane_beyond_the_axis_tolerance_of_its_size() {
+        // σ ± 100j: on the axis while σ ≤ AXIS_REL·100 = 1e-8, in the right half-plane above.
+        let pair = |sigma: f64| Poly::quadratic(1.0, -2.0 * sigma, sigma * sigma + 1e4);
+        assert_eq!(pair(1e-9).rhp_roots(), Some(0));
+        assert_eq!(pair(1e-7).rhp_roots(), Some(2));
+        assert_eq!(pair(-1e-7).rhp_roots(), Some(0));
+    }
+
+    #[test]
+    fn aberth_converges_cubically_from_guesses_near_the_roots() {
+        // From guesses 1 % off, a cubic iteration has its error at 1e-6 after one sweep and at
+        // rounding after two; the third sees a step below ABERTH_REL and ends. Newton's method
+        // (a wrong or missing correction sum) needs a sweep more.
+        let p = &Poly::quadratic(1.0, 2.0, 5.0) * &Poly::quadratic(1.0, 6.0, 25.0);
+        let exact = [C64::new(-1.0, 2.0), C64::new(-3.0, 4.0)];
+        let near = |z: &C64| z * C64::new(1.01, 0.0);
+        let mut u: Vec<C64> = exact.iter().map(near).collect();
+        assert!(aberth_pairs_iter(p.coef(), &mut u, 3));
+        for (z, e) in u.iter().zip(&exact) {
+            assert!((z - e).norm() < 1e-13 * e.norm(), "{z}");
+        }
+        let mut z: Vec<C64> = exact
+            .iter()
+            .flat_map(|e| [near(e), near(&e.conj())])
+            .collect();
+        assert!(aberth_iter(p.coef(), &mut z, 3));
+        for e in exact.iter().flat_map(|e| [*e, e.conj()]) {
+            assert!(
+                z.iter().any(|r| (r - e).norm() < 1e-13 * e.norm()),
+                "{e} not in {z:?}"
+            );
+        }
+    }
+
+    #[test]
+    fn the_cold_start_finds_every_root_from_a_circle() {
+        // (s + 1)(s + 2)(s² + 2s + 5)(s² + 0.2s + 100): real roots, a slow pair, a fast one.
+        let p = &(&(&Poly::new(vec![1.0, 1.0]) * &Poly::new(vec![2.0, 1.0]))
+            * &Poly::quadratic(1.0, 2.0, 5.0))
+            * &Poly::quadratic(1.0, 0.2, 100.0);
+        let z = aberth_cold(&p).unwrap();
+        let root_100 = (100.0_f64 - 0.01).sqrt();
+        for want in [
+            C64::new(-1.0, 0.0),
+            C64::new(-2.0, 0.0),
+            C64::new(-1.0, 2.0),
+            C64::new(-1.0, -2.0),
+            C64::new(-0.1, root_100),
+            C64::new(-0.1, -root_100),
+        ] {
+            assert!(z.iter().any(|&r| close(r, want)), "{want} not in {z:?}");
+        }
+    }
+
+    #[test]
+    fn pairs_converge_at_any_scale_of_the_roots() {
+        // −1e4 ± 2e4j: the convergence test is relative to the root's size.
+        let c = [5e8, 2e4, 1.0];
+        let mut u = [C64::new(-1.02e4, 1.97e4)];
+        assert!(aberth_pairs(&c, &mut u));
+        assert!(
+            (u[0] - C64::new(-1e4, 2e4)).norm() < 1e-12 * 2.3e4,
+            "{}",
+            u[0]
+        );
+        let mut z = [C64::new(-1.02e4, 1.97e4), C64::new(-0.98e4, -2.01e4)];
+        assert!(aberth(&c, &mut z));
+    }
+
+    #[test]
+    fn a_rational_function_is_its_numerator_over_its_denominator() {
+        // (1 + s) / (2 + s²) at s = 1 + j: (2 + j) / (2 + 2j) = (6 − 2j) / 8.
+        let r = Rational::new(Poly::new(vec![1.0, 1.0]), Poly::new(vec![2.0, 0.0, 1.0]));
+        let v = r.eval(C64::new(1.0, 1.0));
+        assert!((v - C64::new(0.75, -0.25)).norm() < 1e-15, "{v}");
     }
 }

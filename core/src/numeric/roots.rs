@@ -228,6 +228,68 @@ mod tests {
     }
 
     #[test]
+    fn a_search_stops_at_its_tolerance_not_at_its_iteration_limit() {
+        use std::cell::Cell;
+        // Golden section on [0, 1] to 0.1: the bracket shrinks by g = 0.618 a step, so 5 steps
+        // (0.618⁵ = 0.09) and the 2 first points: 7 evaluations.
+        let calls = Cell::new(0);
+        let x = golden_max(
+            |x| {
+                calls.set(calls.get() + 1);
+                -(x - 0.3) * (x - 0.3)
+            },
+            0.0,
+            1.0,
+            0.1,
+        );
+        assert!((x - 0.3).abs() <= 0.1);
+        assert_eq!(calls.get(), 7);
+        // Bisection on [1000, 2000] to ROOT_REL of the larger end, 1e-12 × ~1234.5: the first k
+        // with 1000/2^k below it, worked out here (k = 50), one evaluation a step.
+        let calls = Cell::new(0);
+        let root = 1234.5;
+        let r = bisect(
+            |x| {
+                calls.set(calls.get() + 1);
+                x < root
+            },
+            1000.0,
+            2000.0,
+        );
+        let mut width = 1000.0_f64;
+        let mut k = 0;
+        while width > tolerance::ROOT_REL * root {
+            width /= 2.0;
+            k += 1;
+        }
+        assert!((r - root).abs() <= width, "{r}");
+        assert!(
+            (k - 1..=k + 1).contains(&calls.get()),
+            "{} steps, {k} expected",
+            calls.get()
+        );
+    }
+
+    #[test]
+    fn damped_newton_takes_no_step_that_leaves_the_residual_as_it_was() {
+        // A flat residual: every step along Newton's direction leaves |F| = 1 exactly, which
+        // is no descent.
+        let opts = NewtonOptions {
+            residual: 1e-9,
+            max_iter: 10,
+            max_halvings: 5,
+        };
+        let flat = damped_newton(
+            DVector::from_vec(vec![0.0]),
+            |_| DVector::from_vec(vec![1.0]),
+            |_, _| DMatrix::from_element(1, 1, 1.0),
+            &opts,
+            &Stop::never(),
+        );
+        assert_eq!(flat, Err(NewtonFailure::NoDescent { residual: 1.0 }));
+    }
+
+    #[test]
     fn damped_newton_halves_a_step_that_raises_the_residual() {
         // F(u) = u − 1 with a Jacobian ten times too small: every full step overshoots, and only
         // its halvings that lower |F| are taken.
