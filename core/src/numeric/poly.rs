@@ -525,6 +525,11 @@ mod tests {
             q.polish(&q.derivative(), C64::new(1.1, 0.0)),
             C64::new(1.1, 0.0)
         );
+        // A step that leaves the residual as it was is no better: a flat |p| = 5 (and a slope of
+        // 1 given for it, so that Newton steps) keeps the guess.
+        let flat = Poly::constant(5.0);
+        let z = flat.polish(&Poly::constant(1.0), C64::new(0.0, 0.0));
+        assert_eq!(z, C64::new(0.0, 0.0));
         // A complex pair polished on s² + 2s + 5 (roots −1 ± 2j).
         let c = Poly::quadratic(1.0, 2.0, 5.0);
         let z = c.polish(&c.derivative(), C64::new(-1.001, 2.001));
@@ -612,17 +617,27 @@ mod tests {
 
     #[test]
     fn pairs_converge_at_any_scale_of_the_roots() {
-        // −1e4 ± 2e4j: the convergence test is relative to the root's size.
-        let c = [5e8, 2e4, 1.0];
-        let mut u = [C64::new(-1.02e4, 1.97e4)];
-        assert!(aberth_pairs(&c, &mut u));
-        assert!(
-            (u[0] - C64::new(-1e4, 2e4)).norm() < 1e-12 * 2.3e4,
-            "{}",
-            u[0]
+        // Two pairs of some 2.6e4 and 3.1e4 that no double holds exactly, so that p's rounding
+        // is not exactly 0 at them: the convergence test is relative to the roots' size.
+        let pair = |b: f64, c: f64| C64::new(-b / 2.0, (c - b * b / 4.0).sqrt());
+        let (b1, c1, b2, c2) = (
+            2.2e4 + 1.0 / 3.0,
+            7.77e8 + 0.1,
+            1.3e4 + 1.0 / 7.0,
+            9.9e8 + 0.3,
         );
-        let mut z = [C64::new(-1.02e4, 1.97e4), C64::new(-0.98e4, -2.01e4)];
-        assert!(aberth(&c, &mut z));
+        let p = &Poly::quadratic(1.0, b1, c1) * &Poly::quadratic(1.0, b2, c2);
+        let exact = [pair(b1, c1), pair(b2, c2)];
+        let mut u: Vec<C64> = exact.iter().map(|r| r * C64::new(1.02, 0.01)).collect();
+        assert!(aberth_pairs(p.coef(), &mut u));
+        for (z, e) in u.iter().zip(&exact) {
+            assert!((z - e).norm() < 1e-12 * e.norm(), "{z} vs {e}");
+        }
+        let mut z: Vec<C64> = exact
+            .iter()
+            .flat_map(|e| [e * 1.02, e.conj() * 0.99])
+            .collect();
+        assert!(aberth(p.coef(), &mut z));
     }
 
     #[test]
