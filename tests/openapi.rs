@@ -390,3 +390,100 @@ fn a_whole_number_written_with_a_zero_fraction_is_taken() {
     assert_eq!(status, 422, "{v}");
     assert_eq!(v["fields"][0]["field"], "samples");
 }
+
+/// Whether `value` has the shape `schema` documents: `$ref`s followed, `oneOf` any one branch,
+/// an object's required properties present and none undocumented, an array's items, a type. Not
+/// a full JSON Schema validator (schemathesis is one): enough to see a response described by
+/// another type's schema.
+fn conforms(doc: &Value, schema: &Value, value: &Value, at: &str) -> Result<(), String> {
+    if let Some(r) = schema["$ref"].as_str() {
+        let name = r.trim_start_matches("#/components/schemas/");
+        return conforms(doc, &doc["components"]["schemas"][name], value, at);
+    }
+    if let Some(branches) = schema["oneOf"].as_array() {
+        let errs: Vec<String> = branches
+            .iter()
+            .filter_map(|b| conforms(doc, b, value, at).err())
+            .collect();
+        return if errs.len() < branches.len() {
+            Ok(())
+        } else {
+            Err(errs.join(" | "))
+        };
+    }
+    let types: Vec<&str> = match &schema["type"] {
+        Value::String(t) => vec![t.as_str()],
+        Value::Array(ts) => ts.iter().filter_map(Value::as_str).collect(),
+        _ => vec![],
+    };
+    let is = |t: &str| match value {
+        Value::Null => t == "null",
+        Value::Bool(_) => t == "boolean",
+        Value::Number(n) => t == "number" || (t == "integer" && (n.is_i64() || n.is_u64())),
+        Value::String(_) => t == "string",
+        Value::Array(_) => t == "array",
+        Value::Object(_) => t == "object",
+    };
+    if !types.is_empty() && !types.iter().any(|t| is(t)) {
+        return Err(format!("{at}: {value} is not {types:?}"));
+    }
+    match value {
+        Value::Object(o) if schema["properties"].is_object() => {
+            let props = schema["properties"].as_object().unwrap();
+            for k in schema["required"].as_array().into_iter().flatten() {
+                let k = k.as_str().unwrap();
+                if !o.contains_key(k) {
+                    return Err(format!("{at}: no required {k}"));
+                }
+            }
+            for (k, v) in o {
+                let Some(p) = props.get(k) else {
+                    return Err(format!("{at}: {k} is not documented"));
+                };
+                conforms(doc, p, v, &format!("{at}.{k}"))?;
+            }
+            Ok(())
+        }
+        Value::Array(items) if schema["items"].is_object() => {
+            for (i, v) in items.iter().enumerate() {
+                conforms(doc, &schema["items"], v, &format!("{at}[{i}]"))?;
+            }
+            Ok(())
+        }
+        _ => Ok(()),
+    }
+}
+
+#[test]
+fn responses_have_the_shape_their_schemas_give() {
+    // Each answer with every optional part there (the Monte Carlo's onset histogram, which
+    // another type's schema of the same name once replaced), checked against its operation's
+    // documented 200 response.
+    let s = Server::start();
+    let d = doc();
+    for (path, body) in [
+        (
+            "/api/monte-carlo",
+            json!({"preset": "b10b", "tolerances": {"k_d": 0.1}, "samples": 300, "seed": 1}),
+        ),
+        ("/api/analysis", json!({"preset": "b10b"})),
+        ("/api/sensitivity", json!({"preset": "b10b"})),
+    ] {
+        let (status, v) = s.post_json(path, &body);
+        assert_eq!(status, 200, "{path}: {v}");
+        if path == "/api/monte-carlo" {
+            assert!(v["onset_histogram"].is_object(), "{v}");
+        }
+        let schema =
+            &d["paths"][path]["post"]["responses"]["200"]["content"]["application/json"]["schema"];
+        assert!(!schema.is_null(), "{path} documents no 200");
+        conforms(&d, schema, &v, path).unwrap_or_else(|e| panic!("{path}: {e}"));
+    }
+    // The two histograms, each under a name of its own (utoipa names a schema by its type's
+    // name and keeps the last of two alike).
+    assert!(d["components"]["schemas"]["AnswerHistogram"].is_object());
+    assert_eq!(
+        d["components"]["schemas"]["Histogram"]["properties"]["from_k"]["type"],
+        "number"
+    );
+}

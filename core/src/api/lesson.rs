@@ -608,7 +608,7 @@ pub fn check_answer(q: &Question, body: Value) -> Result<Answer, ApiError> {
 /// A number question's answers binned.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 #[cfg_attr(feature = "openapi", derive(ToSchema))]
-pub struct Histogram {
+pub struct AnswerHistogram {
     /// Where the first bin starts; each bin is `width` wide, its lower edge inside it.
     pub from: f64,
     pub width: f64,
@@ -630,7 +630,7 @@ pub struct Count {
     pub tally: Option<Vec<u64>>,
     /// A number question's.
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub histogram: Option<Histogram>,
+    pub histogram: Option<AnswerHistogram>,
 }
 
 /// A bin width a reader takes in at a glance: 1, 2 or 5 times a power of ten, at least `raw`.
@@ -657,7 +657,7 @@ fn quantile(v: &[f64], q: f64) -> f64 {
 
 /// The histogram of `values` (finite numbers), with `mark` (the answer, once known) inside its
 /// range: at most `HISTOGRAM_BINS_MAX` bins of a readable width.
-pub fn histogram(values: &[f64], mark: Option<f64>) -> Histogram {
+pub fn histogram(values: &[f64], mark: Option<f64>) -> AnswerHistogram {
     let mut v: Vec<f64> = values.iter().copied().filter(|x| x.is_finite()).collect();
     v.sort_by(f64::total_cmp);
     let median = (!v.is_empty()).then(|| quantile(&v, 0.5));
@@ -674,7 +674,7 @@ pub fn histogram(values: &[f64], mark: Option<f64>) -> Histogram {
         hi = hi.max(m);
     }
     if !lo.is_finite() {
-        return Histogram {
+        return AnswerHistogram {
             from: 0.0,
             width: 1.0,
             counts: Vec::new(),
@@ -706,7 +706,7 @@ pub fn histogram(values: &[f64], mark: Option<f64>) -> Histogram {
             counts[i.min(n - 1)] += 1;
         }
     }
-    Histogram {
+    AnswerHistogram {
         from,
         width,
         counts,
