@@ -30,6 +30,8 @@ RULES = [
      ANY + r"sim\.[xy]_stop_m$", r"where the (hot|cold) space closes"),
     ("the run's outcome: no gas space closes through the stops (found by running it)",
      ANY + r"sim\.stop_stiffness_n_per_m$", r"a gas space closed"),
+    ("the stops' default stiffness, 100 × the larger of k_d and k_p, a double (springs near the "
+     "largest double overflow it)", ANY + r"sim\.stop_stiffness_n_per_m$", r"by default .* overflows"),
     ("the displacer's start within its stop", ANY + r"sim\.x0_m$", r"within the displacer's stop"),
     ("T_h's steps in time order, inside the run", ANY + r"t_h_steps\[\d+\]\.at_s$",
      r"after the step before it"),

@@ -467,3 +467,26 @@ fn a_cycles_stroke_is_its_turning_points_not_its_samples() {
         }
     }
 }
+
+#[test]
+fn a_default_stop_stiffness_that_overflows_says_so_and_names_its_field() {
+    // 100 × k_p for k_p = 1e307 is no double: the default is named as such, not "must be
+    // finite" of a value the request never had; given, the stiffness is checked as sent.
+    let p = b10b().with(ParamName::KP, 1e307).unwrap();
+    let err = SimOptions::default()
+        .resolve(&p, &Load::None)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("sim.stop_stiffness_n_per_m")
+            && err.contains("by default 100 × the larger of k_d and k_p"),
+        "{err}"
+    );
+    let given = SimOptions {
+        stop_stiffness_n_per_m: Some(1e9),
+        ..Default::default()
+    };
+    if let Err(e) = given.resolve(&p, &Load::None) {
+        assert!(!e.to_string().contains("stop_stiffness"), "{e}");
+    }
+}

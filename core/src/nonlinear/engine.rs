@@ -298,12 +298,17 @@ impl SimOptions {
         let k_stop = self
             .stop_stiffness_n_per_m
             .unwrap_or(STOP_STIFFNESS_FACTOR * p.k_d.max(p.k_p).max(1.0));
-        check(
-            "stop_stiffness_n_per_m",
-            k_stop,
-            k_stop > 0.0,
-            "must be positive",
-        );
+        // The default, a multiple of the engine's springs, overflows for springs near the
+        // largest double: said so below (not "must be finite" of a value nobody sent).
+        let default_overflows = self.stop_stiffness_n_per_m.is_none() && !k_stop.is_finite();
+        if !default_overflows {
+            check(
+                "stop_stiffness_n_per_m",
+                k_stop,
+                k_stop > 0.0,
+                "must be positive",
+            );
+        }
         let zeta = self.stop_damping_ratio.unwrap_or(STOP_DAMPING_RATIO);
         check(
             "stop_damping_ratio",
@@ -326,6 +331,16 @@ impl SimOptions {
             duration > 0.0 && duration <= MAX_DURATION_S,
             &format!("must be above 0 and at most {MAX_DURATION_S} s"),
         );
+        if default_overflows {
+            bad.push(FieldError::new(
+                "sim.stop_stiffness_n_per_m",
+                k_stop,
+                format!(
+                    "is by default {STOP_STIFFNESS_FACTOR} × the larger of k_d and k_p, which \
+                     overflows for these springs: give it"
+                ),
+            ));
+        }
         let samples = self.samples.unwrap_or(DEFAULT_SAMPLES);
         if !(MIN_SAMPLES..=MAX_SAMPLES).contains(&samples) {
             bad.push(FieldError::new(
