@@ -356,3 +356,20 @@ test("every map axis and the locus take a field of the view's load", () => {
     assert.equal(opened(`?load_kind=damper&load_b_load=1&${k}=load.b_load`)[k], "load.b_load", k);
   }
 });
+
+test("a view's design takes the machine's fields; a variant without the record's design says so", () => {
+  const design = { variables: { t_h: { from: 400, to: 700 }, "load.b_load": { from: 1, to: 5 } }, requirements: { frequency_hz: { min: 10 } } };
+  assert.deepEqual(viewed({ design, load: { kind: "damper", b_load: 2 } }).design.variables, design.variables);
+  assert.deepEqual(viewed({ design }).design.variables, { t_h: { from: 400, to: 700 } }, "no load: no load field");
+  const base = { ...viewed({ design }), preset: false };
+  const s = viewed({ design });
+  assert.equal(toQuery(s, base), "");
+  s.design = viewed({}).design;
+  assert.equal(toQuery(s, base), "dr=", "an empty list of requirements: none");
+  // Over a record with no fit at all, an empty fit writes nothing; two plots are both written.
+  const t = viewed({});
+  const bare = { preset: false, ...Object.fromEntries(["freq_unit", "locus", "nyquist", "map_x", "map_y", "map_color", "sensitivity"].map((k) => [k, t[k]])), mc: t.mc };
+  assert.equal(toQuery(t, bare), "");
+  t.present = ["locus", "traces"];
+  assert.equal(toQuery(t, bare), "present=locus%2Ctraces");
+});
