@@ -341,6 +341,16 @@ fn every_quoted_command_still_runs_as_written() {
                 match std::fs::metadata(&path) {
                     // A Node script, named on its own: run with node.
                     Ok(_) if script.ends_with(".mjs") => None,
+                    // Not a command but what one reads: a settings file, a Python module
+                    // loaded as hooks (no `#!` line).
+                    Ok(_) if script.ends_with(".json") => None,
+                    Ok(_)
+                        if script.ends_with(".py")
+                            && !std::fs::read_to_string(&path)
+                                .is_ok_and(|t| t.starts_with("#!")) =>
+                    {
+                        None
+                    }
                     Ok(m)
                         if std::os::unix::fs::PermissionsExt::mode(&m.permissions()) & 0o111
                             != 0 =>
