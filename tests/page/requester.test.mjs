@@ -5,7 +5,7 @@ import { createRequester } from "../../static/js/api.js";
 /** A send whose answers the test gives, one by one. */
 function controlled() {
   const calls = [];
-  const send = (body) => new Promise((resolve) => calls.push({ body, answer: (b) => resolve({ ok: true, body: b }) }));
+  const send = (body) => new Promise((resolve) => calls.push({ body, answer: (b) => resolve({ ok: true, body: b }), refuse: (b) => resolve({ ok: false, body: b }) }));
   return { calls, send };
 }
 const settled = () => new Promise((r) => setImmediate(r));
@@ -49,13 +49,12 @@ test("a request that cannot be sent is an error for the newest state", async () 
 });
 
 test("a refusal goes to the error path for the newest state only, with its tag and body", async () => {
-  const calls = [];
-  const send = (body) => new Promise((resolve) => calls.push({ body, resolve }));
+  const { calls, send } = controlled();
   const results = [], errors = [];
   const r = createRequester(send, (res, tag, body) => results.push([res, tag, body]), (err, tag, body) => errors.push([err, tag, body]));
   assert.equal(r.request("a"), 1);
   assert.equal(r.latest, 1);
-  calls[0].resolve({ ok: false, body: { error: "bad" } });
+  calls[0].refuse({ error: "bad" });
   await settled();
   assert.deepEqual(errors, [[{ error: "bad" }, 1, "a"]]);
   assert.deepEqual(results, []);
@@ -63,10 +62,10 @@ test("a refusal goes to the error path for the newest state only, with its tag a
   r.request("b");
   r.request("c");
   assert.equal(r.latest, 3);
-  calls[1].resolve({ ok: false, body: { error: "stale" } });
+  calls[1].refuse({ error: "stale" });
   await settled();
   assert.equal(errors.length, 1);
-  calls[2].resolve({ ok: true, body: "C" });
+  calls[2].answer("C");
   await settled();
   assert.deepEqual(results, [["C", 3, "c"]]);
 });

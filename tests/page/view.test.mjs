@@ -5,7 +5,7 @@ import assert from "node:assert/strict";
 import { test } from "node:test";
 import { PRESETS } from "./boot.mjs";
 
-const { applyView, createState, fromQuery, setField, simOptions, toQuery, viewOf, checkedLoad, loadFieldNames, analysisBody, sweepBody, machineOf, changedFromPreset, currentParams } = await import("../../static/js/state.js");
+const { DEFAULT_VIEW, applyView, createState, fromQuery, setField, simOptions, toQuery, viewOf, checkedLoad, loadFieldNames, analysisBody, sweepBody, machineOf, changedFromPreset, currentParams } = await import("../../static/js/state.js");
 const PLOTS = ["locus", "nyquist", "traces"];
 const ids = PRESETS.map((p) => p.id);
 
@@ -323,7 +323,7 @@ test("a variant's query over a record's view that lacks parts: each part against
   s.sim = { duration_s: 5 };
   s.steps = [];
   s.fit = { unknowns: ["a", "b_p"], targets: {}, uncertainties: { frequency_hz: 0.1 } };
-  const choices = Object.fromEntries(["freq_unit", "locus", "nyquist", "map_x", "map_y", "map_color", "sensitivity"].map((k) => [k, s[k]]));
+  const choices = Object.fromEntries(Object.keys(DEFAULT_VIEW).map((k) => [k, s[k]]));
   assert.equal(toQuery(s, { preset: true, ...choices }), "preset=one&sim_duration_s=5&fit=a%2Cb_p&fitsd_frequency_hz=0.1");
   // A record whose fit had no uncertainties yet.
   const base = { ...viewed({}), preset: false, fit: { unknowns: ["a", "b_p"], targets: {} } };
@@ -368,7 +368,7 @@ test("a view's design takes the machine's fields; a variant without the record's
   assert.equal(toQuery(s, base), "dr=", "an empty list of requirements: none");
   // Over a record with no fit at all, an empty fit writes nothing; two plots are both written.
   const t = viewed({});
-  const bare = { preset: false, ...Object.fromEntries(["freq_unit", "locus", "nyquist", "map_x", "map_y", "map_color", "sensitivity"].map((k) => [k, t[k]])), mc: t.mc };
+  const bare = { preset: false, ...Object.fromEntries(Object.keys(DEFAULT_VIEW).map((k) => [k, t[k]])), mc: t.mc };
   assert.equal(toQuery(t, bare), "");
   t.present = ["locus", "traces"];
   assert.equal(toQuery(t, bare), "present=locus%2Ctraces");
