@@ -202,6 +202,119 @@ mod tests {
         assert!(f.0[1].im.abs() < 1e-12 && f.mean().abs() < 1e-12 && f.0[2].norm() < 1e-12);
     }
 
+    /// q = A cos θ + B sin 2θ, its slope and its curvature, written out.
+    fn cosine_and_double(a: f64, b: f64, theta: f64) -> (f64, f64, f64) {
+        (
+            a * theta.cos() + b * (2.0 * theta).sin(),
+            -a * theta.sin() + 2.0 * b * (2.0 * theta).cos(),
+            -a * theta.cos() - 4.0 * b * (2.0 * theta).sin(),
+        )
+    }
+
+    #[test]
+    fn a_stops_push_and_its_slope_are_the_spring_and_the_damper_on_the_motion() {
+        let (a, b) = (1.3, 0.4);
+        // Re(−jB e^{j2θ}) = B sin 2θ.
+        let q = Series(vec![
+            C64::new(0.0, 0.0),
+            C64::new(a, 0.0),
+            C64::new(0.0, -b),
+        ]);
+        let law = StopLaw {
+            limit: 1.0,
+            k: 50.0,
+            c: 0.7,
+        };
+        let w = 3.0;
+        for theta in [0.3, 2.0, 4.5] {
+            let (v, d1, d2) = cosine_and_double(a, b, theta);
+            for side in [1.0, -1.0] {
+                let (p, dp) = law.push(&q, w, side, theta);
+                let want = 50.0 * (side * v - 1.0) + 0.7 * 3.0 * side * d1;
+                let want_slope = 50.0 * side * d1 + 0.7 * 3.0 * side * d2;
+                assert!((p - want).abs() < 1e-12 * want.abs(), "{p} {want}");
+                assert!(
+                    (dp - want_slope).abs() < 1e-12 * want_slope.abs(),
+                    "{dp} {want_slope}"
+                );
+            }
+        }
+    }
+
+    /// The root in [lo, hi] of f, which changes sign there, by bisection to the last bit.
+    fn bisect(f: impl Fn(f64) -> f64, mut lo: f64, mut hi: f64) -> f64 {
+        let rising = f(hi) > 0.0;
+        for _ in 0..200 {
+            let mid = 0.5 * (lo + hi);
+            if mid <= lo || mid >= hi {
+                break;
+            }
+            if (f(mid) > 0.0) == rising {
+                hi = mid;
+            } else {
+                lo = mid;
+            }
+        }
+        0.5 * (lo + hi)
+    }
+
+    #[test]
+    fn a_damped_stops_arc_runs_from_the_touch_to_where_the_push_falls_to_zero() {
+        // q = A cos θ: the upper stop is touched where A cos θ = 1 on the way up (θ = −α,
+        // cos α = 1/A) and pushes until k(A cos θ − 1) − cωA sin θ falls to zero before θ = α;
+        // the lower stop mirrors it half a period on (touch at π − α).
+        let a = 2.0;
+        let law = StopLaw {
+            limit: 1.0,
+            k: 50.0,
+            c: 4.0,
+        };
+        let w = 2.0;
+        let q = Series(vec![
+            C64::new(0.0, 0.0),
+            C64::new(a, 0.0),
+            C64::new(0.0, 0.0),
+        ]);
+        let grid = Grid::new(64, 2);
+        let (v, d) = grid.sample(&q);
+        let contacts = law.contacts(&grid, &q, (&v, &d), w);
+        let alpha = (1.0 / a).acos();
+        let lift = bisect(
+            |t| law.k * (a * t.cos() - 1.0) - law.c * w * a * t.sin(),
+            0.0,
+            alpha,
+        );
+        // The lift comes more than a grid step before the depth's own zero at α.
+        assert!(lift < alpha - 0.1, "{lift} {alpha}");
+        let wrap = |t: f64| t.rem_euclid(2.0 * PI);
+        let near = |x: f64, y: f64| {
+            let d = wrap(x - y);
+            d.min(2.0 * PI - d) < 1e-13
+        };
+        assert_eq!(contacts.len(), 2);
+        for (ct, side, shift) in [(&contacts[0], 1.0, 0.0), (&contacts[1], -1.0, PI)] {
+            assert_eq!(ct.side, side);
+            assert_eq!(ct.arcs.len(), 1, "{:?}", ct.arcs);
+            let arc = ct.arcs[0];
+            assert!(
+                near(arc.lo, shift - alpha) && near(arc.hi, shift + lift),
+                "side {side}: {arc:?} against {} to {}",
+                wrap(shift - alpha),
+                wrap(shift + lift)
+            );
+            assert_eq!((arc.lo_tag, arc.hi_tag), (Some(TOUCH), Some(LIFT)));
+            assert!(arc.hi > arc.lo);
+        }
+        // A motion that stays short of the stops touches neither.
+        let short = Series(vec![
+            C64::new(0.0, 0.0),
+            C64::new(0.9, 0.0),
+            C64::new(0.0, 0.0),
+        ]);
+        let (v, d) = grid.sample(&short);
+        assert!(law.contacts(&grid, &short, (&v, &d), w).is_empty());
+    }
+
     #[test]
     fn the_stops_jacobian_is_the_derivative_of_their_harmonics() {
         let law = StopLaw {

@@ -114,11 +114,6 @@ impl Grid {
         self.theta.is_empty()
     }
 
-    /// The highest harmonic the grid projects onto.
-    pub fn harmonics(&self) -> usize {
-        self.h
-    }
-
     /// cos kθ_i and sin kθ_i over the grid, from the tables (kθ_i is the table's angle k·i mod n).
     pub fn harmonic(&self, k: usize) -> impl Iterator<Item = (f64, f64)> + '_ {
         let n = self.len();
@@ -276,7 +271,7 @@ pub fn basis_at(theta: f64, h: usize) -> Vec<f64> {
 /// The zeros in [0, 2π) of a smooth periodic function, given its samples on `grid` and the
 /// function with its derivative: each sign change between neighbouring samples is refined by
 /// Newton's method kept inside its bracket (bisection where Newton would leave it) to
-/// `tolerance::FOURIER_ZERO_ANGLE`. Two zeros between the same two samples (a grazing touch)
+/// `tolerance::FOURIER_ZERO_ANGLE`, in a few evaluations where Newton converges. Two zeros between the same two samples (a grazing touch)
 /// are not seen; the function there is within a sample's change of zero.
 pub fn zeros(grid: &Grid, samples: &[f64], f: impl Fn(f64) -> (f64, f64)) -> Vec<f64> {
     let n = samples.len();
@@ -304,8 +299,11 @@ pub fn zeros(grid: &Grid, samples: &[f64], f: impl Fn(f64) -> (f64, f64)) -> Vec
             } else {
                 a = t;
             }
+            // The bracket is closed: the last point evaluated is one of its ends, and a Newton
+            // step that has converged lands on it again (below half an ulp); refused, it would
+            // hand the zero to bisection from the bracket's middle, some 40 evaluations more.
             let newton = t - v / dv;
-            let next = if dv != 0.0 && newton > a && newton < b {
+            let next = if dv != 0.0 && newton >= a && newton <= b {
                 newton
             } else {
                 0.5 * (a + b)
@@ -462,6 +460,39 @@ mod tests {
     }
 
     #[test]
+    fn a_series_value_slope_and_curvature_are_its_harmonics_differentiated() {
+        // q = 0.3 + cos θ + 0.4 sin θ − 0.2 cos 2θ − 0.1 sin 2θ + 0.05 cos 3θ − 0.07 sin 3θ
+        // + 0.02 sin 4θ (Re(c e^{jkθ}) = Re c·cos kθ − Im c·sin kθ), written out term by term.
+        let terms = [
+            (1.0f64, 1.0, 0.4),
+            (2.0, -0.2, -0.1),
+            (3.0, 0.05, -0.07),
+            (4.0, 0.0, 0.02),
+        ];
+        let s = series();
+        for theta in [0.0f64, 0.7, 2.9, 5.5] {
+            let (mut v, mut d1, mut d2) = (0.3, 0.0, 0.0);
+            for (k, a, b) in terms {
+                let (c, sn) = ((k * theta).cos(), (k * theta).sin());
+                v += a * c + b * sn;
+                d1 += k * (-a * sn + b * c);
+                d2 -= k * k * (a * c + b * sn);
+            }
+            let (q, q1, q2) = s.at(theta);
+            assert!(
+                (q - v).abs() < 1e-14 && (q1 - d1).abs() < 1e-13 && (q2 - d2).abs() < 1e-13,
+                "θ = {theta}: {:?} against {:?}",
+                (q, q1, q2),
+                (v, d1, d2)
+            );
+        }
+        // A grid has n > 2H angles, so it is never empty.
+        let grid = Grid::new(9, 4);
+        assert_eq!(grid.len(), 9);
+        assert!(!grid.is_empty());
+    }
+
+    #[test]
     fn a_series_sampled_and_projected_comes_back_exactly() {
         let s = series();
         let grid = Grid::new(32, 4);
@@ -542,6 +573,90 @@ mod tests {
     }
 
     #[test]
+    fn a_zero_is_refined_by_newton_kept_in_its_bracket_in_a_few_evaluations() {
+        use std::cell::Cell;
+        let grid = Grid::new(64, 1);
+        let tol = tolerance::FOURIER_ZERO_ANGLE;
+        // cos θ − 0.3: Newton from the bracket's middle converges quadratically, in four
+        // evaluations a zero (bisection alone would take some 40 to the same tolerance; so did
+        // this code while it refused the converged step that lands on the bracket's end).
+        let calls = Cell::new(0);
+        let f: Vec<f64> = grid.theta.iter().map(|t| t.cos() - 0.3).collect();
+        let z = zeros(&grid, &f, |t| {
+            calls.set(calls.get() + 1);
+            (t.cos() - 0.3, -t.sin())
+        });
+        let root = 0.3f64.acos();
+        assert_eq!(z.len(), 2);
+        assert!(
+            (z[0] - root).abs() < tol && (z[1] - (2.0 * PI - root)).abs() < tol,
+            "{z:?}"
+        );
+        assert!(calls.get() <= 10, "{} evaluations", calls.get());
+        // atan(K sin(θ − θ0)) steps steeply at θ0, a fifth of a grid step past a sample: Newton
+        // from the bracket's middle overshoots out of it (K·d ≈ 6 > 1.39), so bisection must
+        // take those steps, and the zero is still found to the tolerance.
+        let step = 2.0 * PI / 64.0;
+        let (theta0, k) = (grid.theta[10] + 0.2 * step, 200.0);
+        let g = |t: f64| {
+            let x = k * (t - theta0).sin();
+            (x.atan(), k * (t - theta0).cos() / (1.0 + x * x))
+        };
+        let samples: Vec<f64> = grid.theta.iter().map(|t| g(*t).0).collect();
+        let z = zeros(&grid, &samples, g);
+        assert_eq!(z.len(), 2, "{z:?}");
+        assert!((z[0] - theta0).abs() < tol, "{} against {theta0}", z[0]);
+        assert!((z[1] - (theta0 + PI)).abs() < 4.0 * tol, "{}", z[1]);
+        // A sample exactly at zero is that zero, once: sin θ is 0 at θ = 0 exactly, and the
+        // sign change from the last sample to it is not refined into a second zero at 2π.
+        let s: Vec<f64> = grid.theta.iter().map(|t| t.sin()).collect();
+        assert_eq!(s[0], 0.0);
+        let z = zeros(&grid, &s, |t| (t.sin(), t.cos()));
+        assert_eq!(z.len(), 2, "{z:?}");
+        assert_eq!(z[0], 0.0);
+        assert!((z[1] - PI).abs() < tol, "{z:?}");
+    }
+
+    #[test]
+    fn arcs_join_across_a_break_inside_them_and_across_two_pi() {
+        let arc = |lo: f64, hi: f64, lo_tag: usize, hi_tag: usize| Arc {
+            lo,
+            hi,
+            lo_tag: Some(lo_tag),
+            hi_tag: Some(hi_tag),
+        };
+        // Inside on (4, 2π) and [0, 2): the piece after the last break runs on into the first
+        // piece, and the two are one arc from 4 − 2π to 2, given unsorted.
+        let wraps = arcs(vec![(4.0, 7), (1.0, 8), (2.0, 9)], |t| {
+            let t = t.rem_euclid(2.0 * PI);
+            !(2.0..=4.0).contains(&t)
+        });
+        assert_eq!(wraps, [arc(4.0 - 2.0 * PI, 2.0, 7, 9)]);
+        // Inside on (1, 3), with a break at 2 where it stays inside: one arc, 1 to 3.
+        let joined = arcs(vec![(1.0, 7), (2.0, 8), (3.0, 9)], |t| t > 1.0 && t < 3.0);
+        assert_eq!(joined, [arc(1.0, 3.0, 7, 9)]);
+        // Inside on (1, 2) and (3, 5): two arcs, neither joined.
+        let two = arcs(vec![(1.0, 7), (2.0, 8), (3.0, 9), (5.0, 6)], |t| {
+            (t > 1.0 && t < 2.0) || (t > 3.0 && t < 5.0)
+        });
+        assert_eq!(two, [arc(1.0, 2.0, 7, 8), arc(3.0, 5.0, 9, 6)]);
+        // One break and inside everywhere: the whole period from that break round to it.
+        assert_eq!(
+            arcs(vec![(1.0, 7)], |_| true),
+            [arc(1.0, 1.0 + 2.0 * PI, 7, 7)]
+        );
+        // No break: the whole period, or nothing.
+        let whole = Arc {
+            lo: 0.0,
+            hi: 2.0 * PI,
+            lo_tag: None,
+            hi_tag: None,
+        };
+        assert_eq!(arcs(Vec::new(), |_| true), [whole]);
+        assert!(arcs(Vec::new(), |_| false).is_empty());
+    }
+
+    #[test]
     fn an_arc_s_harmonics_in_closed_form_match_its_quadrature() {
         let gl = gauss_legendre(24);
         // One arc, and one that wraps past 2π.
@@ -572,6 +687,24 @@ mod tests {
 
     #[test]
     fn gauss_legendre_with_n_nodes_integrates_degree_2n_minus_1_exactly() {
+        // Every n the harmonic balance uses and a few more: n distinct nodes, each Newton from
+        // its own estimate, in decreasing order, with weights that sum to the interval's length.
+        for n in [1, 2, 3, 5, 8, 13, 24, 48, 64] {
+            let (x, w) = gauss_legendre(n);
+            assert_eq!(x.len(), n);
+            assert!(x.windows(2).all(|p| p[0] > p[1]), "n = {n}: {x:?}");
+            assert!(x[0] < 1.0 && x[n - 1] > -1.0);
+            assert!((w.iter().sum::<f64>() - 2.0).abs() < 1e-14, "n = {n}");
+            let even: f64 = x
+                .iter()
+                .zip(&w)
+                .map(|(x, w)| w * x.powi(2 * n as i32 - 2))
+                .sum();
+            assert!(
+                (even - 2.0 / (2 * n - 1) as f64).abs() < 1e-14,
+                "n = {n}: {even}"
+            );
+        }
         let n = 12;
         let (x, w) = gauss_legendre(n);
         let odd: f64 = x
