@@ -371,3 +371,39 @@ impl LocusCache {
         Ok(l)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::analysis::locus::locus_loaded;
+    use crate::model::presets;
+
+    #[test]
+    fn the_locus_memo_keys_on_every_value_but_the_swept_one() {
+        let cache = LocusCache::default();
+        let p = presets::b10b().params;
+        let sweep = Sweep::shown_of(&p, Field::Param(ParamName::TH), 9);
+        let none = Load::None;
+        let a = cache.locus(&p, &none, &sweep).unwrap();
+        // T_h swept: its own value is not in the key.
+        let dragged = p.with(ParamName::TH, 700.0).unwrap();
+        assert!(Arc::ptr_eq(
+            &a,
+            &cache.locus(&dragged, &none, &sweep).unwrap()
+        ));
+        // Another k_d, another load: each its own locus, the one computed afresh.
+        let stiffer = p.with(ParamName::KD, p.get(ParamName::KD) * 1.1).unwrap();
+        let b = cache.locus(&stiffer, &none, &sweep).unwrap();
+        assert_eq!(*b, locus_loaded(&stiffer, &none, &sweep).unwrap());
+        assert_ne!(*a, *b);
+        let (d2, d3) = (Load::Damper { b_load: 2.0 }, Load::Damper { b_load: 3.0 });
+        let c2 = cache.locus(&p, &d2, &sweep).unwrap();
+        let c3 = cache.locus(&p, &d3, &sweep).unwrap();
+        assert_eq!(*c3, locus_loaded(&p, &d3, &sweep).unwrap());
+        assert_ne!(*c2, *c3);
+        // Every one is still held: asked again, the same answer, not a new one.
+        for (q, load, held) in [(&p, &none, &a), (&stiffer, &none, &b), (&p, &d2, &c2)] {
+            assert!(Arc::ptr_eq(held, &cache.locus(q, load, &sweep).unwrap()));
+        }
+    }
+}

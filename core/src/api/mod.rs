@@ -435,10 +435,92 @@ mod module_tests {
             call_named_in::<NONLINEAR_OPS>("nothing", b"{}", &cx, &stop).status,
             404
         );
+        // Refused before its body is read: not JSON at all, still a 404.
+        assert_eq!(
+            call_named_in::<REDRAW_OPS>("simulate", b"not json", &cx, &stop).status,
+            404
+        );
         // The server's query path serves every operation.
         assert_eq!(
             call_query(Op::DesignMap, "x_points=2&y_points=2", &cx, &stop).status,
             200
+        );
+    }
+
+    #[test]
+    fn every_operation_answers_in_the_full_host_and_only_meta_and_presets_read_no_body() {
+        let cx = Context::default();
+        let stop = Stop::never();
+        for op in Op::ALL {
+            let r = call(op, br#"{"no_such_field": 1}"#, &cx, &stop);
+            let body: Value = serde_json::from_slice(&r.body).unwrap();
+            if matches!(op, Op::Meta | Op::Presets) {
+                assert_eq!(r.status, 200, "{op:?}: {body}");
+                assert_eq!(call(op, b"", &cx, &stop).status, 200, "{op:?}");
+            } else {
+                // Read, and refused for the field it does not have: the operation is here.
+                assert_eq!(r.status, 422, "{op:?}: {body}");
+                assert!(
+                    body["fields"]
+                        .as_array()
+                        .unwrap()
+                        .iter()
+                        .any(|p| p["field"] == "no_such_field"),
+                    "{op:?}: {body}"
+                );
+                assert_eq!(call(op, b"", &cx, &stop).status, 400, "{op:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn a_query_is_read_by_its_operation_s_shape_and_a_key_it_has_not_is_refused() {
+        let cx = Context::default();
+        let stop = Stop::never();
+        let locus = call_query(Op::Locus, "param=t_h&from=500&to=700&points=5", &cx, &stop);
+        assert_eq!(
+            locus.status,
+            200,
+            "{}",
+            String::from_utf8_lossy(&locus.body)
+        );
+        // The sweep asked for, not the shown range's: its ends and its spacing.
+        let body = br#"{"locus": {"param": "t_h", "from": 550, "to": 650, "points": 5, "spacing": "log"}}"#;
+        let r = call(Op::Locus, body, &cx, &stop);
+        let v: Value = serde_json::from_slice(&r.body).unwrap();
+        let values = v["values"].as_array().unwrap();
+        assert_eq!((r.status, &v["spacing"]), (200, &Value::from("log")), "{v}");
+        assert_eq!(values[0], 550.0);
+        assert_eq!(values[values.len() - 1], 650.0);
+        // A problem found in the query refuses the request even where the rest makes one.
+        let r = call_query(Op::Analysis, "bogus=1", &cx, &stop);
+        assert_eq!(r.status, 422);
+        let body: Value = serde_json::from_slice(&r.body).unwrap();
+        assert_eq!(body["fields"][0]["field"], "bogus", "{body}");
+    }
+
+    #[test]
+    fn problems_are_sorted_by_field_and_a_repeat_is_said_once() {
+        let p = |field: &str, reason: &str| Problem::new(field, Value::Null, reason);
+        let ApiError::Invalid(out) = invalid(vec![
+            p("b", "must be positive"),
+            p("a", "must be positive"),
+            p("a", "must be positive"),
+            p("a", "is unknown"),
+        ]) else {
+            panic!("not a 422");
+        };
+        let said: Vec<(&str, &str)> = out
+            .iter()
+            .map(|p| (p.field.as_str(), p.reason.as_str()))
+            .collect();
+        assert_eq!(
+            said,
+            [
+                ("a", "must be positive"),
+                ("a", "is unknown"),
+                ("b", "must be positive")
+            ]
         );
     }
 }
