@@ -327,3 +327,46 @@ pub(crate) fn engine_and_view(
     }
     (preset.id, params.map(|p| p.values()))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use serde_json::json;
+
+    /// The fields and reasons of a refused configuration.
+    fn refused(body: Value) -> Vec<(String, String)> {
+        match check(body) {
+            Err(ApiError::Invalid(p)) => p.into_iter().map(|p| (p.field, p.reason)).collect(),
+            other => panic!("not refused: {other:?}"),
+        }
+    }
+
+    #[test]
+    fn a_name_of_the_wrong_type_is_one_problem_and_a_note_may_be_its_longest() {
+        let f = refused(json!({"name": 5, "params": {}}));
+        assert_eq!(
+            f.iter().filter(|(field, _)| field == "name").count(),
+            1,
+            "{f:?}"
+        );
+        let longest = "x".repeat(NOTE_MAX_CHARS);
+        let ok = check(json!({"name": "n", "params": {}, "note": longest})).unwrap();
+        assert_eq!(ok.note.map(|n| n.chars().count()), Some(NOTE_MAX_CHARS));
+        let f = refused(json!({"name": "n", "params": {}, "note": "x".repeat(NOTE_MAX_CHARS + 1)}));
+        assert_eq!(
+            f,
+            [(
+                "note".to_string(),
+                format!("must be at most {NOTE_MAX_CHARS} characters")
+            )]
+        );
+    }
+
+    #[test]
+    fn a_view_s_design_is_checked_and_a_null_one_is_none() {
+        let f = refused(json!({"name": "n", "params": {}, "view": {"design": 5}}));
+        assert!(f.iter().any(|(field, _)| field == "view.design"), "{f:?}");
+        let ok = check(json!({"name": "n", "params": {}, "view": {"design": null}}));
+        assert!(ok.is_ok(), "{ok:?}");
+    }
+}
