@@ -171,22 +171,32 @@ mod tests {
         ])
     }
 
+    /// Stops at ±1 of stiffness 50 and damping `c`.
+    fn stops(c: f64) -> StopLaw {
+        StopLaw {
+            limit: 1.0,
+            k: 50.0,
+            c,
+        }
+    }
+
+    /// q = A cos θ, with a second harmonic of zero.
+    fn cosine(a: f64) -> Series {
+        Series(vec![
+            C64::new(0.0, 0.0),
+            C64::new(a, 0.0),
+            C64::new(0.0, 0.0),
+        ])
+    }
+
     #[test]
     fn an_undamped_stop_on_a_cosine_gives_its_closed_form_harmonics() {
         // q = A cos θ against k·(|q| − 1)⁺: on the arc |θ| < α (cos α = 1/A) the force is
         // −k(A cos θ − 1); the pair's first harmonic is −A·N(A) with the dead zone's describing
         // function N(A) = (2k/π)(α − sin α cos α), and the mean and even harmonics cancel.
         let a = 1.3;
-        let law = StopLaw {
-            limit: 1.0,
-            k: 50.0,
-            c: 0.0,
-        };
-        let q = Series(vec![
-            C64::new(0.0, 0.0),
-            C64::new(a, 0.0),
-            C64::new(0.0, 0.0),
-        ]);
+        let law = stops(0.0);
+        let q = cosine(a);
         let grid = Grid::new(64, 2);
         let (v, d) = grid.sample(&q);
         let c = law.contacts(&grid, &q, (&v, &d), 1.0);
@@ -220,11 +230,7 @@ mod tests {
             C64::new(a, 0.0),
             C64::new(0.0, -b),
         ]);
-        let law = StopLaw {
-            limit: 1.0,
-            k: 50.0,
-            c: 0.7,
-        };
+        let law = stops(0.7);
         let w = 3.0;
         for theta in [0.3, 2.0, 4.5] {
             let (v, d1, d2) = cosine_and_double(a, b, theta);
@@ -264,17 +270,9 @@ mod tests {
         // cos α = 1/A) and pushes until k(A cos θ − 1) − cωA sin θ falls to zero before θ = α;
         // the lower stop mirrors it half a period on (touch at π − α).
         let a = 2.0;
-        let law = StopLaw {
-            limit: 1.0,
-            k: 50.0,
-            c: 4.0,
-        };
+        let law = stops(4.0);
         let w = 2.0;
-        let q = Series(vec![
-            C64::new(0.0, 0.0),
-            C64::new(a, 0.0),
-            C64::new(0.0, 0.0),
-        ]);
+        let q = cosine(a);
         let grid = Grid::new(64, 2);
         let (v, d) = grid.sample(&q);
         let contacts = law.contacts(&grid, &q, (&v, &d), w);
@@ -306,11 +304,7 @@ mod tests {
             assert!(arc.hi > arc.lo);
         }
         // A motion that stays short of the stops touches neither.
-        let short = Series(vec![
-            C64::new(0.0, 0.0),
-            C64::new(0.9, 0.0),
-            C64::new(0.0, 0.0),
-        ]);
+        let short = cosine(0.9);
         let (v, d) = grid.sample(&short);
         assert!(law.contacts(&grid, &short, (&v, &d), w).is_empty());
     }
