@@ -263,21 +263,22 @@ impl SimOptions {
     /// naming each bad field as `sim.<name>`.
     pub fn resolve(&self, p: &Params, load: &Load) -> Result<SimConfig, AnalysisError> {
         let mut bad = Vec::new();
-        let mut check = |name: &str, v: f64, ok: bool, reason: &str| {
+        fn check(bad: &mut Vec<FieldError>, name: &str, v: f64, ok: bool, reason: &str) {
             if !v.is_finite() {
                 bad.push(FieldError::new(format!("sim.{name}"), v, "must be finite"));
             } else if !ok {
                 bad.push(FieldError::new(format!("sim.{name}"), v, reason));
             }
-        };
+        }
         for (name, v) in [("v_c", self.v_c), ("v_r", self.v_r), ("v_e", self.v_e)] {
-            check(name, v, v >= 0.0, "must be zero or positive");
+            check(&mut bad, name, v, v >= 0.0, "must be zero or positive");
         }
         let hot_travel = p.v_h0 / p.a;
         let cold_travel = p.v_k0 / (p.a - p.a_r);
         let default_stop = default_stop_m(p);
         let x_stop = self.x_stop_m.unwrap_or(default_stop);
         check(
+            &mut bad,
             "x_stop_m",
             x_stop,
             x_stop > 0.0 && x_stop < hot_travel,
@@ -287,6 +288,7 @@ impl SimOptions {
         );
         let y_stop = self.y_stop_m.unwrap_or(default_stop);
         check(
+            &mut bad,
             "y_stop_m",
             y_stop,
             y_stop > 0.0 && x_stop + y_stop < cold_travel,
@@ -295,22 +297,38 @@ impl SimOptions {
                  where the cold space closes"
             ),
         );
-        let k_stop = self
-            .stop_stiffness_n_per_m
-            .unwrap_or(STOP_STIFFNESS_FACTOR * p.k_d.max(p.k_p).max(1.0));
-        // The default, a multiple of the engine's springs, overflows for springs near the
-        // largest double: said so below (not "must be finite" of a value nobody sent).
-        let default_overflows = self.stop_stiffness_n_per_m.is_none() && !k_stop.is_finite();
-        if !default_overflows {
-            check(
-                "stop_stiffness_n_per_m",
-                k_stop,
-                k_stop > 0.0,
-                "must be positive",
-            );
-        }
+        let k_stop = match self.stop_stiffness_n_per_m {
+            Some(k) => {
+                check(
+                    &mut bad,
+                    "stop_stiffness_n_per_m",
+                    k,
+                    k > 0.0,
+                    "must be positive",
+                );
+                k
+            }
+            None => {
+                // A multiple of the engine's springs, which overflows for springs near the
+                // largest double: named as the default it is, not "must be finite" of a value
+                // nobody sent.
+                let k = STOP_STIFFNESS_FACTOR * p.k_d.max(p.k_p).max(1.0);
+                if !k.is_finite() {
+                    bad.push(FieldError::new(
+                        "sim.stop_stiffness_n_per_m",
+                        k,
+                        format!(
+                            "is by default {STOP_STIFFNESS_FACTOR} × the larger of k_d and k_p, \
+                             which overflows for these springs: give it"
+                        ),
+                    ));
+                }
+                k
+            }
+        };
         let zeta = self.stop_damping_ratio.unwrap_or(STOP_DAMPING_RATIO);
         check(
+            &mut bad,
             "stop_damping_ratio",
             zeta,
             (0.0..=10.0).contains(&zeta),
@@ -318,6 +336,7 @@ impl SimOptions {
         );
         let x0 = self.x0_m.unwrap_or(X0_FRACTION * x_stop);
         check(
+            &mut bad,
             "x0_m",
             x0,
             x0 != 0.0 && x0.abs() <= x_stop,
@@ -326,21 +345,12 @@ impl SimOptions {
         // Given, or sized once everything else is known (below): a placeholder to check.
         let duration = self.duration_s.unwrap_or(DEFAULT_DURATION_S);
         check(
+            &mut bad,
             "duration_s",
             duration,
             duration > 0.0 && duration <= MAX_DURATION_S,
             &format!("must be above 0 and at most {MAX_DURATION_S} s"),
         );
-        if default_overflows {
-            bad.push(FieldError::new(
-                "sim.stop_stiffness_n_per_m",
-                k_stop,
-                format!(
-                    "is by default {STOP_STIFFNESS_FACTOR} × the larger of k_d and k_p, which \
-                     overflows for these springs: give it"
-                ),
-            ));
-        }
         let samples = self.samples.unwrap_or(DEFAULT_SAMPLES);
         if !(MIN_SAMPLES..=MAX_SAMPLES).contains(&samples) {
             bad.push(FieldError::new(
