@@ -573,4 +573,112 @@ mod tests {
         assert_eq!(fields(&p), ["name"]);
         assert_eq!(p[0].value, json!(5));
     }
+    #[test]
+    fn at_most_the_problem_cap_is_named() {
+        let body: Map<String, Value> = (0..MAX_PROBLEMS + 6)
+            .map(|i| (format!("z{i:02}"), json!(i)))
+            .chain([("name".to_string(), json!("x"))])
+            .collect();
+        let (t, p) = read::<Outer>(Value::Object(body));
+        assert!(t.is_none(), "past the cap the rest is not read");
+        assert_eq!(p.len(), MAX_PROBLEMS);
+    }
+
+    #[test]
+    fn a_refused_type_is_said_in_plain_words_with_what_was_sent() {
+        #[derive(Deserialize, Debug)]
+        #[serde(deny_unknown_fields)]
+        #[allow(dead_code)]
+        struct Kinds {
+            #[serde(default)]
+            count: Option<u32>,
+            #[serde(default)]
+            label: Option<String>,
+            #[serde(default)]
+            on: Option<bool>,
+            #[serde(default)]
+            list: Option<Vec<f64>>,
+            #[serde(default)]
+            signed: Option<i32>,
+            #[serde(default)]
+            inner: Option<Inner>,
+        }
+        let reason = |body: Value| {
+            let (_, p) = read::<Kinds>(body.clone());
+            assert_eq!(p.len(), 1, "{body}: {p:?}");
+            p[0].reason.clone()
+        };
+        let cases = [
+            (
+                json!({"count": "a"}),
+                "must be a whole number, 0 or more (got string \"a\")",
+            ),
+            (json!({"label": 5}), "must be a string (got integer `5`)"),
+            (json!({"on": 1}), "must be true or false (got integer `1`)"),
+            (json!({"list": 2}), "must be a list (got integer `2`)"),
+            (
+                json!({"inner": true}),
+                "must be an object (got boolean `true`)",
+            ),
+            // No plainer word for an i32: serde's reason as it is.
+            (
+                json!({"signed": "a"}),
+                "invalid type: string \"a\", expected i32",
+            ),
+            // A struct refused by what it was sent, whatever the kind of number.
+            (json!({"inner": -5}), "must be an object (got integer `-5`)"),
+            (
+                json!({"inner": u64::MAX}),
+                "must be an object (got integer `18446744073709551615`)",
+            ),
+            (
+                json!({"inner": 0.5}),
+                "must be an object (got floating point `0.5`)",
+            ),
+        ];
+        for (body, want) in cases {
+            assert_eq!(reason(body.clone()), want, "{body}");
+        }
+    }
+
+    #[test]
+    fn a_body_that_is_not_the_struct_is_named_body() {
+        let (t, p) = read::<Outer>(json!(5));
+        assert!(t.is_none());
+        assert_eq!(fields(&p), ["body"]);
+    }
+
+    #[test]
+    fn elements_refused_in_two_arrays_are_each_named_by_their_own_index() {
+        #[derive(Deserialize, Debug)]
+        #[serde(deny_unknown_fields)]
+        struct Two {
+            a: Vec<u32>,
+            b: Vec<u32>,
+        }
+        let (t, p) = read::<Two>(json!({"a": ["x", 1], "b": [1, "y", "z", 2]}));
+        assert_eq!(fields(&p), ["a[0]", "b[1]", "b[2]"]);
+        let t = t.unwrap();
+        assert_eq!((t.a, t.b), (vec![1], vec![1, 2]));
+    }
+
+    #[test]
+    fn take_takes_only_what_is_there() {
+        let seq = |index| Segment::Seq { index };
+        let mut taken = Vec::new();
+        let mut v = json!([1, 2]);
+        assert_eq!(take(&mut v, &[seq(2)], &mut taken), None);
+        assert_eq!(take(&mut v, &[], &mut taken), None);
+        assert!(taken.is_empty());
+        assert_eq!(take(&mut v, &[seq(1)], &mut taken), Some(json!(2)));
+        assert_eq!(v, json!([1]));
+        assert_eq!(taken, [("body".to_string(), vec![1])]);
+    }
+
+    #[test]
+    fn an_integer_is_not_made_whole_again() {
+        for n in [json!(4), json!(-4), json!(u64::MAX), json!(i64::MIN)] {
+            assert_eq!(whole(&n), None, "{n}");
+        }
+    }
 }

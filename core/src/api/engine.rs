@@ -152,3 +152,42 @@ pub fn positive(field: &str, v: Option<f64>, unit: &str, problems: &mut Vec<Prob
         ));
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_seed_past_int64_is_named_and_the_largest_is_taken() {
+        let mut problems = Vec::new();
+        seed("seed", None, &mut problems);
+        seed("seed", Some(0), &mut problems);
+        seed("seed", Some(9_223_372_036_854_775_807), &mut problems);
+        assert!(problems.is_empty(), "{problems:?}");
+        seed("seed", Some(9_223_372_036_854_775_808), &mut problems);
+        assert_eq!(problems.len(), 1);
+        assert_eq!(problems[0].field, "seed");
+        assert_eq!(
+            problems[0].value,
+            Value::from(9_223_372_036_854_775_808_u64)
+        );
+    }
+
+    #[test]
+    fn only_a_finite_number_above_zero_is_positive() {
+        let refused = |v: f64| {
+            let mut problems = Vec::new();
+            positive("a.b", Some(v), "metres", &mut problems);
+            problems.len() == 1 && problems[0].field == "a.b"
+        };
+        for bad in [0.0, -0.0, -1.0, f64::INFINITY, f64::NEG_INFINITY, f64::NAN] {
+            assert!(refused(bad), "{bad}");
+        }
+        for good in [f64::MIN_POSITIVE, 1e-300, 1.0, f64::MAX] {
+            assert!(!refused(good), "{good}");
+        }
+        let mut problems = Vec::new();
+        positive("a.b", None, "metres", &mut problems);
+        assert!(problems.is_empty());
+    }
+}

@@ -297,3 +297,27 @@ pub fn meta() -> Meta {
         },
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::nonlinear::SimOptions;
+
+    #[test]
+    fn every_simulation_field_the_page_is_given_is_one_the_simulation_reads() {
+        let fields = meta().sim_fields;
+        assert_eq!(fields.len(), 9);
+        for f in &fields {
+            let body = serde_json::json!({ (f.name): 0.001 });
+            let read: Result<SimOptions, _> = serde_json::from_value(body);
+            assert!(read.is_ok(), "{}: {read:?}", f.name);
+            assert!(!f.label.is_empty(), "{}", f.name);
+        }
+        let stop = fields.iter().find(|f| f.name == "x_stop_m").unwrap();
+        assert_eq!(
+            (stop.unit, stop.display_unit, stop.display_scale),
+            ("m", "mm", 1e3)
+        );
+        assert!(serde_json::from_value::<SimOptions>(serde_json::json!({"zz": 1.0})).is_err());
+    }
+}

@@ -130,4 +130,14 @@ mod tests {
         assert_eq!(p[0].field, "t_h");
         assert_eq!(p[0].value, json!(2));
     }
+
+    #[test]
+    fn a_query_value_is_a_number_only_where_it_reads_as_a_finite_one() {
+        assert_eq!(scalar(" 7 "), json!(7));
+        assert_eq!(scalar("-7"), json!(-7));
+        assert_eq!(scalar("2.5"), json!(2.5));
+        for text in ["1e999", "-1e999", "inf", "NaN", "x"] {
+            assert_eq!(scalar(text), json!(text), "{text}");
+        }
+    }
 }
