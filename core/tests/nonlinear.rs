@@ -119,6 +119,49 @@ fn load_sweep_finds_an_interior_maximum() {
     eprintln!("best {:?}\nlinear {:?}", sweep.best, sweep.linear);
     let best = sweep.best.unwrap();
     assert!(best.value > 0.0 && best.value < 8.0);
+    let values: Vec<f64> = sweep.points.iter().map(|pt| pt.value).collect();
+    let evenly: Vec<f64> = (0..17).map(|k| 0.5 * k as f64).collect();
+    assert_eq!(values, evenly);
+    // The best is the vertex of the parabola through the best grid point and its neighbours
+    // (written here in the textbook's form, not the sweep's), simulated there: it beats them.
+    let k = (1..16)
+        .max_by(|&i, &j| {
+            sweep.points[i]
+                .load_power_w
+                .total_cmp(&sweep.points[j].load_power_w)
+        })
+        .unwrap();
+    let at = |i: usize| (sweep.points[i].value, sweep.points[i].load_power_w);
+    let ((x0, y0), (x1, y1), (x2, y2)) = (at(k - 1), at(k), at(k + 1));
+    let vertex = x1
+        - 0.5 * ((x1 - x0).powi(2) * (y1 - y2) - (x1 - x2).powi(2) * (y1 - y0))
+            / ((x1 - x0) * (y1 - y2) - (x1 - x2) * (y1 - y0));
+    assert!(
+        (best.value - vertex).abs() < 1e-9 * vertex,
+        "{} {vertex}",
+        best.value
+    );
+    assert!(best.load_power_w >= y1);
+}
+
+#[test]
+fn a_sweep_from_above_zero_is_spaced_in_the_logarithm() {
+    let p = b10b();
+    let c = resolved(&p, SimOptions::default());
+    let sweep = load_sweep(&p, &c, Some(2.0), Some(8.0), 3).unwrap();
+    assert!(sweep.log_spaced);
+    let values: Vec<f64> = sweep.points.iter().map(|pt| pt.value).collect();
+    assert!((values[1] - 4.0).abs() < 1e-12, "{values:?}");
+    assert_eq!((values[0], values[2]), (2.0, 8.0));
+    // Still climbing at the sweep's end: the best is its last point, not a vertex past it.
+    let rising = load_sweep(&p, &c, Some(0.5), Some(2.0), 3).unwrap();
+    let power: Vec<f64> = rising.points.iter().map(|pt| pt.load_power_w).collect();
+    assert!(power[0] < power[1] && power[1] < power[2], "{power:?}");
+    assert_eq!(rising.best.as_ref(), rising.points.last());
+    for (from, to, field) in [(-1.0, 8.0, "sweep.from"), (2.0, 2.0, "sweep.to")] {
+        let e = load_sweep(&p, &c, Some(from), Some(to), 3).unwrap_err();
+        assert!(e.to_string().contains(field), "{e}");
+    }
 }
 
 mod fitting {
@@ -254,6 +297,13 @@ fn linear_model_carries_up_to_the_critical_b_p() {
     // The critical b_p (a regression pin, checked by Routh in tests/paper.rs) less b10b's own 0.1.
     assert!((b_max - (6.704252 - 0.1)).abs() < 1e-5, "{l:?}");
     assert_eq!(l.power_at_load_w, 0.0);
+    // With no load it is the paper's engine: running, at the published 12.870 Hz.
+    assert!(l.running_with_load);
+    assert!((l.frequency_hz - 12.870).abs() < 0.001, "{l:?}");
+    // A sweep by default runs a fifth past where the engine stalls.
+    let (_, _, hi) = Load::Damper { b_load: 0.0 }.main_range().unwrap();
+    assert!(1.2 * b_max < hi);
+    assert_eq!(l.default_sweep(&c.load), (0.0, 1.2 * b_max));
     // Past it the engine stalls.
     let c = resolved(
         &p,
