@@ -2,11 +2,13 @@
 //! approximates (the integrator run until the cycle settles), with the default number of
 //! harmonics and with the first-harmonic describing functions alone, and a stalled engine.
 
+use std::f64::consts::PI;
 use stirling_lab::api::{self, Context, Op, Stop};
 use stirling_lab::model::{Load, PresetId, presets};
 use stirling_lab::nonlinear::harmonic::{HarmonicBalance, harmonic_balance_with, loop_at};
 use stirling_lab::nonlinear::multi_harmonic::DEFAULT_HARMONICS;
 use stirling_lab::nonlinear::{Cycle, Engine, SimOptions, harmonic_balance, load_sweep, simulate};
+use stirling_lab::numeric::C64;
 
 /// The simulated last cycle (a limit cycle) and the engine for b10b with load `b_load`.
 fn simulated(b_load: f64) -> (Cycle, Engine) {
@@ -240,4 +242,149 @@ fn the_request_takes_a_number_of_harmonics_and_names_one_out_of_bounds() {
             .contains("from 1 to 64"),
         "{v}"
     );
+}
+
+/// On the first-harmonic balance the gas's work over a cycle is what the dampers and the load take
+/// over it: ∮P dV = π ω [b_d |X|² + (b_p + b_load) |Y|² + b |X − Y|²], with the stops undamped (an
+/// undamped stop's force depends on the position alone, so its first harmonic is in phase with the
+/// motion and takes no work). The load's mean power is ½ b_load ω² |Y|².
+#[test]
+fn the_first_harmonic_s_work_is_what_its_dampers_and_its_load_take() {
+    let p = presets::b10b().params;
+    let b_load = 2.0;
+    let undamped = SimOptions {
+        stop_damping_ratio: Some(0.0),
+        ..Default::default()
+    };
+    let e = Engine::new(&p, undamped.resolve(&p, &Load::Damper { b_load }).unwrap());
+    let one = harmonic_balance_with(&e, 1, &Stop::never()).unwrap();
+    assert!(one.converged, "{:?}", one.reason);
+    let w = 2.0 * PI * one.frequency_hz.unwrap();
+    let (x, y) = (one.x_amplitude_m.unwrap(), one.y_amplitude_m.unwrap());
+    let lead = one.phase_deg.unwrap().to_radians();
+    let relative = x * x + y * y - 2.0 * x * y * lead.cos();
+    let taken = PI * w * (p.b_d * x * x + (p.b_p + b_load) * y * y + p.b * relative);
+    let work = one.pv_work_j.unwrap();
+    // Measured: within 3e-11 of each other (the balance is solved to 1e-10 of its forces).
+    assert!(
+        (work - taken).abs() < 1e-8 * taken,
+        "∮P dV {work} J, taken {taken} J"
+    );
+    let power = one.load_power_w.unwrap();
+    let expected = 0.5 * b_load * w * w * y * y;
+    assert!(
+        (power - expected).abs() < 1e-12 * expected,
+        "{power} W, {expected} W"
+    );
+}
+
+/// The first-harmonic answer solves the balance it states, checked here by sums of the model's
+/// own forces over one period of the motion it predicts: the gas law's pressure (eq. 7, through
+/// `Engine::point`) and the stops' push written out, k·(penetration) + c·(its rate) while pushing.
+/// With x = x₀ + Re(X e^{jθ}), y = y₀ + Y cos θ, at the mean k_d x₀ + A_r P̄ = S̄x and
+/// k_p y₀ + (A − A_r) P̄ = S̄y, and at the first harmonic (the damper load in D_p)
+/// D_d X − jωbY + A_r P₁ = Sx₁ and D_p Y − jωbX + (A − A_r) P₁ = Sy₁.
+#[test]
+fn the_first_harmonic_answer_balances_the_forces_summed_over_its_cycle() {
+    let p = presets::b10b().params;
+    let b_load = 2.0;
+    let e = Engine::new(
+        &p,
+        SimOptions::default()
+            .resolve(&p, &Load::Damper { b_load })
+            .unwrap(),
+    );
+    let one = harmonic_balance_with(&e, 1, &Stop::never()).unwrap();
+    assert!(one.converged, "{:?}", one.reason);
+    let w = 2.0 * PI * one.frequency_hz.unwrap();
+    let x1 = C64::from_polar(
+        one.x_amplitude_m.unwrap(),
+        one.phase_deg.unwrap().to_radians(),
+    );
+    let (y1, x0, y0) = (
+        one.y_amplitude_m.unwrap(),
+        one.x_offset_m.unwrap(),
+        one.y_offset_m.unwrap(),
+    );
+    let (k, cx, cy) = e.stop_constants();
+    let push = |q: f64, v: f64, limit: f64, c: f64| -> f64 {
+        // The force on the mass: against the stop it presses into, only while it pushes.
+        let mut f = 0.0;
+        for side in [1.0, -1.0] {
+            let depth = side * q - limit;
+            if depth > 0.0 {
+                f -= side * (k * depth + c * side * v).max(0.0);
+            }
+        }
+        f
+    };
+    let n = 1 << 16;
+    let (mut p_mean, mut p1, mut sx_mean, mut sx1, mut sy_mean, mut sy1) = (
+        0.0,
+        C64::new(0.0, 0.0),
+        0.0,
+        C64::new(0.0, 0.0),
+        0.0,
+        C64::new(0.0, 0.0),
+    );
+    for i in 0..n {
+        let theta = 2.0 * PI * i as f64 / n as f64;
+        let turn = C64::from_polar(1.0, theta);
+        let x = x0 + (x1 * turn).re;
+        let vx = (C64::new(0.0, w) * x1 * turn).re;
+        let y = y0 + y1 * theta.cos();
+        let vy = -w * y1 * theta.sin();
+        let dp = e.point(x, y).pressure_pa - p.p0;
+        let (fx, fy) = (push(x, vx, e.c.x_stop_m, cx), push(y, vy, e.c.y_stop_m, cy));
+        let back = turn.conj();
+        p_mean += dp;
+        p1 += back * dp;
+        sx_mean += fx;
+        sx1 += back * fx;
+        sy_mean += fy;
+        sy1 += back * fy;
+    }
+    let (mean, first) = (1.0 / n as f64, 2.0 / n as f64);
+    let (p_mean, sx_mean, sy_mean) = (p_mean * mean, sx_mean * mean, sy_mean * mean);
+    let (p1, sx1, sy1) = (p1 * first, sx1 * first, sy1 * first);
+    let j = C64::new(0.0, 1.0);
+    let a_p = p.a - p.a_r;
+    let dd = C64::new(p.k_d - p.m_d * w * w, w * (p.b + p.b_d));
+    let dp = C64::new(p.k_p - p.m_p * w * w, w * (p.b + p.b_p + b_load));
+    let terms = [
+        (
+            "displacer, first harmonic",
+            vec![dd * x1, -j * w * p.b * y1, p1 * p.a_r, -sx1],
+        ),
+        (
+            "piston, first harmonic",
+            vec![dp * y1, -j * w * p.b * x1, p1 * a_p, -sy1],
+        ),
+        (
+            "displacer, mean",
+            vec![
+                (p.k_d * x0).into(),
+                (p.a_r * p_mean).into(),
+                (-sx_mean).into(),
+            ],
+        ),
+        (
+            "piston, mean",
+            vec![
+                (p.k_p * y0).into(),
+                (a_p * p_mean).into(),
+                (-sy_mean).into(),
+            ],
+        ),
+    ];
+    // The balance's force scale: its stiffest spring over a stop's width.
+    let scale = p.k_d.max(p.k_p).max(p.m_d * w * w).max(p.m_p * w * w) * e.c.y_stop_m;
+    for (what, t) in terms {
+        let sum: C64 = t.iter().sum();
+        // Measured: at most 7e-6 of the scale, from the sums' rectangle rule across the
+        // damped stop's step in force at touch (the balance itself is solved to 1e-10).
+        assert!(sum.norm() < 2e-5 * scale, "{what}: {sum} N left of {t:?}");
+    }
+    // And the damped stops are in contact: the test reaches them.
+    assert!(sy1.norm() > 0.0 || sx1.norm() > 0.0);
 }

@@ -421,9 +421,42 @@ mod plain_tests {
             (288.15000028815, "288.15"),
             (6.5564e-6, "6.556e-6"),
             (0.25, "0.25"),
+            // The smallest written without an exponent, and the largest written with one.
+            (0.001, "0.001"),
+            (-0.000999, "-9.990e-4"),
         ] {
             assert_eq!(super::plain(x), s);
         }
+    }
+}
+
+/// Which change of state is nearest the current value: in decades between positive values,
+/// linearly where either is not, each measured to the bracket's middle.
+#[cfg(test)]
+mod nearest_tests {
+    use super::nearest_change;
+
+    #[test]
+    fn the_nearest_change_is_measured_to_each_bracket_s_middle() {
+        // Changes in [1, 9] (middle 5) and [10, 10.5] (middle 10.25). From 7, in decades:
+        // |ln(5/7)| = 0.34 against |ln(10.25/7)| = 0.38; measured from the lower ends the
+        // second would win (0.36 against 1.95).
+        let (g, s) = ([1.0, 9.0, 10.0, 10.5], [1.0, -1.0, -1.0, 1.0]);
+        assert_eq!(nearest_change(&g, &s, 7.0), Some(0));
+        // From 9.8 the second: |ln(10.25/9.8)| = 0.045 against |ln(5/9.8)| = 0.67.
+        assert_eq!(nearest_change(&g, &s, 9.8), Some(2));
+        // From 0, linearly: 1.25 against 2.
+        let g = [-3.0, -1.0, 0.5, 2.0];
+        assert_eq!(nearest_change(&g, &s, 0.0), Some(2));
+        // From 1, a middle below zero is measured linearly too: |−2 − 1| = 3 against
+        // |ln(1.25)| = 0.22.
+        assert_eq!(nearest_change(&g, &s, 1.0), Some(2));
+        // A tie (middles −2 and 2 from 0) keeps the first; marginal (0) counts as not running;
+        // no change, none.
+        let ends = [-3.0, -1.0, 1.0, 3.0];
+        assert_eq!(nearest_change(&ends, &s, 0.0), Some(0));
+        assert_eq!(nearest_change(&[1.0, 2.0], &[0.0, -1.0], 1.5), None);
+        assert_eq!(nearest_change(&[1.0, 2.0], &[0.0, 1.0], 1.5), Some(0));
     }
 }
 
