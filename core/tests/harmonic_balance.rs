@@ -279,8 +279,9 @@ fn the_first_harmonic_s_work_is_what_its_dampers_and_its_load_take() {
 }
 
 /// The first-harmonic answer solves the balance it states, checked here by sums of the model's
-/// own forces over one period of the motion it predicts: the gas law's pressure (eq. 7, through
-/// `Engine::point`) and the stops' push written out, k·(penetration) + c·(its rate) while pushing.
+/// own forces over one period of the motion it predicts: the gas law's pressure (eq. 7,
+/// `Engine::point`) and the stops' push, k·(penetration) + c·(its rate) while pushing
+/// (`Engine::stop_forces`, the law the simulation integrates; the balance uses its closed form).
 /// With x = x₀ + Re(X e^{jθ}), y = y₀ + Y cos θ, at the mean k_d x₀ + A_r P̄ = S̄x and
 /// k_p y₀ + (A − A_r) P̄ = S̄y, and at the first harmonic (the damper load in D_p)
 /// D_d X − jωbY + A_r P₁ = Sx₁ and D_p Y − jωbX + (A − A_r) P₁ = Sy₁.
@@ -306,18 +307,6 @@ fn the_first_harmonic_answer_balances_the_forces_summed_over_its_cycle() {
         one.x_offset_m.unwrap(),
         one.y_offset_m.unwrap(),
     );
-    let (k, cx, cy) = e.stop_constants();
-    let push = |q: f64, v: f64, limit: f64, c: f64| -> f64 {
-        // The force on the mass: against the stop it presses into, only while it pushes.
-        let mut f = 0.0;
-        for side in [1.0, -1.0] {
-            let depth = side * q - limit;
-            if depth > 0.0 {
-                f -= side * (k * depth + c * side * v).max(0.0);
-            }
-        }
-        f
-    };
     let n = 1 << 16;
     let (mut p_mean, mut p1, mut sx_mean, mut sx1, mut sy_mean, mut sy1) = (
         0.0,
@@ -335,7 +324,7 @@ fn the_first_harmonic_answer_balances_the_forces_summed_over_its_cycle() {
         let y = y0 + y1 * theta.cos();
         let vy = -w * y1 * theta.sin();
         let dp = e.point(x, y).pressure_pa - p.p0;
-        let (fx, fy) = (push(x, vx, e.c.x_stop_m, cx), push(y, vy, e.c.y_stop_m, cy));
+        let (fx, fy) = e.stop_forces(x, vx, y, vy);
         let back = turn.conj();
         p_mean += dp;
         p1 += back * dp;

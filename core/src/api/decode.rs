@@ -573,6 +573,7 @@ mod tests {
         assert_eq!(fields(&p), ["name"]);
         assert_eq!(p[0].value, json!(5));
     }
+
     #[test]
     fn at_most_the_problem_cap_is_named() {
         let body: Map<String, Value> = (0..MAX_PROBLEMS + 6)
@@ -590,17 +591,11 @@ mod tests {
         #[serde(deny_unknown_fields)]
         #[allow(dead_code)]
         struct Kinds {
-            #[serde(default)]
             count: Option<u32>,
-            #[serde(default)]
             label: Option<String>,
-            #[serde(default)]
             on: Option<bool>,
-            #[serde(default)]
             list: Option<Vec<f64>>,
-            #[serde(default)]
             signed: Option<i32>,
-            #[serde(default)]
             inner: Option<Inner>,
         }
         let reason = |body: Value| {
