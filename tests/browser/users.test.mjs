@@ -354,6 +354,11 @@ test("words that agree: the preset's words qualified once changed, the badge's n
 
 test("every readout is explained on hover (its title) and on a tap or click of its ?", async () => {
   const { page, errors } = await app.open(COLD, PHONE, "local", { isMobile: true, hasTouch: true });
+  // The simulation and the harmonic balance run once the time domain comes near the screen, and
+  // grow its panel as they land (by some 120 px on the phone): a tap then would hit what was under
+  // the ? a moment before. They are brought in and drawn before the first tap.
+  await page.locator("#panel-sim").evaluate((e) => e.scrollIntoView());
+  await page.waitForFunction(() => Number(document.body.dataset.sims || 0) >= 1 && document.getElementById("hb-note").dataset.state);
   // The ten readouts under the badge and the time domain's twelve.
   const ids = await page.locator(".readouts .numbers dd, #sim-numbers dd").evaluateAll((dds) => dds.map((d) => d.id));
   assert.equal(ids.length, 22);
