@@ -3,7 +3,7 @@
 //! from the alternator's circuit written here; a dense grid search for the objective.
 
 use serde_json::{Value, json};
-use stirling_lab::numeric::C64;
+use stirling_lab::numeric::{C64, tolerance};
 
 mod loaded;
 use loaded::*;
@@ -290,12 +290,18 @@ fn the_issue_s_problem(requirements: Value) -> Value {
 
 #[test]
 fn the_issue_s_problem_names_the_requirements_that_conflict_and_a_grid_agrees() {
-    let v = design(the_issue_s_problem(json!({
-        "onset_t_h_k": {"max": 330.0},
-        "frequency_hz": {"min": 13.0, "max": 14.0},
-        "load_power_w": {"min": 0.05},
-    })));
+    let (v, reports) = with_progress(
+        "design",
+        the_issue_s_problem(json!({
+            "onset_t_h_k": {"max": 330.0},
+            "frequency_hz": {"min": 13.0, "max": 14.0},
+            "load_power_w": {"min": 0.05},
+        })),
+    );
     assert_eq!(v["feasible"], false);
+    // The search's 16 starts, then the diagnosis's: each of the three alone and each of their
+    // three pairs, from four starts each, counted once the search has found no design.
+    counted_one_by_one(&reports, 16 + (3 + 3) * 4);
     // Each can be met alone; 13–14 Hz neither with the onset below 330 K nor with 50 mW.
     assert_eq!(v["unmet_alone"], json!([]));
     assert_eq!(
@@ -347,6 +353,19 @@ fn the_issue_s_problem_names_the_requirements_that_conflict_and_a_grid_agrees() 
         "load_power_w": {"min": 0.05},
     })));
     assert_eq!(v["feasible"], true);
+    // Three variables, three times the budget of one: 60 machines a variable and start (and the
+    // end's once more), which these runs need more than a third of (measured: 1,672 for the 16
+    // starts).
+    let (evaluations, starts) = (
+        v["evaluations"].as_u64().unwrap(),
+        v["starts"].as_u64().unwrap(),
+    );
+    let per_variable = tolerance::DESIGN_EVALS_PER_VARIABLE as u64;
+    assert!(
+        evaluations > starts * (per_variable + 3 + 1)
+            && evaluations <= starts * (3 * per_variable + 1),
+        "{evaluations} for {starts} starts"
+    );
     let p = params_of(&v["best"]);
     assert!(onset_k(&p, ALTERNATOR) <= 330.0 + 1e-6);
     assert!(load_power_w(&p, ALTERNATOR, 0.004) >= 0.05 * (1.0 - 1e-9));
@@ -368,6 +387,61 @@ fn a_stalled_engine_is_started_by_the_nearest_change_that_runs_it() {
     // Nearest: the growth requirement binds (more change than needed would be farther).
     assert_eq!(v["binding"], json!(["growth_rate_per_s"]));
     assert!(growth < 0.0501, "{growth}");
+    // A design that meets its requirement needs no diagnosis.
+    assert_eq!(
+        (v["unmet_alone"].clone(), v["conflicts"].clone()),
+        (json!([]), json!([]))
+    );
+}
+
+#[test]
+fn a_nearest_design_sits_at_its_bound_and_every_start_finds_it() {
+    // b10b's onset is 360 K; the nearest k_d with the onset at 340 K or below, from six starts.
+    let v = design(json!({
+        "variables": {"k_d": {}},
+        "requirements": {"onset_t_h_k": {"max": 340.0}},
+        "starts": 6,
+    }));
+    assert_eq!(v["feasible"], true, "{}", v["reason"]);
+    // The onset of the written-out machine, bisected: just inside the bound.
+    let onset = onset_k(&params_of(&v["best"]), TestLoad::None);
+    assert!(onset <= 340.0 + 1e-6 && onset > 339.9, "{onset}");
+    // Every start ends at that design: the six ends are one candidate.
+    assert_eq!(v["candidates"].as_array().unwrap().len(), 1, "{v}");
+    // It binds: its room (measured: 0.004 K) is within DESIGN_BINDING_REL of the bound's 340 K.
+    assert_eq!(v["binding"], json!(["onset_t_h_k"]));
+    // Each run stops at its step tolerance, well before its budget of 60 machines a variable
+    // (measured: 82 machines for the six runs).
+    let evaluations = v["evaluations"].as_u64().unwrap();
+    let budget = (6 * tolerance::DESIGN_EVALS_PER_VARIABLE) as u64;
+    assert!(evaluations < budget / 2, "{evaluations} of {budget}");
+    // A frequency bound binds alike: 12.5 Hz at most, met within 1e-4 Hz (measured 8e-5).
+    let v = design(json!({
+        "variables": {"k_d": {}},
+        "requirements": {"frequency_hz": {"max": 12.5}},
+        "starts": 6,
+    }));
+    let f = frequency_hz(&params_of(&v["best"]), TestLoad::None);
+    assert!(f <= 12.5 && f > 12.5 - 1e-3, "{f}");
+    assert_eq!(v["binding"], json!(["frequency_hz"]));
+    assert_eq!(v["candidates"].as_array().unwrap().len(), 1, "{v}");
+}
+
+#[test]
+fn a_figure_the_engine_lacks_where_it_starts_counts_as_missed() {
+    // b10b-friction stalls with no phase crossover: no gain margin. Over b_p, the nearest design
+    // with 10 dB of gain to spare (a gain margin of −10 dB or less: it runs); a missing margin
+    // is no design.
+    let v = design(json!({
+        "preset": "b10b-friction",
+        "variables": {"b_p": {}},
+        "requirements": {"gain_margin_db": {"max": -10.0}},
+    }));
+    assert_eq!(v["feasible"], true, "{}", v["reason"]);
+    let met = &v["best"]["requirements"]["gain_margin_db"];
+    assert!(met["value"].as_f64().unwrap() <= -10.0, "{met}");
+    let p = params_of(&v["best"]);
+    assert!(leading(&eigen(&p, TestLoad::None)).re > 0.0, "{p:?}");
 }
 
 #[test]
@@ -527,7 +601,7 @@ fn a_pareto_front_of_power_against_onset_is_not_beaten_by_a_grid() {
     // harder and starts later. Over k_d and R_l, the frequency held between 12 and 15 Hz.
     let y = 0.004;
     let ((kd_lo, kd_hi), (rl_lo, rl_hi)) = (KD, RL);
-    let v = design(json!({
+    let mut body = json!({
         "load": ALTERNATOR.json(),
         "linear": {"y_amplitude_m": y},
         "variables": {
@@ -537,9 +611,24 @@ fn a_pareto_front_of_power_against_onset_is_not_beaten_by_a_grid() {
         "requirements": {"frequency_hz": {"min": 12.0, "max": 15.0}},
         "pareto": {"x": {"maximize": "load_power_w"}, "y": {"minimize": "onset_t_h_k"}, "points": 8},
         "starts": 6,
-    }));
+    });
+    let v = design(body.clone());
     assert_eq!(v["feasible"], true, "{}", v["reason"]);
-    assert!(v["evaluations"].as_u64().unwrap() > 6 * 2 * 10);
+    // The machines evaluated: the search's (the same problem without its front), and the front's
+    // own runs (2 × 6 for its ends, 6 × 2 for its inner levels) within their budget of 60 a
+    // variable each (measured: 1,379 in all, 216 of them the search's).
+    let search = {
+        let mut alone = body.clone();
+        alone.as_object_mut().unwrap().remove("pareto");
+        design(alone)["evaluations"].as_u64().unwrap()
+    };
+    let all = v["evaluations"].as_u64().unwrap();
+    let runs = (6 + 2 * 6 + 6 * 2) as u64;
+    let budget = runs * (2 * tolerance::DESIGN_EVALS_PER_VARIABLE as u64 + 1);
+    assert!(
+        all >= search + (runs - 6) && all <= budget,
+        "{all}: {search} the search's, {budget} the budget"
+    );
     let front = v["front"].as_array().unwrap();
     assert!(front.len() >= 4, "{} designs on the front", front.len());
     let mut figures = Vec::new();
@@ -570,6 +659,23 @@ fn a_pareto_front_of_power_against_onset_is_not_beaten_by_a_grid() {
         figures.windows(2).all(|w| w[0].1 - w[1].1 <= 0.5 * span),
         "{figures:?}"
     );
+    levels_are_met(&v, "onset_t_h_k", 8, 0.05);
+    // The same front from its other end, the power held to levels (at least each level, with a
+    // requirement of its own on the power that the levels tighten): power against onset again.
+    body["pareto"] =
+        json!({"x": {"minimize": "onset_t_h_k"}, "y": {"maximize": "load_power_w"}, "points": 5});
+    body["requirements"]["load_power_w"] = json!({"min": 1e-4});
+    let back = design(body.clone());
+    assert_eq!(back["feasible"], true, "{}", back["reason"]);
+    levels_are_met(&back, "load_power_w", 5, 1e-4);
+    // And the onset's levels within a requirement of its own on the onset (at most 1000 K).
+    body["pareto"] =
+        json!({"x": {"maximize": "load_power_w"}, "y": {"minimize": "onset_t_h_k"}, "points": 5});
+    body["requirements"] =
+        json!({"frequency_hz": {"min": 12.0, "max": 15.0}, "onset_t_h_k": {"max": 1000.0}});
+    let held = design(body.clone());
+    assert_eq!(held["feasible"], true, "{}", held["reason"]);
+    levels_are_met(&held, "onset_t_h_k", 5, 0.05);
     // A front whose requirements cannot be met is empty.
     let v = design(json!({
         "load": ALTERNATOR.json(),
@@ -582,6 +688,14 @@ fn a_pareto_front_of_power_against_onset_is_not_beaten_by_a_grid() {
         (v["feasible"].clone(), v["front"].clone()),
         (json!(false), json!([]))
     );
+    // No front is searched for it: its machines are the search's and the diagnosis's alone.
+    let without = design(json!({
+        "load": ALTERNATOR.json(),
+        "variables": {"k_d": {}},
+        "requirements": {"frequency_hz": {"min": 500.0}},
+        "starts": 2,
+    }));
+    assert_eq!(v["evaluations"], without["evaluations"]);
     // No point of a 20 × 20 grid (frequency in its band) is clearly better in both.
     for (p, load) in kd_rl_grid(20) {
         let runs_hot = leading(&eigen(&with(p.clone(), "t_h", 1500.0), load)).re > 0.0;
@@ -602,10 +716,18 @@ fn a_pareto_front_of_power_against_onset_is_not_beaten_by_a_grid() {
 #[test]
 fn start_it_here_finds_the_smallest_changes_that_start_a_stalled_engine() {
     // b10b at 340 K is stalled (onset 360 K).
-    let (status, v) = call("start-here", json!({"params": {"t_h": 340.0}}));
-    assert_eq!(status, 200, "{v}");
+    let (v, reports) = with_progress("start-here", json!({"params": {"t_h": 340.0}}));
     assert_eq!(v["running"], false);
     assert_eq!(v["target_per_s"], 0.5);
+    // Every parameter but T_h alone and each pair of them, from its own starts, counted one by
+    // one; each run evaluates machines.
+    let runs = (13 + 13 * 12 / 2) * tolerance::START_HERE_STARTS;
+    counted_one_by_one(&reports, runs);
+    assert!(
+        v["evaluations"].as_u64().unwrap() >= runs as u64,
+        "{}",
+        v["evaluations"]
+    );
     let base = with(b10b(), "t_h", 340.0);
     let growth = |p: &serde_json::Map<String, Value>| leading(&eigen(p, TestLoad::None)).re;
     assert!((v["growth_rate_per_s"].as_f64().unwrap() - growth(&base)).abs() < 1e-9);
@@ -1086,10 +1208,7 @@ fn a_long_search_tells_the_host_how_far_it_is() {
     );
     assert_eq!(reply.status, 200);
     let got = std::mem::take(&mut *REPORTS.lock().unwrap());
-    let total = 5 + 2 * 5 + 3 * (1 + 1);
-    assert!(got.iter().all(|&(d, t)| t == total && d <= t), "{got:?}");
-    assert!(got.windows(2).all(|w| w[0].0 <= w[1].0), "{got:?}");
-    assert_eq!(got.last(), Some(&(total, total)));
+    counted_one_by_one(&got, 5 + 2 * 5 + 3 * (1 + 1));
 }
 
 #[test]
@@ -1254,4 +1373,55 @@ fn a_seed_past_the_documents_int64_is_refused_naming_it() {
         json!({"variables": {"k_d": {}}, "requirements": {"frequency_hz": {"min": 10.0}}, "seed": 9223372036854775807_u64, "starts": 1}),
     );
     assert_eq!(status, 200);
+}
+
+/// The answer to `op` with `body` and the progress it reported, (runs done, runs in all).
+fn with_progress(op: &str, body: Value) -> (Value, Vec<(usize, usize)>) {
+    use stirling_lab::api::{Context, Stop, call_named};
+    thread_local! {
+        static HEARD: std::cell::RefCell<Vec<(usize, usize)>> = const { std::cell::RefCell::new(Vec::new()) };
+    }
+    fn heard_here(done: usize, total: usize) {
+        HEARD.with(|h| h.borrow_mut().push((done, total)));
+    }
+    HEARD.with(|h| h.borrow_mut().clear());
+    let stop = Stop::never().with_progress(heard_here);
+    let reply = call_named(op, body.to_string().as_bytes(), &Context::default(), &stop);
+    assert_eq!(reply.status, 200);
+    let v: Value = serde_json::from_slice(&reply.body).unwrap();
+    (v, HEARD.with(|h| h.take()))
+}
+
+/// Progress that counts `runs` one by one to the total it ends on, then says the end: the total
+/// is the number of runs made, no more and no fewer.
+fn counted_one_by_one(reports: &[(usize, usize)], runs: usize) {
+    let (&(_, total), ones) = reports.split_last().unwrap();
+    assert_eq!(total, runs, "{reports:?}");
+    assert_eq!(ones.len(), runs, "{reports:?}");
+    for (i, &(done, _)) in ones.iter().enumerate() {
+        assert_eq!(done, i + 1, "{reports:?}");
+    }
+    assert_eq!(reports.last(), Some(&(runs, runs)));
+}
+
+/// A front of `points` designs whose figure `y` is held, level by level, at the `points − 2`
+/// even steps between its ends (the ε-constraint method): each inner design at its level, within
+/// `within` on its inside. The ends are the front's first and last designs.
+fn levels_are_met(v: &Value, y: &str, points: usize, within: f64) {
+    let front = v["front"].as_array().unwrap();
+    assert_eq!(front.len(), points, "{front:?}");
+    let ys: Vec<f64> = front
+        .iter()
+        .map(|d| d["figures"][y].as_f64().unwrap())
+        .collect();
+    let (from, to) = (ys[0], ys[points - 1]);
+    for (k, &got) in ys.iter().enumerate().take(points - 1).skip(1) {
+        let level = from + (to - from) * k as f64 / (points - 1) as f64;
+        // Inside the level: below it where y is minimised (to < from), above where maximised.
+        let inside = (level - got) * (from - to).signum();
+        assert!(
+            (-1e-9..=within).contains(&inside),
+            "level {k}: {got} against {level} ({ys:?})"
+        );
+    }
 }

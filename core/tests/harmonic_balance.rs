@@ -115,9 +115,19 @@ fn check(what: &str, b_load: f64) {
     let hb = harmonic_balance(&e, &Stop::never()).unwrap();
     assert_eq!(hb.harmonics, DEFAULT_HARMONICS);
     meets_the_aim(what, compare(what, &hb, &c));
+    // The displacer's lead over the piston as the simulation's (measured: within 0.02–0.06°).
+    let lead = (hb.phase_deg.unwrap() - c.phase_lead_deg + 180.0).rem_euclid(360.0) - 180.0;
+    assert!(lead.abs() < 0.2, "{what}: the phase off by {lead}°");
     let one = harmonic_balance_with(&e, 1, &Stop::never()).unwrap();
     assert_eq!(one.harmonics, 1);
     first_harmonic_as_before(what, compare(what, &one, &c));
+    // The default answer is refined from the first harmonic's: its Newton steps and more.
+    assert!(
+        hb.iterations > one.iterations,
+        "{} {}",
+        hb.iterations,
+        one.iterations
+    );
     let f = hb.first_harmonic.unwrap();
     assert_eq!(
         (
@@ -376,4 +386,89 @@ fn the_first_harmonic_answer_balances_the_forces_summed_over_its_cycle() {
     }
     // And the damped stops are in contact: the test reaches them.
     assert!(sy1.norm() > 0.0 || sx1.norm() > 0.0);
+}
+
+/// `loop_at` is the paper's L = G1·G2 (eq. 17) of the linearised engine: with the dynamic
+/// stiffnesses D = [[D_d, −sb], [−sb, D_p]] (the load's own in D_p), the areas a = (A_r, A − A_r)
+/// and the pressure's slopes ∇P at rest, the engine's equations are (D + a ∇Pᵀ)·(X, Y) = 0, and
+/// 1 + L = det(D + a ∇Pᵀ) / det D · D_d / (D_d + A_r ∂P/∂x). Checked here with the slopes by
+/// central differences of eq. (7)'s pressure (`Engine::point`), for a damper and an alternator
+/// (force K·i with the current i = K·sY / (R_c + R_l + sL): a stiffness s K² / (R_c + R_l + sL)).
+#[test]
+fn the_engine_s_loop_is_its_determinant_over_the_unpressurised_one() {
+    let p = presets::b10b().params;
+    let (k, rc, l, rl) = (2.0, 0.5, 0.01, 4.0);
+    let damper = |s: C64| s * 3.0;
+    let alternator = |s: C64| s * k * k / (C64::new(rc + rl, 0.0) + s * l);
+    let loads: [(Load, &dyn Fn(C64) -> C64); 2] = [
+        (Load::Damper { b_load: 3.0 }, &damper),
+        (
+            Load::Alternator {
+                motor_constant_n_per_a: k,
+                coil_resistance_ohm: rc,
+                inductance_h: l,
+                load_resistance_ohm: rl,
+                capacitance_f: None,
+            },
+            &alternator,
+        ),
+    ];
+    for (load, stiffness) in loads {
+        let e = Engine::new(&p, SimOptions::default().resolve(&p, &load).unwrap());
+        let h = 1e-7;
+        let pr = |x: f64, y: f64| e.point(x, y).pressure_pa;
+        let dpx = (pr(h, 0.0) - pr(-h, 0.0)) / (2.0 * h);
+        let dpy = (pr(0.0, h) - pr(0.0, -h)) / (2.0 * h);
+        let a_p = p.a - p.a_r;
+        for w in [5.0, 40.0, 80.9, 300.0, 2000.0] {
+            let s = C64::new(0.0, w);
+            let dd = s * s * p.m_d + s * (p.b + p.b_d) + p.k_d;
+            let dp = s * s * p.m_p + s * (p.b + p.b_p) + p.k_p + stiffness(s);
+            let sb = s * p.b;
+            let bare = dd * dp - sb * sb;
+            let pressurised =
+                (dd + p.a_r * dpx) * (dp + a_p * dpy) - (-sb + p.a_r * dpy) * (-sb + a_p * dpx);
+            let want = pressurised / bare * dd / (dd + p.a_r * dpx) - 1.0;
+            let got = loop_at(&e, w);
+            assert!(
+                (got - want).norm() < 1e-7 * want.norm().max(1.0),
+                "{load:?} at {w} rad/s: {got} against {want}"
+            );
+        }
+    }
+}
+
+/// With a load the describing curve still starts at −1 (where the loaded engine's loop crosses,
+/// scaled by the gain that balances it) and ends on the loop at the limit cycle: the load's
+/// stiffness is in both the loop and the equivalent engine.
+#[test]
+fn with_a_load_the_describing_curve_runs_from_minus_one_to_the_loop() {
+    let p = presets::b10b().params;
+    let e = Engine::new(
+        &p,
+        SimOptions::default()
+            .resolve(&p, &Load::Damper { b_load: 2.0 })
+            .unwrap(),
+    );
+    let hb = harmonic_balance(&e, &Stop::never()).unwrap();
+    assert!(hb.converged, "{:?}", hb.reason);
+    let d = &hb.describing_function;
+    let (re, im) = (d.minus_inverse_n_re[0], d.minus_inverse_n_im[0]);
+    assert!((re + 1.0).abs() < 1e-4 && im.abs() < 1e-4, "{re} {im}");
+    let n = d.y_amplitude_m.len();
+    assert_eq!(d.feedback_gain[n - 1], 1.0);
+    let i = hb.intersection.unwrap();
+    let l = loop_at(&e, i.w_rad_s);
+    assert_eq!((i.re, i.im), (l.re, l.im));
+    let (re, im) = (d.minus_inverse_n_re[n - 1], d.minus_inverse_n_im[n - 1]);
+    assert!(
+        (re - i.re).abs() < 1e-9 && (im - i.im).abs() < 1e-9,
+        "{re} {im} against {i:?}"
+    );
+    // The points' frequencies in Hz: the last one the intersection's.
+    let last = d.frequency_hz[n - 1];
+    assert!(
+        (last - i.w_rad_s / (2.0 * PI)).abs() < 1e-12 * last,
+        "{last} Hz, {i:?}"
+    );
 }
