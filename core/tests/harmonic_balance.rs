@@ -170,22 +170,8 @@ fn at_the_maximum_power_load_the_prediction_matches_the_simulated_limit_cycle() 
 fn the_describing_curve_runs_from_minus_one_to_the_intersection_with_the_loop() {
     let (_, e) = simulated(0.0);
     let hb = harmonic_balance(&e, &Stop::never()).unwrap();
-    let d = &hb.describing_function;
-    // At the smallest amplitude the engine balances where g·L(jω) = −1, the linear crossing.
-    let (re, im) = (d.minus_inverse_n_re[0], d.minus_inverse_n_im[0]);
-    assert!((re + 1.0).abs() < 1e-4 && im.abs() < 1e-4, "{re} {im}");
-    assert!(d.feedback_gain[0] < 1.0);
-    let n = d.y_amplitude_m.len();
-    assert!((10..=100).contains(&n), "{n}");
-    assert_eq!(d.feedback_gain[n - 1], 1.0);
+    runs_from_minus_one_to_the_loop(&e, &hb);
     let i = hb.intersection.unwrap();
-    let l = loop_at(&e, i.w_rad_s);
-    assert_eq!((i.re, i.im), (l.re, l.im));
-    let (re, im) = (d.minus_inverse_n_re[n - 1], d.minus_inverse_n_im[n - 1]);
-    assert!(
-        (re - i.re).abs() < 1e-9 && (im - i.im).abs() < 1e-9,
-        "{re} {im} against {i:?}"
-    );
     // At the first-harmonic prediction, which the higher harmonics move down.
     let f1 = hb.first_harmonic.unwrap().frequency_hz;
     assert!((i.w_rad_s / (2.0 * std::f64::consts::PI) - f1).abs() < 1e-12);
@@ -452,20 +438,29 @@ fn with_a_load_the_describing_curve_runs_from_minus_one_to_the_loop() {
     );
     let hb = harmonic_balance(&e, &Stop::never()).unwrap();
     assert!(hb.converged, "{:?}", hb.reason);
+    runs_from_minus_one_to_the_loop(&e, &hb);
+}
+
+/// The describing curve of `hb` (for the engine `e`) starts at −1, at a gain below the real
+/// engine's 1, and ends at g = 1 on the loop L(jω) at the intersection, its frequency there
+/// the intersection's.
+fn runs_from_minus_one_to_the_loop(e: &Engine, hb: &HarmonicBalance) {
     let d = &hb.describing_function;
+    // At the smallest amplitude the engine balances where g·L(jω) = −1, the linear crossing.
     let (re, im) = (d.minus_inverse_n_re[0], d.minus_inverse_n_im[0]);
     assert!((re + 1.0).abs() < 1e-4 && im.abs() < 1e-4, "{re} {im}");
+    assert!(d.feedback_gain[0] < 1.0);
     let n = d.y_amplitude_m.len();
+    assert!((10..=100).contains(&n), "{n}");
     assert_eq!(d.feedback_gain[n - 1], 1.0);
     let i = hb.intersection.unwrap();
-    let l = loop_at(&e, i.w_rad_s);
+    let l = loop_at(e, i.w_rad_s);
     assert_eq!((i.re, i.im), (l.re, l.im));
     let (re, im) = (d.minus_inverse_n_re[n - 1], d.minus_inverse_n_im[n - 1]);
     assert!(
         (re - i.re).abs() < 1e-9 && (im - i.im).abs() < 1e-9,
         "{re} {im} against {i:?}"
     );
-    // The points' frequencies in Hz: the last one the intersection's.
     let last = d.frequency_hz[n - 1];
     assert!(
         (last - i.w_rad_s / (2.0 * PI)).abs() < 1e-12 * last,
