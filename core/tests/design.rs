@@ -721,7 +721,8 @@ fn start_it_here_finds_the_smallest_changes_that_start_a_stalled_engine() {
     assert_eq!(v["target_per_s"], 0.5);
     // Every parameter but T_h alone and each pair of them, from its own starts, counted one by
     // one; each run evaluates machines.
-    let runs = (13 + 13 * 12 / 2) * tolerance::START_HERE_STARTS;
+    let n = stirling_lab::model::ParamName::ALL.len() - 1;
+    let runs = (n + n * (n - 1) / 2) * tolerance::START_HERE_STARTS;
     counted_one_by_one(&reports, runs);
     assert!(
         v["evaluations"].as_u64().unwrap() >= runs as u64,
@@ -1173,26 +1174,11 @@ fn a_saved_view_keeps_its_design_problem_and_names_what_is_wrong_in_it() {
     );
 }
 
-static REPORTS: std::sync::Mutex<Vec<(usize, usize)>> = std::sync::Mutex::new(Vec::new());
-
-fn heard(done: usize, total: usize) {
-    REPORTS.lock().unwrap().push((done, total));
-}
-
 #[test]
 fn a_long_search_tells_the_host_how_far_it_is() {
-    use stirling_lab::api::{Context, Stop, call_named};
     let body = json!({"preset": "b10b", "variables": {"k_d": {}, "m_d": {}},
                       "requirements": {"frequency_hz": {"min": 13.0, "max": 14.0}}, "starts": 5});
-    let stop = Stop::never().with_progress(heard);
-    let reply = call_named(
-        "design",
-        body.to_string().as_bytes(),
-        &Context::default(),
-        &stop,
-    );
-    assert_eq!(reply.status, 200);
-    let got = std::mem::take(&mut *REPORTS.lock().unwrap());
+    let (_, got) = with_progress("design", body);
     // One report a start's run, counted up to the five starts, and the end said.
     assert_eq!(got, vec![(1, 5), (2, 5), (3, 5), (4, 5), (5, 5), (5, 5)]);
     // A front counts its levels' runs too: 5 starts, 2 × 5 for its two ends, and its 3 inner
@@ -1200,14 +1186,7 @@ fn a_long_search_tells_the_host_how_far_it_is() {
     let front = json!({"preset": "b10b", "variables": {"k_d": {}, "m_d": {}},
                        "requirements": {"frequency_hz": {"min": 13.0, "max": 14.0}}, "starts": 5,
                        "pareto": {"x": {"minimize": "onset_t_h_k"}, "y": {"maximize": "frequency_hz"}, "points": 5}});
-    let reply = call_named(
-        "design",
-        front.to_string().as_bytes(),
-        &Context::default(),
-        &stop,
-    );
-    assert_eq!(reply.status, 200);
-    let got = std::mem::take(&mut *REPORTS.lock().unwrap());
+    let (_, got) = with_progress("design", front);
     counted_one_by_one(&got, 5 + 2 * 5 + 3 * (1 + 1));
 }
 
@@ -1234,7 +1213,6 @@ fn a_design_pinned_as_a_keeps_its_load_in_the_view() {
 
 #[test]
 fn an_infeasible_problem_counts_its_diagnosis_in_its_progress_and_its_evaluations() {
-    use stirling_lab::api::{Context, Stop, call_named};
     // Two requirements that conflict (13–14 Hz and 50 mW at 4 mm), each met alone: the search
     // from four starts, then each alone and the pair again from the same four starts.
     let problem = |requirements: Value| {
@@ -1243,18 +1221,9 @@ fn an_infeasible_problem_counts_its_diagnosis_in_its_progress_and_its_evaluation
         b
     };
     let both = json!({"frequency_hz": {"min": 13.0, "max": 14.0}, "load_power_w": {"min": 0.05}});
-    let stop = Stop::never().with_progress(heard_infeasible);
-    let reply = call_named(
-        "design",
-        problem(both.clone()).to_string().as_bytes(),
-        &Context::default(),
-        &stop,
-    );
-    assert_eq!(reply.status, 200);
-    let v: Value = serde_json::from_slice(&reply.body).unwrap();
+    let (v, got) = with_progress("design", problem(both.clone()));
     assert_eq!(v["feasible"], false);
     assert_eq!(v["conflicts"], json!([["frequency_hz", "load_power_w"]]));
-    let got = std::mem::take(&mut *INFEASIBLE.lock().unwrap());
     // 4 runs counted of 4, then the diagnosis's 3 × 4 more: 16 in all, each run once, the end said.
     let mut want: Vec<(usize, usize)> = (1..=4).map(|d| (d, 4)).collect();
     want.extend((5..=16).map(|d| (d, 16)));
@@ -1276,12 +1245,6 @@ fn an_infeasible_problem_counts_its_diagnosis_in_its_progress_and_its_evaluation
         0,
         "{total} = 2 × the search + {f} + {p}"
     );
-}
-
-static INFEASIBLE: std::sync::Mutex<Vec<(usize, usize)>> = std::sync::Mutex::new(Vec::new());
-
-fn heard_infeasible(done: usize, total: usize) {
-    INFEASIBLE.lock().unwrap().push((done, total));
 }
 
 #[test]
@@ -1395,13 +1358,12 @@ fn with_progress(op: &str, body: Value) -> (Value, Vec<(usize, usize)>) {
 /// Progress that counts `runs` one by one to the total it ends on, then says the end: the total
 /// is the number of runs made, no more and no fewer.
 fn counted_one_by_one(reports: &[(usize, usize)], runs: usize) {
-    let (&(_, total), ones) = reports.split_last().unwrap();
-    assert_eq!(total, runs, "{reports:?}");
+    let (&end, ones) = reports.split_last().unwrap();
+    assert_eq!(end, (runs, runs), "{reports:?}");
     assert_eq!(ones.len(), runs, "{reports:?}");
     for (i, &(done, _)) in ones.iter().enumerate() {
         assert_eq!(done, i + 1, "{reports:?}");
     }
-    assert_eq!(reports.last(), Some(&(runs, runs)));
 }
 
 /// A front of `points` designs whose figure `y` is held, level by level, at the `points − 2`

@@ -4,18 +4,12 @@
 import assert from "node:assert/strict";
 import { mkdirSync, readFileSync, writeFileSync } from "node:fs";
 import { test } from "node:test";
-import { MODES, redraws, suite } from "./harness.mjs";
+import { MODES, redraws, sims, suite } from "./harness.mjs";
 
 const SHOTS = "target/browser";
 mkdirSync(SHOTS, { recursive: true });
 
 const app = suite();
-
-/** Waits until the page has drawn at least `n` simulations; returns how many it has. */
-async function sims(page, n = 1) {
-  await page.waitForFunction((k) => Number(document.body.dataset.sims || 0) >= k, n, { timeout: 20000 });
-  return page.evaluate(() => Number(document.body.dataset.sims));
-}
 
 const text = (page, sel) => page.locator(sel).innerText();
 const query = (page) => new URL(page.url()).searchParams;

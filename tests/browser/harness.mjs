@@ -69,6 +69,13 @@ export async function redraws(page, n = 1) {
   return page.evaluate(() => Number(document.body.dataset.redraws));
 }
 
+/** Waits until the page has drawn at least `n` simulations (the time domain runs once its
+ * panel comes near the screen); returns how many it has. */
+export async function sims(page, n = 1, timeout = 20000) {
+  await page.waitForFunction((k) => Number(document.body.dataset.sims || 0) >= k, n, { timeout });
+  return page.evaluate(() => Number(document.body.dataset.sims));
+}
+
 /** Clicks a control of the page's toolbar: on a phone it is behind More, opened first. */
 export async function tool(page, selector) {
   const more = page.locator("#tools");

@@ -6,7 +6,7 @@
 import assert from "node:assert/strict";
 import { mkdirSync } from "node:fs";
 import { test } from "node:test";
-import { MODES, redraws, suite } from "./harness.mjs";
+import { MODES, redraws, sims as waitSims, suite } from "./harness.mjs";
 
 const SHOTS = "target/browser";
 mkdirSync(SHOTS, { recursive: true });
@@ -15,10 +15,8 @@ const app = suite();
 const text = (page, sel) => page.locator(sel).innerText();
 const query = (page) => new URL(page.url()).searchParams;
 
-async function sims(page, n = 1) {
-  await page.waitForFunction((k) => Number(document.body.dataset.sims || 0) >= k, n, { timeout: 60000 });
-  return page.evaluate(() => Number(document.body.dataset.sims));
-}
+/** The simulations drawn, waited for up to a minute: a loaded run is the slowest. */
+const sims = (page, n = 1) => waitSims(page, n, 60000);
 
 for (const mode of MODES) {
   test(`[${mode}] an alternator: the locus over R_l, the matched load, the stroke held through a T_h step`, async () => {

@@ -4,7 +4,7 @@
 import assert from "node:assert/strict";
 import { execFileSync } from "node:child_process";
 import { test } from "node:test";
-import { suite } from "./harness.mjs";
+import { sims, suite } from "./harness.mjs";
 
 const app = suite();
 const DESKTOP = { width: 1440, height: 900 };
@@ -358,7 +358,8 @@ test("every readout is explained on hover (its title) and on a tap or click of i
   // grow its panel as they land (by some 120 px on the phone): a tap then would hit what was under
   // the ? a moment before. They are brought in and drawn before the first tap.
   await page.locator("#panel-sim").evaluate((e) => e.scrollIntoView());
-  await page.waitForFunction(() => Number(document.body.dataset.sims || 0) >= 1 && document.getElementById("hb-note").dataset.state);
+  await sims(page);
+  await page.waitForFunction(() => document.getElementById("hb-note").dataset.state);
   // The ten readouts under the badge and the time domain's twelve.
   const ids = await page.locator(".readouts .numbers dd, #sim-numbers dd").evaluateAll((dds) => dds.map((d) => d.id));
   assert.equal(ids.length, 22);
